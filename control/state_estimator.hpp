@@ -1,0 +1,41 @@
+#pragma once
+// CONTRACT (written before the implementation; the implementer may extend, not break, it).
+
+#include <memory>
+
+#include "control/crane_model.hpp"
+#include "control/crane_params.hpp"
+
+namespace antisway::control {
+
+struct EstimatorConfig {
+  CraneParams model;
+  double period_s = 0.001;
+  double cart_position_noise_m = 1e-4;    // measurement std dev
+  double cart_velocity_noise_mps = 5e-3;
+  double theta_noise_rad = 2e-3;
+  int theta_delay_steps = 0;              // inclinometer delay in estimator periods
+  double force_noise_n = 50.0;            // process noise: unmodelled force (friction, disturbance)
+};
+
+// Kalman filter on the 1 ms model: measures cart position and velocity (drive) and theta
+// (inclinometer, noisy, quantised, delayed); estimates the full state including theta_dot.
+// No allocation after construction.
+class StateEstimator {
+ public:
+  explicit StateEstimator(const EstimatorConfig& config);
+  ~StateEstimator();
+  void reset(const State& x0);
+  // Time update with the force applied during the period that just ended.
+  void predict(double force_n);
+  // Measurement update. theta_rad is the inclinometer reading as received now (it may describe an
+  // older state: theta_delay_steps). theta_valid = false skips the inclinometer.
+  void correct(double cart_position_m, double cart_velocity_mps, double theta_rad, bool theta_valid);
+  State state() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace antisway::control

@@ -1,0 +1,39 @@
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+add_library(antisway_all INTERFACE)
+target_link_libraries(antisway_all INTERFACE antisway_control antisway_sim antisway_drivers antisway_daemon_core)
+if(TARGET antisway_scenario)
+  target_link_libraries(antisway_all INTERFACE antisway_scenario)
+endif()
+if(TARGET antisway_crane_sim)
+  target_link_libraries(antisway_all INTERFACE antisway_crane_sim)
+endif()
+
+# One executable per test file: tests/<level>/test_<name>.cpp, labelled by its level.
+foreach(level unit integration scenario)
+  file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${level}/test_*.cpp)
+  foreach(src ${_tests})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE antisway_all GTest::gtest GTest::gmock GTest::gtest_main antisway_warnings)
+    target_compile_definitions(${name} PRIVATE ANTISWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      ANTISWAY_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS ${level} TIMEOUT 600)
+  endforeach()
+endforeach()
+
+# Benchmarks: tests/bench/bench_<name>.cpp, built always, run by tools/run-benchmarks.sh.
+file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)
+foreach(src ${_benches})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE antisway_all benchmark::benchmark benchmark::benchmark_main antisway_warnings)
+  target_compile_definitions(${name} PRIVATE ANTISWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
+
+# Tests that need a real CAN interface (vcan0) live in tests/vcan/ and are added there.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vcan/CMakeLists.txt)
+  add_subdirectory(vcan)
+endif()
