@@ -1,9 +1,5 @@
-file(GLOB ANTISWAY_DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER ANTISWAY_DAEMON_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
-add_library(antisway_daemon_core STATIC ${ANTISWAY_DAEMON_SOURCES})
-target_include_directories(antisway_daemon_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(antisway_daemon_core PUBLIC antisway_control antisway_drivers yaml-cpp spdlog::spdlog
-  PRIVATE antisway_warnings)
+antisway_module(antisway_daemon_core ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp EXCLUDE ".*/main\\.cpp$"
+  DEPS antisway_control antisway_drivers yaml-cpp spdlog::spdlog)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(antiswayd main.cpp)
   target_link_libraries(antiswayd PRIVATE antisway_daemon_core antisway_warnings)
