@@ -1,1 +1,4 @@
-antisway_module(antisway_drivers ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# drivers/can (frames, SocketCAN, in-process bus) -> canopen (NMT, SDO, PDO, ...) -> devices (CiA 402/410/401, GPIO).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+antisway_module(antisway_drivers ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp RECURSE DEPS PkgConfig::GPIOD)

@@ -3,7 +3,7 @@
 
 #include <cstdint>
 
-#include "drivers/can_frame.hpp"
+#include "drivers/can/can_frame.hpp"
 
 namespace antisway::drivers {
 
