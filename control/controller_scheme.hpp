@@ -1,0 +1,63 @@
+#pragma once
+
+#include <memory>
+#include <string_view>
+
+#include "control/crane_model.hpp"
+#include "control/mpc.hpp"
+#include "control/pid.hpp"
+
+namespace antisway::control {
+
+enum class SchemeKind {
+  kMpc,     // standard MPC: u_bar_1 straight to the drive as a force, held for the MPC period
+  kMpcPid,  // the paper: MPC-predicted cart velocity -> stiff PID, u_bar_1 as feedforward
+  kZvPid,   // ZV-shaped operator reference -> PID velocity loop (industrial open-loop anti-sway)
+  kPid,     // operator reference -> PID velocity loop, no anti-sway
+};
+
+inline constexpr std::string_view kSchemeNames[] = {"mpc", "mpc-pid", "zv-pid", "pid"};
+std::string_view to_string(SchemeKind kind);
+bool scheme_from_string(std::string_view name, SchemeKind& kind);
+
+// How MPC-PID turns a plan into the PID's velocity reference.
+enum class VelocityReference {
+  kPerPeriod,   // the paper: the cart velocity predicted at k+1, renewed once per MPC period
+  kPerSubstep,  // the model's predicted cart velocity at every PID sub-step under u_bar_1
+};
+
+struct SchemeConfig {
+  SchemeKind kind = SchemeKind::kMpcPid;
+  MpcConfig mpc;
+  PidConfig pid;
+  VelocityReference velocity_reference = VelocityReference::kPerPeriod;
+};
+
+// What the 1 kHz part of a scheme produces each PID period.
+struct TickOutput {
+  double force_n = 0.0;                  // total force command (feedforward + feedback), saturated
+  double force_ff_n = 0.0;               // the MPC feedforward part (u_bar_1), 0 without MPC
+  double cart_velocity_reference_mps = 0.0;  // the velocity loop's setpoint (NaN when there is none)
+};
+
+// A controller scheme split the way the daemon runs it: plan() every MPC period (MPC thread),
+// tick() every PID period (RT thread) with the newest plan. Offline, both are called in sequence.
+// Neither allocates after construction (Ipopt, when selected, allocates inside its own solve).
+class ControllerScheme {
+ public:
+  virtual ~ControllerScheme() = default;
+  virtual SchemeKind kind() const = 0;
+  virtual bool uses_mpc() const = 0;
+  // MPC thread: a new plan from the state at the start of the MPC period.
+  virtual SolveStatus plan(const State& x, double reference_mps, MpcPlan& out) = 0;
+  // RT thread: one PID period. `plan` is the newest plan and `substep` the number of PID periods
+  // since the state it was computed from (0 on the tick that starts the MPC period).
+  virtual TickOutput tick(const State& x, double reference_mps, const MpcPlan& plan, int substep) = 0;
+  // Bumpless (re)start from the measured state with the drive at rest.
+  virtual void reset(const State& x) = 0;
+};
+
+// Throws std::invalid_argument with the reason when the configuration is inconsistent.
+std::unique_ptr<ControllerScheme> make_scheme(const SchemeConfig& config);
+
+}  // namespace antisway::control

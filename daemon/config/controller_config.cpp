@@ -1,0 +1,126 @@
+#include "daemon/config/controller_config.hpp"
+
+#include <cmath>
+
+namespace antisway::config {
+
+using control::CraneParams;
+using control::Limits;
+
+ControllerConfig paper_controller_config() {
+  ControllerConfig c;  // the struct defaults are the paper's values
+  c.scheme.pid.output_min = c.scheme.mpc.limits.force_min_n;
+  c.scheme.pid.output_max = c.scheme.mpc.limits.force_max_n;
+  c.estimator.model = c.scheme.mpc.model;
+  return c;
+}
+
+namespace {
+
+void read_crane(Section s, CraneParams& p) {
+  s.number("cart_mass_kg", p.cart_mass_kg, Range::positive());
+  s.number("payload_mass_kg", p.payload_mass_kg, Range::positive());
+  s.number("rope_length_m", p.rope_length_m, Range::positive());
+  s.number("cart_viscous_friction_ns_per_m", p.cart_viscous_friction_ns_per_m, Range::non_negative());
+  s.number("rope_damping_nms_per_rad", p.rope_damping_nms_per_rad, Range::non_negative());
+  s.number("gravity_mps2", p.gravity_mps2, Range::positive());
+  s.finish();
+}
+
+void read_limits(Section s, Limits& l) {
+  s.number("force_max_n", l.force_max_n, Range::positive());
+  s.number("force_min_n", l.force_min_n, {-INFINITY, 0.0, false, true});
+  s.number("cart_velocity_max_mps", l.cart_velocity_max_mps, Range::positive());
+  s.number("cart_velocity_min_mps", l.cart_velocity_min_mps, {-INFINITY, 0.0, false, true});
+  s.finish();
+}
+
+void read_mpc(Section s, control::MpcConfig& m) {
+  s.number("period_s", m.period_s, Range::positive());
+  s.integer("prediction_horizon", m.prediction_horizon, Range::closed(1, 1000));
+  s.integer("control_horizon", m.control_horizon, Range::closed(1, control::kMaxControlHorizon));
+  s.number("weight_sway_rate", m.weight_sway_rate, Range::non_negative());
+  s.number("weight_force", m.weight_force, Range::positive());
+  int solver = m.solver == control::QpSolverKind::kIpopt ? 0 : 1;
+  if (s.choice("solver", {"ipopt", "active-set"}, solver)) {
+    m.solver = solver == 0 ? control::QpSolverKind::kIpopt : control::QpSolverKind::kActiveSet;
+  }
+  s.integer("max_iterations", m.max_iterations, Range::closed(1, 100000));
+  if (m.control_horizon > m.prediction_horizon) {
+    s.error("control_horizon", "control horizon N_C = " + std::to_string(m.control_horizon) +
+                                   " exceeds the prediction horizon N_P = " +
+                                   std::to_string(m.prediction_horizon));
+  }
+  s.finish();
+}
+
+void read_pid(Section s, control::PidConfig& p) {
+  s.number("period_s", p.period_s, Range::positive());
+  s.number("kp", p.kp, Range::non_negative());
+  s.number("ti_s", p.ti_s, Range::positive());
+  s.number("td_s", p.td_s, Range::non_negative());
+  s.number("derivative_filter_n", p.derivative_filter_n, Range::positive());
+  int on = p.derivative_on_measurement ? 1 : 0;
+  if (s.choice("derivative_on", {"error", "measurement"}, on)) p.derivative_on_measurement = on == 1;
+  s.finish();
+}
+
+void read_estimator(Section s, control::EstimatorConfig& e) {
+  s.number("cart_position_noise_m", e.cart_position_noise_m, Range::positive());
+  s.number("cart_velocity_noise_mps", e.cart_velocity_noise_mps, Range::positive());
+  s.number("theta_noise_rad", e.theta_noise_rad, Range::positive());
+  s.integer("theta_delay_steps", e.theta_delay_steps, Range::closed(0, 1000));
+  s.number("force_noise_n", e.force_noise_n, Range::positive());
+  s.finish();
+}
+
+}  // namespace
+
+void read_controller_config(Section& root, ControllerConfig& out) {
+  control::MpcConfig& mpc = out.scheme.mpc;
+  read_crane(root.child("model"), mpc.model);
+  read_limits(root.child("limits"), mpc.limits);
+  read_mpc(root.child("mpc"), mpc);
+  read_pid(root.child("pid"), out.scheme.pid);
+  {
+    Section ref = root.child("reference");
+    ref.number("speed_mps", out.reference_speed_mps, Range::positive());
+    if (out.reference_speed_mps > mpc.limits.cart_velocity_max_mps) {
+      ref.error("speed_mps", "the operator speed exceeds limits.cart_velocity_max_mps");
+    }
+    ref.finish();
+  }
+  {
+    Section ctl = root.child("controller");
+    std::string name;
+    if (ctl.text("scheme", name) && !control::scheme_from_string(name, out.scheme.kind)) {
+      ctl.error("scheme", "'" + name + "' is not one of: mpc, mpc-pid, zv-pid, pid");
+    }
+    int vref = out.scheme.velocity_reference == control::VelocityReference::kPerPeriod ? 0 : 1;
+    if (ctl.choice("velocity_reference", {"per-period", "per-substep"}, vref)) {
+      out.scheme.velocity_reference =
+          vref == 0 ? control::VelocityReference::kPerPeriod : control::VelocityReference::kPerSubstep;
+    }
+    ctl.finish();
+  }
+  read_estimator(root.child("estimator"), out.estimator);
+
+  // Derived and cross-checked values.
+  out.scheme.pid.output_min = mpc.limits.force_min_n;
+  out.scheme.pid.output_max = mpc.limits.force_max_n;
+  mpc.substep_period_s = out.scheme.pid.period_s;
+  out.estimator.model = mpc.model;
+  out.estimator.period_s = out.scheme.pid.period_s;
+  const double ratio = mpc.period_s / out.scheme.pid.period_s;
+  Section mpc_section = root.child("mpc");
+  if (std::abs(ratio - std::round(ratio)) > 1e-6 || ratio < 0.5) {
+    mpc_section.error("period_s", "the MPC period " + std::to_string(mpc.period_s) +
+                                      " s is not a whole multiple of pid.period_s = " +
+                                      std::to_string(out.scheme.pid.period_s) + " s");
+  } else if (std::round(ratio) > control::kMaxPlanSubsteps) {
+    mpc_section.error("period_s", "the MPC period holds more than " +
+                                      std::to_string(control::kMaxPlanSubsteps) + " PID periods");
+  }
+}
+
+}  // namespace antisway::config

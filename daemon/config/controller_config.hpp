@@ -1,0 +1,25 @@
+#pragma once
+
+#include <string>
+
+#include "control/controller_scheme.hpp"
+#include "control/state_estimator.hpp"
+#include "daemon/config/yaml_section.hpp"
+
+namespace antisway::config {
+
+// Everything the controller needs: the model, limits, MPC, PID, operator reference, scheme, estimator.
+struct ControllerConfig {
+  control::SchemeConfig scheme;  // holds mpc (with model and limits) and pid
+  double reference_speed_mps = 1.0;  // alpha of equation (6)
+  control::EstimatorConfig estimator;
+};
+
+// The paper's section V values (Table I, (10)-(11), weights, horizons, PID gains).
+ControllerConfig paper_controller_config();
+
+// Reads the sections model, limits, mpc, pid, reference, controller, estimator of `root` into `out`
+// (absent keys keep out's values) and checks the values against each other. Issues go to root's log.
+void read_controller_config(Section& root, ControllerConfig& out);
+
+}  // namespace antisway::config
