@@ -1,0 +1,86 @@
+#pragma once
+// A CAN bus on a Linux SocketCAN interface (raw socket, classical CAN frames).
+//
+// Non-blocking: send() and receive() never wait; poll() on fd() for POLLIN to sleep until a
+// frame arrives. Error frames are enabled and consumed inside receive(): they update state(),
+// counters().error_frames and error_counters(), and the newest is kept in last_error(); only data
+// frames are returned. Received frames carry the kernel receive time (SO_TIMESTAMPNS,
+// CLOCK_REALTIME ns). A full transmit queue (ENOBUFS, EAGAIN) returns kQueueFull and is counted;
+// the caller decides whether to drop or retry next cycle. Neither send() nor receive() allocates.
+
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "drivers/can/can_bus.hpp"
+#include "drivers/can/can_error_frame.hpp"
+#include "drivers/can/can_filter.hpp"
+
+namespace antisway::drivers {
+
+// Opening or configuring the socket failed: the message names the interface, the step and the
+// errno text, e.g. "SocketCAN 'can9': no such interface (if_nametoindex): No such device".
+class SocketCanError : public std::system_error {
+ public:
+  SocketCanError(int errno_value, const std::string& what)
+      : std::system_error(errno_value, std::generic_category(), what) {}
+};
+
+class SocketCanBus final : public CanBus {
+ public:
+  struct Options {
+    std::vector<CanFilter> filters;                    // empty: receive every data frame
+    std::uint32_t error_mask = can_error_class::kAll;  // error classes to receive
+    bool timestamps = true;                            // SO_TIMESTAMPNS
+    bool receive_own_frames = false;                   // CAN_RAW_RECV_OWN_MSGS
+  };
+
+  // Throws SocketCanError if the interface does not exist, AF_CAN is unsupported by the kernel,
+  // or a socket option cannot be set.
+  explicit SocketCanBus(const std::string& interface_name);
+  SocketCanBus(const std::string& interface_name, const Options& options);
+  ~SocketCanBus() override;
+  SocketCanBus(const SocketCanBus&) = delete;
+  SocketCanBus& operator=(const SocketCanBus&) = delete;
+
+  SendResult send(const CanFrame& frame) override;
+  bool receive(CanFrame& frame) override;
+  BusState state() const override { return state_; }
+  BusCounters counters() const override { return counters_; }
+
+  // Replaces the receive filters (CAN_RAW_FILTER). Throws SocketCanError on failure.
+  void set_filters(std::span<const CanFilter> filters);
+
+  int fd() const { return fd_; }
+  const std::string& interface_name() const { return interface_name_; }
+  const CanErrorCounters& error_counters() const { return error_counters_; }
+  const CanErrorFrame& last_error() const { return last_error_; }
+  // errno of the last send()/receive() that failed for another reason than a full queue.
+  int last_errno() const { return last_errno_; }
+
+ private:
+  void handle_error_frame(const CanFrame& frame);
+
+  std::string interface_name_;
+  int fd_ = -1;
+  BusState state_ = BusState::kErrorActive;
+  BusCounters counters_{};
+  CanErrorCounters error_counters_{};
+  CanErrorFrame last_error_{};
+  std::uint32_t kernel_drops_seen_ = 0;  // SO_RXQ_OVFL is cumulative
+  int last_errno_ = 0;
+};
+
+// Conversions between CanFrame and the kernel's can_id encoding (flags in the top bits), pure so
+// they can be tested without a socket.
+std::uint32_t to_socketcan_id(const CanFrame& frame);
+// Fills id/extended/rtr from a kernel can_id; returns true if it is an error frame, in which case
+// `frame.id` holds the error class mask.
+bool from_socketcan_id(std::uint32_t can_id, CanFrame& frame);
+// A CanFilter in the kernel's (can_id, can_mask) encoding.
+void to_socketcan_filter(const CanFilter& filter, std::uint32_t& can_id, std::uint32_t& can_mask);
+
+}  // namespace antisway::drivers
