@@ -4,6 +4,7 @@ antisway_module(antisway_scenario ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cpp EXC
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/main.cpp)
   add_executable(crane-scenario scenario/main.cpp)
   target_link_libraries(crane-scenario PRIVATE antisway_scenario antisway_warnings)
+  target_compile_definitions(crane-scenario PRIVATE ANTISWAY_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()
 
 # The simulated crane on a CAN bus (issue 3) lives in tools/crane_sim/.

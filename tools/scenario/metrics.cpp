@@ -1,0 +1,121 @@
+#include "tools/scenario/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <stdexcept>
+
+namespace antisway::scenario {
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+double half_peak_to_peak(const std::vector<TraceRow>& tr, double from, double to) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& r : tr) {
+    if (r.t >= from && r.t <= to) {
+      lo = std::min(lo, r.theta);
+      hi = std::max(hi, r.theta);
+    }
+  }
+  return hi >= lo ? 0.5 * (hi - lo) : 0.0;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Cart travel from the release until |v| has stayed below at_rest_mps for at_rest_hold_s; searched
+// before the disturbance so that its push is not counted. Without a rest, the travel until then.
+double stop_distance(const std::vector<TraceRow>& tr, const MetricWindows& w) {
+  const auto release = std::find_if(tr.begin(), tr.end(), [&](const TraceRow& r) { return r.t >= w.release_s; });
+  if (release == tr.end()) return 0.0;
+  double rest_start_t = NAN, rest_start_x = release->cart_pos;
+  double last_x = release->cart_pos;
+  for (auto it = release; it != tr.end() && it->t < w.disturbance_s; ++it) {
+    last_x = it->cart_pos;
+    if (std::abs(it->cart_vel) < w.at_rest_mps) {
+      if (std::isnan(rest_start_t)) {
+        rest_start_t = it->t;
+        rest_start_x = it->cart_pos;
+      }
+      if (it->t - rest_start_t >= w.at_rest_hold_s) return std::abs(rest_start_x - release->cart_pos);
+    } else {
+      rest_start_t = NAN;
+    }
+  }
+  return std::abs(last_x - release->cart_pos);
+}
+
+}  // namespace
+
+Metrics compute_metrics(const std::vector<TraceRow>& tr, const MetricWindows& w,
+                        const std::vector<double>& solve_us) {
+  if (tr.empty()) throw std::invalid_argument("compute_metrics: empty trace");
+  Metrics m;
+  double sq = 0.0;
+  int n_sq = 0;
+  double peak_vel = -INFINITY;
+  m.rise_time_95_s = NAN;
+  for (const auto& r : tr) {
+    m.max_abs_theta_deg = std::max(m.max_abs_theta_deg, std::abs(r.theta) * kDeg);
+    m.peak_force_n = std::max(m.peak_force_n, std::abs(r.force));
+    if (r.t >= w.press_s && r.t < w.release_s) {
+      peak_vel = std::max(peak_vel, r.payload_vel);
+      if (std::isnan(m.rise_time_95_s) && r.payload_vel >= 0.95 * w.speed_mps) m.rise_time_95_s = r.t - w.press_s;
+    }
+    if (r.t >= w.tracking_from_s && r.t <= w.tracking_to_s) {
+      sq += (r.payload_vel - r.w) * (r.payload_vel - r.w);
+      ++n_sq;
+    }
+    if (r.t >= w.disturbance_s) m.disturbance_peak_dev_mps = std::max(m.disturbance_peak_dev_mps, std::abs(r.payload_vel));
+  }
+  m.overshoot_pct = std::max(0.0, (peak_vel - w.speed_mps) / w.speed_mps * 100.0);
+  m.rms_vel_error_mps = n_sq > 0 ? std::sqrt(sq / n_sq) : 0.0;
+  m.residual_sway_deg = half_peak_to_peak(tr, w.residual_from_s, w.residual_to_s) * kDeg;
+  m.disturbance_residual_sway_deg =
+      half_peak_to_peak(tr, w.disturbance_residual_from_s, w.disturbance_residual_to_s) * kDeg;
+  m.stop_distance_m = stop_distance(tr, w);
+  if (!solve_us.empty()) {
+    m.mpc_solve_us_median = median(solve_us);
+    m.mpc_solve_us_max = *std::max_element(solve_us.begin(), solve_us.end());
+  }
+  return m;
+}
+
+std::string metrics_json(const Metrics& m) {
+  auto num = [](double v) {
+    if (!std::isfinite(v)) return std::string("null");
+    char b[64];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::string(b);
+  };
+  auto opt = [&](const std::optional<double>& v) { return v ? num(*v) : std::string("null"); };
+  std::string s = "{\n";
+  s += "  \"max_abs_theta_deg\": " + num(m.max_abs_theta_deg) + ",\n";
+  s += "  \"residual_sway_deg\": " + num(m.residual_sway_deg) + ",\n";
+  s += "  \"overshoot_pct\": " + num(m.overshoot_pct) + ",\n";
+  s += "  \"rise_time_95_s\": " + num(m.rise_time_95_s) + ",\n";
+  s += "  \"rms_vel_error_mps\": " + num(m.rms_vel_error_mps) + ",\n";
+  s += "  \"disturbance_peak_dev_mps\": " + num(m.disturbance_peak_dev_mps) + ",\n";
+  s += "  \"disturbance_residual_sway_deg\": " + num(m.disturbance_residual_sway_deg) + ",\n";
+  s += "  \"stop_distance_m\": " + num(m.stop_distance_m) + ",\n";
+  s += "  \"peak_force_n\": " + num(m.peak_force_n) + ",\n";
+  s += "  \"mpc_solve_us_median\": " + opt(m.mpc_solve_us_median) + ",\n";
+  s += "  \"mpc_solve_us_max\": " + opt(m.mpc_solve_us_max) + "\n}\n";
+  return s;
+}
+
+void write_metrics_json(const std::string& path, const Metrics& m) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write metrics file " + path);
+  const std::string s = metrics_json(m);
+  std::fputs(s.c_str(), f);
+  if (std::fclose(f) != 0) throw std::runtime_error("error writing metrics file " + path);
+}
+
+}  // namespace antisway::scenario

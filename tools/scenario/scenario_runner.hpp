@@ -1,0 +1,32 @@
+#pragma once
+
+#include <vector>
+
+#include "control/controller_scheme.hpp"
+#include "tools/scenario/metrics.hpp"
+#include "tools/scenario/scenario_config.hpp"
+#include "tools/scenario/trace.hpp"
+
+namespace antisway::scenario {
+
+struct RunOptions {
+  control::SchemeKind scheme = control::SchemeKind::kMpcPid;
+  bool use_estimator = false;  // controller sees the Kalman estimate from simulated sensors
+};
+
+struct RunResult {
+  std::vector<TraceRow> trace;
+  std::vector<double> solve_us;  // wall time of every MPC solve (tools may use clocks)
+  std::vector<int> solve_iterations;
+  int solve_failures = 0;        // solves whose status was not optimal
+  Metrics metrics;
+};
+
+// The metric windows implied by a scenario: alpha, first press and release, first disturbance.
+MetricWindows windows_for(const ScenarioFile& f);
+
+// Runs the scenario offline: the same controller objects as the daemon, stepped in sequence
+// (plan every MPC period, tick every PID period) against the nonlinear crane.
+RunResult run_scenario(const ScenarioFile& f, const RunOptions& options);
+
+}  // namespace antisway::scenario
