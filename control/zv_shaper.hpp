@@ -1,26 +1,37 @@
 #pragma once
 // CONTRACT (written before the implementation; the implementer may extend, not break, it).
 
+#include <cstddef>
 #include <vector>
 
 namespace antisway::control {
 
-// Zero-vibration input shaper: two impulses A1 = 1/(1+K), A2 = K/(1+K), K = exp(-zeta*pi/sqrt(1-zeta^2)),
-// the second delayed by half the damped period. The delay line is sized at construction; update()
-// does not allocate.
+// Zero-vibration input shaper: two impulses A1 = 1/(1+K), A2 = K/(1+K), K =
+// exp(-zeta*pi/sqrt(1-zeta^2)), the second delayed by half the damped period. The delay line is
+// sized at construction; update() does not allocate.
+//
+// The delay pi / (wn sqrt(1 - zeta^2)) is rounded to the nearest whole number of periods (at least
+// one), so the second impulse is off by at most period_s / 2; the residual vibration this leaves is
+// at most about A2 * wd * period_s / 2 of the unshaped one (0.07 % for the paper's crane at 1 ms).
+// delay_s() is the rounded delay that is applied, exact_delay_s() the theoretical one. Throws
+// std::invalid_argument for wn <= 0, zeta outside [0, 1), period_s <= 0 (or non-finite).
 class ZvShaper {
  public:
   ZvShaper(double natural_frequency_rad_s, double damping_ratio, double period_s);
   double update(double input);
-  void reset(double value);
+  void reset(double value);  // as if `value` had been the input forever
   double delay_s() const;
   double first_amplitude() const;
+  double second_amplitude() const { return a2_; }
+  std::size_t delay_samples() const { return line_.size(); }
+  double exact_delay_s() const { return exact_delay_s_; }
 
  private:
-  std::vector<double> line_;
+  std::vector<double> line_;  // the last delay_samples() inputs, oldest at head_
   std::size_t head_ = 0;
   double a1_ = 1.0, a2_ = 0.0;
   double period_s_;
+  double exact_delay_s_ = 0.0;
 };
 
 }  // namespace antisway::control

@@ -1,0 +1,62 @@
+#include "control/zv_shaper.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace antisway::control {
+namespace {
+
+std::size_t checked_delay_samples(double wn, double zeta, double period_s) {
+  if (!std::isfinite(wn) || wn <= 0.0) {
+    throw std::invalid_argument("ZvShaper: natural_frequency_rad_s must be finite and > 0, got " +
+                                std::to_string(wn));
+  }
+  if (!std::isfinite(zeta) || zeta < 0.0 || zeta >= 1.0) {
+    throw std::invalid_argument("ZvShaper: damping_ratio must be in [0, 1), got " +
+                                std::to_string(zeta));
+  }
+  if (!std::isfinite(period_s) || period_s <= 0.0) {
+    throw std::invalid_argument("ZvShaper: period_s must be finite and > 0, got " +
+                                std::to_string(period_s));
+  }
+  const double delay = std::numbers::pi / (wn * std::sqrt(1.0 - zeta * zeta));
+  const double samples = std::round(delay / period_s);
+  if (samples > 1e8) {
+    throw std::invalid_argument("ZvShaper: delay of " + std::to_string(delay) +
+                                " s is too many periods of " + std::to_string(period_s) + " s");
+  }
+  return std::max<std::size_t>(1, static_cast<std::size_t>(samples));
+}
+
+}  // namespace
+
+ZvShaper::ZvShaper(double natural_frequency_rad_s, double damping_ratio, double period_s)
+    : line_(checked_delay_samples(natural_frequency_rad_s, damping_ratio, period_s), 0.0),
+      period_s_(period_s) {
+  const double root = std::sqrt(1.0 - damping_ratio * damping_ratio);
+  const double k = std::exp(-damping_ratio * std::numbers::pi / root);
+  a1_ = 1.0 / (1.0 + k);
+  a2_ = k / (1.0 + k);
+  exact_delay_s_ = std::numbers::pi / (natural_frequency_rad_s * root);
+}
+
+double ZvShaper::update(double input) {
+  const double delayed = line_[head_];
+  line_[head_] = input;
+  head_ = head_ + 1 == line_.size() ? 0 : head_ + 1;
+  return a1_ * input + a2_ * delayed;
+}
+
+void ZvShaper::reset(double value) {
+  std::fill(line_.begin(), line_.end(), value);
+  head_ = 0;
+}
+
+double ZvShaper::delay_s() const { return static_cast<double>(line_.size()) * period_s_; }
+
+double ZvShaper::first_amplitude() const { return a1_; }
+
+}  // namespace antisway::control

@@ -1,0 +1,241 @@
+// The ZV shaper and the pendulum mode against ZV theory and a finely integrated linear pendulum
+// whose suspension point follows the shaped velocity.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "control/crane_params.hpp"
+#include "control/pendulum_mode.hpp"
+#include "control/zv_shaper.hpp"
+
+namespace antisway::control {
+namespace {
+
+constexpr double kTs = 0.001;
+constexpr double kPi = std::numbers::pi;
+
+TEST(ZvShaper, AmplitudesAndDelayFollowTheFormulas) {
+  const double wn = 2.5, zeta = 0.05;
+  ZvShaper shaper(wn, zeta, kTs);
+  const double k = std::exp(-zeta * kPi / std::sqrt(1.0 - zeta * zeta));
+  EXPECT_NEAR(shaper.first_amplitude(), 1.0 / (1.0 + k), 1e-15);
+  EXPECT_NEAR(shaper.second_amplitude(), k / (1.0 + k), 1e-15);
+  EXPECT_NEAR(shaper.exact_delay_s(), kPi / (wn * std::sqrt(1.0 - zeta * zeta)), 1e-15);
+  EXPECT_EQ(shaper.delay_samples(), 1258u);  // 1.25821 s rounds to 1.258 s
+  EXPECT_NEAR(shaper.delay_s(), 1.258, 1e-12);
+}
+
+TEST(ZvShaper, UndampedShaperSplitsInHalvesHalfAPeriodApart) {
+  ZvShaper shaper(kPi, 0.0, kTs);  // period 2 s
+  EXPECT_EQ(shaper.first_amplitude(), 0.5);
+  EXPECT_EQ(shaper.delay_samples(), 1000u);
+}
+
+TEST(ZvShaper, DelayIsRoundedToTheNearestPeriod) {
+  // delay = pi / wn: choose wn for 10.4 ms and 10.6 ms.
+  EXPECT_EQ(ZvShaper(kPi / 0.0104, 0.0, kTs).delay_samples(), 10u);
+  EXPECT_EQ(ZvShaper(kPi / 0.0106, 0.0, kTs).delay_samples(), 11u);
+  EXPECT_EQ(ZvShaper(kPi / 0.0001, 0.0, kTs).delay_samples(), 1u);  // never below one period
+}
+
+TEST(ZvShaper, StepGivesTwoStepStaircase) {
+  const PendulumMode mode = pendulum_mode(CraneParams{});
+  ZvShaper shaper(mode.natural_frequency_rad_s, mode.damping_ratio, kTs);
+  const std::size_t n = shaper.delay_samples();
+  const double a1 = shaper.first_amplitude();
+  EXPECT_NEAR(a1 + shaper.second_amplitude(), 1.0, 1e-15);
+  EXPECT_GT(a1, 0.5);  // damping makes the first impulse the larger one
+  for (std::size_t k = 0; k < 3 * n; ++k) {
+    const double out = shaper.update(2.0);
+    ASSERT_NEAR(out, k < n ? 2.0 * a1 : 2.0, 1e-12) << "k=" << k;
+  }
+  // And back down in the same two steps.
+  for (std::size_t k = 0; k < 2 * n; ++k) {
+    ASSERT_NEAR(shaper.update(0.0), k < n ? 2.0 * (1.0 - a1) : 0.0, 1e-12) << "k=" << k;
+  }
+}
+
+TEST(ZvShaper, ResetHoldsTheValue) {
+  ZvShaper shaper(2.0, 0.01, kTs);
+  shaper.reset(0.7);
+  for (int k = 0; k < 3000; ++k) ASSERT_NEAR(shaper.update(0.7), 0.7, 1e-15);
+}
+
+TEST(ZvShaper, InvalidParametersThrowNamingThem) {
+  auto message = [](double wn, double zeta, double ts) {
+    try {
+      ZvShaper s(wn, zeta, ts);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(0.0, 0.1, kTs).find("natural_frequency_rad_s"), std::string::npos);
+  EXPECT_NE(message(NAN, 0.1, kTs).find("natural_frequency_rad_s"), std::string::npos);
+  EXPECT_NE(message(2.0, 1.0, kTs).find("damping_ratio"), std::string::npos);
+  EXPECT_NE(message(2.0, -0.1, kTs).find("damping_ratio"), std::string::npos);
+  EXPECT_NE(message(2.0, 0.1, 0.0).find("period_s"), std::string::npos);
+}
+
+// Linear pendulum under a prescribed suspension point: th'' = -2 zeta wn th' - wn^2 th - x''/l.
+struct LinearPendulum {
+  double wn, zeta, length_m;
+  double theta = 0.0, theta_dot = 0.0;
+
+  void advance(double accel_mps2, double dt) {
+    auto f = [&](double th, double thd) {
+      return -2.0 * zeta * wn * thd - wn * wn * th - accel_mps2 / length_m;
+    };
+    const double k1x = theta_dot, k1v = f(theta, theta_dot);
+    const double k2x = theta_dot + 0.5 * dt * k1v, k2v = f(theta + 0.5 * dt * k1x, k2x);
+    const double k3x = theta_dot + 0.5 * dt * k2v, k3v = f(theta + 0.5 * dt * k2x, k3x);
+    const double k4x = theta_dot + dt * k3v, k4v = f(theta + dt * k3x, k4x);
+    theta += dt / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+    theta_dot += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+  }
+  // Amplitude of the free damped oscillation through the current state.
+  double envelope() const {
+    const double wd = wn * std::sqrt(1.0 - zeta * zeta);
+    const double quadrature = (theta_dot + zeta * wn * theta) / wd;
+    return std::hypot(theta, quadrature);
+  }
+};
+
+// The cart follows the velocity command with a 1 ms ramp per sample (a stiff drive); 10 RK4
+// sub-steps per sample. Returns the sway envelope at end_s after a velocity step of 1 m/s at t = 0.
+template <typename Command>
+double residual_sway(const PendulumMode& truth, double length_m, Command command, double end_s) {
+  LinearPendulum pendulum{truth.natural_frequency_rad_s, truth.damping_ratio, length_m};
+  constexpr int kSubsteps = 10;
+  double previous_v = 0.0;
+  const int samples = static_cast<int>(std::lround(end_s / kTs));
+  for (int k = 0; k < samples; ++k) {
+    const double v = command(1.0);
+    const double accel = (v - previous_v) / kTs;
+    for (int s = 0; s < kSubsteps; ++s) pendulum.advance(accel, kTs / kSubsteps);
+    previous_v = v;
+  }
+  return pendulum.envelope();
+}
+
+// ZV theory: impulses A_i at t_i leave, relative to one unit impulse, the vibration
+// |sum A_i exp(zeta wn t_i) exp(-i wd t_i)| (both measured at the same later time).
+double theoretical_ratio(const PendulumMode& truth, const ZvShaper& shaper) {
+  const double wd =
+      truth.natural_frequency_rad_s * std::sqrt(1.0 - truth.damping_ratio * truth.damping_ratio);
+  const double t2 = shaper.delay_s();
+  const std::complex<double> sum =
+      shaper.first_amplitude() +
+      shaper.second_amplitude() *
+          std::exp(truth.damping_ratio * truth.natural_frequency_rad_s * t2) *
+          std::exp(std::complex<double>(0.0, -wd * t2));
+  return std::abs(sum);
+}
+
+double shaped_to_unshaped(const PendulumMode& truth, double length_m, const ZvShaper& design) {
+  ZvShaper shaper = design;
+  const double end_s = 6.0;
+  const double unshaped = residual_sway(
+      truth, length_m, [](double v) { return v; }, end_s);
+  const double shaped = residual_sway(
+      truth, length_m, [&](double v) { return shaper.update(v); }, end_s);
+  return shaped / unshaped;
+}
+
+TEST(ZvShaper, ShapedVelocityStepLeavesNearZeroSway) {
+  const CraneParams crane;
+  const PendulumMode mode = pendulum_mode(crane);
+  const ZvShaper shaper(mode.natural_frequency_rad_s, mode.damping_ratio, kTs);
+  const double ratio = shaped_to_unshaped(mode, crane.rope_length_m, shaper);
+  EXPECT_LT(ratio, 0.05);
+  // Only the rounding of the delay is left: at most A2 wd Ts / 2.
+  EXPECT_LT(ratio, 0.5 * mode.natural_frequency_rad_s * kTs / 2.0 * 1.05);
+  EXPECT_NEAR(ratio, theoretical_ratio(mode, shaper), 2e-5);
+  // The unshaped step's sway is the textbook v / (l wd) ~ 0.26 rad before damping: the simulation
+  // is live.
+  EXPECT_GT(residual_sway(
+                mode, crane.rope_length_m, [](double v) { return v; }, 0.1),
+            0.25);
+}
+
+TEST(ZvShaper, TenPercentFrequencyErrorLeavesAboutSixteenPercent) {
+  const CraneParams crane;
+  const PendulumMode truth = pendulum_mode(crane);
+  for (double true_over_design : {1.1, 0.9}) {
+    const ZvShaper shaper(truth.natural_frequency_rad_s / true_over_design, truth.damping_ratio,
+                          kTs);
+    const double ratio = shaped_to_unshaped(truth, crane.rope_length_m, shaper);
+    EXPECT_NEAR(ratio, theoretical_ratio(truth, shaper), 2e-4) << true_over_design;
+    // Undamped ZV: |cos(pi/2 * w/w_design)| = cos(0.45 pi) = 0.1564 at +-10 %.
+    EXPECT_NEAR(ratio, std::abs(std::cos(kPi / 2.0 * true_over_design)), 5e-3) << true_over_design;
+  }
+}
+
+TEST(PendulumMode, PaperCraneHandComputed) {
+  const PendulumMode mode = pendulum_mode(CraneParams{});
+  // sqrt(9.81 / 1.5) = sqrt(6.54); zeta = 0.1 / (2 * 10 * 1.5^2 * wn) = 0.1 / (45 wn).
+  EXPECT_NEAR(mode.natural_frequency_rad_s, 2.5573423705088842, 1e-12);
+  EXPECT_NEAR(mode.damping_ratio, 0.1 / (45.0 * 2.5573423705088842), 1e-15);
+}
+
+// Free decay of the paper's equation (1), second row, with the cart held at constant velocity:
+// mp l th'' + (Cp / l) th' + mp g th = 0. Period and log decrement measured from the simulation.
+TEST(PendulumMode, MatchesFreeDecayOfEquationOne) {
+  CraneParams crane;
+  crane.rope_damping_nms_per_rad = 20.0;  // enough damping to measure
+  const double mp = crane.payload_mass_kg, l = crane.rope_length_m,
+               cp = crane.rope_damping_nms_per_rad;
+  double th = 0.05, thd = 0.0;
+  const double dt = 1e-5;
+  auto accel = [&](double x, double v) {
+    return -((cp / l) * v + mp * crane.gravity_mps2 * x) / (mp * l);
+  };
+  double prev_thd = thd, t = 0.0;
+  std::vector<double> peak_times, peak_values;
+  while (peak_times.size() < 4) {
+    const double k1x = thd, k1v = accel(th, thd);
+    const double k2x = thd + 0.5 * dt * k1v, k2v = accel(th + 0.5 * dt * k1x, k2x);
+    const double k3x = thd + 0.5 * dt * k2v, k3v = accel(th + 0.5 * dt * k2x, k3x);
+    const double k4x = thd + dt * k3v, k4v = accel(th + dt * k3x, k4x);
+    th += dt / 6.0 * (k1x + 2 * k2x + 2 * k3x + k4x);
+    thd += dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
+    t += dt;
+    if (prev_thd > 0.0 && thd <= 0.0) {  // a positive peak of th
+      peak_times.push_back(t);
+      peak_values.push_back(th);
+    }
+    prev_thd = thd;
+  }
+  const double damped_period = (peak_times[3] - peak_times[1]) / 2.0;
+  const double log_decrement = std::log(peak_values[1] / peak_values[3]) / 2.0;
+  const PendulumMode mode = pendulum_mode(crane);
+  const double z = mode.damping_ratio;
+  EXPECT_NEAR(damped_period, 2.0 * kPi / (mode.natural_frequency_rad_s * std::sqrt(1 - z * z)),
+              1e-4);
+  EXPECT_NEAR(log_decrement, 2.0 * kPi * z / std::sqrt(1 - z * z), 1e-3);
+}
+
+TEST(PendulumMode, RejectsImpossibleParameters) {
+  CraneParams crane;
+  crane.rope_length_m = 0.0;
+  try {
+    pendulum_mode(crane);
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("rope_length_m"), std::string::npos);
+  }
+  crane = CraneParams{};
+  crane.rope_damping_nms_per_rad = -1.0;
+  EXPECT_THROW(pendulum_mode(crane), std::invalid_argument);
+  crane = CraneParams{};
+  crane.payload_mass_kg = -1.0;
+  EXPECT_THROW(pendulum_mode(crane), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace antisway::control
