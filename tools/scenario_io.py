@@ -1,0 +1,75 @@
+"""Reading scenario run directories (trace.csv + metrics.json) for the plotting and table tools."""
+
+import json
+import os
+import sys
+
+TRACE_COLUMNS = ("t", "w", "payload_vel", "cart_pos", "cart_vel", "theta", "theta_dot", "force",
+                 "force_ff", "disturbance")
+
+# The keys crane-scenario writes to metrics.json, in the order the table shows them.
+METRIC_KEYS = ("max_abs_theta_deg", "residual_sway_deg", "overshoot_pct", "rise_time_95_s",
+               "rms_vel_error_mps", "disturbance_peak_dev_mps", "disturbance_residual_sway_deg",
+               "stop_distance_m", "peak_force_n", "mpc_solve_us_median", "mpc_solve_us_max")
+
+
+class RunError(Exception):
+    """A run directory that cannot be read; the message names the file and what is wrong."""
+
+
+def run_labels(run_dirs, labels):
+    """Scheme names: the given labels in order, else each directory's basename."""
+    labels = list(labels or [])
+    if len(labels) > len(run_dirs):
+        raise RunError(f"{len(labels)} --label given for {len(run_dirs)} run directories")
+    names = []
+    for i, run_dir in enumerate(run_dirs):
+        if i < len(labels):
+            names.append(labels[i])
+        else:
+            names.append(os.path.basename(os.path.normpath(run_dir)))
+    return names
+
+
+def read_trace(run_dir):
+    """trace.csv as a dict column name -> numpy array (all of TRACE_COLUMNS present)."""
+    import numpy as np
+
+    path = os.path.join(run_dir, "trace.csv")
+    if not os.path.isfile(path):
+        raise RunError(f"{path}: no such file")
+    with open(path, newline="") as f:
+        header = f.readline().strip().split(",")
+    header = [h.strip() for h in header]
+    missing = [c for c in TRACE_COLUMNS if c not in header]
+    if missing:
+        raise RunError(f"{path}: header lacks column(s) {', '.join(missing)} (has {', '.join(header)})")
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as e:
+        raise RunError(f"{path}: {e}") from e
+    if data.shape[0] == 0:
+        raise RunError(f"{path}: no data rows")
+    if data.shape[1] != len(header):
+        raise RunError(f"{path}: {data.shape[1]} values per row but {len(header)} header columns")
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def read_metrics(run_dir):
+    """metrics.json as a dict (must be a JSON object)."""
+    path = os.path.join(run_dir, "metrics.json")
+    if not os.path.isfile(path):
+        raise RunError(f"{path}: no such file")
+    try:
+        with open(path) as f:
+            metrics = json.load(f)
+    except json.JSONDecodeError as e:
+        raise RunError(f"{path}: line {e.lineno}: {e.msg}") from e
+    if not isinstance(metrics, dict):
+        raise RunError(f"{path}: expected a JSON object")
+    return metrics
+
+
+def fail(message):
+    print(f"{os.path.basename(sys.argv[0])}: {message}", file=sys.stderr)
+    sys.exit(2)
