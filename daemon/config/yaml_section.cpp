@@ -56,7 +56,9 @@ std::string Section::key_path(const std::string& key) const {
 // Through a const node: a non-const operator[] could insert the key.
 YAML::Node Section::lookup(const std::string& key) const {
   const YAML::Node& n = node_;
-  return n[key];
+  YAML::Node v = n[key];
+  // A missing key yields an invalid ("zombie") node on which most calls throw: replace it.
+  return v.IsDefined() ? v : YAML::Node(YAML::NodeType::Undefined);
 }
 
 bool Section::has(const std::string& key) const {

@@ -68,7 +68,7 @@ Metrics compute_metrics(const std::vector<TraceRow>& tr, const MetricWindows& w,
       peak_vel = std::max(peak_vel, r.payload_vel);
       if (std::isnan(m.rise_time_95_s) && r.payload_vel >= 0.95 * w.speed_mps) m.rise_time_95_s = r.t - w.press_s;
     }
-    if (r.t >= w.tracking_from_s && r.t <= w.tracking_to_s) {
+    if (r.t >= w.tracking_from_s && r.t < w.tracking_to_s) {
       sq += (r.payload_vel - r.w) * (r.payload_vel - r.w);
       ++n_sq;
     }

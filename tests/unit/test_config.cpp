@@ -1,0 +1,164 @@
+// The controller configuration: paper values load, and bad files name file, line and key.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "daemon/config/controller_config.hpp"
+
+namespace {
+
+using antisway::config::ConfigError;
+using antisway::config::ConfigIssue;
+using antisway::config::ControllerConfig;
+using antisway::config::IssueLog;
+using antisway::config::Section;
+
+std::string write_temp(const std::string& text) {
+  char name[] = "/tmp/antisway_config_XXXXXX";
+  const int fd = mkstemp(name);
+  EXPECT_GE(fd, 0);
+  close(fd);
+  std::ofstream(name) << text;
+  return name;
+}
+
+// Loads only the controller sections; top-level unknown keys are errors too.
+std::vector<ConfigIssue> load(const std::string& text, ControllerConfig& out) {
+  const std::string path = write_temp(text);
+  IssueLog log(path);
+  YAML::Node doc = antisway::config::parse_file(log);
+  Section root(log, doc, "");
+  if (log.empty()) {
+    antisway::config::read_controller_config(root, out);
+    root.finish();
+  }
+  std::remove(path.c_str());
+  return log.issues();
+}
+
+TEST(ControllerConfig, PaperFileLoadsTheSectionVValues) {
+  ControllerConfig c = antisway::config::paper_controller_config();
+  IssueLog log(std::string(ANTISWAY_SOURCE_DIR) + "/config/paper.yaml");
+  YAML::Node doc = antisway::config::parse_file(log);
+  Section root(log, doc, "");
+  antisway::config::read_controller_config(root, c);
+  // The scenario sections belong to the scenario loader; consume them here.
+  root.child("plant");
+  root.child("scenario");
+  root.child("sensors");
+  root.finish();
+  ASSERT_TRUE(log.empty()) << log.issues().front().to_string();
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.model.cart_mass_kg, 38.0);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.model.payload_mass_kg, 10.0);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.model.rope_length_m, 1.5);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.model.cart_viscous_friction_ns_per_m, 20.0);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.model.rope_damping_nms_per_rad, 0.1);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.limits.force_max_n, 1000.0);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.limits.cart_velocity_min_mps, -1.2);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.period_s, 0.024);
+  EXPECT_EQ(c.scheme.mpc.prediction_horizon, 30);
+  EXPECT_EQ(c.scheme.mpc.control_horizon, 5);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.weight_sway_rate, 5.0e-4);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.weight_force, 3.0e-6);
+  EXPECT_DOUBLE_EQ(c.reference_speed_mps, 1.0);
+  EXPECT_DOUBLE_EQ(c.scheme.pid.kp, 1800.0);
+  EXPECT_DOUBLE_EQ(c.scheme.pid.ti_s, 0.2778);
+  EXPECT_DOUBLE_EQ(c.scheme.pid.td_s, 0.0056);
+  EXPECT_DOUBLE_EQ(c.scheme.pid.derivative_filter_n, 20.0);
+  EXPECT_DOUBLE_EQ(c.scheme.pid.output_max, 1000.0);  // PID saturation follows the force limit
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.substep_period_s, 0.001);
+  EXPECT_EQ(c.scheme.kind, antisway::control::SchemeKind::kMpcPid);
+}
+
+TEST(ControllerConfig, UnknownKeyIsNamedWithLine) {
+  ControllerConfig c;
+  const auto issues = load("model:\n  cart_mass_kg: 38\n  cart_mas_kg: 40\n", c);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].line, 3);
+  EXPECT_EQ(issues[0].key, "model.cart_mas_kg");
+  EXPECT_NE(issues[0].message.find("unknown key"), std::string::npos);
+  EXPECT_NE(issues[0].to_string().find(":3:"), std::string::npos);
+}
+
+TEST(ControllerConfig, UnknownTopLevelSection) {
+  ControllerConfig c;
+  const auto issues = load("modle:\n  cart_mass_kg: 38\n", c);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key, "modle");
+  EXPECT_EQ(issues[0].line, 1);
+}
+
+TEST(ControllerConfig, WrongTypeIsNamed) {
+  ControllerConfig c;
+  const auto issues = load("mpc:\n  prediction_horizon: thirty\n  control_horizon: 2.5\n", c);
+  ASSERT_EQ(issues.size(), 2u);
+  EXPECT_EQ(issues[0].key, "mpc.prediction_horizon");
+  EXPECT_EQ(issues[0].line, 2);
+  EXPECT_NE(issues[0].message.find("integer"), std::string::npos);
+  EXPECT_EQ(issues[1].key, "mpc.control_horizon");
+  EXPECT_EQ(issues[1].line, 3);
+}
+
+TEST(ControllerConfig, ImpossibleValuesAreAllReportedAtOnce) {
+  ControllerConfig c;
+  const auto issues = load(
+      "model:\n  cart_mass_kg: -5\n  rope_length_m: 0\n"
+      "mpc:\n  prediction_horizon: 4\n  control_horizon: 5\n"
+      "pid:\n  period_s: 0.007\n",
+      c);
+  // negative mass, zero rope, Nc > Np, 24 ms not a multiple of 7 ms
+  ASSERT_EQ(issues.size(), 4u);
+  EXPECT_EQ(issues[0].key, "model.cart_mass_kg");
+  EXPECT_EQ(issues[0].line, 2);
+  EXPECT_EQ(issues[1].key, "model.rope_length_m");
+  EXPECT_EQ(issues[2].key, "mpc.control_horizon");
+  EXPECT_NE(issues[2].message.find("exceeds the prediction horizon"), std::string::npos);
+  EXPECT_EQ(issues[3].key, "mpc.period_s");
+  EXPECT_NE(issues[3].message.find("multiple"), std::string::npos);
+  // the original values stay in place where the new ones were rejected
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.model.cart_mass_kg, 38.0);
+}
+
+TEST(ControllerConfig, UnknownSchemeAndSolver) {
+  ControllerConfig c;
+  const auto issues = load("controller:\n  scheme: lqr\nmpc:\n  solver: qpoases\n", c);
+  ASSERT_EQ(issues.size(), 2u);
+  EXPECT_EQ(issues[0].key, "mpc.solver");
+  EXPECT_EQ(issues[1].key, "controller.scheme");
+  EXPECT_EQ(issues[1].line, 2);
+}
+
+TEST(ControllerConfig, ValuesAreRead) {
+  ControllerConfig c;
+  const auto issues = load(
+      "mpc:\n  solver: ipopt\n  period_s: 0.048\n  control_horizon: 8\n"
+      "controller:\n  scheme: zv-pid\n  velocity_reference: per-substep\n",
+      c);
+  ASSERT_TRUE(issues.empty()) << issues[0].to_string();
+  EXPECT_EQ(c.scheme.mpc.solver, antisway::control::QpSolverKind::kIpopt);
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.period_s, 0.048);
+  EXPECT_EQ(c.scheme.mpc.control_horizon, 8);
+  EXPECT_EQ(c.scheme.kind, antisway::control::SchemeKind::kZvPid);
+  EXPECT_EQ(c.scheme.velocity_reference, antisway::control::VelocityReference::kPerSubstep);
+}
+
+TEST(ControllerConfig, SyntaxErrorHasALine) {
+  const std::string path = write_temp("model:\n  cart_mass_kg: [1, 2\n");
+  IssueLog log(path);
+  antisway::config::parse_file(log);
+  std::remove(path.c_str());
+  ASSERT_EQ(log.issues().size(), 1u);
+  EXPECT_GT(log.issues()[0].line, 0);
+  EXPECT_THROW(log.throw_if_any(), ConfigError);
+}
+
+TEST(ControllerConfig, MissingFileIsNamed) {
+  IssueLog log("/nonexistent/antisway.yaml");
+  antisway::config::parse_file(log);
+  ASSERT_EQ(log.issues().size(), 1u);
+  EXPECT_NE(log.issues()[0].to_string().find("/nonexistent/antisway.yaml"), std::string::npos);
+}
+
+}  // namespace
