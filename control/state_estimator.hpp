@@ -11,16 +11,24 @@ namespace antisway::control {
 struct EstimatorConfig {
   CraneParams model;
   double period_s = 0.001;
-  double cart_position_noise_m = 1e-4;    // measurement std dev
+  double cart_position_noise_m = 1e-4;  // measurement std dev
   double cart_velocity_noise_mps = 5e-3;
   double theta_noise_rad = 2e-3;
-  int theta_delay_steps = 0;              // inclinometer delay in estimator periods
-  double force_noise_n = 50.0;            // process noise: unmodelled force (friction, disturbance)
+  int theta_delay_steps = 0;    // inclinometer delay in estimator periods
+  double force_noise_n = 50.0;  // process noise: unmodelled force (friction, disturbance)
+  // Extension: the unmodelled force is also estimated as a state d (a random walk entering like the
+  // drive force) so that steps such as Coulomb friction reversing are followed without lag in
+  // theta_dot. Its intensity: std dev of the change of d over one second, N/sqrt(s). 0 removes d.
+  double force_drift_n_per_sqrt_s = 3000.0;
+  double theta_accel_noise_rad_s2 = 0.05;  // process noise on theta'' (nonlinearity, damping error)
 };
 
 // Kalman filter on the 1 ms model: measures cart position and velocity (drive) and theta
 // (inclinometer, noisy, quantised, delayed); estimates the full state including theta_dot.
-// No allocation after construction.
+// No allocation after construction. The inclinometer delay is handled by augmenting the state with
+// the last theta_delay_steps values of theta; the gains are the steady-state Kalman gains (with and
+// without the inclinometer), computed at construction by iterating the Riccati equation.
+// Construction throws std::invalid_argument naming a bad field.
 class StateEstimator {
  public:
   explicit StateEstimator(const EstimatorConfig& config);
@@ -30,8 +38,11 @@ class StateEstimator {
   void predict(double force_n);
   // Measurement update. theta_rad is the inclinometer reading as received now (it may describe an
   // older state: theta_delay_steps). theta_valid = false skips the inclinometer.
-  void correct(double cart_position_m, double cart_velocity_mps, double theta_rad, bool theta_valid);
+  void correct(double cart_position_m, double cart_velocity_mps, double theta_rad,
+               bool theta_valid);
   State state() const;
+  // Extension: the estimated unmodelled force on the cart (friction, disturbance, mass error), N.
+  double force_disturbance_n() const;
 
  private:
   struct Impl;

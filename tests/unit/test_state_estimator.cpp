@@ -1,0 +1,242 @@
+// The Kalman estimator on the 1 ms model, run against the nonlinear plant of section V (heavier
+// cart, other viscous friction, 150 N Coulomb stick-slip) through the simulated sensor chain
+// (noisy, quantised, inclinometer 10 ms late). Truth is the plant's own state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <stdexcept>
+
+#include "control/state_estimator.hpp"
+#include "tools/sim/nonlinear_crane.hpp"
+#include "tools/sim/sensors.hpp"
+
+namespace antisway {
+namespace {
+
+constexpr double kPeriod = 1e-3;
+
+sim::PlantParams section_v_plant() {
+  sim::PlantParams p;
+  p.crane.cart_mass_kg = 49.4;
+  p.crane.cart_viscous_friction_ns_per_m = 10.0;
+  p.coulomb_static_n = 150.0;
+  p.coulomb_sliding_n = 150.0;
+  return p;
+}
+
+// The estimator's model is Table I (38 kg, 20 Ns/m): it does not know the plant's mismatch.
+control::EstimatorConfig matched_to(const sim::SensorParams& s) {
+  control::EstimatorConfig c;
+  c.period_s = kPeriod;
+  // A quantiser of step q adds q^2/12 of variance.
+  const auto std_of = [](const sim::SensorChannelParams& ch) {
+    return std::sqrt(ch.noise_std * ch.noise_std + ch.resolution * ch.resolution / 12.0);
+  };
+  c.cart_position_noise_m = std_of(s.cart_position);
+  c.cart_velocity_noise_mps = std_of(s.cart_velocity);
+  c.theta_noise_rad = std_of(s.theta);
+  c.theta_delay_steps = s.theta.delay_samples;
+  return c;
+}
+
+// Pushes back and forth, coasts to a stop (the cart sticks while the load swings), sways, and
+// takes an external 500 N kick the model knows nothing about.
+double drive_force(double t) {
+  if (t < 1.0) return 0.0;
+  if (t < 3.0) return 175.0;
+  if (t < 5.0) return 0.0;
+  if (t < 9.0) return 200.0 * std::sin(2.0 * std::numbers::pi * 0.25 * (t - 5.0));
+  if (t < 12.0) return -40.0;
+  return 0.0;
+}
+double disturbance(double t) { return (t >= 9.5 && t < 9.8) ? 300.0 : 0.0; }
+
+struct Errors {
+  double theta_rms = 0.0, theta_dot_rms = 0.0, cart_vel_rms = 0.0;
+  double theta_max = 0.0, theta_dot_max = 0.0;
+  double raw_theta_rms = 0.0;  // of the delayed inclinometer reading itself
+  double true_theta_max = 0.0, true_theta_dot_rms = 0.0;
+  int samples = 0;
+  void add(const sim::PlantState& s, const control::State& e, double reading) {
+    const double et = e(control::kTheta) - s.theta_rad;
+    const double ew = e(control::kThetaDot) - s.theta_dot_rad_s;
+    const double ev = e(control::kCartVel) - s.cart_vel_mps;
+    theta_rms += et * et;
+    theta_dot_rms += ew * ew;
+    cart_vel_rms += ev * ev;
+    theta_max = std::max(theta_max, std::abs(et));
+    theta_dot_max = std::max(theta_dot_max, std::abs(ew));
+    raw_theta_rms += (reading - s.theta_rad) * (reading - s.theta_rad);
+    true_theta_max = std::max(true_theta_max, std::abs(s.theta_rad));
+    true_theta_dot_rms += s.theta_dot_rad_s * s.theta_dot_rad_s;
+    ++samples;
+  }
+  void finish() {
+    for (double* v :
+         {&theta_rms, &theta_dot_rms, &cart_vel_rms, &raw_theta_rms, &true_theta_dot_rms}) {
+      *v = std::sqrt(*v / samples);
+    }
+  }
+};
+
+struct RunOptions {
+  control::State initial_estimate = control::State::Zero();
+  double outage_from_s = -1.0, outage_to_s = -1.0;  // theta_valid = false in [from, to)
+  double score_from_s = 0.0, score_to_s = 15.0;
+  int estimator_delay_steps = -1;  // -1: the sensors' delay
+};
+
+Errors run(const RunOptions& o, Errors* during_outage = nullptr) {
+  const sim::SensorParams sensor_params;  // the device defaults
+  control::EstimatorConfig config = matched_to(sensor_params);
+  if (o.estimator_delay_steps >= 0) config.theta_delay_steps = o.estimator_delay_steps;
+  control::StateEstimator estimator(config);
+  estimator.reset(o.initial_estimate);
+  sim::NonlinearCrane plant(section_v_plant());
+  plant.reset(sim::PlantState{});
+  sim::CraneSensors sensors(sensor_params);
+  Errors errors;
+  double force = 0.0;
+  for (int k = 1; k <= 15000; ++k) {
+    const double t_start = (k - 1) * kPeriod;
+    force = drive_force(t_start);
+    plant.step(force, disturbance(t_start), kPeriod);
+    const double t = k * kPeriod;
+    const sim::SensorReadings r = sensors.sample(plant.state());
+    const bool valid = !(t >= o.outage_from_s && t < o.outage_to_s);
+    estimator.predict(force);
+    estimator.correct(r.cart_pos_m, r.cart_vel_mps, r.theta_rad, valid);
+    if (t >= o.score_from_s && t < o.score_to_s)
+      errors.add(plant.state(), estimator.state(), r.theta_rad);
+    if (during_outage != nullptr && !valid)
+      during_outage->add(plant.state(), estimator.state(), r.theta_rad);
+  }
+  errors.finish();
+  if (during_outage != nullptr) during_outage->finish();
+  return errors;
+}
+
+TEST(StateEstimator, TracksThetaAndThetaDotOfTheNonlinearPlantWithCoulombFriction) {
+  const Errors e = run(RunOptions{});
+  std::printf(
+      "theta rms %.3g rad (max %.3g), theta_dot rms %.3g rad/s (max %.3g), "
+      "cart vel rms %.3g m/s; raw delayed reading rms %.3g rad; "
+      "true |theta| max %.3g rad, theta_dot rms %.3g rad/s\n",
+      e.theta_rms, e.theta_max, e.theta_dot_rms, e.theta_dot_max, e.cart_vel_rms, e.raw_theta_rms,
+      e.true_theta_max, e.true_theta_dot_rms);
+  ASSERT_GT(e.true_theta_max, 0.15);  // a real test: large swings, many stick-slip transitions
+  // Bounds (measured: theta 7.9e-5 rad, theta_dot 1.3e-3 rad/s, cart velocity 0.9e-3 m/s):
+  // - theta: the reading is off by its 10 ms delay (theta_dot * 0.01 s, RMS 3.8e-3 rad here) plus
+  //   3.5e-4 rad of noise; the estimate must beat even an undelayed single reading (3e-4 rad).
+  // - theta_dot: a finite difference of the readings would have 0.5 rad/s of noise; 5e-3 rad/s is
+  //   1.3 % of the true theta_dot RMS, so a sway-damping controller sees the rate almost exactly.
+  EXPECT_LT(e.theta_rms, 3e-4);
+  EXPECT_LT(e.theta_rms, 0.1 * e.raw_theta_rms);
+  EXPECT_LT(e.theta_dot_rms, 5e-3);
+  EXPECT_LT(e.theta_dot_rms, 0.015 * e.true_theta_dot_rms);
+  EXPECT_LT(e.cart_vel_rms, 1.2e-3);  // no worse than the drive's own 1e-3 m/s reading  // no worse
+                                      // than the drive's own 1e-3 m/s reading
+}
+
+TEST(StateEstimator, ModellingTheInclinometerDelayMatters) {
+  RunOptions ignore_delay;
+  ignore_delay.estimator_delay_steps = 0;  // treats the 10 ms late reading as current
+  const Errors with = run(RunOptions{});
+  const Errors without = run(ignore_delay);
+  std::printf("delay ignored: theta rms %.3g rad, theta_dot rms %.3g rad/s\n", without.theta_rms,
+              without.theta_dot_rms);
+  EXPECT_LT(with.theta_rms, 0.2 * without.theta_rms);          // measured 0.02
+  EXPECT_LT(with.theta_dot_rms, 0.4 * without.theta_dot_rms);  // measured 0.14
+}
+
+TEST(StateEstimator, ConvergesFromAWrongInitialState) {
+  RunOptions o;
+  // 0.5 m, 0.3 m/s, 0.15 rad, -0.4 rad/s off while the plant is at rest; scored from 1 s on.
+  o.initial_estimate = control::State(0.5, 0.3, 0.15, -0.4);
+  o.score_from_s = 1.0;
+  const Errors late = run(o);
+  const Errors reference = run(RunOptions{});
+  std::printf("wrong start, from 1 s: theta rms %.3g rad, theta_dot rms %.3g rad/s\n",
+              late.theta_rms, late.theta_dot_rms);
+  EXPECT_LT(late.theta_rms, 3e-4);
+  EXPECT_LT(late.theta_dot_rms, 5e-3);
+  EXPECT_LT(late.theta_dot_max, 2.0 * reference.theta_dot_max + 0.01);
+}
+
+TEST(StateEstimator, InclinometerOutageDoesNotDiverge) {
+  RunOptions o;
+  o.outage_from_s = 5.0;  // 2 s without the inclinometer while the cart is driven back and forth
+  o.outage_to_s = 7.0;
+  Errors outage;
+  const Errors all = run(o, &outage);
+  o.score_from_s = 8.0;  // recovered one second after the readings return
+  const Errors after = run(o);
+  std::printf(
+      "outage: theta rms %.3g rad (max %.3g), theta_dot rms %.3g rad/s (max %.3g); "
+      "from 8 s: theta rms %.3g, theta_dot rms %.3g\n",
+      outage.theta_rms, outage.theta_max, outage.theta_dot_rms, outage.theta_dot_max,
+      after.theta_rms, after.theta_dot_rms);
+  // From the drive alone theta is seen only through the cart's acceleration (with the unknown
+  // friction in it): bounded, a fraction of the swing, not a divergence.
+  // Measured: max 2.8e-3 rad and 8.6e-3 rad/s against a 0.15 rad swing.
+  EXPECT_LT(outage.theta_max, 0.01);
+  EXPECT_LT(outage.theta_dot_max, 0.03);
+  EXPECT_LT(after.theta_rms, 3e-4);
+  EXPECT_LT(after.theta_dot_rms, 5e-3);
+  EXPECT_TRUE(std::isfinite(all.theta_rms));
+}
+
+TEST(StateEstimator, FollowsAConstantSwingWithoutMotionExactly) {
+  // Linear case, no noise, model = plant: a free swing is estimated with no steady error.
+  control::EstimatorConfig c;
+  c.theta_delay_steps = 10;
+  control::StateEstimator est(c);
+  sim::PlantParams p;  // Table I, no Coulomb
+  sim::NonlinearCrane plant(p);
+  sim::PlantState s;
+  s.theta_rad = 0.002;
+  s.stuck = false;
+  plant.reset(s);
+  double history[11] = {};
+  for (double& h : history) h = 0.002;
+  for (int k = 0; k < 20000; ++k) {
+    plant.step(0.0, 0.0, kPeriod);
+    for (int i = 0; i < 10; ++i) history[i] = history[i + 1];
+    history[10] = plant.state().theta_rad;
+    est.predict(0.0);
+    est.correct(plant.state().cart_pos_m, plant.state().cart_vel_mps, history[0], true);
+  }
+  EXPECT_NEAR(est.state()(control::kTheta), plant.state().theta_rad, 2e-5);
+  EXPECT_NEAR(est.state()(control::kThetaDot), plant.state().theta_dot_rad_s, 5e-5);
+}
+
+TEST(StateEstimator, RejectsBadConfiguration) {
+  const auto bad = [](auto edit) {
+    control::EstimatorConfig c;
+    edit(c);
+    return c;
+  };
+  EXPECT_THROW(control::StateEstimator(bad([](auto& c) { c.period_s = 0.0; })),
+               std::invalid_argument);
+  EXPECT_THROW(control::StateEstimator(bad([](auto& c) { c.theta_noise_rad = 0.0; })),
+               std::invalid_argument);
+  EXPECT_THROW(control::StateEstimator(bad([](auto& c) { c.theta_delay_steps = -1; })),
+               std::invalid_argument);
+  EXPECT_THROW(control::StateEstimator(bad([](auto& c) { c.force_noise_n = -1.0; })),
+               std::invalid_argument);
+  EXPECT_THROW(control::StateEstimator(bad([](auto& c) { c.model.cart_mass_kg = -1.0; })),
+               std::invalid_argument);
+}
+
+TEST(StateEstimator, NonFiniteReadingsDoNotPoisonTheState) {
+  control::StateEstimator est{control::EstimatorConfig{}};
+  est.predict(std::nan(""));
+  est.correct(std::nan(""), 0.0, 0.0, true);
+  est.correct(0.0, 0.0, std::nan(""), true);
+  EXPECT_TRUE(est.state().allFinite());
+}
+
+}  // namespace
+}  // namespace antisway
