@@ -1,0 +1,89 @@
+#include "control/mpc_condenser.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace antisway::control {
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("MPC condenser: " + what);
+}
+
+}  // namespace
+
+MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
+                           const Limits& limits) {
+  const int np = ocp.prediction_horizon;
+  const int nc = ocp.control_horizon;
+  require(np >= 1, "prediction_horizon must be >= 1, got " + std::to_string(np));
+  require(nc >= 1 && nc <= np,
+          "control_horizon must be in [1, prediction_horizon], got " + std::to_string(nc));
+  require(std::isfinite(ocp.weight_sway_rate) && ocp.weight_sway_rate >= 0.0,
+          "weight_sway_rate must be finite and >= 0");
+  require(std::isfinite(ocp.weight_force) && ocp.weight_force > 0.0,
+          "weight_force must be finite and > 0 (it keeps the QP strictly convex)");
+  require(!std::isnan(limits.force_min_n) && !std::isnan(limits.force_max_n) &&
+              limits.force_min_n < limits.force_max_n,
+          "force limits must satisfy force_min_n < force_max_n");
+  require(!std::isnan(limits.cart_velocity_min_mps) && !std::isnan(limits.cart_velocity_max_mps) &&
+              limits.cart_velocity_min_mps < limits.cart_velocity_max_mps,
+          "velocity limits must satisfy cart_velocity_min_mps < cart_velocity_max_mps");
+  require(model.Ad.allFinite() && model.Bd.allFinite() && model.C.allFinite(),
+          "discrete model is not finite");
+
+  // Row i-1 of the prediction matrices: x(k+i) = Phi_i x(k) + Gamma_i U (U in N).
+  // Gamma_i = Ad Gamma_{i-1} + Bd e_{min(i-1, Nc-1)}' : the input at step i-1 is held after Nc.
+  const Eigen::RowVector4d thd = Eigen::RowVector4d::Unit(kThetaDot);
+  const Eigen::RowVector4d xd = Eigen::RowVector4d::Unit(kCartVel);
+  Eigen::MatrixXd sy(np, nc), st(np, nc), sv(np, nc);
+  Eigen::Matrix<double, Eigen::Dynamic, 4> py(np, 4), pt(np, 4), pv(np, 4);
+  Eigen::Matrix4d phi = Eigen::Matrix4d::Identity();
+  Eigen::Matrix<double, 4, Eigen::Dynamic> gamma =
+      Eigen::Matrix<double, 4, Eigen::Dynamic>::Zero(4, nc);
+  for (int i = 1; i <= np; ++i) {
+    gamma = model.Ad * gamma;
+    gamma.col(std::min(i - 1, nc - 1)) += model.Bd;
+    phi = model.Ad * phi;
+    sy.row(i - 1) = model.C * gamma;
+    st.row(i - 1) = thd * gamma;
+    sv.row(i - 1) = xd * gamma;
+    py.row(i - 1) = model.C * phi;
+    pt.row(i - 1) = thd * phi;
+    pv.row(i - 1) = xd * phi;
+  }
+
+  // Cost (7) in U [N]:  U'(Sy'Sy + l1 St'St + lu I)U + 2U'(Sy'Py x - Sy'1 w + l1 St'Pt x) + const,
+  // i.e. 1/2 U'H_N U + g_N'U with H_N = 2(...). With U = s z and the cost divided by c:
+  // H = s^2 H_N / c, g = s g_N / c.
+  const double s = kForceScaleN;
+  const double l1 = ocp.weight_sway_rate;
+  Eigen::MatrixXd h_n = 2.0 * (sy.transpose() * sy + l1 * st.transpose() * st);
+  h_n.diagonal().array() += 2.0 * ocp.weight_force;
+  const Eigen::MatrixXd h_z = s * s * h_n;
+  cost_scale_ = h_z.diagonal().maxCoeff();
+  require(std::isfinite(cost_scale_) && cost_scale_ > 0.0, "condensed Hessian is degenerate");
+
+  structure_.H = h_z / cost_scale_;
+  structure_.H = 0.5 * (structure_.H + structure_.H.transpose()).eval();  // exact symmetry
+  structure_.G = s * sv;
+  structure_.lb = Eigen::VectorXd::Constant(nc, limits.force_min_n / s);
+  structure_.ub = Eigen::VectorXd::Constant(nc, limits.force_max_n / s);
+  g_from_state_ = (2.0 * s / cost_scale_) * (sy.transpose() * py + l1 * st.transpose() * pt);
+  g_from_reference_ = (-2.0 * s / cost_scale_) * sy.transpose() * Eigen::VectorXd::Ones(np);
+  velocity_from_state_ = pv;
+  velocity_min_mps_ = limits.cart_velocity_min_mps;
+  velocity_max_mps_ = limits.cart_velocity_max_mps;
+}
+
+void MpcCondenser::update(const State& x, double reference_mps, Eigen::VectorXd& g,
+                          Eigen::VectorXd& lbA, Eigen::VectorXd& ubA) const {
+  g.noalias() = g_from_state_ * x;
+  g.noalias() += reference_mps * g_from_reference_;
+  ubA.noalias() = -velocity_from_state_ * x;  // -Pv x, shared by both bounds
+  lbA = ubA.array() + velocity_min_mps_;
+  ubA.array() += velocity_max_mps_;
+}
+
+}  // namespace antisway::control

@@ -1,0 +1,59 @@
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "control/crane_model.hpp"
+#include "control/crane_params.hpp"
+#include "control/qp_solver.hpp"
+
+namespace antisway::control {
+
+// What the OCP (7)-(9) depends on apart from the state and the reference.
+struct OcpSettings {
+  int prediction_horizon = 30;       // N_P
+  int control_horizon = 5;           // N_C
+  double weight_sway_rate = 5.0e-4;  // lambda_1
+  double weight_force = 3.0e-6;      // lambda_u
+};
+
+// Condenses the OCP (7)-(9) into the dense QP
+//   min 1/2 z'Hz + g'z  s.t.  lb <= z <= ub,  lbA <= G z <= ubA
+// once per parameter set. The decision variable is the force sequence in kN,
+// z_i = u(k+i-1) / force_scale_n (i = 1..N_C), inputs after N_C hold z_{N_C}. Forces of
+// about 1e3 N thus become O(1), the same order as the cart velocities of the general rows,
+// which keeps the solvers' absolute tolerances meaningful. The cost is divided by a constant
+// so that the largest diagonal entry of H is 1 (the minimiser does not change).
+//
+// Per step only g(x, w) = Fx x + fw w and the velocity bounds
+// lbA = v_min - Pv x, ubA = v_max - Pv x change; G z is the forced part of the predicted cart
+// velocities at k+1..k+N_P.
+class MpcCondenser {
+ public:
+  static constexpr double kForceScaleN = 1000.0;
+
+  // Throws std::invalid_argument naming the bad setting.
+  MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp, const Limits& limits);
+
+  const QpStructure& structure() const { return structure_; }
+  int num_variables() const { return static_cast<int>(structure_.H.rows()); }
+  int num_general_constraints() const { return static_cast<int>(structure_.G.rows()); }
+  double force_scale_n() const { return kForceScaleN; }
+  // Multiply the QP cost by this to get cost (7) up to a constant.
+  double cost_scale() const { return cost_scale_; }
+
+  // Fills the per-step data. The vectors must already have the right sizes
+  // (num_variables(), num_general_constraints()): then nothing is allocated.
+  void update(const State& x, double reference_mps, Eigen::VectorXd& g, Eigen::VectorXd& lbA,
+              Eigen::VectorXd& ubA) const;
+
+ private:
+  QpStructure structure_;
+  Eigen::Matrix<double, Eigen::Dynamic, 4> g_from_state_;         // Fx
+  Eigen::VectorXd g_from_reference_;                              // fw
+  Eigen::Matrix<double, Eigen::Dynamic, 4> velocity_from_state_;  // Pv: free cart velocity
+  double velocity_min_mps_ = 0.0;
+  double velocity_max_mps_ = 0.0;
+  double cost_scale_ = 1.0;
+};
+
+}  // namespace antisway::control
