@@ -1,0 +1,161 @@
+#include "drivers/devices/operator_inputs.hpp"
+
+#include <gpiod.h>
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace antisway::drivers {
+
+Debouncer::Debouncer(unsigned samples) : samples_(samples) {
+  if (samples == 0) throw std::invalid_argument("debounce: samples must be at least 1");
+}
+
+bool Debouncer::update(bool level) {
+  if (level == state_) {
+    run_ = 0;
+  } else if (++run_ >= samples_) {
+    state_ = level;
+    run_ = 0;
+  }
+  return state_;
+}
+
+void Debouncer::reset(bool state) {
+  state_ = state;
+  run_ = 0;
+}
+
+ButtonDecoder::ButtonDecoder(unsigned debounce_samples, bool active_low)
+    : forward_(debounce_samples), backward_(debounce_samples), active_low_(active_low) {}
+
+ButtonState ButtonDecoder::update(bool forward_level, bool backward_level) {
+  forward_.update(forward_level != active_low_);
+  backward_.update(backward_level != active_low_);
+  return state();
+}
+
+void ButtonDecoder::reset() {
+  forward_.reset();
+  backward_.reset();
+}
+
+const char* to_string(InputHealth health) {
+  switch (health) {
+    case InputHealth::kOk:
+      return "ok";
+    case InputHealth::kNoData:
+      return "no input sample yet";
+    case InputHealth::kStale:
+      return "inputs stale";
+    case InputHealth::kReadError:
+      return "input read error";
+  }
+  return "unknown input health";
+}
+
+namespace {
+const Cia401InputsConfig& checked(const Cia401InputsConfig& c) {
+  if (!canopen::is_valid_node_id(c.node)) {
+    throw std::invalid_argument("CiA 401 inputs: node id " + std::to_string(c.node) +
+                                " is outside 1..127");
+  }
+  if (c.forward_bit > 63 || c.backward_bit > 63) {
+    throw std::invalid_argument("CiA 401 inputs: button bit numbers must be 0..63, got forward " +
+                                std::to_string(c.forward_bit) + ", backward " +
+                                std::to_string(c.backward_bit));
+  }
+  if (c.forward_bit == c.backward_bit) {
+    throw std::invalid_argument("CiA 401 inputs: forward and backward use the same bit " +
+                                std::to_string(c.forward_bit));
+  }
+  return c;
+}
+
+bool bit_of(const CanFrame& f, unsigned bit) { return (f.data[bit / 8] >> (bit % 8)) & 1u; }
+}  // namespace
+
+Cia401Inputs::Cia401Inputs(const Cia401InputsConfig& config)
+    : config_(checked(config)),
+      cob_id_(config.tpdo1_cob_id ? config.tpdo1_cob_id : canopen::tpdo_cob_id(1, config.node)),
+      decoder_(config.debounce_samples, config.active_low) {}
+
+InputFrameStatus Cia401Inputs::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
+  if (frame.extended || frame.id != cob_id_) return InputFrameStatus::kNotForThisDevice;
+  const unsigned needed_bytes =
+      (config_.forward_bit > config_.backward_bit ? config_.forward_bit : config_.backward_bit) /
+          8 +
+      1;
+  if (frame.rtr || frame.len < needed_bytes || frame.len > 8) {
+    ++malformed_frames_;
+    return InputFrameStatus::kMalformed;
+  }
+  if (health_ != InputHealth::kOk) decoder_.reset();  // a press after a gap is debounced anew
+  decoder_.update(bit_of(frame, config_.forward_bit), bit_of(frame, config_.backward_bit));
+  have_sample_ = true;
+  last_sample_ns_ = frame.timestamp_ns ? frame.timestamp_ns : now_ns;
+  health_ = InputHealth::kOk;
+  return InputFrameStatus::kSample;
+}
+
+ButtonState Cia401Inputs::update(std::uint64_t now_ns) {
+  if (!have_sample_) {
+    health_ = InputHealth::kNoData;
+    return {};
+  }
+  if (config_.stale_after_ns != 0 && now_ns > last_sample_ns_ &&
+      now_ns - last_sample_ns_ > config_.stale_after_ns) {
+    health_ = InputHealth::kStale;
+    return {};
+  }
+  health_ = InputHealth::kOk;
+  return decoder_.state();
+}
+
+GpioInputs::GpioInputs(const GpioInputsConfig& config)
+    : config_(config), decoder_(config.debounce_samples, config.active_low) {
+  if (config.forward_line == config.backward_line) {
+    throw std::invalid_argument("GPIO inputs: forward and backward use the same line " +
+                                std::to_string(config.forward_line) + " of chip '" + config.chip +
+                                "'");
+  }
+  chip_ = gpiod_chip_open_by_name(config.chip.c_str());
+  if (chip_ == nullptr) {
+    throw std::runtime_error("GPIO inputs: cannot open chip '" + config.chip +
+                             "': " + std::strerror(errno));
+  }
+  auto request = [&](unsigned offset, const char* what) {
+    gpiod_line* line = gpiod_chip_get_line(chip_, offset);
+    if (line == nullptr || gpiod_line_request_input(line, config_.consumer.c_str()) != 0) {
+      const std::string err = std::strerror(errno);
+      gpiod_chip_close(chip_);  // releases lines already requested
+      chip_ = nullptr;
+      throw std::runtime_error("GPIO inputs: cannot request " + std::string(what) + " line " +
+                               std::to_string(offset) + " of chip '" + config_.chip +
+                               "' as input: " + err);
+    }
+    return line;
+  };
+  forward_ = request(config.forward_line, "forward button");
+  backward_ = request(config.backward_line, "backward button");
+}
+
+GpioInputs::~GpioInputs() {
+  if (chip_ != nullptr) gpiod_chip_close(chip_);
+}
+
+ButtonState GpioInputs::update(std::uint64_t /*now_ns*/) {
+  const int f = gpiod_line_get_value(forward_);
+  const int b = gpiod_line_get_value(backward_);
+  if (f < 0 || b < 0) {
+    ++read_errors_;
+    health_ = InputHealth::kReadError;
+    decoder_.reset();
+    return {};
+  }
+  health_ = InputHealth::kOk;
+  return decoder_.update(f != 0, b != 0);
+}
+
+}  // namespace antisway::drivers

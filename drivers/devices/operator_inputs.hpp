@@ -1,0 +1,142 @@
+#pragma once
+// The operator's two buttons (forward, backward), from a CiA 401 I/O module's digital inputs
+// (TPDO1, 0x6000 sub 1..) or from GPIO lines through libgpiod (v1 API). Both share the pure
+// part: active-low inversion, debounce over N samples, and "both at once reads as none" (the
+// paper's reference (6): forward -> +alpha, backward -> -alpha, neither or both -> 0).
+
+#include <cstdint>
+#include <string>
+
+#include "drivers/can/can_frame.hpp"
+#include "drivers/canopen/cob_id.hpp"
+
+struct gpiod_chip;
+struct gpiod_line;
+
+namespace antisway::drivers {
+
+struct ButtonState {
+  bool forward = false;
+  bool backward = false;
+  bool operator==(const ButtonState&) const = default;
+};
+
+// +1 forward, -1 backward, 0 neither (a combined state never has both).
+constexpr int direction(ButtonState b) { return b.forward ? 1 : (b.backward ? -1 : 0); }
+
+// Both pressed at once means neither.
+constexpr ButtonState combine_buttons(bool forward, bool backward) {
+  return (forward && backward) ? ButtonState{} : ButtonState{forward, backward};
+}
+
+// One input: the output changes only after `samples` consecutive samples agree on the new level
+// (samples = 1: no debounce). Starts released.
+class Debouncer {
+ public:
+  // Throws std::invalid_argument for 0 samples.
+  explicit Debouncer(unsigned samples = 1);
+  bool update(bool level);
+  bool state() const { return state_; }
+  void reset(bool state = false);
+
+ private:
+  unsigned samples_;
+  unsigned run_ = 0;  // consecutive samples differing from state_
+  bool state_ = false;
+};
+
+// Raw line levels -> debounced, combined buttons.
+class ButtonDecoder {
+ public:
+  ButtonDecoder(unsigned debounce_samples, bool active_low);
+  ButtonState update(bool forward_level, bool backward_level);
+  ButtonState state() const { return combine_buttons(forward_.state(), backward_.state()); }
+  void reset();
+
+ private:
+  Debouncer forward_, backward_;
+  bool active_low_;
+};
+
+enum class InputHealth : std::uint8_t { kOk, kNoData, kStale, kReadError };
+const char* to_string(InputHealth health);
+
+class OperatorInputs {
+ public:
+  virtual ~OperatorInputs() = default;
+  // The buttons as of now_ns; released whenever health() is not kOk. GPIO samples its lines
+  // here (one sample per call); the CiA 401 module samples on each received PDO.
+  virtual ButtonState update(std::uint64_t now_ns) = 0;
+  virtual InputHealth health() const = 0;
+};
+
+struct Cia401InputsConfig {
+  canopen::NodeId node = 3;
+  std::uint32_t tpdo1_cob_id = 0;  // 0 = 0x180 + node
+  // Bit numbers in the PDO payload: bit n is bit n % 8 of byte n / 8 (byte 0 = 0x6000 sub 1).
+  unsigned forward_bit = 0;
+  unsigned backward_bit = 1;
+  bool active_low = false;
+  unsigned debounce_samples = 3;
+  // Buttons read released when no PDO came for this long (0 = never stale).
+  std::uint64_t stale_after_ns = 100'000'000;
+};
+
+enum class InputFrameStatus : std::uint8_t { kNotForThisDevice, kSample, kMalformed };
+
+class Cia401Inputs final : public OperatorInputs {
+ public:
+  // Throws std::invalid_argument for a bad node id, bits above 63, equal bits or 0 samples.
+  explicit Cia401Inputs(const Cia401InputsConfig& config);
+
+  // Each PDO of the module is one debounce sample; time is frame.timestamp_ns or else now_ns.
+  InputFrameStatus on_frame(const CanFrame& frame, std::uint64_t now_ns);
+  ButtonState update(std::uint64_t now_ns) override;
+  InputHealth health() const override { return health_; }
+
+  std::uint32_t tpdo1_cob_id() const { return cob_id_; }
+  std::uint64_t malformed_frames() const { return malformed_frames_; }
+
+ private:
+  Cia401InputsConfig config_;
+  std::uint32_t cob_id_;
+  ButtonDecoder decoder_;
+  bool have_sample_ = false;
+  std::uint64_t last_sample_ns_ = 0;
+  InputHealth health_ = InputHealth::kNoData;
+  std::uint64_t malformed_frames_ = 0;
+};
+
+struct GpioInputsConfig {
+  std::string chip = "gpiochip0";  // name as gpiod_chip_open_by_name takes it
+  unsigned forward_line = 0;
+  unsigned backward_line = 1;
+  bool active_low = true;  // buttons to ground with pull-ups are the usual wiring
+  unsigned debounce_samples = 5;
+  std::string consumer = "antisway";
+};
+
+class GpioInputs final : public OperatorInputs {
+ public:
+  // Opens the chip and requests both lines as inputs. Throws std::runtime_error naming the chip,
+  // the line and the system error when that fails.
+  explicit GpioInputs(const GpioInputsConfig& config);
+  ~GpioInputs() override;
+  GpioInputs(const GpioInputs&) = delete;
+  GpioInputs& operator=(const GpioInputs&) = delete;
+
+  ButtonState update(std::uint64_t now_ns) override;
+  InputHealth health() const override { return health_; }
+  std::uint64_t read_errors() const { return read_errors_; }
+
+ private:
+  GpioInputsConfig config_;
+  ButtonDecoder decoder_;
+  gpiod_chip* chip_ = nullptr;
+  gpiod_line* forward_ = nullptr;
+  gpiod_line* backward_ = nullptr;
+  InputHealth health_ = InputHealth::kNoData;
+  std::uint64_t read_errors_ = 0;
+};
+
+}  // namespace antisway::drivers
