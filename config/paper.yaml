@@ -39,12 +39,14 @@ controller:
   scheme: mpc-pid                       # mpc-pid | mpc | zv-pid | pid
   velocity_reference: per-period        # per-period (the paper) | per-substep
 
-estimator:                              # Kalman filter (used with crane-scenario --estimator)
-  cart_position_noise_m: 1.0e-4
-  cart_velocity_noise_mps: 5.0e-3
-  theta_noise_rad: 2.0e-3
-  theta_delay_steps: 10
-  force_noise_n: 50.0
+estimator:                              # Kalman filter (crane-scenario --estimator), matched to sensors:
+  cart_position_noise_m: 3.0e-6         #   sqrt(noise^2 + resolution^2 / 12) of each channel
+  cart_velocity_noise_mps: 1.0e-3
+  theta_noise_rad: 3.6e-4
+  theta_delay_steps: 10                 #   the inclinometer's delay in PID periods
+  force_noise_n: 50.0                   # unmodelled force (friction, disturbance), N
+  force_drift_n_per_sqrt_s: 3000.0      # random walk of the estimated unmodelled force
+  theta_accel_noise_rad_s2: 0.05        # process noise on the sway acceleration
 
 plant:                                  # the simulated crane: Table I except these mismatches
   cart_mass_kg: 49.4                    # m_C_R
@@ -55,7 +57,13 @@ plant:                                  # the simulated crane: Table I except th
   coulomb_static_n: 150.0               # C_0, break-away
   coulomb_sliding_n: 150.0              # C_0, sliding
 
+sensors:                                # the simulated sensors (noise std, resolution, delay)
+  cart_position: {noise_std: 0.0, resolution: 1.0e-5, delay_samples: 0}        # encoder, m
+  cart_velocity: {noise_std: 1.0e-3, resolution: 0.0, delay_samples: 0}        # drive, m/s
+  theta: {noise_std: 3.49e-4, resolution: 1.745e-4, delay_samples: 10}         # inclinometer, rad
+
 scenario:
+  seed: 1                               # of the sensor noise
   duration_s: 15.0
   buttons:
     - {direction: forward, press_s: 1.0, release_s: 6.0}

@@ -1,0 +1,108 @@
+#include "control/controller_scheme.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "control/pendulum_mode.hpp"
+#include "control/zv_shaper.hpp"
+
+namespace antisway::control {
+
+namespace {
+
+constexpr double kNoReference = std::numeric_limits<double>::quiet_NaN();
+
+double clamp_force(double f, const Limits& l) { return std::clamp(f, l.force_min_n, l.force_max_n); }
+
+class MpcScheme final : public ControllerScheme {
+ public:
+  explicit MpcScheme(const SchemeConfig& c) : mpc_(c.mpc) {}
+  SchemeKind kind() const override { return SchemeKind::kMpc; }
+  bool uses_mpc() const override { return true; }
+  SolveStatus plan(const State& x, double w, MpcPlan& out) override { return mpc_.step(x, w, out); }
+  TickOutput tick(const State&, double, const MpcPlan& plan, int) override {
+    const double f = clamp_force(plan.force_n, mpc_.config().limits);
+    return {f, f, kNoReference};
+  }
+  void reset(const State&) override { mpc_.reset(); }
+
+ private:
+  Mpc mpc_;
+};
+
+class MpcPidScheme final : public ControllerScheme {
+ public:
+  explicit MpcPidScheme(const SchemeConfig& c)
+      : mpc_(c.mpc), pid_(c.pid), velocity_reference_(c.velocity_reference) {}
+  SchemeKind kind() const override { return SchemeKind::kMpcPid; }
+  bool uses_mpc() const override { return true; }
+  SolveStatus plan(const State& x, double w, MpcPlan& out) override { return mpc_.step(x, w, out); }
+  TickOutput tick(const State& x, double, const MpcPlan& plan, int substep) override {
+    double v_ref = plan.cart_velocity_next_mps;
+    if (velocity_reference_ == VelocityReference::kPerSubstep && plan.substeps > 0) {
+      v_ref = plan.substep_cart_velocity_mps[std::clamp(substep, 0, plan.substeps - 1)];
+    }
+    const double f = pid_.update(v_ref, x[kCartVel], plan.force_n);
+    return {f, plan.force_n, v_ref};
+  }
+  void reset(const State& x) override {
+    mpc_.reset();
+    pid_.reset(x[kCartVel], x[kCartVel]);
+  }
+
+ private:
+  Mpc mpc_;
+  Pid pid_;
+  VelocityReference velocity_reference_;
+};
+
+class PidScheme final : public ControllerScheme {
+ public:
+  explicit PidScheme(const SchemeConfig& c, bool shaped)
+      : pid_(c.pid), shaped_(shaped), shaper_(make_shaper(c)) {}
+  SchemeKind kind() const override { return shaped_ ? SchemeKind::kZvPid : SchemeKind::kPid; }
+  bool uses_mpc() const override { return false; }
+  SolveStatus plan(const State&, double, MpcPlan& out) override {
+    out = MpcPlan{};
+    return SolveStatus::kNotSolved;
+  }
+  TickOutput tick(const State& x, double w, const MpcPlan&, int) override {
+    const double v_ref = shaped_ ? shaper_.update(w) : w;
+    return {pid_.update(v_ref, x[kCartVel]), 0.0, v_ref};
+  }
+  void reset(const State& x) override {
+    shaper_.reset(0.0);
+    pid_.reset(0.0, x[kCartVel]);
+  }
+
+ private:
+  static ZvShaper make_shaper(const SchemeConfig& c) {
+    const PendulumMode m = pendulum_mode(c.mpc.model);
+    return ZvShaper(m.natural_frequency_rad_s, m.damping_ratio, c.pid.period_s);
+  }
+  Pid pid_;
+  bool shaped_;
+  ZvShaper shaper_;
+};
+
+}  // namespace
+
+std::unique_ptr<ControllerScheme> make_scheme(const SchemeConfig& c) {
+  if (c.kind == SchemeKind::kMpc || c.kind == SchemeKind::kMpcPid) {
+    const double ratio = c.mpc.period_s / c.pid.period_s;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
+      throw std::invalid_argument("the MPC period must be a whole multiple of the PID period");
+    }
+  }
+  switch (c.kind) {
+    case SchemeKind::kMpc: return std::make_unique<MpcScheme>(c);
+    case SchemeKind::kMpcPid: return std::make_unique<MpcPidScheme>(c);
+    case SchemeKind::kZvPid: return std::make_unique<PidScheme>(c, true);
+    case SchemeKind::kPid: return std::make_unique<PidScheme>(c, false);
+  }
+  throw std::invalid_argument("unknown controller scheme");
+}
+
+}  // namespace antisway::control

@@ -1,0 +1,89 @@
+#include "tools/scenario/scenario_runner.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "control/operator_reference.hpp"
+#include "control/state_estimator.hpp"
+#include "tools/sim/nonlinear_crane.hpp"
+#include "tools/sim/sensors.hpp"
+
+namespace antisway::scenario {
+
+MetricWindows windows_for(const ScenarioFile& f) {
+  MetricWindows w;
+  const ScenarioConfig& s = f.scenario;
+  w.speed_mps = f.controller.reference_speed_mps;
+  if (!s.buttons.empty()) {
+    w.press_s = s.buttons.front().press_s;
+    w.release_s = s.buttons.front().release_s;
+  }
+  if (!s.disturbances.empty()) w.disturbance_s = s.disturbances.front().start_s;
+  w.tracking_from_s = w.press_s + 1.0;
+  w.tracking_to_s = w.release_s;
+  w.residual_from_s = w.release_s + 1.0;
+  w.residual_to_s = w.disturbance_s;
+  w.disturbance_residual_from_s = w.disturbance_s + 3.0;
+  w.disturbance_residual_to_s = s.duration_s;
+  return w;
+}
+
+namespace {
+
+control::State to_state(const sim::PlantState& p) {
+  return control::State(p.cart_pos_m, p.cart_vel_mps, p.theta_rad, p.theta_dot_rad_s);
+}
+
+}  // namespace
+
+RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
+  control::SchemeConfig scheme_config = f.controller.scheme;
+  scheme_config.kind = options.scheme;
+  auto scheme = control::make_scheme(scheme_config);
+
+  const double dt = scheme_config.pid.period_s;
+  const long steps = std::lround(f.scenario.duration_s / dt);
+  const long per_plan = std::lround(scheme_config.mpc.period_s / dt);
+
+  sim::NonlinearCrane plant(f.scenario.plant);
+  plant.reset(sim::PlantState{});
+  sim::CraneSensors sensors(f.scenario.sensors);
+  control::StateEstimator estimator(f.controller.estimator);
+  estimator.reset(to_state(plant.state()));
+
+  RunResult r;
+  r.trace.reserve(static_cast<std::size_t>(steps));
+  control::MpcPlan plan;
+  int substep = 0;
+  scheme->reset(to_state(plant.state()));
+  for (long k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const double w = control::operator_reference(f.scenario.forward_pressed(t), f.scenario.backward_pressed(t),
+                                                 f.controller.reference_speed_mps);
+    const control::State truth = to_state(plant.state());
+    const control::State x = options.use_estimator ? estimator.state() : truth;
+    if (scheme->uses_mpc() && k % per_plan == 0) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const control::SolveStatus status = scheme->plan(x, w, plan);
+      const auto t1 = std::chrono::steady_clock::now();
+      r.solve_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      r.solve_iterations.push_back(plan.iterations);
+      if (status != control::SolveStatus::kOptimal) ++r.solve_failures;
+      substep = 0;
+    }
+    const control::TickOutput out = scheme->tick(x, w, plan, substep++);
+    const double d = f.scenario.disturbance_n(t);
+    r.trace.push_back(TraceRow{t, w, plant.payload_velocity_mps(), truth[0], truth[1], truth[2], truth[3],
+                               out.force_n, out.force_ff_n, d});
+    plant.step(out.force_n, d, dt);
+    if (options.use_estimator) {
+      const sim::SensorReadings m = sensors.sample(plant.state());
+      estimator.predict(out.force_n);
+      estimator.correct(m.cart_pos_m, m.cart_vel_mps, m.theta_rad, true);
+    }
+  }
+  r.metrics = compute_metrics(r.trace, windows_for(f), r.solve_us);
+  return r;
+}
+
+}  // namespace antisway::scenario
