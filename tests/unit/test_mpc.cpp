@@ -1,0 +1,313 @@
+// The MPC against an independent formulation of the OCP (7)-(9): prediction matrices built here
+// by simulating the discrete model step by step, cost assembled in newtons, optimality checked
+// by the closed form (unconstrained) or the KKT conditions (kkt_check.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "control/crane_model.hpp"
+#include "control/mpc.hpp"
+#include "kkt_check.hpp"
+
+namespace antisway::control {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+// Predicted payload velocity y, sway rate and cart velocity at k+1..k+Np as free response plus
+// S * U (U in N, inputs after Nc held).
+struct Prediction {
+  VectorXd y, sway_rate, cart_vel;
+  MatrixXd Sy, St, Sv;
+};
+
+void simulate(const DiscreteModel& m, const State& x0, const VectorXd& u, int np, VectorXd& y,
+              VectorXd& sway_rate, VectorXd& cart_vel) {
+  State x = x0;
+  y.resize(np);
+  sway_rate.resize(np);
+  cart_vel.resize(np);
+  for (int i = 0; i < np; ++i) {
+    x = m.Ad * x + m.Bd * u[std::min<Eigen::Index>(i, u.size() - 1)];
+    y[i] = m.C * x;
+    sway_rate[i] = x[kThetaDot];
+    cart_vel[i] = x[kCartVel];
+  }
+}
+
+Prediction predict(const MpcConfig& c, const State& x) {
+  const DiscreteModel m = discretize_zoh(continuous_model(c.model), c.period_s);
+  const int np = c.prediction_horizon, nc = c.control_horizon;
+  Prediction p;
+  simulate(m, x, VectorXd::Zero(nc), np, p.y, p.sway_rate, p.cart_vel);
+  p.Sy.resize(np, nc);
+  p.St.resize(np, nc);
+  p.Sv.resize(np, nc);
+  for (int j = 0; j < nc; ++j) {
+    VectorXd y, t, v;
+    simulate(m, State::Zero(), VectorXd::Unit(nc, j), np, y, t, v);
+    p.Sy.col(j) = y;
+    p.St.col(j) = t;
+    p.Sv.col(j) = v;
+  }
+  return p;
+}
+
+// Cost (7) = 1/2 U'HU + g'U + const, in newtons.
+struct NewtonQp {
+  MatrixXd H, G;
+  VectorXd g, lb, ub, lbA, ubA;
+};
+
+NewtonQp newton_qp(const MpcConfig& c, const State& x, double w) {
+  const Prediction p = predict(c, x);
+  const int nc = c.control_horizon;
+  NewtonQp q;
+  q.H = 2.0 * (p.Sy.transpose() * p.Sy + c.weight_sway_rate * p.St.transpose() * p.St +
+               c.weight_force * MatrixXd::Identity(nc, nc));
+  q.g = 2.0 * p.Sy.transpose() * (p.y.array() - w).matrix() +
+        2.0 * c.weight_sway_rate * p.St.transpose() * p.sway_rate;
+  q.G = p.Sv;
+  q.lb = VectorXd::Constant(nc, c.limits.force_min_n);
+  q.ub = VectorXd::Constant(nc, c.limits.force_max_n);
+  q.lbA = (c.limits.cart_velocity_min_mps - p.cart_vel.array()).matrix();
+  q.ubA = (c.limits.cart_velocity_max_mps - p.cart_vel.array()).matrix();
+  return q;
+}
+
+VectorXd forces(const MpcPlan& plan) {
+  VectorXd u(plan.control_horizon);
+  for (int i = 0; i < plan.control_horizon; ++i) u[i] = plan.forces_n[static_cast<std::size_t>(i)];
+  return u;
+}
+
+MpcConfig paper_config(QpSolverKind solver) {
+  MpcConfig c;  // defaults are the paper's Table I, (10)-(11), weights, Ts, Np, Nc
+  c.solver = solver;
+  return c;
+}
+
+void expect_kkt(const MpcConfig& c, const State& x, double w, const MpcPlan& plan) {
+  const NewtonQp q = newton_qp(c, x, w);
+  // Active within 1e-6 N or 1e-9 m/s; tolerances relative to the gradient's size.
+  const auto r = test::check_kkt(q.H, q.g, q.G, q.lb, q.ub, q.lbA, q.ubA, forces(plan), 1e-6);
+  EXPECT_LE(r.stationarity, 1e-6);
+  EXPECT_LE(r.primal_violation, 1e-6);
+  EXPECT_LE(r.complementarity, 1e-6);
+}
+
+class MpcBothSolvers : public ::testing::TestWithParam<QpSolverKind> {};
+
+TEST_P(MpcBothSolvers, UnconstrainedEqualsClosedForm) {
+  MpcConfig c = paper_config(GetParam());
+  c.limits = Limits{-kInf, kInf, -kInf, kInf};
+  Mpc mpc(c);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const State x(3 * u(rng), u(rng), 0.2 * u(rng), 0.5 * u(rng));
+    const double w = 1.5 * u(rng);
+    MpcPlan plan;
+    ASSERT_EQ(mpc.step(x, w, plan), SolveStatus::kOptimal);
+    const NewtonQp q = newton_qp(c, x, w);
+    const VectorXd expected = -q.H.llt().solve(q.g);
+    EXPECT_LE((forces(plan) - expected).lpNorm<Eigen::Infinity>(),
+              1e-6 * std::max(1.0, expected.lpNorm<Eigen::Infinity>()))
+        << "trial " << trial;
+  }
+}
+
+TEST_P(MpcBothSolvers, SmallReferenceWithPaperLimitsIsUnconstrained) {
+  const MpcConfig c = paper_config(GetParam());
+  Mpc mpc(c);
+  MpcPlan plan;
+  ASSERT_EQ(mpc.step(State::Zero(), 0.05, plan), SolveStatus::kOptimal);
+  const NewtonQp q = newton_qp(c, State::Zero(), 0.05);
+  const VectorXd expected = -q.H.llt().solve(q.g);
+  ASSERT_LT(expected.cwiseAbs().maxCoeff(), 0.9 * c.limits.force_max_n);
+  EXPECT_LE((forces(plan) - expected).lpNorm<Eigen::Infinity>(), 1e-6 * 1000.0);
+}
+
+// From rest towards w = 1 the paper's weights ask for more than the cart velocity bound allows:
+// the unconstrained plan (closed form here) would exceed 1.2 m/s within the horizon, so the
+// velocity bound shapes the first plan (the force bound does not: the unconstrained first force
+// is about 480 N).
+TEST_P(MpcBothSolvers, FromRestTheVelocityBoundShapesTheFirstPlan) {
+  const MpcConfig c = paper_config(GetParam());
+  Mpc mpc(c);
+  const State rest = State::Zero();
+  const NewtonQp q = newton_qp(c, rest, 1.0);
+  const VectorXd unconstrained = -q.H.llt().solve(q.g);
+  ASSERT_GT((q.G * unconstrained - q.ubA).maxCoeff(), 0.01);
+  MpcPlan plan;
+  ASSERT_EQ(mpc.step(rest, 1.0, plan), SolveStatus::kOptimal);
+  expect_kkt(c, rest, 1.0, plan);
+  EXPECT_NEAR((q.G * forces(plan) - q.ubA).maxCoeff(), 0.0, 1e-9);
+  EXPECT_GT(plan.force_n, 0.0);
+  EXPECT_LT(plan.force_n, c.limits.force_max_n);
+}
+
+// Reversing (payload and cart at 1 m/s, w = -1) needs more braking than u_min allows.
+TEST_P(MpcBothSolvers, ReversalMakesTheForceBoundActive) {
+  const MpcConfig c = paper_config(GetParam());
+  Mpc mpc(c);
+  const State moving(0.0, 1.0, 0.0, 0.0);
+  MpcPlan plan;
+  ASSERT_EQ(mpc.step(moving, -1.0, plan), SolveStatus::kOptimal);
+  EXPECT_NEAR(plan.force_n, c.limits.force_min_n, 1e-6 * 1000.0);
+  expect_kkt(c, moving, -1.0, plan);
+}
+
+// Closed loop on the linear model towards w = 2 m/s: the cart velocity bound 1.2 m/s must become
+// active in the predictions and hold; KKT at every step.
+TEST_P(MpcBothSolvers, LargeReferenceMakesTheVelocityBoundActive) {
+  const MpcConfig c = paper_config(GetParam());
+  Mpc mpc(c);
+  const DiscreteModel m = discretize_zoh(continuous_model(c.model), c.period_s);
+  State x = State::Zero();
+  int velocity_bound_active = 0;
+  for (int k = 0; k < 150; ++k) {
+    MpcPlan plan;
+    ASSERT_EQ(mpc.step(x, 2.0, plan), SolveStatus::kOptimal) << "step " << k;
+    expect_kkt(c, x, 2.0, plan);
+    const Prediction p = predict(c, x);
+    const VectorXd v = p.cart_vel + p.Sv * forces(plan);
+    EXPECT_LE(v.maxCoeff(), c.limits.cart_velocity_max_mps + 1e-9);
+    velocity_bound_active += v.maxCoeff() > c.limits.cart_velocity_max_mps - 1e-9;
+    x = m.Ad * x + m.Bd * plan.force_n;
+  }
+  EXPECT_GT(velocity_bound_active, 50);
+  EXPECT_NEAR(x[kCartVel], 1.2, 1e-3);
+}
+
+TEST_P(MpcBothSolvers, RandomStatesMeetKkt) {
+  const MpcConfig c = paper_config(GetParam());
+  Mpc mpc(c);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 100; ++trial) {
+    const State x(5 * u(rng), 1.1 * u(rng), 0.3 * u(rng), 0.6 * u(rng));
+    const double w = 2.0 * u(rng);
+    MpcPlan plan;
+    ASSERT_EQ(mpc.step(x, w, plan), SolveStatus::kOptimal) << "trial " << trial;
+    expect_kkt(c, x, w, plan);
+  }
+}
+
+TEST_P(MpcBothSolvers, PlanPredictsCartVelocityPerSubstep) {
+  const MpcConfig c = paper_config(GetParam());
+  Mpc mpc(c);
+  const State x(0.3, 0.4, 0.05, -0.1);
+  MpcPlan plan;
+  ASSERT_EQ(mpc.step(x, 1.0, plan), SolveStatus::kOptimal);
+  ASSERT_EQ(plan.substeps, 24);
+  ASSERT_EQ(plan.control_horizon, 5);
+  const DiscreteModel fine = discretize_zoh(continuous_model(c.model), 0.001);
+  State s = x;
+  for (int j = 0; j < plan.substeps; ++j) {
+    s = fine.Ad * s + fine.Bd * plan.force_n;
+    EXPECT_NEAR(plan.substep_cart_velocity_mps[static_cast<std::size_t>(j)], s[kCartVel], 1e-12);
+  }
+  const DiscreteModel coarse = discretize_zoh(continuous_model(c.model), c.period_s);
+  EXPECT_NEAR(plan.cart_velocity_next_mps, (coarse.Ad * x + coarse.Bd * plan.force_n)[kCartVel],
+              1e-12);
+  EXPECT_NEAR(plan.substep_cart_velocity_mps[23], plan.cart_velocity_next_mps, 1e-12);
+  EXPECT_EQ(plan.force_n, plan.forces_n[0]);
+}
+
+TEST_P(MpcBothSolvers, NonFiniteInputGivesStatusWithoutSolving) {
+  Mpc mpc(paper_config(GetParam()));
+  MpcPlan plan;
+  plan.force_n = 123.0;
+  EXPECT_EQ(mpc.step(State(0, kNan, 0, 0), 1.0, plan), SolveStatus::kNonFiniteInput);
+  EXPECT_EQ(plan.status, SolveStatus::kNonFiniteInput);
+  EXPECT_EQ(plan.force_n, 0.0);
+  EXPECT_EQ(plan.iterations, 0);
+  EXPECT_EQ(mpc.step(State(0, 0, kInf, 0), 1.0, plan), SolveStatus::kNonFiniteInput);
+  EXPECT_EQ(mpc.step(State::Zero(), kNan, plan), SolveStatus::kNonFiniteInput);
+  // The controller still works afterwards.
+  EXPECT_EQ(mpc.step(State::Zero(), 1.0, plan), SolveStatus::kOptimal);
+}
+
+// A cart far beyond the velocity limit cannot be brought back within one period: the QP is
+// infeasible; the force must still be finite and within the force bounds.
+TEST_P(MpcBothSolvers, InfeasibleStateGivesStatusAndABoundedForce) {
+  const MpcConfig c = paper_config(GetParam());
+  Mpc mpc(c);
+  MpcPlan plan;
+  const SolveStatus s = mpc.step(State(0, 5.0, 0, 0), 0.0, plan);
+  EXPECT_NE(s, SolveStatus::kOptimal);
+  EXPECT_EQ(plan.status, s);
+  EXPECT_TRUE(std::isfinite(plan.force_n));
+  EXPECT_GE(plan.force_n, c.limits.force_min_n);
+  EXPECT_LE(plan.force_n, c.limits.force_max_n);
+  EXPECT_EQ(mpc.step(State::Zero(), 1.0, plan), SolveStatus::kOptimal);
+}
+
+TEST_P(MpcBothSolvers, WarmStartAndResetGiveTheSameOptimum) {
+  const MpcConfig c = paper_config(GetParam());
+  Mpc warm(c), cold(c);
+  const DiscreteModel m = discretize_zoh(continuous_model(c.model), c.period_s);
+  State x = State::Zero();
+  for (int k = 0; k < 60; ++k) {
+    const double w = k < 30 ? 1.0 : 0.0;
+    MpcPlan a, b;
+    ASSERT_EQ(warm.step(x, w, a), SolveStatus::kOptimal);
+    cold.reset();
+    ASSERT_EQ(cold.step(x, w, b), SolveStatus::kOptimal);
+    EXPECT_LE((forces(a) - forces(b)).lpNorm<Eigen::Infinity>(), 1e-6 * 1000.0) << "step " << k;
+    x = m.Ad * x + m.Bd * a.force_n;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, MpcBothSolvers,
+                         ::testing::Values(QpSolverKind::kActiveSet, QpSolverKind::kIpopt),
+                         [](const auto& info) {
+                           return info.param == QpSolverKind::kIpopt ? std::string("Ipopt")
+                                                                     : std::string("ActiveSet");
+                         });
+
+TEST(Mpc, IterationCapGivesIterationLimitAndABoundedForce) {
+  MpcConfig c = paper_config(QpSolverKind::kActiveSet);
+  c.max_iterations = 1;
+  Mpc mpc(c);
+  MpcPlan plan;
+  // Reversing needs several active-set changes (the force bound and velocity rows).
+  EXPECT_EQ(mpc.step(State(0.0, 1.0, 0.0, 0.0), -1.0, plan), SolveStatus::kIterationLimit);
+  EXPECT_GE(plan.force_n, c.limits.force_min_n);
+  EXPECT_LE(plan.force_n, c.limits.force_max_n);
+}
+
+TEST(Mpc, RejectsImpossibleConfigs) {
+  auto expect_rejected = [](auto edit) {
+    MpcConfig c;
+    edit(c);
+    EXPECT_THROW(Mpc{c}, std::invalid_argument);
+  };
+  expect_rejected([](MpcConfig& c) { c.control_horizon = 31; });
+  expect_rejected([](MpcConfig& c) { c.control_horizon = 0; });
+  expect_rejected([](MpcConfig& c) { c.prediction_horizon = 0; });
+  expect_rejected([](MpcConfig& c) { c.period_s = 0.0; });
+  expect_rejected([](MpcConfig& c) { c.substep_period_s = 0.007; });   // 24 ms not a multiple
+  expect_rejected([](MpcConfig& c) { c.substep_period_s = 0.0001; });  // 240 sub-steps
+  expect_rejected([](MpcConfig& c) { c.weight_force = 0.0; });
+  expect_rejected([](MpcConfig& c) { c.weight_sway_rate = -1.0; });
+  expect_rejected([](MpcConfig& c) { c.limits.force_min_n = 2000.0; });
+  expect_rejected([](MpcConfig& c) { c.limits.cart_velocity_max_mps = -2.0; });
+  expect_rejected([](MpcConfig& c) { c.max_iterations = 0; });
+  expect_rejected([](MpcConfig& c) { c.model.cart_mass_kg = -1.0; });
+}
+
+TEST(SolveStatus, HasNames) {
+  EXPECT_STREQ(to_string(SolveStatus::kOptimal), "optimal");
+  EXPECT_STREQ(to_string(SolveStatus::kIterationLimit), "iteration-limit");
+  EXPECT_STREQ(to_string(SolveStatus::kNonFiniteInput), "non-finite-input");
+}
+
+}  // namespace
+}  // namespace antisway::control
