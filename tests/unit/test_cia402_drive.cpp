@@ -2,10 +2,23 @@
 // Scaling: 100000 counts/m, rated torque 2000 mNm, gear 10, wheel 0.1 m -> 0.2 N per per mille.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <initializer_list>
+#include <new>
 
 #include "drivers/devices/cia402_drive.hpp"
+
+// Counts heap allocations in this test binary, to check the per-cycle functions make none.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace antisway::drivers {
 namespace {
@@ -134,6 +147,21 @@ TEST(Cia402Drive, MappingsAreTheDesignDefaults) {
   EXPECT_EQ(cia402_rpdo1_mapping(cia402::Mode::kCyclicSynchronousTorque).entry(1).mapping_value(),
             0x60710010u);
   EXPECT_EQ(cia402_tpdo2_mapping().entry(1).mapping_value(), 0x60770010u);
+}
+
+TEST(Cia402Drive, PerCycleFunctionsDoNotAllocate) {
+  Cia402Drive d(config(cia402::Mode::kCyclicSynchronousVelocity));
+  const CanFrame t1 = frame(0x181, {0x37, 0x06, 0x18, 0xFC, 0xFF, 0xFF});
+  const CanFrame t2 = frame(0x281, {0x90, 0xD0, 0x03, 0x00, 0x06, 0xFF});
+  CanFrame out;
+  const long before = g_allocations.load();
+  for (int i = 0; i < 100; ++i) {
+    d.on_frame(t1, 1);
+    d.on_frame(t2, 1);
+    d.encode_rpdo1(0x0F, 1.0 * i, 0.01 * i, out);
+  }
+  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(d.feedback().statusword, 0x0637);  // the loop did run
 }
 
 TEST(Cia402Drive, RejectsBadConfiguration) {
