@@ -16,6 +16,14 @@ constexpr double kNoReference = std::numeric_limits<double>::quiet_NaN();
 
 double clamp_force(double f, const Limits& l) { return std::clamp(f, l.force_min_n, l.force_max_n); }
 
+// Coulomb friction compensation in the direction the loop is asked to move, linear inside the band
+// so that a reference near zero does not chatter between +F and -F.
+double friction_feedforward(const SchemeConfig& c, double v_ref) {
+  if (c.friction_feedforward_n <= 0.0) return 0.0;
+  const double band = std::max(c.friction_feedforward_band_mps, 1e-6);
+  return c.friction_feedforward_n * std::clamp(v_ref / band, -1.0, 1.0);
+}
+
 class MpcScheme final : public ControllerScheme {
  public:
   explicit MpcScheme(const SchemeConfig& c) : mpc_(c.mpc) {}
@@ -35,17 +43,18 @@ class MpcScheme final : public ControllerScheme {
 class MpcPidScheme final : public ControllerScheme {
  public:
   explicit MpcPidScheme(const SchemeConfig& c)
-      : mpc_(c.mpc), pid_(c.pid), velocity_reference_(c.velocity_reference) {}
+      : config_(c), mpc_(c.mpc), pid_(c.pid) {}
   SchemeKind kind() const override { return SchemeKind::kMpcPid; }
   bool uses_mpc() const override { return true; }
   SolveStatus plan(const State& x, double w, MpcPlan& out) override { return mpc_.step(x, w, out); }
   TickOutput tick(const State& x, double, const MpcPlan& plan, int substep) override {
     double v_ref = plan.cart_velocity_next_mps;
-    if (velocity_reference_ == VelocityReference::kPerSubstep && plan.substeps > 0) {
+    if (config_.velocity_reference == VelocityReference::kPerSubstep && plan.substeps > 0) {
       v_ref = plan.substep_cart_velocity_mps[std::clamp(substep, 0, plan.substeps - 1)];
     }
-    const double f = pid_.update(v_ref, x[kCartVel], plan.force_n);
-    return {f, plan.force_n, v_ref};
+    const double ff = plan.force_n + friction_feedforward(config_, v_ref);
+    const double f = pid_.update(v_ref, x[kCartVel], ff);
+    return {f, ff, v_ref};
   }
   void reset(const State& x) override {
     mpc_.reset();
@@ -53,15 +62,15 @@ class MpcPidScheme final : public ControllerScheme {
   }
 
  private:
+  SchemeConfig config_;
   Mpc mpc_;
   Pid pid_;
-  VelocityReference velocity_reference_;
 };
 
 class PidScheme final : public ControllerScheme {
  public:
   explicit PidScheme(const SchemeConfig& c, bool shaped)
-      : pid_(c.pid), shaped_(shaped), shaper_(make_shaper(c)) {}
+      : config_(c), pid_(c.pid), shaped_(shaped), shaper_(make_shaper(c)) {}
   SchemeKind kind() const override { return shaped_ ? SchemeKind::kZvPid : SchemeKind::kPid; }
   bool uses_mpc() const override { return false; }
   SolveStatus plan(const State&, double, MpcPlan& out) override {
@@ -70,7 +79,8 @@ class PidScheme final : public ControllerScheme {
   }
   TickOutput tick(const State& x, double w, const MpcPlan&, int) override {
     const double v_ref = shaped_ ? shaper_.update(w) : w;
-    return {pid_.update(v_ref, x[kCartVel]), 0.0, v_ref};
+    const double ff = friction_feedforward(config_, v_ref);
+    return {pid_.update(v_ref, x[kCartVel], ff), ff, v_ref};
   }
   void reset(const State& x) override {
     shaper_.reset(0.0);
@@ -82,6 +92,7 @@ class PidScheme final : public ControllerScheme {
     const PendulumMode m = pendulum_mode(c.mpc.model);
     return ZvShaper(m.natural_frequency_rad_s, m.damping_ratio, c.pid.period_s);
   }
+  SchemeConfig config_;
   Pid pid_;
   bool shaped_;
   ZvShaper shaper_;

@@ -31,6 +31,10 @@ struct SchemeConfig {
   MpcConfig mpc;
   PidConfig pid;
   VelocityReference velocity_reference = VelocityReference::kPerPeriod;
+  // Coulomb friction the velocity loop adds as feedforward in the direction of its reference
+  // (0: none, as in the paper). The sign is smoothed over +-friction_feedforward_band_mps.
+  double friction_feedforward_n = 0.0;
+  double friction_feedforward_band_mps = 0.01;
 };
 
 // What the 1 kHz part of a scheme produces each PID period.

@@ -103,6 +103,8 @@ void read_controller_config(Section& root, ControllerConfig& out) {
       out.scheme.velocity_reference =
           vref == 0 ? control::VelocityReference::kPerPeriod : control::VelocityReference::kPerSubstep;
     }
+    ctl.number("friction_feedforward_n", out.scheme.friction_feedforward_n, Range::non_negative());
+    ctl.number("friction_feedforward_band_mps", out.scheme.friction_feedforward_band_mps, Range::positive());
     ctl.finish();
   }
   read_estimator(root.child("estimator"), out.estimator);
