@@ -1,0 +1,181 @@
+#include "tools/crane_sim/crane_sim.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+
+#include "drivers/canopen/cob_id.hpp"
+
+namespace antisway::crane_sim {
+
+namespace {
+
+NodeIdentity identity(std::uint32_t device_type, std::uint32_t product, const char* name,
+                      NodeId node) {
+  NodeIdentity id;
+  id.device_type = device_type;
+  id.vendor_id = 0x00000A5A;  // not a registered vendor: a simulation
+  id.product_code = product;
+  id.revision = 0x00010000;
+  id.serial = 0x51000000u + node;
+  id.device_name = name;
+  return id;
+}
+
+// The devices quantise position and angle in their own units; the chain adds noise and delay.
+sim::SensorParams chain_params(sim::SensorParams p) {
+  p.cart_position.resolution = 0.0;
+  p.cart_velocity.resolution = 0.0;
+  p.theta.resolution = 0.0;
+  return p;
+}
+
+}  // namespace
+
+CraneSim::CraneSim(CanBus& bus, const SimScenario& scenario, Stepping stepping)
+    : bus_(bus),
+      scenario_(scenario),
+      stepping_(stepping),
+      // Device type 0x1000: profile number in the low 16 bits, CiA 402 additional info 0x0002
+      // (servo drive), CiA 410 0x0001 (one axis), CiA 401 0x0001 (digital inputs).
+      drive_(bus, scenario.drive,
+             identity(0x00020192, 0x402, "crane-sim CiA 402 drive", scenario.drive.node),
+             scenario.comm),
+      inclinometer_(
+          bus, scenario.inclinometer,
+          identity(0x0001019A, 0x410, "crane-sim CiA 410 inclinometer", scenario.inclinometer.node),
+          scenario.comm),
+      io_(bus, scenario.io,
+          identity(0x00010191, 0x401, "crane-sim CiA 401 I/O module", scenario.io.node),
+          scenario.comm),
+      plant_(scenario.plant),
+      sensors_(chain_params(scenario.sensors)),
+      fault_active_(scenario.faults.size(), 0) {
+  plant_.reset(scenario.initial_state);
+  readings_ = sensors_.sample(plant_.state());
+  drive_.update_feedback(readings_);
+  inclinometer_.update(readings_.theta_rad);
+  io_.set_inputs(button_bits());
+  cycle_period_ = drive_.od().find(0x1006, 0);
+}
+
+SimNode& CraneSim::node(SimDevice device) {
+  switch (device) {
+    case SimDevice::kDrive:
+      return drive_;
+    case SimDevice::kInclinometer:
+      return inclinometer_;
+    case SimDevice::kIo:
+      break;
+  }
+  return io_;
+}
+
+double CraneSim::period_s() const {
+  const std::int64_t us = cycle_period_ ? cycle_period_->value : 0;
+  return us > 0 ? static_cast<double>(us) * 1e-6 : scenario_.period_s;
+}
+
+void CraneSim::power_on(std::uint64_t now_ns) {
+  drive_.power_on(now_ns);
+  inclinometer_.power_on(now_ns);
+  io_.power_on(now_ns);
+}
+
+std::uint8_t CraneSim::button_bits() const {
+  return static_cast<std::uint8_t>(
+      io_.button_bits(scenario_.forward_pressed(time_s_), scenario_.backward_pressed(time_s_)) |
+      external_buttons_);
+}
+
+void CraneSim::apply_faults() {
+  for (std::size_t i = 0; i < scenario_.faults.size(); ++i) {
+    const FaultInjection& f = scenario_.faults[i];
+    const bool active = time_s_ >= f.at_s && time_s_ < f.until_s;
+    if (active == static_cast<bool>(fault_active_[i])) continue;
+    if (f.kind == FaultKind::kEmcy && !active) continue;  // an EMCY fires once
+    fault_active_[i] = active;
+    SimNode& target = node(f.device);
+    spdlog::warn("t={:.3f} s: fault injection {} on node {} {}", time_s_, to_string(f.kind),
+                 target.id(), active ? "starts" : "ends");
+    switch (f.kind) {
+      case FaultKind::kSilent:
+        target.set_silent(active);
+        break;
+      case FaultKind::kFrozenSensor:
+        inclinometer_.set_frozen(active);
+        break;
+      case FaultKind::kEmcy:
+        if (f.device == SimDevice::kDrive) {
+          drive_.raise_fault(f.emcy_code, f.error_register);
+        } else {
+          target.send_emcy(f.emcy_code, f.error_register);
+        }
+        break;
+    }
+  }
+}
+
+void CraneSim::step() {
+  const double dt = period_s();
+  apply_faults();
+  const double force_n = drive_.compute_force_n(readings_, dt);
+  plant_.step(force_n, scenario_.disturbance_n(time_s_), dt);
+  ++counters_.steps;
+  time_s_ = static_cast<double>(counters_.steps) * dt;
+  readings_ = sensors_.sample(plant_.state());
+  drive_.update_feedback(readings_);
+  inclinometer_.update(readings_.theta_rad);
+  io_.set_inputs(button_bits());  // sampled at the same instant as the sensors
+}
+
+void CraneSim::handle_frame(const CanFrame& frame, std::uint64_t now_ns) {
+  ++counters_.frames_received;
+  if (!frame.extended && !frame.rtr && frame.id == drivers::canopen::kSyncCobId) {
+    ++counters_.syncs;
+    drive_.on_sync();
+    inclinometer_.on_sync();
+    io_.on_sync();
+    if (stepping_ == Stepping::kLockstep) step();
+    drive_.transmit_sync_pdos();
+    inclinometer_.transmit_sync_pdos();
+    io_.transmit_sync_pdos();
+    return;
+  }
+  const std::uint32_t external = scenario_.io.external_buttons_cob_id;
+  if (external != 0 && !frame.extended && !frame.rtr && frame.id == external) {
+    ++counters_.external_button_frames;
+    const std::uint8_t mask = io_.button_bits(true, true);
+    const auto bits = static_cast<std::uint8_t>(frame.len >= 1 ? frame.data[0] & mask : 0);
+    if (bits != external_buttons_) {
+      spdlog::info("external buttons: 0x{:02X}", bits);
+    }
+    external_buttons_ = bits;
+    io_.set_inputs(button_bits());
+    return;
+  }
+  if (!frame.extended && frame.id == (io_.tpdo_cob_id(1) & 0x7FFu)) {
+    ++counters_.foreign_tpdo_frames;
+    if (!foreign_logged_) {
+      foreign_logged_ = true;
+      spdlog::warn(
+          "another sender uses the I/O module's TPDO1 COB-ID 0x{:03X}: ignored (press buttons "
+          "with frames on 0x{:03X})",
+          frame.id, external);
+    }
+    return;
+  }
+  drive_.on_frame(frame, now_ns);
+  inclinometer_.on_frame(frame, now_ns);
+  io_.on_frame(frame, now_ns);
+}
+
+void CraneSim::poll(std::uint64_t now_ns) {
+  CanFrame frame;
+  while (bus_.receive(frame)) handle_frame(frame, now_ns);
+  drive_.poll(now_ns);
+  inclinometer_.poll(now_ns);
+  io_.poll(now_ns);
+}
+
+}  // namespace antisway::crane_sim

@@ -1,0 +1,100 @@
+#pragma once
+// The simulated crane on a CAN bus: the CiA 402 drive, the CiA 410 inclinometer and the CiA 401
+// I/O module sharing one bus endpoint, the nonlinear crane behind them, the sensor chain, the
+// scenario's button timeline, disturbance and fault injections.
+//
+// Stepping:
+//  - Lockstep: each SYNC received steps the physics by one period (0x1006 of the drive if set,
+//    else the scenario's period_s): synchronous RPDO data takes effect, the drive computes its
+//    force from the latest measurements, the plant advances, the sensors sample, then the
+//    synchronous TPDOs go out. Results depend only on the frames, not on the machine's timing;
+//    without SYNCs the simulated time stands still.
+//  - Wall clock: the caller calls step() from its 1 kHz timer; SYNCs then only commit RPDOs and
+//    trigger synchronous TPDOs.
+// Communication timers (heartbeats, consumer timeouts, event timers) run on the time passed to
+// poll(), in both modes.
+//
+// External buttons (choice): frames on io.external_buttons_cob_id (default 0x203, the I/O
+// module's RPDO1 COB-ID in the predefined connection set, unused by this I/O module) set the
+// button state, byte 0 with the module's input bits (bit 0 forward, bit 1 backward by default):
+//   cansend vcan0 203#01   press forward     cansend vcan0 203#00   release
+// The state latches until the next such frame and is OR-ed with the scenario's timeline; the I/O
+// module reports it in its own TPDO (0x183) at the next SYNC. It is accepted in every NMT state
+// because it models a hand on the button, not CANopen traffic. Adopting frames that someone
+// else sends on 0x183 was rejected: two producers of one COB-ID collide on a real bus, and the
+// master would see two contradicting input PDOs per cycle. Frames on the I/O module's TPDO1
+// COB-ID from another sender are counted (foreign_tpdo_frames) and logged once.
+
+#include <cstdint>
+#include <vector>
+
+#include "drivers/can/can_bus.hpp"
+#include "tools/crane_sim/drive_402.hpp"
+#include "tools/crane_sim/inclinometer_410.hpp"
+#include "tools/crane_sim/io_module_401.hpp"
+#include "tools/crane_sim/sim_scenario.hpp"
+#include "tools/sim/nonlinear_crane.hpp"
+#include "tools/sim/sensors.hpp"
+
+namespace antisway::crane_sim {
+
+enum class Stepping { kLockstep, kWallClock };
+
+struct CraneSimCounters {
+  std::uint64_t frames_received = 0;
+  std::uint64_t syncs = 0;
+  std::uint64_t steps = 0;
+  std::uint64_t external_button_frames = 0;
+  std::uint64_t foreign_tpdo_frames = 0;
+};
+
+class CraneSim {
+ public:
+  // Throws std::invalid_argument for bad settings (see the devices).
+  CraneSim(CanBus& bus, const SimScenario& scenario, Stepping stepping);
+
+  // Boot-up of the three nodes (each sends its boot-up message, then pre-operational).
+  void power_on(std::uint64_t now_ns);
+  // Receives and handles every waiting frame, then runs the node timers.
+  void poll(std::uint64_t now_ns);
+  // One frame (poll() calls this for each frame received).
+  void handle_frame(const CanFrame& frame, std::uint64_t now_ns);
+  // One physics period.
+  void step();
+
+  double time_s() const { return time_s_; }
+  double period_s() const;
+  Stepping stepping() const { return stepping_; }
+  const sim::PlantState& plant_state() const { return plant_.state(); }
+  sim::NonlinearCrane& plant() { return plant_; }
+  const sim::SensorReadings& readings() const { return readings_; }
+  Drive402& drive() { return drive_; }
+  Inclinometer410& inclinometer() { return inclinometer_; }
+  IoModule401& io() { return io_; }
+  SimNode& node(SimDevice device);
+  std::uint8_t external_buttons() const { return external_buttons_; }
+  const CraneSimCounters& counters() const { return counters_; }
+  const SimScenario& scenario() const { return scenario_; }
+
+ private:
+  void apply_faults();
+  std::uint8_t button_bits() const;
+
+  CanBus& bus_;
+  SimScenario scenario_;
+  Stepping stepping_;
+  Drive402 drive_;
+  Inclinometer410 inclinometer_;
+  IoModule401 io_;
+  sim::NonlinearCrane plant_;
+  sim::CraneSensors sensors_;
+  sim::SensorReadings readings_;
+  double time_s_ = 0.0;
+  std::uint8_t external_buttons_ = 0;
+  std::vector<char> fault_active_;  // per scenario fault, sized once
+  bool foreign_logged_ = false;
+  const OdEntry* cycle_period_ = nullptr;
+  CraneSimCounters counters_;
+};
+
+}  // namespace antisway::crane_sim

@@ -1,0 +1,385 @@
+#include "tools/crane_sim/drive_402.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace antisway::crane_sim {
+
+namespace {
+
+constexpr std::uint16_t kCwSwitchOn = 0x0001;
+constexpr std::uint16_t kCwEnableVoltage = 0x0002;
+constexpr std::uint16_t kCwQuickStop = 0x0004;  // active low
+constexpr std::uint16_t kCwFaultReset = 0x0080;
+constexpr std::uint16_t kCwHalt = 0x0100;
+
+constexpr std::uint16_t kSwVoltageEnabled = 0x0010;
+constexpr std::uint16_t kSwRemote = 0x0200;
+constexpr std::uint16_t kSwTargetReached = 0x0400;
+constexpr std::uint16_t kSwInternalLimit = 0x0800;
+constexpr std::uint16_t kSwFollowsCommand = 0x1000;
+
+std::int64_t clamp_to(double v, std::int64_t lo, std::int64_t hi) {
+  if (!(v == v)) return 0;  // NaN
+  const double r = std::round(v);
+  if (r < static_cast<double>(lo)) return lo;
+  if (r > static_cast<double>(hi)) return hi;
+  return static_cast<std::int64_t>(r);
+}
+
+}  // namespace
+
+const char* to_string(Cia402State state) {
+  switch (state) {
+    case Cia402State::kNotReadyToSwitchOn:
+      return "not ready to switch on";
+    case Cia402State::kSwitchOnDisabled:
+      return "switch on disabled";
+    case Cia402State::kReadyToSwitchOn:
+      return "ready to switch on";
+    case Cia402State::kSwitchedOn:
+      return "switched on";
+    case Cia402State::kOperationEnabled:
+      return "operation enabled";
+    case Cia402State::kQuickStopActive:
+      return "quick stop active";
+    case Cia402State::kFaultReactionActive:
+      return "fault reaction active";
+    case Cia402State::kFault:
+      return "fault";
+  }
+  return "?";
+}
+
+Drive402::Drive402(CanBus& bus, const DriveSettings& s, const NodeIdentity& identity,
+                   const NodeCommSettings& comm)
+    : SimNode(bus, s.node, identity, comm), settings_(s) {
+  if (!(s.wheel_radius_m > 0.0) || s.encoder_increments_per_rev == 0 || s.gear_motor_revs == 0 ||
+      s.gear_shaft_revs == 0 || s.rated_torque_mnm == 0) {
+    throw std::invalid_argument(
+        "drive: wheel radius, encoder increments, gear revolutions and rated torque must be > 0");
+  }
+  const double feed_m = 2.0 * std::numbers::pi * s.wheel_radius_m;
+  increments_per_m_ = static_cast<double>(s.encoder_increments_per_rev) * s.gear_motor_revs /
+                      s.gear_shaft_revs / feed_m;
+  using T = OdType;
+  using A = OdAccess;
+  ObjectDictionary& d = od();
+  auto mappable = [](OdEntry& e) -> OdEntry& {
+    e.pdo_mappable = true;
+    return e;
+  };
+  error_code_ = &mappable(d.add(0x603F, 0, T::kUnsigned16, A::kRo, 0, "error code"));
+  controlword_ = &mappable(d.add(0x6040, 0, T::kUnsigned16, A::kRw, 0, "controlword"));
+  statusword_ = &mappable(d.add(0x6041, 0, T::kUnsigned16, A::kRo, 0, "statusword"));
+  quick_stop_option_ = &d.add(0x605A, 0, T::kInteger16, A::kRw, 2, "quick stop option code");
+  quick_stop_option_->allowed = {0, 1, 2, 5, 6};
+  d.add(0x605D, 0, T::kInteger16, A::kRw, 1, "halt option code").allowed = {1};
+  d.add(0x605E, 0, T::kInteger16, A::kRw, 0, "fault reaction option code").allowed = {0};
+  mode_ = &mappable(d.add(0x6060, 0, T::kInteger8, A::kRw, s.initial_mode, "modes of operation"));
+  mode_->allowed = {0, cia402::kModeCsv, cia402::kModeCst};
+  mode_display_ = &mappable(
+      d.add(0x6061, 0, T::kInteger8, A::kRo, s.initial_mode, "modes of operation display"));
+  position_actual_ = &mappable(d.add(0x6064, 0, T::kInteger32, A::kRo, 0, "position actual value"));
+  velocity_actual_ = &mappable(d.add(0x606C, 0, T::kInteger32, A::kRo, 0, "velocity actual value"));
+  velocity_window_ =
+      &d.add(0x606D, 0, T::kUnsigned16, A::kRw,
+             clamp_to(s.velocity_window_mps * increments_per_m_, 0, 0xFFFF), "velocity window");
+  target_torque_ = &mappable(d.add(0x6071, 0, T::kInteger16, A::kRw, 0, "target torque"));
+  max_torque_ = &d.add(0x6072, 0, T::kUnsigned16, A::kRw, s.max_torque_permille, "max torque");
+  rated_torque_ =
+      &d.add(0x6076, 0, T::kUnsigned32, A::kRw, s.rated_torque_mnm, "motor rated torque (mNm)");
+  rated_torque_->min = 1;
+  torque_actual_ = &mappable(d.add(0x6077, 0, T::kInteger16, A::kRo, 0, "torque actual value"));
+  profile_deceleration_ =
+      &d.add(0x6084, 0, T::kUnsigned32, A::kRw,
+             clamp_to(s.profile_deceleration_mps2 * increments_per_m_, 1, 0xFFFFFFFF),
+             "profile deceleration");
+  profile_deceleration_->min = 1;
+  quick_stop_deceleration_ =
+      &d.add(0x6085, 0, T::kUnsigned32, A::kRw,
+             clamp_to(s.quick_stop_deceleration_mps2 * increments_per_m_, 1, 0xFFFFFFFF),
+             "quick stop deceleration");
+  quick_stop_deceleration_->min = 1;
+  d.add(0x608F, 0, T::kUnsigned8, A::kConst, 2, "position encoder resolution: entries");
+  d.add(0x608F, 1, T::kUnsigned32, A::kRo, s.encoder_increments_per_rev, "encoder increments");
+  d.add(0x608F, 2, T::kUnsigned32, A::kRo, 1, "motor revolutions");
+  d.add(0x6091, 0, T::kUnsigned8, A::kConst, 2, "gear ratio: entries");
+  d.add(0x6091, 1, T::kUnsigned32, A::kRo, s.gear_motor_revs, "motor revolutions");
+  d.add(0x6091, 2, T::kUnsigned32, A::kRo, s.gear_shaft_revs, "shaft revolutions");
+  d.add(0x6092, 0, T::kUnsigned8, A::kConst, 2, "feed constant: entries");
+  d.add(0x6092, 1, T::kUnsigned32, A::kRo, clamp_to(feed_m * 1e6, 1, 0xFFFFFFFF), "feed (um)");
+  d.add(0x6092, 2, T::kUnsigned32, A::kRo, 1, "shaft revolutions");
+  torque_offset_ = &mappable(d.add(0x60B2, 0, T::kInteger16, A::kRw, 0, "torque offset"));
+  target_velocity_ = &mappable(d.add(0x60FF, 0, T::kInteger32, A::kRw, 0, "target velocity"));
+  d.add(0x6502, 0, T::kUnsigned32, A::kRo, 0x300, "supported drive modes");
+
+  define_rpdo(1, 1, {0x60400010, 0x60710010});
+  define_tpdo(1, {0x60410010, 0x606C0020});
+  define_tpdo(2, {0x60640020, 0x60770010});
+  finish_setup();
+  enter(Cia402State::kSwitchOnDisabled);  // transition 1, automatic after initialisation
+}
+
+double Drive402::newton_per_permille() const {
+  const double rated_nm = static_cast<double>(rated_torque_->value) * 1e-3;
+  return rated_nm * 1e-3 * settings_.gear_motor_revs / settings_.gear_shaft_revs /
+         settings_.wheel_radius_m;
+}
+
+void Drive402::enter(Cia402State next) {
+  if (next == state_) return;
+  if (next == Cia402State::kOperationEnabled) {
+    integral_n_ = 0.0;
+    ramp_active_ = false;
+  }
+  if (next == Cia402State::kQuickStopActive) {
+    ramp_active_ = true;
+    ramp_reference_mps_ = measured_velocity_mps_;
+  }
+  spdlog::info("drive node {}: {} -> {}", id(), to_string(state_), to_string(next));
+  state_ = next;
+  update_statusword();
+}
+
+void Drive402::evaluate_controlword() {
+  const auto cw = static_cast<std::uint16_t>(controlword_->value);
+  const bool reset_edge = (cw & kCwFaultReset) && !(previous_controlword_ & kCwFaultReset);
+  previous_controlword_ = cw;
+  if (state_ == Cia402State::kFault || state_ == Cia402State::kFaultReactionActive) {
+    if (reset_edge && state_ == Cia402State::kFault) {  // transition 15
+      error_code_->value = 0;
+      send_error_reset();
+      enter(Cia402State::kSwitchOnDisabled);
+    }
+    return;
+  }
+  if (cw & kCwFaultReset) return;  // bit 7 set: no device control command (CiA 402 table)
+  const bool disable_voltage = !(cw & kCwEnableVoltage);
+  const bool quick_stop = !disable_voltage && !(cw & kCwQuickStop);
+  const bool shutdown = (cw & 0x07) == 0x06;
+  const bool switch_on = (cw & 0x0F) == 0x07;
+  const bool enable_operation = (cw & 0x0F) == 0x0F;
+  switch (state_) {
+    case Cia402State::kSwitchOnDisabled:
+      if (shutdown) enter(Cia402State::kReadyToSwitchOn);  // 2
+      break;
+    case Cia402State::kReadyToSwitchOn:
+      if (disable_voltage || quick_stop) {
+        enter(Cia402State::kSwitchOnDisabled);  // 7
+      } else if (switch_on) {
+        enter(Cia402State::kSwitchedOn);  // 3
+      } else if (enable_operation) {
+        enter(Cia402State::kSwitchedOn);  // 3 + 4
+        enter(Cia402State::kOperationEnabled);
+      }
+      break;
+    case Cia402State::kSwitchedOn:
+      if (disable_voltage || quick_stop) {
+        enter(Cia402State::kSwitchOnDisabled);  // 10
+      } else if (shutdown) {
+        enter(Cia402State::kReadyToSwitchOn);  // 6
+      } else if (enable_operation) {
+        enter(Cia402State::kOperationEnabled);  // 4
+      }
+      break;
+    case Cia402State::kOperationEnabled:
+      if (disable_voltage) {
+        enter(Cia402State::kSwitchOnDisabled);  // 9
+      } else if (quick_stop) {
+        enter(quick_stop_option_->value == 0 ? Cia402State::kSwitchOnDisabled
+                                             : Cia402State::kQuickStopActive);  // 11
+      } else if (shutdown) {
+        enter(Cia402State::kReadyToSwitchOn);  // 8
+      } else if (switch_on) {
+        enter(Cia402State::kSwitchedOn);  // 5
+      }
+      break;
+    case Cia402State::kQuickStopActive:
+      if (disable_voltage) {
+        enter(Cia402State::kSwitchOnDisabled);  // 12
+      } else if (enable_operation && quick_stop_option_->value >= 5) {
+        enter(Cia402State::kOperationEnabled);  // 16
+      }
+      break;
+    default:
+      break;
+  }
+  update_statusword();
+}
+
+void Drive402::update_statusword() {
+  std::uint16_t sw = kSwVoltageEnabled | kSwRemote;
+  const auto cw = static_cast<std::uint16_t>(controlword_->value);
+  const bool halted = cw & kCwHalt;
+  const double window_mps = static_cast<double>(velocity_window_->value) / increments_per_m_;
+  const bool at_rest = std::abs(measured_velocity_mps_) <= window_mps;
+  const auto mode = static_cast<std::int8_t>(mode_->value);
+  switch (state_) {
+    case Cia402State::kNotReadyToSwitchOn:
+      break;
+    case Cia402State::kSwitchOnDisabled:
+      sw |= 0x0040;
+      break;
+    case Cia402State::kReadyToSwitchOn:
+      sw |= 0x0021;
+      break;
+    case Cia402State::kSwitchedOn:
+      sw |= 0x0023;
+      break;
+    case Cia402State::kOperationEnabled: {
+      sw |= 0x0027;
+      bool reached = false;
+      if (halted) {
+        reached = at_rest;
+      } else if (mode == cia402::kModeCsv) {
+        const double target_mps = static_cast<double>(target_velocity_->value) / increments_per_m_;
+        reached = std::abs(measured_velocity_mps_ - target_mps) <= window_mps;
+      } else if (mode == cia402::kModeCst) {
+        reached = !torque_limited_;
+      }
+      if (reached) sw |= kSwTargetReached;
+      if (!halted && (mode == cia402::kModeCsv || mode == cia402::kModeCst)) {
+        sw |= kSwFollowsCommand;
+      }
+      break;
+    }
+    case Cia402State::kQuickStopActive:
+      sw |= 0x0007;
+      if (at_rest && ramp_reference_mps_ == 0.0) sw |= kSwTargetReached;
+      break;
+    case Cia402State::kFaultReactionActive:
+      sw |= 0x000F;
+      break;
+    case Cia402State::kFault:
+      sw |= 0x0008;
+      break;
+  }
+  if (torque_limited_ &&
+      (state_ == Cia402State::kOperationEnabled || state_ == Cia402State::kQuickStopActive)) {
+    sw |= kSwInternalLimit;
+  }
+  statusword_->value = sw;
+}
+
+double Drive402::limit_force(double force_n) {
+  const double limit_n = static_cast<double>(max_torque_->value) * newton_per_permille();
+  torque_limited_ = std::abs(force_n) > limit_n;
+  return std::clamp(force_n, -limit_n, limit_n);
+}
+
+double Drive402::velocity_loop(double reference_mps, double measured_mps, double feedforward_n,
+                               double dt_s) {
+  const double error = reference_mps - measured_mps;
+  const double kp = settings_.velocity_kp_n_per_mps;
+  const double unlimited = feedforward_n + kp * error + integral_n_;
+  const double limited = limit_force(unlimited);
+  // Conditional integration: not while the limit holds the output and the error pushes on.
+  const bool winding_up = limited != unlimited && (error > 0) == (unlimited > 0);
+  if (!winding_up) integral_n_ += kp / settings_.velocity_ti_s * error * dt_s;
+  return limited;
+}
+
+double Drive402::ramp_toward_zero(double decel_mps2, double dt_s) {
+  if (!ramp_active_) {
+    ramp_active_ = true;
+    ramp_reference_mps_ = measured_velocity_mps_;
+  }
+  const double step = decel_mps2 * dt_s;
+  if (std::abs(ramp_reference_mps_) <= step) {
+    ramp_reference_mps_ = 0.0;
+  } else {
+    ramp_reference_mps_ -= std::copysign(step, ramp_reference_mps_);
+  }
+  return ramp_reference_mps_;
+}
+
+double Drive402::compute_force_n(const sim::SensorReadings& readings, double dt_s) {
+  measured_velocity_mps_ = readings.cart_vel_mps;
+  evaluate_controlword();
+  const auto cw = static_cast<std::uint16_t>(controlword_->value);
+  const double n_per_permille = newton_per_permille();
+  double force = 0.0;
+  torque_limited_ = false;
+  if (state_ == Cia402State::kOperationEnabled) {
+    const auto mode = static_cast<std::int8_t>(mode_->value);
+    const double offset_n = static_cast<double>(torque_offset_->value) * n_per_permille;
+    if (cw & kCwHalt) {
+      const double decel = static_cast<double>(profile_deceleration_->value) / increments_per_m_;
+      force = velocity_loop(ramp_toward_zero(decel, dt_s), measured_velocity_mps_, 0.0, dt_s);
+    } else if (mode == cia402::kModeCsv) {
+      ramp_active_ = false;
+      const double target_mps = static_cast<double>(target_velocity_->value) / increments_per_m_;
+      force = velocity_loop(target_mps, measured_velocity_mps_, offset_n, dt_s);
+    } else if (mode == cia402::kModeCst) {
+      ramp_active_ = false;
+      force = limit_force(static_cast<double>(target_torque_->value) * n_per_permille + offset_n);
+    }
+  } else if (state_ == Cia402State::kQuickStopActive) {
+    const double decel = static_cast<double>(quick_stop_deceleration_->value) / increments_per_m_;
+    force = velocity_loop(ramp_toward_zero(decel, dt_s), measured_velocity_mps_, 0.0, dt_s);
+    const double window_mps = static_cast<double>(velocity_window_->value) / increments_per_m_;
+    const bool stopped =
+        ramp_reference_mps_ == 0.0 && std::abs(measured_velocity_mps_) <= window_mps;
+    const auto option = quick_stop_option_->value;
+    if (stopped && (option == 1 || option == 2)) {
+      force = 0.0;
+      enter(Cia402State::kSwitchOnDisabled);  // 12, automatic
+    }
+  }
+  force_n_ = force;
+  torque_actual_->value = clamp_to(force / n_per_permille, -32768, 32767);
+  return force;
+}
+
+void Drive402::update_feedback(const sim::SensorReadings& readings) {
+  measured_velocity_mps_ = readings.cart_vel_mps;
+  position_actual_->value = clamp_to(readings.cart_pos_m * increments_per_m_, INT32_MIN, INT32_MAX);
+  velocity_actual_->value =
+      clamp_to(readings.cart_vel_mps * increments_per_m_, INT32_MIN, INT32_MAX);
+  update_statusword();
+}
+
+void Drive402::raise_fault(std::uint16_t code, std::uint8_t register_bits) {
+  error_code_->value = code;
+  force_n_ = 0.0;
+  torque_actual_->value = 0;
+  integral_n_ = 0.0;
+  send_emcy(code, register_bits);
+  // Fault reaction option 0 (disable drive, motor coasts) completes at once.
+  enter(Cia402State::kFault);
+  update_statusword();
+}
+
+void Drive402::on_rpdo_committed() {
+  mode_display_->value = mode_->value;
+  evaluate_controlword();
+}
+
+void Drive402::on_heartbeat_lost(std::uint64_t /*now_ns*/) {
+  // The safety net when the daemon dies: stop driving, report why.
+  raise_fault(0x8130, error_register::kCommunication);
+}
+
+void Drive402::on_reset_application() {
+  state_ = Cia402State::kNotReadyToSwitchOn;
+  previous_controlword_ = 0;
+  integral_n_ = 0.0;
+  ramp_active_ = false;
+  force_n_ = 0.0;
+  torque_limited_ = false;
+  // The dictionary's defaults are already restored; the state machine passes to switch on
+  // disabled by itself (transition 1).
+  enter(Cia402State::kSwitchOnDisabled);
+}
+
+void Drive402::on_object_written(const OdEntry& entry) {
+  if (entry.index == 0x6060) mode_display_->value = entry.value;  // the switch is immediate
+  if (entry.index == 0x6040 || entry.index == 0x6060) evaluate_controlword();
+}
+
+}  // namespace antisway::crane_sim

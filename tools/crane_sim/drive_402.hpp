@@ -1,0 +1,161 @@
+#pragma once
+// The simulated CiA 402 servo drive (node 1 by default) that moves the cart.
+//
+// Objects (besides the CiA 301 ones of SimNode):
+//   0x603F error code u16 ro            0x6040 controlword u16 rw (RPDO)
+//   0x6041 statusword u16 ro (TPDO)     0x605A quick stop option i16 rw {0,1,2,5,6}, default 2
+//   0x605D halt option i16 rw {1}       0x605E fault reaction option i16 rw {0}
+//   0x6060 modes of operation i8 rw {0, 9 CSV, 10 CST} (RPDO)   0x6061 modes display i8 ro
+//   0x6064 position actual i32 ro (increments)                 0x606C velocity actual i32 ro
+//   0x606D velocity window u16 rw (increments/s)               0x6071 target torque i16 rw
+//   0x6072 max torque u16 rw (per mille)   0x6076 motor rated torque u32 rw (mNm, >= 1)
+//   0x6077 torque actual i16 ro (per mille of 0x6076)
+//   0x6084 profile deceleration u32 rw (increments/s^2, the halt ramp)
+//   0x6085 quick stop deceleration u32 rw (increments/s^2)
+//   0x608F position encoder resolution: sub 1 increments, sub 2 motor revolutions (ro)
+//   0x6091 gear ratio: sub 1 motor revolutions, sub 2 shaft revolutions (ro)
+//   0x6092 feed constant: sub 1 feed in um (the wheel circumference), sub 2 shaft revolutions (ro)
+//   0x60B2 torque offset i16 rw (per mille)   0x60FF target velocity i32 rw (increments/s)
+//   0x6502 supported drive modes u32 ro = 0x300 (CSV bit 8, CST bit 9)
+//
+// Scaling, so that the master can check it by SDO: position and velocity are in encoder
+// increments (per second): increments per metre = 0x608F:1 / 0x608F:2 * 0x6091:1 / 0x6091:2 /
+// (0x6092:1 um * 1e-6 / 0x6092:2). Torques are per mille of 0x6076; the force on the cart is
+// torque * gear ratio / wheel radius. Defaults: 4096 increments per motor revolution, gear 10:1,
+// wheel radius 0.05 m (so 130 380 increments per metre), rated torque 5 Nm, i.e. 1 N on the cart
+// per mille, and max torque 1000 per mille (1000 N, the paper's force limit). The motor's
+// current loop is ideal (torque actual = command after the limit); motor inertia is part of the
+// cart mass.
+//
+// Default PDOs: RPDO1 0x200+id: controlword + target torque (CST); TPDO1 0x180+id: statusword +
+// velocity actual; TPDO2 0x280+id: position actual + torque actual; all synchronous (type 1).
+//
+// State machine (CiA 402 / IEC 61800-7-201 fig. "power drive system"): not ready to switch on
+// -> switch on disabled at power-on; commands shutdown (xxxx x110), switch on (xxxx 0111),
+// enable operation (xxxx 1111, also 3+4 from ready to switch on), disable voltage (xxxx xx0x),
+// quick stop (xxxx x01x), disable operation; fault reset on the rising edge of bit 7. A fault
+// (fault reaction option 0: disable the drive, the motor coasts) goes straight to Fault with
+// EMCY; the fault reaction state is not observable.
+// Statusword: bits 0-3, 5, 6 from the state; bit 4 voltage enabled (the simulated DC link is
+// always powered); bit 9 remote (always); bit 10 target reached (operation enabled or quick
+// stop: CSV |v - target| <= window, CST torque not limited, halted or quick-stopped: |v| <=
+// window); bit 11 internal limit active (torque limited); bit 12 "drive follows the command
+// value" (operation enabled in mode 9 or 10, not halted).
+// E.g. switch on disabled 0x0250, ready to switch on 0x0231, switched on 0x0233, operation
+// enabled at rest in CST with target torque 0: 0x1637, fault 0x0218.
+//
+// Mode 9 (CSV): the drive's own velocity loop, a PI in the ISA form on the measured cart
+// velocity, F = kp * (e + 1/ti * integral e) + torque offset, with conditional integration at
+// the torque limit (defaults kp 3000 N/(m/s), ti 0.05 s: for the paper's 59.4 kg of cart and
+// payload about 31 rad/s, damping 0.8). Halt (bit 8) and quick stop ramp the velocity reference
+// to zero with 0x6084 / 0x6085 through the same loop, in either mode; a quick stop with option
+// 1 or 2 ends in switch on disabled when stopped, with 5 or 6 it stays in quick stop active,
+// with 0 the drive is disabled at once.
+
+#include <cstdint>
+
+#include "tools/crane_sim/sim_node.hpp"
+#include "tools/sim/sensors.hpp"
+
+namespace antisway::crane_sim {
+
+struct DriveSettings {
+  NodeId node = 1;
+  std::uint32_t encoder_increments_per_rev = 4096;
+  std::uint32_t gear_motor_revs = 10;
+  std::uint32_t gear_shaft_revs = 1;
+  double wheel_radius_m = 0.05;
+  std::uint32_t rated_torque_mnm = 5000;
+  std::uint16_t max_torque_permille = 1000;
+  double velocity_kp_n_per_mps = 3000.0;
+  double velocity_ti_s = 0.05;
+  double profile_deceleration_mps2 = 2.0;
+  double quick_stop_deceleration_mps2 = 5.0;
+  double velocity_window_mps = 0.01;
+  std::int8_t initial_mode = 10;
+};
+
+enum class Cia402State {
+  kNotReadyToSwitchOn,
+  kSwitchOnDisabled,
+  kReadyToSwitchOn,
+  kSwitchedOn,
+  kOperationEnabled,
+  kQuickStopActive,
+  kFaultReactionActive,
+  kFault,
+};
+
+const char* to_string(Cia402State state);
+
+namespace cia402 {
+inline constexpr std::int8_t kModeCsv = 9;
+inline constexpr std::int8_t kModeCst = 10;
+}  // namespace cia402
+
+class Drive402 final : public SimNode {
+ public:
+  // Throws std::invalid_argument for bad scaling (zero wheel radius, increments or revolutions).
+  Drive402(CanBus& bus, const DriveSettings& settings, const NodeIdentity& identity,
+           const NodeCommSettings& comm);
+
+  // Before the physics step: the force on the cart for this period [N].
+  double compute_force_n(const sim::SensorReadings& readings, double dt_s);
+  // After the step: position, velocity and torque actual values and the statusword.
+  void update_feedback(const sim::SensorReadings& readings);
+
+  // Enters Fault (from any state but Fault) and sends EMCY `code`; 0x603F holds the code.
+  void raise_fault(std::uint16_t code, std::uint8_t register_bits);
+
+  Cia402State state() const { return state_; }
+  std::uint16_t statusword() const { return static_cast<std::uint16_t>(statusword_->value); }
+  double increments_per_metre() const { return increments_per_m_; }
+  double newton_per_permille() const;
+  double last_force_n() const { return force_n_; }
+
+ protected:
+  void on_rpdo_committed() override;
+  void on_heartbeat_lost(std::uint64_t now_ns) override;
+  void on_reset_application() override;
+  void on_object_written(const OdEntry& entry) override;
+
+ private:
+  void evaluate_controlword();
+  void enter(Cia402State state);
+  void update_statusword();
+  double velocity_loop(double reference_mps, double measured_mps, double feedforward_n,
+                       double dt_s);
+  double ramp_toward_zero(double decel_mps2, double dt_s);
+  double limit_force(double force_n);
+
+  DriveSettings settings_;
+  double increments_per_m_ = 1.0;
+  Cia402State state_ = Cia402State::kNotReadyToSwitchOn;
+  std::uint16_t previous_controlword_ = 0;
+  double integral_n_ = 0.0;  // the PI's integral term
+  double ramp_reference_mps_ = 0.0;
+  bool ramp_active_ = false;
+  double force_n_ = 0.0;
+  double measured_velocity_mps_ = 0.0;
+  bool torque_limited_ = false;
+
+  OdEntry* controlword_ = nullptr;
+  OdEntry* statusword_ = nullptr;
+  OdEntry* error_code_ = nullptr;
+  OdEntry* quick_stop_option_ = nullptr;
+  OdEntry* mode_ = nullptr;
+  OdEntry* mode_display_ = nullptr;
+  OdEntry* position_actual_ = nullptr;
+  OdEntry* velocity_actual_ = nullptr;
+  OdEntry* velocity_window_ = nullptr;
+  OdEntry* target_torque_ = nullptr;
+  OdEntry* max_torque_ = nullptr;
+  OdEntry* rated_torque_ = nullptr;
+  OdEntry* torque_actual_ = nullptr;
+  OdEntry* profile_deceleration_ = nullptr;
+  OdEntry* quick_stop_deceleration_ = nullptr;
+  OdEntry* torque_offset_ = nullptr;
+  OdEntry* target_velocity_ = nullptr;
+};
+
+}  // namespace antisway::crane_sim

@@ -1,0 +1,283 @@
+#include "tools/crane_sim/sim_scenario.hpp"
+
+#include <set>
+
+#include "daemon/config/yaml_section.hpp"
+
+namespace antisway::crane_sim {
+
+using config::Range;
+using config::Section;
+
+const char* to_string(FaultKind kind) {
+  switch (kind) {
+    case FaultKind::kSilent:
+      return "silent";
+    case FaultKind::kEmcy:
+      return "emcy";
+    case FaultKind::kFrozenSensor:
+      return "frozen";
+  }
+  return "?";
+}
+
+const char* to_string(SimDevice device) {
+  switch (device) {
+    case SimDevice::kDrive:
+      return "drive";
+    case SimDevice::kInclinometer:
+      return "inclinometer";
+    case SimDevice::kIo:
+      return "io";
+  }
+  return "?";
+}
+
+bool SimScenario::forward_pressed(double t_s) const {
+  for (const auto& b : buttons) {
+    if (b.forward && t_s >= b.press_s && t_s < b.release_s) return true;
+  }
+  return false;
+}
+
+bool SimScenario::backward_pressed(double t_s) const {
+  for (const auto& b : buttons) {
+    if (!b.forward && t_s >= b.press_s && t_s < b.release_s) return true;
+  }
+  return false;
+}
+
+double SimScenario::disturbance_n(double t_s) const {
+  double f = 0.0;
+  for (const auto& d : disturbances) {
+    if (t_s >= d.start_s && t_s < d.end_s) f += d.force_n;
+  }
+  return f;
+}
+
+SimScenario paper_sim_scenario() {
+  SimScenario s;
+  s.plant.crane.cart_mass_kg = 49.4;
+  s.plant.crane.payload_mass_kg = 10.0;
+  s.plant.crane.rope_length_m = 1.5;
+  s.plant.crane.cart_viscous_friction_ns_per_m = 10.0;
+  s.plant.crane.rope_damping_nms_per_rad = 0.1;
+  s.plant.crane.gravity_mps2 = 9.81;
+  s.plant.coulomb_static_n = 150.0;
+  s.plant.coulomb_sliding_n = 150.0;
+  s.buttons = {{true, 1.0, 6.0}};
+  s.disturbances = {{9.0, std::numeric_limits<double>::infinity(), 500.0}};
+  return s;
+}
+
+namespace {
+
+template <typename T>
+void read_uint(Section& sec, const std::string& key, T& value, double lo, double hi) {
+  int v = 0;
+  if (sec.integer(key, v, Range::closed(lo, hi))) value = static_cast<T>(v);
+}
+
+// Unsigned 32-bit values do not fit an int: read as a number and check it is whole.
+void read_u32(Section& sec, const std::string& key, std::uint32_t& value, double lo) {
+  double v = 0.0;
+  if (!sec.number(key, v, Range::closed(lo, 4294967295.0))) return;
+  if (v != static_cast<double>(static_cast<std::uint64_t>(v))) {
+    sec.error(key, "must be a whole number");
+    return;
+  }
+  value = static_cast<std::uint32_t>(v);
+}
+
+void read_channel(Section& parent, const std::string& key, sim::SensorChannelParams& c) {
+  Section sec = parent.child(key);
+  sec.number("noise_std", c.noise_std, Range::non_negative());
+  sec.integer("delay_samples", c.delay_samples, Range::closed(0, 100000));
+  sec.finish();
+}
+
+void read_plant(Section sec, sim::PlantParams& p) {
+  sec.number("cart_mass_kg", p.crane.cart_mass_kg, Range::positive());
+  sec.number("payload_mass_kg", p.crane.payload_mass_kg, Range::positive());
+  sec.number("rope_length_m", p.crane.rope_length_m, Range::positive());
+  sec.number("cart_viscous_friction_ns_per_m", p.crane.cart_viscous_friction_ns_per_m,
+             Range::non_negative());
+  sec.number("rope_damping_nms_per_rad", p.crane.rope_damping_nms_per_rad, Range::non_negative());
+  sec.number("gravity_mps2", p.crane.gravity_mps2, Range::positive());
+  sec.number("coulomb_static_n", p.coulomb_static_n, Range::non_negative());
+  sec.number("coulomb_sliding_n", p.coulomb_sliding_n, Range::non_negative());
+  sec.number("stick_velocity_mps", p.stick_velocity_mps, Range::positive());
+  sec.number("max_substep_s", p.max_substep_s, Range::positive());
+  if (p.coulomb_sliding_n > p.coulomb_static_n) {
+    sec.error("coulomb_sliding_n", "sliding friction must not exceed the static (break-away) one");
+  }
+  sec.finish();
+}
+
+void read_drive(Section sec, DriveSettings& d) {
+  read_u32(sec, "encoder_increments_per_rev", d.encoder_increments_per_rev, 1);
+  read_u32(sec, "gear_motor_revs", d.gear_motor_revs, 1);
+  read_u32(sec, "gear_shaft_revs", d.gear_shaft_revs, 1);
+  sec.number("wheel_radius_m", d.wheel_radius_m, Range::positive());
+  read_u32(sec, "rated_torque_mnm", d.rated_torque_mnm, 1);
+  read_uint(sec, "max_torque_permille", d.max_torque_permille, 0, 65535);
+  sec.number("velocity_kp_n_per_mps", d.velocity_kp_n_per_mps, Range::non_negative());
+  sec.number("velocity_ti_s", d.velocity_ti_s, Range::positive());
+  sec.number("profile_deceleration_mps2", d.profile_deceleration_mps2, Range::positive());
+  sec.number("quick_stop_deceleration_mps2", d.quick_stop_deceleration_mps2, Range::positive());
+  sec.number("velocity_window_mps", d.velocity_window_mps, Range::non_negative());
+  int mode = d.initial_mode;
+  if (sec.integer("initial_mode", mode)) {
+    if (mode == 0 || mode == 9 || mode == 10) {
+      d.initial_mode = static_cast<std::int8_t>(mode);
+    } else {
+      sec.error("initial_mode", "must be 0 (none), 9 (CSV) or 10 (CST)");
+    }
+  }
+  sec.finish();
+}
+
+void read_faults(Section& top, SimScenario& s) {
+  for (Section f : top.list("faults")) {
+    FaultInjection fault;
+    f.number("at_s", fault.at_s, Range::non_negative());
+    if (!f.has("at_s")) f.error("at_s", "required");
+    f.number("until_s", fault.until_s, Range::non_negative());
+    int device = 0, kind = 0;
+    if (!f.choice("node", {"drive", "inclinometer", "io"}, device) && !f.has("node")) {
+      f.error("node", "required (drive, inclinometer or io)");
+    }
+    if (!f.choice("kind", {"silent", "emcy", "frozen"}, kind) && !f.has("kind")) {
+      f.error("kind", "required (silent, emcy or frozen)");
+    }
+    fault.device = static_cast<SimDevice>(device);
+    fault.kind = static_cast<FaultKind>(kind);
+    if (fault.kind == FaultKind::kEmcy) {
+      read_uint(f, "code", fault.emcy_code, 1, 0xFFFF);
+      read_uint(f, "error_register", fault.error_register, 0, 0xFF);
+      if (f.has("until_s")) f.error("until_s", "an EMCY happens once: until_s does not apply");
+    }
+    if (fault.kind == FaultKind::kFrozenSensor && fault.device != SimDevice::kInclinometer) {
+      f.error("node", "only the inclinometer can freeze");
+    }
+    if (fault.until_s <= fault.at_s) f.error("until_s", "must be after at_s");
+    f.finish();
+    s.faults.push_back(fault);
+  }
+}
+
+}  // namespace
+
+SimScenario load_sim_scenario(const std::string& path) {
+  config::IssueLog log(path);
+  SimScenario s = paper_sim_scenario();
+  YAML::Node root = config::parse_file(log);
+  log.throw_if_any();
+  Section top(log, root, "");
+
+  read_plant(top.child("plant"), s.plant);
+  {
+    Section sec = top.child("initial_state");
+    sec.number("cart_pos_m", s.initial_state.cart_pos_m);
+    sec.number("cart_vel_mps", s.initial_state.cart_vel_mps);
+    sec.number("theta_rad", s.initial_state.theta_rad, Range::closed(-1.5, 1.5));
+    sec.number("theta_dot_rad_s", s.initial_state.theta_dot_rad_s);
+    sec.finish();
+    s.initial_state.stuck = s.initial_state.cart_vel_mps == 0.0;
+  }
+  {
+    Section sec = top.child("sensors");
+    int seed = static_cast<int>(s.sensors.seed);
+    if (sec.integer("seed", seed, Range::non_negative())) s.sensors.seed = seed;
+    read_channel(sec, "cart_position", s.sensors.cart_position);
+    read_channel(sec, "cart_velocity", s.sensors.cart_velocity);
+    read_channel(sec, "theta", s.sensors.theta);
+    sec.finish();
+  }
+  {
+    Section sec = top.child("timing");
+    sec.number("period_s", s.period_s, Range{0.0, 1.0, true, false});
+    sec.finish();
+  }
+  {
+    Section sec = top.child("nodes");
+    read_uint(sec, "drive", s.drive.node, 1, 127);
+    read_uint(sec, "inclinometer", s.inclinometer.node, 1, 127);
+    read_uint(sec, "io", s.io.node, 1, 127);
+    const std::set<int> ids = {s.drive.node, s.inclinometer.node, s.io.node};
+    if (ids.size() != 3) sec.error("drive", "the three node ids must differ");
+    sec.finish();
+  }
+  {
+    Section sec = top.child("communication");
+    read_uint(sec, "heartbeat_producer_ms", s.comm.heartbeat_producer_ms, 0, 65535);
+    read_uint(sec, "master_node", s.comm.master_node, 0, 127);
+    read_uint(sec, "master_heartbeat_timeout_ms", s.comm.master_heartbeat_timeout_ms, 0, 65535);
+    int type = s.comm.tpdo_transmission_type;
+    if (sec.integer("tpdo_transmission_type", type, Range::closed(0, 255))) {
+      if (type <= 240 || type >= 254) {
+        s.comm.tpdo_transmission_type = static_cast<std::uint8_t>(type);
+      } else {
+        sec.error("tpdo_transmission_type", "must be 0..240 (synchronous) or 254/255 (event)");
+      }
+    }
+    read_uint(sec, "tpdo_event_timer_ms", s.comm.tpdo_event_timer_ms, 0, 65535);
+    sec.finish();
+  }
+  read_drive(top.child("drive"), s.drive);
+  {
+    Section sec = top.child("inclinometer");
+    int res = s.inclinometer.resolution_mdeg;
+    if (sec.integer("resolution_mdeg", res)) {
+      if (res == 1 || res == 10 || res == 100 || res == 1000) {
+        s.inclinometer.resolution_mdeg = static_cast<std::uint16_t>(res);
+      } else {
+        sec.error("resolution_mdeg", "must be 1, 10, 100 or 1000 (CiA 410 object 0x6000)");
+      }
+    }
+    sec.finish();
+  }
+  {
+    Section sec = top.child("io");
+    read_uint(sec, "forward_bit", s.io.forward_bit, 0, 7);
+    read_uint(sec, "backward_bit", s.io.backward_bit, 0, 7);
+    read_uint(sec, "external_buttons_cob_id", s.io.external_buttons_cob_id, 0, 0x7FF);
+    if (s.io.forward_bit == s.io.backward_bit)
+      sec.error("backward_bit", "must differ from forward_bit");
+    sec.finish();
+  }
+  {
+    Section sec = top.child("scenario");
+    if (sec.has("buttons")) s.buttons.clear();
+    for (Section b : sec.list("buttons")) {
+      SimButtonPress p;
+      int dir = 0;
+      if (!b.choice("direction", {"forward", "backward"}, dir) && !b.has("direction")) {
+        b.error("direction", "required (forward or backward)");
+      }
+      p.forward = dir == 0;
+      b.number("press_s", p.press_s, Range::non_negative());
+      b.number("release_s", p.release_s, Range::non_negative());
+      if (p.release_s <= p.press_s) b.error("release_s", "must be after press_s");
+      b.finish();
+      s.buttons.push_back(p);
+    }
+    if (sec.has("disturbances")) s.disturbances.clear();
+    for (Section d : sec.list("disturbances")) {
+      SimDisturbance dist;
+      d.number("start_s", dist.start_s, Range::non_negative());
+      d.number("end_s", dist.end_s, Range::non_negative());
+      d.number("force_n", dist.force_n);
+      if (dist.end_s <= dist.start_s) d.error("end_s", "must be after start_s");
+      d.finish();
+      s.disturbances.push_back(dist);
+    }
+    sec.finish();
+  }
+  read_faults(top, s);
+  top.finish();
+  log.throw_if_any();
+  return s;
+}
+
+}  // namespace antisway::crane_sim

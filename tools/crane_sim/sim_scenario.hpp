@@ -1,0 +1,97 @@
+#pragma once
+// The world crane-sim plays, from a YAML file: the plant, its initial state, the sensor chain,
+// the period, the node ids and device settings, the operator's button timeline, disturbance
+// forces, and faults to inject. Read strictly (config::Section): an unknown key or a value of
+// the wrong type or range is an error naming file:line:column:key, all of them at once.
+//
+// File layout (every key optional; absent keys keep paper_sim_scenario()'s values):
+//   plant:         cart_mass_kg, payload_mass_kg, rope_length_m, cart_viscous_friction_ns_per_m,
+//                  rope_damping_nms_per_rad, gravity_mps2, coulomb_static_n, coulomb_sliding_n,
+//                  stick_velocity_mps, max_substep_s
+//   initial_state: cart_pos_m, cart_vel_mps, theta_rad, theta_dot_rad_s
+//   sensors:       seed, and cart_position / cart_velocity / theta: {noise_std, delay_samples}
+//                  (quantisation is the devices' own: encoder increments, 0x6000 resolution)
+//   timing:        period_s (physics per SYNC in lockstep, timer period on the wall clock)
+//   nodes:         drive, inclinometer, io (node ids 1..127, distinct)
+//   communication: heartbeat_producer_ms, master_node, master_heartbeat_timeout_ms,
+//                  tpdo_transmission_type, tpdo_event_timer_ms
+//   drive:         encoder_increments_per_rev, gear_motor_revs, gear_shaft_revs, wheel_radius_m,
+//                  rated_torque_mnm, max_torque_permille, velocity_kp_n_per_mps, velocity_ti_s,
+//                  profile_deceleration_mps2, quick_stop_deceleration_mps2, velocity_window_mps,
+//                  initial_mode (0, 9, 10)
+//   inclinometer:  resolution_mdeg (1, 10, 100, 1000)
+//   io:            forward_bit, backward_bit, external_buttons_cob_id (0 = off)
+//   scenario:      buttons: [{direction: forward|backward, press_s, release_s}],
+//                  disturbances: [{start_s, end_s, force_n}]
+//   faults:        [{at_s, until_s, node: drive|inclinometer|io, kind: silent|emcy|frozen,
+//                    code, error_register}]  (frozen: inclinometer only; code/error_register:
+//                    emcy only; until_s: silent and frozen, default forever)
+// Times are simulated seconds from the first physics step.
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "tools/crane_sim/drive_402.hpp"
+#include "tools/crane_sim/inclinometer_410.hpp"
+#include "tools/crane_sim/io_module_401.hpp"
+#include "tools/crane_sim/sim_node.hpp"
+#include "tools/sim/nonlinear_crane.hpp"
+#include "tools/sim/sensors.hpp"
+
+namespace antisway::crane_sim {
+
+struct SimButtonPress {
+  bool forward = true;
+  double press_s = 0.0;
+  double release_s = 0.0;
+};
+
+struct SimDisturbance {
+  double start_s = 0.0;
+  double end_s = std::numeric_limits<double>::infinity();
+  double force_n = 0.0;
+};
+
+enum class FaultKind { kSilent, kEmcy, kFrozenSensor };
+enum class SimDevice { kDrive, kInclinometer, kIo };
+
+const char* to_string(FaultKind kind);
+const char* to_string(SimDevice device);
+
+struct FaultInjection {
+  double at_s = 0.0;
+  double until_s = std::numeric_limits<double>::infinity();
+  SimDevice device = SimDevice::kDrive;
+  FaultKind kind = FaultKind::kSilent;
+  std::uint16_t emcy_code = 0x1000;  // generic error
+  std::uint8_t error_register = 0;   // bits besides the generic one
+};
+
+struct SimScenario {
+  sim::PlantParams plant;
+  sim::PlantState initial_state;
+  sim::SensorParams sensors;
+  double period_s = 0.001;
+  NodeCommSettings comm;
+  DriveSettings drive;
+  InclinometerSettings inclinometer;
+  IoModuleSettings io;
+  std::vector<SimButtonPress> buttons;
+  std::vector<SimDisturbance> disturbances;
+  std::vector<FaultInjection> faults;
+
+  bool forward_pressed(double t_s) const;
+  bool backward_pressed(double t_s) const;
+  double disturbance_n(double t_s) const;
+};
+
+// The paper's section V plant: cart 49.4 kg, payload 10 kg, rope 1.5 m, 10 Ns/m, Coulomb 150 N,
+// forward button 1-6 s, +500 N on the cart from 9 s.
+SimScenario paper_sim_scenario();
+
+// Throws config::ConfigError listing every issue.
+SimScenario load_sim_scenario(const std::string& path);
+
+}  // namespace antisway::crane_sim
