@@ -90,6 +90,25 @@ TEST(Schemes, MpcPidPerSubstepFollowsTheModelEveryMillisecond) {
   EXPECT_DOUBLE_EQ(s->tick(State::Zero(), 1.0, p, 30).cart_velocity_reference_mps, 0.24);
 }
 
+TEST(Schemes, FrictionFeedforwardPushesInTheDirectionOfTheReference) {
+  SchemeConfig c = paper(SchemeKind::kMpcPid);
+  c.friction_feedforward_n = 150.0;
+  c.friction_feedforward_band_mps = 0.01;
+  auto s = make_scheme(c);
+  s->reset(State(0, 0.24, 0, 0));
+  // v_ref = 0.24 m/s is far outside the band: the full 150 N adds to u_bar_1 = 420 N.
+  const TickOutput o = s->tick(State(0, 0.24, 0, 0), 1.0, fake_plan(), 0);
+  EXPECT_DOUBLE_EQ(o.force_ff_n, 570.0);
+  EXPECT_NEAR(o.force_n, 570.0, 1e-9);
+  // Inside the band it is proportional: v_ref = 0.005 m/s gives half of it, backwards negative.
+  MpcPlan p = fake_plan();
+  p.cart_velocity_next_mps = -0.005;
+  p.force_n = 0.0;
+  auto s2 = make_scheme(c);
+  s2->reset(State(0, -0.005, 0, 0));
+  EXPECT_NEAR(s2->tick(State(0, -0.005, 0, 0), 0.0, p, 0).force_ff_n, -75.0, 1e-9);
+}
+
 TEST(Schemes, PidFollowsTheButtonStep) {
   auto s = make_scheme(paper(SchemeKind::kPid));
   s->reset(State::Zero());
