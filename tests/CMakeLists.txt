@@ -20,7 +20,12 @@ foreach(level unit integration scenario)
     target_compile_definitions(${name} PRIVATE ANTISWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       ANTISWAY_BINARY_DIR="${PROJECT_BINARY_DIR}")
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES LABELS ${level} TIMEOUT 600)
+    set(_labels ${level})
+    # Tests that run several threads also run under ThreadSanitizer in CI.
+    if(name MATCHES "^test_(rt_|inproc_bus|daemon)")
+      list(APPEND _labels threads)
+    endif()
+    set_tests_properties(${name} PROPERTIES LABELS "${_labels}" TIMEOUT 900)
   endforeach()
 endforeach()
 
