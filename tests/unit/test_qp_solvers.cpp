@@ -18,6 +18,12 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Ipopt is some 10x slower under the sanitizers: fewer cases there keep the run within minutes.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr int kIpoptCaseDivisor = 5;
+#else
+constexpr int kIpoptCaseDivisor = 1;
+#endif
 
 struct Problem {
   QpStructure qp;
@@ -107,7 +113,7 @@ Problem random_problem(std::mt19937& rng, int n, int m) {
 TEST(ActiveSetQpSolver, RandomProblemsMeetKktAndAgreeWithIpopt) {
   std::mt19937 rng(7);
   int constrained = 0;
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < 300 / kIpoptCaseDivisor; ++trial) {
     const Problem p = random_problem(rng, 5, 12);
     ActiveSetQpSolver as(p.qp, 100);
     IpoptQpSolver ip(p.qp, tight_ipopt());
@@ -119,7 +125,7 @@ TEST(ActiveSetQpSolver, RandomProblemsMeetKktAndAgreeWithIpopt) {
     ASSERT_EQ(ip.solve(p.g, p.lbA, p.ubA, zi, it), SolveStatus::kOptimal) << "trial " << trial;
     EXPECT_LE((za - zi).lpNorm<Eigen::Infinity>(), 1e-6) << "trial " << trial;
   }
-  EXPECT_GT(constrained, 250);  // the test exercises the active-set machinery
+  EXPECT_GT(constrained, 250 / kIpoptCaseDivisor);  // the test exercises the active-set machinery
 }
 
 TEST(ActiveSetQpSolver, WarmStartFromPreviousActiveSetNeedsNoChanges) {
@@ -235,7 +241,7 @@ TEST(QpSolvers, AgreeOnThePapersMpcProblemForRandomStates) {
   VectorXd g(5), lbA(30), ubA(30), za = VectorXd::Zero(5), zi = VectorXd::Zero(5);
   int optimal = 0, force_bound_active = 0, velocity_bound_active = 0;
   double worst_difference_n = 0.0;
-  constexpr int kStates = 2000;  // Ipopt takes a few ms per solve
+  constexpr int kStates = 2000 / kIpoptCaseDivisor;  // Ipopt takes a few ms per solve
   for (int trial = 0; trial < kStates; ++trial) {
     const State x(pos(rng), vel(rng), ang(rng), rate(rng));
     condenser.update(x, ref(rng), g, lbA, ubA);
