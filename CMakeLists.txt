@@ -18,8 +18,9 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 
 add_library(antisway_warnings INTERFACE)
+# -Wno-restrict: GCC 12 reports false -Wrestrict on std::string concatenation at -O3 (GCC PR 105329).
 target_compile_options(antisway_warnings INTERFACE -Wall -Wextra -Wpedantic
-  $<$<BOOL:${ANTISWAY_WERROR}>:-Werror>)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict> $<$<BOOL:${ANTISWAY_WERROR}>:-Werror>)
 
 # Each folder is one library; sources are picked up by glob so that modules can be
 # added without touching this file (CONFIGURE_DEPENDS re-globs on every build).
