@@ -33,7 +33,8 @@ const MpcConfig& validated(const MpcConfig& c) {
 }
 
 OcpSettings ocp_settings(const MpcConfig& c) {
-  return OcpSettings{c.prediction_horizon, c.control_horizon, c.weight_sway_rate, c.weight_force};
+  return OcpSettings{c.prediction_horizon, c.control_horizon, c.weight_sway_rate, c.weight_force,
+                     c.weight_sway_angle};
 }
 
 }  // namespace

@@ -24,6 +24,7 @@ struct MpcConfig {
   int prediction_horizon = 30;   // N_P
   int control_horizon = 5;       // N_C
   double weight_sway_rate = 5.0e-4;  // lambda_1
+  double weight_sway_angle = 0.0;    // beyond the paper: weight on theta^2 (0 = cost (7))
   double weight_force = 3.0e-6;      // lambda_u
   QpSolverKind solver = QpSolverKind::kActiveSet;
   int max_iterations = 100;      // iteration cap of the chosen solver

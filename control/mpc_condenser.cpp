@@ -22,6 +22,8 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
           "control_horizon must be in [1, prediction_horizon], got " + std::to_string(nc));
   require(std::isfinite(ocp.weight_sway_rate) && ocp.weight_sway_rate >= 0.0,
           "weight_sway_rate must be finite and >= 0");
+  require(std::isfinite(ocp.weight_sway_angle) && ocp.weight_sway_angle >= 0.0,
+          "weight_sway_angle must be finite and >= 0");
   require(std::isfinite(ocp.weight_force) && ocp.weight_force > 0.0,
           "weight_force must be finite and > 0 (it keeps the QP strictly convex)");
   require(!std::isnan(limits.force_min_n) && !std::isnan(limits.force_max_n) &&
@@ -37,8 +39,9 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
   // Gamma_i = Ad Gamma_{i-1} + Bd e_{min(i-1, Nc-1)}' : the input at step i-1 is held after Nc.
   const Eigen::RowVector4d thd = Eigen::RowVector4d::Unit(kThetaDot);
   const Eigen::RowVector4d xd = Eigen::RowVector4d::Unit(kCartVel);
-  Eigen::MatrixXd sy(np, nc), st(np, nc), sv(np, nc);
-  Eigen::Matrix<double, Eigen::Dynamic, 4> py(np, 4), pt(np, 4), pv(np, 4);
+  const Eigen::RowVector4d th = Eigen::RowVector4d::Unit(kTheta);
+  Eigen::MatrixXd sy(np, nc), st(np, nc), sv(np, nc), sa(np, nc);
+  Eigen::Matrix<double, Eigen::Dynamic, 4> py(np, 4), pt(np, 4), pv(np, 4), pa(np, 4);
   Eigen::Matrix4d phi = Eigen::Matrix4d::Identity();
   Eigen::Matrix<double, 4, Eigen::Dynamic> gamma =
       Eigen::Matrix<double, 4, Eigen::Dynamic>::Zero(4, nc);
@@ -49,9 +52,11 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
     sy.row(i - 1) = model.C * gamma;
     st.row(i - 1) = thd * gamma;
     sv.row(i - 1) = xd * gamma;
+    sa.row(i - 1) = th * gamma;
     py.row(i - 1) = model.C * phi;
     pt.row(i - 1) = thd * phi;
     pv.row(i - 1) = xd * phi;
+    pa.row(i - 1) = th * phi;
   }
 
   // Cost (7) in U [N]:  U'(Sy'Sy + l1 St'St + lu I)U + 2U'(Sy'Py x - Sy'1 w + l1 St'Pt x) + const,
@@ -59,7 +64,9 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
   // H = s^2 H_N / c, g = s g_N / c.
   const double s = kForceScaleN;
   const double l1 = ocp.weight_sway_rate;
-  Eigen::MatrixXd h_n = 2.0 * (sy.transpose() * sy + l1 * st.transpose() * st);
+  const double la = ocp.weight_sway_angle;
+  Eigen::MatrixXd h_n =
+      2.0 * (sy.transpose() * sy + l1 * st.transpose() * st + la * sa.transpose() * sa);
   h_n.diagonal().array() += 2.0 * ocp.weight_force;
   const Eigen::MatrixXd h_z = s * s * h_n;
   cost_scale_ = h_z.diagonal().maxCoeff();
@@ -70,7 +77,8 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
   structure_.G = s * sv;
   structure_.lb = Eigen::VectorXd::Constant(nc, limits.force_min_n / s);
   structure_.ub = Eigen::VectorXd::Constant(nc, limits.force_max_n / s);
-  g_from_state_ = (2.0 * s / cost_scale_) * (sy.transpose() * py + l1 * st.transpose() * pt);
+  g_from_state_ = (2.0 * s / cost_scale_) *
+                  (sy.transpose() * py + l1 * st.transpose() * pt + la * sa.transpose() * pa);
   g_from_reference_ = (-2.0 * s / cost_scale_) * sy.transpose() * Eigen::VectorXd::Ones(np);
   velocity_from_state_ = pv;
   velocity_min_mps_ = limits.cart_velocity_min_mps;

@@ -14,6 +14,9 @@ struct OcpSettings {
   int control_horizon = 5;           // N_C
   double weight_sway_rate = 5.0e-4;  // lambda_1
   double weight_force = 3.0e-6;      // lambda_u
+  // Beyond the paper (0 = cost (7) exactly): a weight on the sway angle itself, so that the plan
+  // brings the load to hang still rather than only slowing its swing.
+  double weight_sway_angle = 0.0;    // lambda_theta, on theta(k+i)^2 [1/rad^2 in (m/s)^2 units]
 };
 
 // Condenses the OCP (7)-(9) into the dense QP

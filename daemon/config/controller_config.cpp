@@ -41,6 +41,7 @@ void read_mpc(Section s, control::MpcConfig& m) {
   s.integer("control_horizon", m.control_horizon, Range::closed(1, control::kMaxControlHorizon));
   s.number("weight_sway_rate", m.weight_sway_rate, Range::non_negative());
   s.number("weight_force", m.weight_force, Range::positive());
+  s.number("weight_sway_angle", m.weight_sway_angle, Range::non_negative());
   int solver = m.solver == control::QpSolverKind::kIpopt ? 0 : 1;
   if (s.choice("solver", {"ipopt", "active-set"}, solver)) {
     m.solver = solver == 0 ? control::QpSolverKind::kIpopt : control::QpSolverKind::kActiveSet;

@@ -22,21 +22,23 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 // Predicted payload velocity y, sway rate and cart velocity at k+1..k+Np as free response plus
 // S * U (U in N, inputs after Nc held).
 struct Prediction {
-  VectorXd y, sway_rate, cart_vel;
-  MatrixXd Sy, St, Sv;
+  VectorXd y, sway_rate, cart_vel, sway;
+  MatrixXd Sy, St, Sv, Sa;
 };
 
 void simulate(const DiscreteModel& m, const State& x0, const VectorXd& u, int np, VectorXd& y,
-              VectorXd& sway_rate, VectorXd& cart_vel) {
+              VectorXd& sway_rate, VectorXd& cart_vel, VectorXd& sway) {
   State x = x0;
   y.resize(np);
   sway_rate.resize(np);
   cart_vel.resize(np);
+  sway.resize(np);
   for (int i = 0; i < np; ++i) {
     x = m.Ad * x + m.Bd * u[std::min<Eigen::Index>(i, u.size() - 1)];
     y[i] = m.C * x;
     sway_rate[i] = x[kThetaDot];
     cart_vel[i] = x[kCartVel];
+    sway[i] = x[kTheta];
   }
 }
 
@@ -44,16 +46,18 @@ Prediction predict(const MpcConfig& c, const State& x) {
   const DiscreteModel m = discretize_zoh(continuous_model(c.model), c.period_s);
   const int np = c.prediction_horizon, nc = c.control_horizon;
   Prediction p;
-  simulate(m, x, VectorXd::Zero(nc), np, p.y, p.sway_rate, p.cart_vel);
+  simulate(m, x, VectorXd::Zero(nc), np, p.y, p.sway_rate, p.cart_vel, p.sway);
   p.Sy.resize(np, nc);
   p.St.resize(np, nc);
   p.Sv.resize(np, nc);
+  p.Sa.resize(np, nc);
   for (int j = 0; j < nc; ++j) {
-    VectorXd y, t, v;
-    simulate(m, State::Zero(), VectorXd::Unit(nc, j), np, y, t, v);
+    VectorXd y, t, v, a;
+    simulate(m, State::Zero(), VectorXd::Unit(nc, j), np, y, t, v, a);
     p.Sy.col(j) = y;
     p.St.col(j) = t;
     p.Sv.col(j) = v;
+    p.Sa.col(j) = a;
   }
   return p;
 }
@@ -68,10 +72,13 @@ NewtonQp newton_qp(const MpcConfig& c, const State& x, double w) {
   const Prediction p = predict(c, x);
   const int nc = c.control_horizon;
   NewtonQp q;
+  // Cost (7), plus the optional sway-angle term lambda_theta * sum theta(k+i)^2 (0 in the paper).
   q.H = 2.0 * (p.Sy.transpose() * p.Sy + c.weight_sway_rate * p.St.transpose() * p.St +
+               c.weight_sway_angle * p.Sa.transpose() * p.Sa +
                c.weight_force * MatrixXd::Identity(nc, nc));
   q.g = 2.0 * p.Sy.transpose() * (p.y.array() - w).matrix() +
-        2.0 * c.weight_sway_rate * p.St.transpose() * p.sway_rate;
+        2.0 * c.weight_sway_rate * p.St.transpose() * p.sway_rate +
+        2.0 * c.weight_sway_angle * p.Sa.transpose() * p.sway;
   q.G = p.Sv;
   q.lb = VectorXd::Constant(nc, c.limits.force_min_n);
   q.ub = VectorXd::Constant(nc, c.limits.force_max_n);
@@ -120,6 +127,27 @@ TEST_P(MpcBothSolvers, UnconstrainedEqualsClosedForm) {
               1e-6 * std::max(1.0, expected.lpNorm<Eigen::Infinity>()))
         << "trial " << trial;
   }
+}
+
+TEST_P(MpcBothSolvers, SwayAngleWeightEqualsClosedForm) {
+  MpcConfig c = paper_config(GetParam());
+  c.limits = Limits{-kInf, kInf, -kInf, kInf};
+  c.weight_sway_angle = 2.0;
+  c.prediction_horizon = 60;
+  c.control_horizon = 8;
+  Mpc mpc(c);
+  const State x(0.0, 0.8, -0.05, 0.1);
+  MpcPlan plan;
+  ASSERT_EQ(mpc.step(x, 0.0, plan), SolveStatus::kOptimal);
+  const NewtonQp q = newton_qp(c, x, 0.0);
+  const VectorXd expected = -q.H.llt().solve(q.g);
+  EXPECT_LE((forces(plan) - expected).lpNorm<Eigen::Infinity>(),
+            1e-6 * std::max(1.0, expected.lpNorm<Eigen::Infinity>()));
+  // The term matters: without it the optimum differs.
+  MpcConfig c0 = c;
+  c0.weight_sway_angle = 0.0;
+  const NewtonQp q0 = newton_qp(c0, x, 0.0);
+  EXPECT_GT((forces(plan) + q0.H.llt().solve(q0.g)).lpNorm<Eigen::Infinity>(), 1.0);
 }
 
 TEST_P(MpcBothSolvers, SmallReferenceWithPaperLimitsIsUnconstrained) {
