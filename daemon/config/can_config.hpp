@@ -1,0 +1,108 @@
+#pragma once
+// The daemon's CAN side from YAML: the bus (interface, bit rate, SYNC period, the master's own
+// node id and heartbeat), and per device its node id, expected identity (0x1018), heartbeat
+// times, PDO COB-IDs and device settings: the CiA 402 drive (mode, scaling), the CiA 410
+// inclinometer (resolution, mounting), and the operator's buttons (CiA 401 over CAN or GPIO).
+//
+// Sections read: can, drive, inclinometer, buttons. Every key is optional (absent keys keep
+// CanConfig's defaults, which are DESIGN.md's CANopen defaults and crane-sim's scaling); the
+// values are checked against each other. Integers that CANopen writes in hex (identity, COB-IDs)
+// may be given as 0x... or in decimal.
+//
+// Times in the object dictionary are whole milliseconds (0x1016, 0x1017): those keys say _ms and
+// are kept in ms; everything else is SI.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "daemon/config/yaml_section.hpp"
+#include "drivers/canopen/cob_id.hpp"
+#include "drivers/devices/cia402_state.hpp"
+#include "drivers/devices/commissioning.hpp"
+#include "drivers/devices/drive_scaling.hpp"
+#include "drivers/devices/operator_inputs.hpp"
+
+namespace antisway::config {
+
+// The CANopen communication settings of one slave node.
+struct CanNodeConfig {
+  drivers::canopen::NodeId node_id = 0;
+  std::optional<drivers::IdentityCheck> identity;  // nullopt: 0x1018 is not checked
+  std::uint16_t heartbeat_producer_ms = 100;       // written to the node's 0x1017 (0 = none)
+  // The master's consumer time for this node's heartbeat (0 = not watched); > the producer time.
+  std::uint16_t heartbeat_timeout_ms = 250;
+  // The node's own consumer time for the master's heartbeat, written to its 0x1016:01 as
+  // (master node id << 16) | ms, so it stops by itself if the master dies (0 = not written).
+  std::uint16_t master_heartbeat_timeout_ms = 0;
+};
+
+inline CanNodeConfig can_node(drivers::canopen::NodeId id, std::uint16_t master_timeout_ms = 0) {
+  CanNodeConfig n;
+  n.node_id = id;
+  n.master_heartbeat_timeout_ms = master_timeout_ms;
+  return n;
+}
+
+struct DriveCanConfig {
+  CanNodeConfig node = can_node(1, 250);
+  drivers::cia402::Mode mode = drivers::cia402::Mode::kCyclicSynchronousTorque;
+  // counts_per_metre == 0: derived from counts_per_motor_revolution, gear_ratio, wheel_radius_m.
+  drivers::DriveScalingConfig scaling{
+      .counts_per_motor_revolution = 4096.0, .gear_ratio = 10.0, .wheel_radius_m = 0.05};
+  // true: rated torque read from 0x6076 at commissioning (scaling.rated_torque_mnm unused).
+  bool rated_torque_from_device = true;
+  bool clear_halt_before_mode_change = true;
+  std::uint32_t tpdo1_cob_id = 0x181;  // statusword + velocity actual
+  std::uint32_t tpdo2_cob_id = 0x281;  // position actual + torque actual
+  std::uint32_t rpdo1_cob_id = 0x201;  // controlword + target torque / velocity (+ offset)
+};
+
+struct InclinometerCanConfig {
+  CanNodeConfig node = can_node(2);
+  std::uint32_t tpdo1_cob_id = 0x182;  // slope 0x6010
+  // 0x6000 in 0.001 deg; nullopt: read from the device at commissioning.
+  std::optional<std::uint16_t> resolution_mdeg;
+  double mounting_offset_rad = 0.0;  // angle = sign * slope - offset
+  bool invert_sign = false;
+  double stale_after_s = 0.02;
+  double max_abs_angle_rad = 0.5;
+};
+
+enum class ButtonSource : std::uint8_t { kCan, kGpio };
+
+struct ButtonsConfig {
+  ButtonSource source = ButtonSource::kCan;
+  // source can: the CiA 401 I/O module (not on the bus with source gpio).
+  CanNodeConfig node = can_node(3);
+  std::uint32_t tpdo1_cob_id = 0x183;  // digital inputs 0x6000:01 (one byte)
+  unsigned forward_bit = 0;            // 0..7 of that byte
+  unsigned backward_bit = 1;
+  bool active_low = false;
+  unsigned debounce_samples = 3;  // one sample per PDO, i.e. per SYNC
+  double stale_after_s = 0.1;     // no PDO for this long: buttons read released (0 = never)
+  // source gpio: one sample per control cycle.
+  drivers::GpioInputsConfig gpio;
+};
+
+struct CanConfig {
+  std::string interface = "vcan0";
+  double bitrate_bps = 1'000'000.0;  // for the bus-load estimate (the interface's own setting)
+  double sync_period_s = 0.001;      // SYNC 0x080, one control cycle
+  drivers::canopen::NodeId master_node_id = 127;  // the daemon's heartbeat is 0x700 + this
+  std::uint16_t master_heartbeat_ms = 100;        // 0 = the master sends no heartbeat
+  double sdo_timeout_s = 0.2;                     // SDO response timeout at commissioning
+  DriveCanConfig drive;
+  InclinometerCanConfig inclinometer;
+  ButtonsConfig buttons;
+};
+
+// Reads the sections can, drive, inclinometer, buttons of `root` into `out` (absent keys keep
+// out's values) and checks them against each other. Issues go to root's log, each with file,
+// line, column and key. Other top-level sections are left alone: root.finish() is the caller's.
+void read_can_config(Section& root, CanConfig& out);
+
+// The CiA 301 restricted CAN-IDs (Table 2 of 7.3.5), which no PDO may use.
+bool is_restricted_can_id(std::uint32_t id);
+
+}  // namespace antisway::config
