@@ -57,6 +57,29 @@ TEST_P(PaperClaims, MpcPidBeatsStandardMpc) {
 INSTANTIATE_TEST_SUITE_P(TrueStateAndEstimate, PaperClaims, ::testing::Values(false, true),
                          [](const auto& info) { return info.param ? "Estimator" : "TrueState"; });
 
+// config/tuned.yaml: antisway's tuning of the same scheme (horizon over one pendulum period, per
+// sub-step reference, derivative on the measurement) beats the paper's MPC-PID on the same crane.
+TEST_P(PaperClaims, TunedMpcPidBeatsThePapersMpcPid) {
+  const bool estimator = GetParam();
+  const RunResult paper = run_scenario(paper_file(), RunOptions{SchemeKind::kMpcPid, estimator});
+  const RunResult tuned = run_scenario(
+      load_scenario_file(std::string(ANTISWAY_SOURCE_DIR) + "/config/tuned.yaml"),
+      RunOptions{SchemeKind::kMpcPid, estimator});
+  const Metrics& p = paper.metrics;
+  const Metrics& t = tuned.metrics;
+  EXPECT_LT(t.residual_sway_deg, 0.6 * p.residual_sway_deg);
+  EXPECT_LT(t.disturbance_residual_sway_deg, 0.2 * p.disturbance_residual_sway_deg);
+  EXPECT_LT(t.rms_vel_error_mps, 0.8 * p.rms_vel_error_mps);
+  EXPECT_LT(t.overshoot_pct, 1.0);
+  EXPECT_LT(t.max_abs_theta_deg, p.max_abs_theta_deg);
+  EXPECT_LT(t.disturbance_peak_dev_mps, p.disturbance_peak_dev_mps);
+  EXPECT_LT(t.stop_distance_m, p.stop_distance_m);
+  EXPECT_LT(t.peak_force_n, 0.95 * p.peak_force_n);
+  // The price: a slightly slower rise (0.85 s against 0.75 s).
+  EXPECT_LT(t.rise_time_95_s, 1.25 * p.rise_time_95_s);
+  EXPECT_EQ(tuned.solve_failures, 0);
+}
+
 TEST(PaperScenario, CartVelocityBoundHoldsInThePlan) {
   // The MPC constrains the predicted cart velocity (9) to 1.2 m/s; with the stiff loop following
   // it, the real cart stays near that bound too.
