@@ -1,0 +1,34 @@
+#include "daemon/core/mpc_stage.hpp"
+
+#include <cmath>
+
+namespace antisway::core {
+
+PlanMessage MpcStage::run(const StateSnapshot& snapshot) {
+  PlanMessage m;
+  m.snapshot_tick = snapshot.tick;
+  if (!snapshot.estimate_valid || !scheme_.uses_mpc()) return m;
+  const control::State x(snapshot.state[0], snapshot.state[1], snapshot.state[2],
+                         snapshot.state[3]);
+  m.status = scheme_.plan(x, snapshot.reference_mps, m.plan);
+  ++solves_;
+  const bool solved = m.status == control::SolveStatus::kOptimal ||
+                      m.status == control::SolveStatus::kIterationLimit;
+  m.usable = solved && std::isfinite(m.plan.force_n);
+  if (m.usable) {
+    have_usable_ = true;
+    last_usable_tick_ = snapshot.tick;
+    consecutive_failures_ = 0;
+  } else {
+    ++failures_;
+    ++consecutive_failures_;
+  }
+  return m;
+}
+
+std::uint64_t MpcStage::plan_age_ticks(std::uint64_t now_tick) const {
+  if (!have_usable_ || now_tick < last_usable_tick_) return 0;
+  return now_tick - last_usable_tick_;
+}
+
+}  // namespace antisway::core

@@ -1,0 +1,116 @@
+#include "daemon/core/plan_selector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace antisway::core {
+
+const char* to_string(PlanChoice choice) {
+  switch (choice) {
+    case PlanChoice::kNone:
+      return "none";
+    case PlanChoice::kFresh:
+      return "fresh";
+    case PlanChoice::kShifted:
+      return "shifted";
+    case PlanChoice::kExpired:
+      return "expired";
+  }
+  return "unknown";
+}
+
+namespace {
+
+bool finite_plan(const control::MpcPlan& p) {
+  if (!std::isfinite(p.force_n) || !std::isfinite(p.cart_velocity_next_mps)) return false;
+  if (p.control_horizon < 0 || p.control_horizon > control::kMaxControlHorizon) return false;
+  if (p.substeps < 0 || p.substeps > control::kMaxPlanSubsteps) return false;
+  for (int i = 0; i < p.control_horizon; ++i) {
+    if (!std::isfinite(p.forces_n[static_cast<std::size_t>(i)])) return false;
+  }
+  for (int j = 0; j < p.substeps; ++j) {
+    if (!std::isfinite(p.substep_cart_velocity_mps[static_cast<std::size_t>(j)])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+PlanSelector::PlanSelector(const PlanSelectorConfig& config) : config_(config) {
+  if (config.period_ticks < 1) throw std::invalid_argument("PlanSelectorConfig.period_ticks < 1");
+  if (config.max_shift_periods < 1) {
+    throw std::invalid_argument("PlanSelectorConfig.max_shift_periods < 1");
+  }
+  if (!(config.substep_period_s > 0.0)) {
+    throw std::invalid_argument("PlanSelectorConfig.substep_period_s must be > 0");
+  }
+  substep_model_ =
+      control::discretize_zoh(control::continuous_model(config.model), config.substep_period_s);
+}
+
+bool PlanSelector::offer(const PlanMessage& message) {
+  const bool older = have_plan_ && message.snapshot_tick < current_.snapshot_tick;
+  if (!message.usable || older || !finite_plan(message.plan)) {
+    ++rejected_;
+    return false;
+  }
+  current_ = message;
+  have_plan_ = true;
+  shifted_for_ = -1;
+  ++taken_;
+  return true;
+}
+
+void PlanSelector::build_shifted(int shift, int first_substep, const control::State& x) {
+  const control::MpcPlan& base = current_.plan;
+  shifted_ = base;
+  const int horizon = std::max(base.control_horizon, 1);
+  for (int i = 0; i < control::kMaxControlHorizon; ++i) {
+    const int from = std::min(i + shift, horizon - 1);
+    shifted_.forces_n[static_cast<std::size_t>(i)] = base.forces_n[static_cast<std::size_t>(from)];
+  }
+  shifted_.force_n = shifted_.forces_n[0];
+  // Sub-steps before first_substep have passed already; they keep the current velocity.
+  control::State xs = x;
+  for (int j = 0; j < base.substeps; ++j) {
+    if (j >= first_substep) {
+      xs = substep_model_.Ad * xs + substep_model_.Bd * shifted_.force_n;
+    }
+    shifted_.substep_cart_velocity_mps[static_cast<std::size_t>(j)] = xs[control::kCartVel];
+  }
+  if (base.substeps > 0) {
+    shifted_.cart_velocity_next_mps =
+        shifted_.substep_cart_velocity_mps[static_cast<std::size_t>(base.substeps - 1)];
+  }
+  shifted_for_ = shift;
+}
+
+SelectedPlan PlanSelector::select(std::uint64_t now_tick, const control::State& x) {
+  SelectedPlan s;
+  if (!have_plan_) {
+    s.plan = &zero_plan_;
+    s.choice = PlanChoice::kNone;
+    return s;
+  }
+  s.age_ticks = now_tick >= current_.snapshot_tick ? now_tick - current_.snapshot_tick : 0;
+  const auto period = static_cast<std::uint64_t>(config_.period_ticks);
+  const std::uint64_t shift = s.age_ticks / period;
+  s.substep = static_cast<int>(s.age_ticks % period);
+  if (shift == 0) {
+    s.plan = &current_.plan;
+    s.choice = PlanChoice::kFresh;
+    return s;
+  }
+  const int clamped = static_cast<int>(
+      std::min<std::uint64_t>(shift, static_cast<std::uint64_t>(control::kMaxControlHorizon)));
+  if (clamped != shifted_for_ && x.allFinite()) build_shifted(clamped, s.substep, x);
+  if (shifted_for_ < 0) build_shifted(clamped, s.substep, control::State::Zero());
+  s.plan = &shifted_;
+  s.shift_periods = static_cast<int>(shift);
+  s.choice = shift > static_cast<std::uint64_t>(config_.max_shift_periods) ? PlanChoice::kExpired
+                                                                           : PlanChoice::kShifted;
+  return s;
+}
+
+}  // namespace antisway::core

@@ -1,0 +1,159 @@
+#pragma once
+// One tick of the daemon's 1 kHz loop, with time passed in (no thread, no clock inside), so the
+// same code runs in the real-time thread, in lockstep tests and offline:
+//   1. drain the received frames: CiA 402 drive, CiA 410 inclinometer, CiA 401 buttons,
+//      heartbeats (and their timeouts), EMCY;
+//   2. estimate the state (Kalman: drive position/velocity + inclinometer theta);
+//   3. the supervisor's command for this tick (controlword, whether the scheme runs, whether the
+//      buttons drive the reference), the operator reference (6);
+//   4. publish the state snapshot; take the newest MPC plan (PlanSelector: fresh or shifted);
+//   5. scheme.tick() with the plan's age as sub-step;
+//   6. guard: a non-finite set-point never reaches the bus (zero force, controlled stop request);
+//   7. RPDO1 (CST: target torque from the force; CSV: target velocity from the velocity
+//      reference and torque offset from the feedforward), then SYNC, then the master heartbeat
+//      when due.
+// tick() does not allocate, lock (besides what the CanBus does), log or throw; what happens
+// goes to the caller's EventSink. The scheme is reset by its owner before the loop starts (the
+// MPC side of it may be running on another thread, so the loop never resets it).
+
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "control/controller_scheme.hpp"
+#include "control/state_estimator.hpp"
+#include "daemon/core/core_events.hpp"
+#include "daemon/core/plan_selector.hpp"
+#include "daemon/core/state_snapshot.hpp"
+#include "daemon/core/supervisor.hpp"
+#include "drivers/can/can_bus.hpp"
+#include "drivers/canopen/heartbeat.hpp"
+#include "drivers/canopen/sync.hpp"
+#include "drivers/devices/cia402_drive.hpp"
+#include "drivers/devices/cia410_inclinometer.hpp"
+#include "drivers/devices/operator_inputs.hpp"
+
+namespace antisway::core {
+
+// Which state the controller gets.
+enum class StateSource : std::uint8_t {
+  kKalman,    // the Kalman estimate of all four states (default)
+  kMeasured,  // measured position, velocity and theta; only theta_dot (never measured) estimated
+};
+
+struct HeartbeatWatchEntry {
+  drivers::canopen::NodeId node = 0;
+  std::uint64_t timeout_ns = 0;
+};
+
+struct RtCycleConfig {
+  drivers::Cia402DriveConfig drive;
+  drivers::Cia410InclinometerConfig inclinometer;
+  drivers::Cia401InputsConfig inputs;  // unused when external buttons are given
+  drivers::canopen::NodeId master_node = 127;
+  std::uint64_t master_heartbeat_period_ns = 100'000'000;  // 0 = no master heartbeat
+  std::vector<HeartbeatWatchEntry> heartbeat_watches;
+  std::uint8_t sync_counter_overflow = 0;
+  double reference_speed_mps = 1.0;  // alpha of (6)
+  StateSource state_source = StateSource::kKalman;
+  PlanSelectorConfig plan;  // period_ticks = MPC period / PID period
+};
+
+struct RtCycleCounters {
+  std::uint64_t ticks = 0;
+  std::uint64_t frames_received = 0;
+  std::uint64_t unclaimed_frames = 0;
+  std::uint64_t malformed_frames = 0;
+  std::uint64_t rpdo_sent = 0, syncs_sent = 0, heartbeats_sent = 0;
+  std::uint64_t send_failures = 0;
+  std::uint64_t nonfinite_caught = 0;
+  std::uint64_t saturated_setpoints = 0;
+  std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0;
+  std::uint64_t emcys = 0;
+  std::uint64_t estimator_resets = 0;
+};
+
+// What the last tick did.
+struct RtCycleOutput {
+  std::uint64_t tick = 0;
+  SupervisorState state = SupervisorState::kStartUp;
+  std::uint16_t controlword = 0;
+  bool sent_process_data = false;
+  double reference_mps = 0.0;
+  double force_n = 0.0;                 // as encoded (CST: target torque; CSV: torque offset)
+  double force_ff_n = 0.0;              // the MPC feedforward part
+  double velocity_reference_mps = 0.0;  // CSV target velocity (or the PID's set-point)
+  PlanChoice plan = PlanChoice::kNone;
+  int substep = 0;
+  control::State state_used = control::State::Zero();
+};
+
+class RtCycle {
+ public:
+  // All references must outlive the cycle. `external_buttons` (e.g. GpioInputs) replaces the
+  // CiA 401 module when not null. Throws std::invalid_argument for bad device configurations,
+  // or for velocity mode (CSV) with the standard MPC scheme, which has no velocity reference.
+  RtCycle(const RtCycleConfig& config, drivers::CanBus& bus, control::ControllerScheme& scheme,
+          control::StateEstimator& estimator, Supervisor& supervisor, SnapshotSink& snapshots,
+          PlanSource& plans, EventSink& events,
+          drivers::OperatorInputs* external_buttons = nullptr);
+
+  void tick(std::int64_t now_ns);
+
+  // Any thread, async-signal-safe: the next tick requests a controlled stop.
+  void request_stop() noexcept { stop_requested_.store(true, std::memory_order_relaxed); }
+  // The RT thread reports a late wake-up (goes to the event sink).
+  void note_overrun(std::int64_t now_ns, std::uint64_t missed_periods, std::int64_t late_ns);
+
+  // One received frame (tick() calls this; commissioning may feed frames it pumped).
+  void dispatch(const drivers::CanFrame& frame, std::int64_t now_ns);
+
+  const RtCycleOutput& output() const { return output_; }
+  const RtCycleCounters& counters() const { return counters_; }
+  const drivers::Cia402Drive& drive() const { return drive_; }
+  const drivers::Cia410Inclinometer& inclinometer() const { return inclinometer_; }
+  drivers::Cia410Inclinometer& inclinometer() { return inclinometer_; }
+  const drivers::canopen::HeartbeatConsumer& heartbeats() const { return heartbeats_; }
+  drivers::ButtonState buttons() const { return buttons_; }
+  bool estimate_started() const { return estimate_started_; }
+
+ private:
+  void push(EventKind kind, std::int64_t now_ns, const char* reason, std::uint32_t code = 0,
+            std::uint8_t node = 0, double a = 0.0, double b = 0.0) noexcept;
+  void on_heartbeat_event(const drivers::canopen::HeartbeatEvent& e, std::int64_t now_ns);
+  void check_heartbeats(std::int64_t now_ns);
+  control::State estimate(std::int64_t now_ns);
+  void send(const drivers::CanFrame& frame, std::int64_t now_ns);
+
+  RtCycleConfig config_;
+  drivers::CanBus& bus_;
+  control::ControllerScheme& scheme_;
+  control::StateEstimator& estimator_;
+  Supervisor& supervisor_;
+  SnapshotSink& snapshots_;
+  PlanSource& plans_;
+  EventSink& events_;
+  drivers::OperatorInputs* external_buttons_;
+
+  drivers::Cia402Drive drive_;
+  drivers::Cia410Inclinometer inclinometer_;
+  drivers::Cia401Inputs inputs_;
+  drivers::canopen::HeartbeatConsumer heartbeats_;
+  drivers::canopen::SyncProducer sync_;
+  drivers::canopen::HeartbeatProducer master_heartbeat_;
+  PlanSelector plan_selector_;
+
+  std::atomic<bool> stop_requested_{false};
+  std::uint64_t tick_ = 0;
+  bool estimate_started_ = false;
+  bool theta_fresh_ = false;  // a slope arrived since the last tick
+  bool last_plan_expired_ = false;
+  PlanChoice last_plan_choice_ = PlanChoice::kNone;
+  bool last_saturated_ = false;
+  drivers::ButtonState buttons_{};
+  double last_force_n_ = 0.0;
+  RtCycleOutput output_{};
+  RtCycleCounters counters_{};
+};
+
+}  // namespace antisway::core

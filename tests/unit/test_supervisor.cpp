@@ -1,0 +1,276 @@
+// The supervisor's state machine, transition by transition. Statuswords are CiA 402's (Table of
+// the power drive system states, masks 0x4F / 0x6F); the expected controlwords are the commands
+// CiA 402 defines for each transition.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "daemon/core/supervisor.hpp"
+
+namespace antisway::core {
+namespace {
+
+namespace cw = drivers::cia402::controlword;
+
+// Statuswords as a CiA 402 drive reports them.
+constexpr std::uint16_t kSwitchOnDisabled = 0x0250;
+constexpr std::uint16_t kReadyToSwitchOn = 0x0231;
+constexpr std::uint16_t kSwitchedOn = 0x0233;
+constexpr std::uint16_t kOperationEnabled = 0x0237;
+constexpr std::uint16_t kQuickStopActive = 0x0217;
+constexpr std::uint16_t kFault = 0x0218;
+
+constexpr std::int64_t kMs = 1'000'000;
+
+class RecordingSink final : public EventSink {
+ public:
+  bool push(const CoreEvent& e) noexcept override {
+    events.push_back(e);
+    return true;
+  }
+  std::vector<CoreEvent> events;
+};
+
+class SupervisorTest : public ::testing::Test {
+ protected:
+  SupervisorTest() : sup_(config(), &sink_) {}
+  static SupervisorConfig config() {
+    SupervisorConfig c;
+    c.at_rest_hold_s = 0.010;  // 10 ticks
+    c.enable_timeout_s = 0.1;
+    c.stop_timeout_s = 1.0;
+    c.disable_timeout_s = 0.05;
+    c.quick_stop_timeout_s = 0.5;
+    return c;
+  }
+  SupervisorCommand tick(std::uint16_t sw, bool button = false, double v = 0.0, double theta = 0.0,
+                         bool plan_expired = false) {
+    now_ += kMs;
+    SupervisorTick in;
+    in.now_ns = now_;
+    in.have_drive_status = true;
+    in.statusword = sw;
+    in.button_pressed = button;
+    in.cart_velocity_mps = v;
+    in.theta_rad = theta;
+    in.plan_expired = plan_expired;
+    return sup_.step(in);
+  }
+  // start-up -> commissioning -> (enable sequence) -> ready.
+  void to_ready() {
+    sup_.begin_commissioning(now_);
+    sup_.commissioning_finished(now_, true, "ok");
+    EXPECT_EQ(tick(kSwitchOnDisabled).controlword, cw::kShutdown);   // transition 2
+    EXPECT_EQ(tick(kReadyToSwitchOn).controlword, cw::kSwitchOn);    // transition 3
+    EXPECT_EQ(tick(kSwitchedOn).controlword, cw::kEnableOperation);  // transition 4
+    const SupervisorCommand c = tick(kOperationEnabled);
+    ASSERT_EQ(sup_.state(), SupervisorState::kReady);
+    EXPECT_EQ(c.controlword, cw::kEnableOperation);
+  }
+  std::string last_reason() const { return sup_.last_reason(); }
+
+  RecordingSink sink_;
+  Supervisor sup_;
+  std::int64_t now_ = 0;
+};
+
+TEST_F(SupervisorTest, StartsInStartUpWithoutProcessData) {
+  const SupervisorCommand c = tick(0);
+  EXPECT_EQ(c.state, SupervisorState::kStartUp);
+  EXPECT_FALSE(c.cyclic);
+  EXPECT_FALSE(c.run_scheme);
+}
+
+TEST_F(SupervisorTest, CommissioningSendsNothingUntilTheSdoPlansSucceeded) {
+  sup_.begin_commissioning(now_);
+  EXPECT_EQ(sup_.state(), SupervisorState::kCommissioning);
+  EXPECT_FALSE(tick(kSwitchOnDisabled).cyclic);
+  sup_.commissioning_finished(now_, true, "ok");
+  const SupervisorCommand c = tick(kSwitchOnDisabled);
+  EXPECT_TRUE(c.cyclic);
+  EXPECT_FALSE(c.run_scheme);
+  EXPECT_EQ(c.controlword, cw::kShutdown);
+}
+
+TEST_F(SupervisorTest, CommissioningFailureIsAFaultWithItsReason) {
+  sup_.begin_commissioning(now_);
+  sup_.commissioning_finished(now_, false, "SDO commissioning failed");
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);
+  EXPECT_EQ(last_reason(), "SDO commissioning failed");
+  ASSERT_EQ(sink_.events.size(), 2u);
+  EXPECT_EQ(sink_.events[1].kind, EventKind::kFault);
+  EXPECT_EQ(sink_.events[1].from, static_cast<std::uint8_t>(SupervisorState::kCommissioning));
+}
+
+TEST_F(SupervisorTest, EnableSequenceReachesReadyAndHoldsTheCart) {
+  to_ready();
+  EXPECT_EQ(last_reason(), "drive in Operation enabled");
+  const SupervisorCommand c = tick(kOperationEnabled);
+  EXPECT_TRUE(c.run_scheme);
+  EXPECT_FALSE(c.operator_reference);  // reference 0: the cart is held
+}
+
+TEST_F(SupervisorTest, DriveThatNeverEnablesIsAFault) {
+  sup_.begin_commissioning(now_);
+  sup_.commissioning_finished(now_, true, "ok");
+  for (int i = 0; i < 150 && sup_.state() == SupervisorState::kCommissioning; ++i) {
+    tick(kSwitchOnDisabled);
+  }
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);
+  EXPECT_EQ(last_reason(), "drive did not reach Operation enabled in time");
+}
+
+TEST_F(SupervisorTest, ButtonStartsOperatingAndRestReturnsToReady) {
+  to_ready();
+  SupervisorCommand c = tick(kOperationEnabled, true, 0.0);
+  EXPECT_EQ(c.state, SupervisorState::kOperating);
+  EXPECT_TRUE(c.operator_reference);
+  EXPECT_EQ(last_reason(), "operator button pressed");
+  // Released but still moving: stays operating.
+  for (int i = 0; i < 50; ++i) tick(kOperationEnabled, false, 0.5);
+  EXPECT_EQ(sup_.state(), SupervisorState::kOperating);
+  // At rest, but the hold time (10 ms) must pass first.
+  for (int i = 0; i < 5; ++i) tick(kOperationEnabled, false, 0.0);
+  EXPECT_EQ(sup_.state(), SupervisorState::kOperating);
+  for (int i = 0; i < 10; ++i) tick(kOperationEnabled, false, 0.0);
+  EXPECT_EQ(sup_.state(), SupervisorState::kReady);
+  EXPECT_EQ(last_reason(), "buttons released and crane at rest");
+}
+
+TEST_F(SupervisorTest, SwingingPayloadIsNotAtRestWhenItPassesThroughZero) {
+  to_ready();
+  tick(kOperationEnabled, true);
+  // theta = 0 but theta_dot = 0.2 rad/s: amplitude 0.2/2.557 rad = 4.5 deg > 2 deg.
+  for (int i = 0; i < 50; ++i) {
+    now_ += kMs;
+    SupervisorTick in;
+    in.now_ns = now_;
+    in.have_drive_status = true;
+    in.statusword = kOperationEnabled;
+    in.theta_dot_rad_s = 0.2;
+    sup_.step(in);
+  }
+  EXPECT_EQ(sup_.state(), SupervisorState::kOperating);
+}
+
+TEST_F(SupervisorTest, ControlledStopRunsTheSchemeWithZeroReferenceThenDisables) {
+  to_ready();
+  tick(kOperationEnabled, true, 1.0);
+  sup_.request_stop(now_, "stop requested (signal)");
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopping);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kControlled);
+  SupervisorCommand c = tick(kOperationEnabled, true, 0.8, 0.05);
+  EXPECT_TRUE(c.run_scheme);
+  EXPECT_FALSE(c.operator_reference);  // the button no longer drives it
+  EXPECT_EQ(c.controlword, cw::kEnableOperation);
+  for (int i = 0; i < 12; ++i) c = tick(kOperationEnabled, false, 0.0, 0.0);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kDisabling);
+  c = tick(kOperationEnabled);
+  EXPECT_EQ(c.controlword, cw::kDisableVoltage);  // transition 9
+  EXPECT_FALSE(c.run_scheme);
+  c = tick(kSwitchOnDisabled);
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopped);
+  EXPECT_EQ(last_reason(), "drive disabled at rest");
+  EXPECT_EQ(c.controlword, cw::kDisableVoltage);
+}
+
+TEST_F(SupervisorTest, StopThatTakesTooLongFallsBackToTheDrivesQuickStop) {
+  to_ready();
+  sup_.request_stop(now_, "stop requested (signal)");
+  SupervisorCommand c;
+  for (int i = 0; i < 1002; ++i) c = tick(kOperationEnabled, false, 0.5);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kQuickStop);
+  c = tick(kOperationEnabled, false, 0.5);
+  EXPECT_EQ(c.controlword, cw::kQuickStop);  // transition 11
+  EXPECT_FALSE(c.run_scheme);
+  // Quick stop option 2: the drive ends in Switch on disabled by itself.
+  tick(kQuickStopActive, false, 0.2);
+  c = tick(kSwitchOnDisabled, false, 0.0);
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopped);
+  EXPECT_EQ(last_reason(), "quick stop ended: drive disabled");
+}
+
+TEST_F(SupervisorTest, NonFiniteForceRequestsAStopAndPersistingOneAQuickStop) {
+  to_ready();
+  tick(kOperationEnabled, true, 1.0);
+  sup_.force_not_finite(now_);
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopping);
+  EXPECT_EQ(last_reason(), "non-finite force command");
+  // One more bad tick now and then is tolerated...
+  tick(kOperationEnabled, false, 1.0);
+  tick(kOperationEnabled, false, 1.0);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kControlled);
+  // ...eleven in a row are not (limit 10).
+  for (int i = 0; i < 11; ++i) {
+    tick(kOperationEnabled, false, 1.0);
+    sup_.force_not_finite(now_);
+  }
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kQuickStop);
+}
+
+TEST_F(SupervisorTest, ExpiredPlanStopsAndStillMissingWhileStoppingQuickStops) {
+  to_ready();
+  tick(kOperationEnabled, false, 0.0, 0.0, true);
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopping);
+  EXPECT_EQ(last_reason(), "no usable MPC plan");
+  for (int i = 0; i < 501; ++i) tick(kOperationEnabled, false, 0.5, 0.0, true);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kQuickStop);
+}
+
+TEST_F(SupervisorTest, DriveFaultBitIsAFaultWithVoltageDisabled) {
+  to_ready();
+  const SupervisorCommand c = tick(kFault);
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);
+  EXPECT_EQ(last_reason(), "drive reports a fault (statusword bit 3)");
+  EXPECT_EQ(c.controlword, cw::kDisableVoltage);
+  EXPECT_FALSE(c.run_scheme);
+}
+
+TEST_F(SupervisorTest, DriveLeavingOperationEnabledIsAFault) {
+  to_ready();
+  tick(kSwitchOnDisabled);
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);
+  EXPECT_EQ(last_reason(), "drive left Operation enabled");
+}
+
+TEST_F(SupervisorTest, ExternalFaultFromAnyStateAndFaultIsTerminal) {
+  to_ready();
+  sup_.fault(now_, "drive heartbeat lost");
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);
+  sup_.request_stop(now_, "stop requested (signal)");
+  tick(kOperationEnabled, true);
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);
+  EXPECT_EQ(last_reason(), "drive heartbeat lost");
+}
+
+TEST_F(SupervisorTest, StopBeforeTheDriveIsEnabledEndsStoppedAtOnce) {
+  sup_.begin_commissioning(now_);
+  sup_.request_stop(now_, "stop requested (signal)");
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopped);
+}
+
+TEST_F(SupervisorTest, EveryTransitionIsAnEventWithItsReason) {
+  to_ready();
+  tick(kOperationEnabled, true);
+  sup_.request_stop(now_, "stop requested (signal)");
+  std::vector<std::string> seen;
+  for (const CoreEvent& e : sink_.events) {
+    if (e.kind == EventKind::kStateChange) seen.push_back(e.reason);
+  }
+  const std::vector<std::string> expected = {"commissioning the nodes by SDO",
+                                             "drive in Operation enabled",
+                                             "operator button pressed", "stop requested (signal)"};
+  EXPECT_EQ(seen, expected);
+  EXPECT_EQ(sup_.transitions(), 4u);
+}
+
+TEST(SupervisorConfigTest, RejectsNonPositiveTimes) {
+  SupervisorConfig c;
+  c.at_rest_hold_s = 0.0;
+  EXPECT_THROW(Supervisor{c}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace antisway::core

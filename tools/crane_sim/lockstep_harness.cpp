@@ -1,0 +1,173 @@
+#include "tools/crane_sim/lockstep_harness.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "control/state_estimator.hpp"
+#include "daemon/config/can_plans.hpp"
+#include "daemon/core/inline_mpc.hpp"
+#include "daemon/core/mpc_stage.hpp"
+#include "daemon/rt/spsc_queue.hpp"
+#include "drivers/can/inproc_bus.hpp"
+#include "tools/crane_sim/crane_sim.hpp"
+
+namespace antisway::crane_sim {
+
+namespace {
+
+constexpr std::int64_t kMs = 1'000'000;
+
+const drivers::CommissioningReport* report_for(const std::vector<drivers::CommissioningReport>& r,
+                                               drivers::canopen::NodeId node) {
+  for (const auto& report : r) {
+    if (report.node == node) return &report;
+  }
+  return nullptr;
+}
+
+core::RtCycleConfig rt_config(const LockstepOptions& o,
+                              const std::vector<drivers::CommissioningReport>& reports) {
+  core::RtCycleConfig c;
+  c.drive = config::drive_config(o.can, report_for(reports, o.can.drive.node.node_id));
+  c.inclinometer =
+      config::inclinometer_config(o.can, report_for(reports, o.can.inclinometer.node.node_id));
+  c.inputs = config::cia401_inputs_config(o.can);
+  c.master_node = o.can.master_node_id;
+  c.master_heartbeat_period_ns = std::uint64_t{o.can.master_heartbeat_ms} * 1'000'000u;
+  for (const config::HeartbeatWatch& w : config::heartbeat_watches(o.can)) {
+    c.heartbeat_watches.push_back({w.node, w.timeout_ns});
+  }
+  c.reference_speed_mps = o.controller.reference_speed_mps;
+  c.state_source = o.state_source;
+  const control::SchemeConfig& s = o.controller.scheme;
+  c.plan.period_ticks = static_cast<int>(std::lround(s.mpc.period_s / s.pid.period_s));
+  c.plan.model = s.mpc.model;
+  c.plan.substep_period_s = s.pid.period_s;
+  return c;
+}
+
+}  // namespace
+
+scenario::MetricWindows lockstep_windows(const SimScenario& sim, double reference_speed_mps,
+                                         double duration_s) {
+  scenario::MetricWindows w;
+  w.speed_mps = reference_speed_mps;
+  if (!sim.buttons.empty()) {
+    w.press_s = sim.buttons.front().press_s;
+    w.release_s = sim.buttons.front().release_s;
+  }
+  if (!sim.disturbances.empty()) w.disturbance_s = sim.disturbances.front().start_s;
+  w.tracking_from_s = w.press_s + 1.0;
+  w.tracking_to_s = w.release_s;
+  w.residual_from_s = w.release_s + 1.0;
+  w.residual_to_s = w.disturbance_s;
+  w.disturbance_residual_from_s = w.disturbance_s + 3.0;
+  w.disturbance_residual_to_s = duration_s;
+  return w;
+}
+
+LockstepResult run_lockstep(const LockstepOptions& o) {
+  LockstepResult result;
+  if (!(std::abs(o.sim.period_s - o.controller.scheme.pid.period_s) < 1e-12) ||
+      !(std::abs(o.can.sync_period_s - o.controller.scheme.pid.period_s) < 1e-12)) {
+    throw std::invalid_argument(
+        "lockstep needs crane-sim's period, the SYNC period and the PID period to be equal");
+  }
+
+  drivers::InprocBus bus;
+  auto daemon_ep = bus.attach("daemon", 1 << 14);
+  auto sim_ep = bus.attach("crane-sim", 1 << 14);
+  CraneSim sim(*sim_ep, o.sim, Stepping::kLockstep);
+  if (o.on_frame) {
+    bus.set_observer([&](const drivers::CanFrame& f, const std::string& sender) {
+      o.on_frame(f, sender, sim.time_s());
+    });
+  }
+
+  rt::SpscQueue<core::CoreEvent, 4096> queue;
+  core::QueueEventSink<rt::SpscQueue<core::CoreEvent, 4096>> events(queue);
+  auto drain = [&] { queue.drain([&](const core::CoreEvent& e) { result.events.push_back(e); }); };
+  core::SupervisorConfig supervisor_config = o.supervisor;
+  const control::CraneParams& model = o.controller.scheme.mpc.model;
+  supervisor_config.pendulum_omega_rad_s = std::sqrt(model.gravity_mps2 / model.rope_length_m);
+  core::Supervisor supervisor(supervisor_config, &events);
+
+  // Start-up: power on, then SDO commissioning of every node, crane-sim answering in between.
+  std::int64_t now_ns = 1000 * kMs;
+  sim.power_on(static_cast<std::uint64_t>(now_ns));
+  supervisor.begin_commissioning(now_ns);
+  drivers::CommissioningOptions options = config::commissioning_options(o.can);
+  options.sdo.idle = [&] { sim.poll(static_cast<std::uint64_t>(now_ns)); };
+  options.sdo.other_frames = [](const drivers::CanFrame&) {};  // boot-ups: the plan resets them
+  const char* failure = nullptr;
+  for (const drivers::NodeCommissioning& plan : config::commissioning_plans(o.can)) {
+    result.reports.push_back(drivers::commission_node(*daemon_ep, plan, options));
+    if (!result.reports.back().ok) {
+      failure = "SDO commissioning failed";
+      break;
+    }
+  }
+  result.commissioned = failure == nullptr;
+  supervisor.commissioning_finished(now_ns, result.commissioned,
+                                    failure ? failure : "all nodes commissioned");
+  drain();
+  if (!result.commissioned) {
+    result.final_state = supervisor.state();
+    return result;
+  }
+
+  // The daemon's objects, as antiswayd builds them after commissioning.
+  control::SchemeConfig scheme_config = o.controller.scheme;
+  scheme_config.kind = o.scheme;
+  std::unique_ptr<control::ControllerScheme> scheme = control::make_scheme(scheme_config);
+  if (o.wrap_scheme) scheme = o.wrap_scheme(std::move(scheme));
+  scheme->reset(control::State::Zero());  // before the loop starts (the crane hangs at rest)
+  control::StateEstimator estimator(o.controller.estimator);
+  core::MpcStage stage(*scheme);
+  const core::RtCycleConfig cycle_config = rt_config(o, result.reports);
+  core::InlineMpc mpc(stage, cycle_config.plan.period_ticks);
+  core::RtCycle cycle(cycle_config, *daemon_ep, *scheme, estimator, supervisor, mpc, mpc, events);
+
+  const long steps = std::lround(o.duration_s / o.sim.period_s);
+  result.trace.reserve(static_cast<std::size_t>(steps));
+  bool stop_sent = false;
+  while (static_cast<long>(sim.counters().steps) < steps) {
+    now_ns += kMs;
+    const double t = sim.time_s();
+    const sim::PlantState truth = sim.plant_state();
+    const double payload_vel = sim.plant().payload_velocity_mps();
+    if (o.stop_at_s && !stop_sent && t >= *o.stop_at_s) {
+      cycle.request_stop();
+      stop_sent = true;
+    }
+    const std::uint64_t syncs_before = sim.counters().syncs;
+    cycle.tick(now_ns);
+    sim.poll(static_cast<std::uint64_t>(now_ns));  // RPDO1 committed, physics step, TPDOs
+    drain();
+    if (!result.ready_at_s && supervisor.state() == core::SupervisorState::kReady) {
+      result.ready_at_s = t;
+    }
+    if (sim.counters().syncs == syncs_before) continue;  // no SYNC: no physics step
+    const core::RtCycleOutput& out = cycle.output();
+    scenario::TraceRow row;
+    row.t = t;
+    row.w = out.reference_mps;
+    row.payload_vel = payload_vel;
+    row.cart_pos = truth.cart_pos_m;
+    row.cart_vel = truth.cart_vel_mps;
+    row.theta = truth.theta_rad;
+    row.theta_dot = truth.theta_dot_rad_s;
+    row.force = sim.drive().last_force_n();  // what the drive applied for this step
+    row.force_ff = out.force_ff_n;
+    row.disturbance = o.sim.disturbance_n(t);
+    result.trace.push_back(row);
+  }
+  result.final_state = supervisor.state();
+  result.final_statusword = cycle.drive().feedback().statusword;
+  result.counters = cycle.counters();
+  result.mpc_solves = stage.solves();
+  result.mpc_failures = stage.failures();
+  return result;
+}
+
+}  // namespace antisway::crane_sim

@@ -1,0 +1,78 @@
+#pragma once
+// The daemon's control logic (core::RtCycle + core::MpcStage + core::Supervisor) against
+// crane-sim on the in-process bus, in lockstep: each tick the daemon drains the TPDOs of the
+// previous SYNC, computes and sends RPDO1 + SYNC (+ its heartbeat); crane-sim then commits the
+// RPDO, steps the physics once and answers with its TPDOs, which the next tick reads. The MPC
+// runs inline (core::InlineMpc): the plan of an MPC period is solved from the snapshot of the
+// tick that starts it, as in the offline runner. At start-up the three simulated nodes are
+// commissioned by SDO from the daemon's CAN configuration, exactly as antiswayd does.
+//
+// It lives in tools/crane_sim (library antisway_crane_sim) because it is the one library that
+// sees both sides: crane_sim already depends on the daemon core, while the daemon core must not
+// depend on the simulator or the scenario tools (antisway_scenario depends on it). Of the
+// scenario tools it uses only the TraceRow and MetricWindows structs.
+//
+// Time: the daemon's clock is simulated (1 ms per tick), crane-sim's physics time is the number
+// of SYNCs it has seen; trace rows carry crane-sim's time, the true plant state before the step
+// and the force the daemon commanded for it, like crane-scenario's trace.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/controller_scheme.hpp"
+#include "daemon/config/can_config.hpp"
+#include "daemon/config/controller_config.hpp"
+#include "daemon/core/core_events.hpp"
+#include "daemon/core/rt_cycle.hpp"
+#include "daemon/core/supervisor.hpp"
+#include "drivers/can/can_frame.hpp"
+#include "drivers/devices/commissioning.hpp"
+#include "tools/crane_sim/sim_scenario.hpp"
+#include "tools/scenario/metrics.hpp"
+#include "tools/scenario/trace.hpp"
+
+namespace antisway::crane_sim {
+
+struct LockstepOptions {
+  SimScenario sim = paper_sim_scenario();
+  config::ControllerConfig controller = config::paper_controller_config();
+  control::SchemeKind scheme = control::SchemeKind::kMpcPid;
+  config::CanConfig can;  // defaults match crane-sim's devices
+  core::SupervisorConfig supervisor;
+  core::StateSource state_source = core::StateSource::kKalman;
+  double duration_s = 15.0;         // crane-sim time to run for
+  std::optional<double> stop_at_s;  // request a controlled stop (as SIGTERM does) at this time
+  // Replaces the scheme the daemon runs by a wrapper of it (fault injection in tests).
+  std::function<std::unique_ptr<control::ControllerScheme>(
+      std::unique_ptr<control::ControllerScheme>)>
+      wrap_scheme;
+  // Every frame on the bus, with its sender ("daemon" or "crane-sim") and crane-sim's time.
+  std::function<void(const drivers::CanFrame&, const std::string& sender, double sim_time_s)>
+      on_frame;
+};
+
+struct LockstepResult {
+  std::vector<drivers::CommissioningReport> reports;
+  bool commissioned = false;
+  std::optional<double> ready_at_s;  // crane-sim time when the supervisor reached ready
+  std::vector<scenario::TraceRow> trace;
+  std::vector<core::CoreEvent> events;
+  core::SupervisorState final_state = core::SupervisorState::kStartUp;
+  std::uint16_t final_statusword = 0;  // the drive's statusword as the daemon last saw it
+  core::RtCycleCounters counters;
+  std::uint64_t mpc_solves = 0, mpc_failures = 0;
+};
+
+// The metric windows of a crane-sim scenario (first button press, first disturbance), as
+// scenario::windows_for gives them for a crane-scenario file.
+scenario::MetricWindows lockstep_windows(const SimScenario& sim, double reference_speed_mps,
+                                         double duration_s);
+
+// Throws std::invalid_argument for inconsistent options (see the parts).
+LockstepResult run_lockstep(const LockstepOptions& options);
+
+}  // namespace antisway::crane_sim
