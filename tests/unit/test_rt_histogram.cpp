@@ -2,6 +2,7 @@
 // concurrent snapshot (ThreadSanitizer in CI).
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdint>
 #include <thread>
 
@@ -104,14 +105,18 @@ TEST(LatencyHistogram, OverflowAndNegativeValues) {
 TEST(LatencyHistogram, SnapshotsWhileRecordingAreMonotonicAndEndExact) {
   constexpr int kRecords = 200'000;
   LatencyHistogram h;
+  std::atomic<bool> writer_done{false};
   std::thread writer([&] {
     for (int i = 0; i < kRecords; ++i) h.record((i % 2000) * 1'000);  // 0 .. 1.999 ms
+    writer_done.store(true, std::memory_order_release);
   });
   S s;
   std::uint64_t previous = 0;
   std::uint64_t decreased = 0;
   std::uint64_t max_below_highest = 0;
+  std::uint64_t snapshots_after_done = 0;
   while (previous < static_cast<std::uint64_t>(kRecords)) {
+    if (writer_done.load(std::memory_order_acquire) && ++snapshots_after_done > 10) break;
     h.snapshot_into(s);
     const std::uint64_t n = s.count();
     if (n < previous) ++decreased;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <thread>
 
@@ -97,8 +98,10 @@ TEST(LatestMailbox, AlternatingWritesAndReadsCycleThroughAllSlots) {
 TEST(LatestMailbox, TwoThreadsNeverSeeATornOrOlderValue) {
   constexpr std::uint64_t kWrites = 1'000'000;
   LatestMailbox<Stamped> box;
+  std::atomic<bool> writer_done{false};
   std::thread writer([&] {
     for (std::uint64_t n = 1; n <= kWrites; ++n) box.write(Stamped::of(n));
+    writer_done.store(true, std::memory_order_release);
   });
 
   std::uint64_t last = 0;
@@ -106,9 +109,12 @@ TEST(LatestMailbox, TwoThreadsNeverSeeATornOrOlderValue) {
   std::uint64_t torn = 0;
   std::uint64_t backwards = 0;
   std::uint64_t sequence_mismatch = 0;
+  std::uint64_t polls_after_done = 0;
   Stamped out;
-  while (last < kWrites) {
-    const bool fresh = (reads % 2 == 0) ? box.read(out) : box.peek(out);
+  for (std::uint64_t poll = 0; last < kWrites; ++poll) {
+    // Bounded, so a mailbox that loses the last value fails instead of hanging.
+    if (writer_done.load(std::memory_order_acquire) && ++polls_after_done > 1000) break;
+    const bool fresh = (poll % 2 == 0) ? box.read(out) : box.peek(out);
     if (!fresh) continue;
     ++reads;
     if (!out.consistent()) ++torn;
@@ -129,19 +135,24 @@ TEST(LatestMailbox, TwoThreadsNeverSeeATornOrOlderValue) {
 TEST(LatestMailbox, ReadReturnsStrictlyIncreasingSequencesUnderContention) {
   constexpr std::uint64_t kWrites = 300'000;
   LatestMailbox<std::uint64_t> box;
+  std::atomic<bool> writer_done{false};
   std::thread writer([&] {
     for (std::uint64_t n = 1; n <= kWrites; ++n) box.write(n);
+    writer_done.store(true, std::memory_order_release);
   });
   std::uint64_t last = 0;
   std::uint64_t not_increasing = 0;
   std::uint64_t out = 0;
+  std::uint64_t polls_after_done = 0;
   while (last < kWrites) {
+    if (writer_done.load(std::memory_order_acquire) && ++polls_after_done > 1000) break;
     if (!box.read(out)) continue;
     if (out <= last) ++not_increasing;  // read() reports only values newer than the last one
     last = out;
   }
   writer.join();
   EXPECT_EQ(not_increasing, 0u);
+  EXPECT_EQ(last, kWrites);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <thread>
 #include <vector>
@@ -12,9 +13,10 @@
 namespace antisway::rt {
 namespace {
 
-// 5 x 8 + 4 bytes: not a whole number of words, to exercise the tail copy.
+// 31 x 8 + 4 bytes: not a whole number of words, to exercise the tail copy, and long enough that
+// reads and writes overlap often (a seqlock without its second sequence check fails here).
 struct Odd {
-  std::array<std::uint64_t, 5> wide{};
+  std::array<std::uint64_t, 31> wide{};
   std::uint32_t narrow = 0;
   static Odd of(std::uint64_t n) {
     Odd v;
@@ -38,7 +40,7 @@ TEST(Seqlock, HoldsTheInitialValueThenTheLastWrite) {
   lock.write(Odd::of(9));
   const Odd v = lock.read();
   EXPECT_TRUE(v.consistent());
-  EXPECT_EQ(v.wide[4], 9u);
+  EXPECT_EQ(v.wide[30], 9u);
   EXPECT_EQ(v.narrow, 9u);
   EXPECT_EQ(lock.writes(), 2u);
 }
@@ -56,14 +58,17 @@ TEST(Seqlock, TryReadSucceedsWhenNoWriteIsInProgress) {
 TEST(Seqlock, ReadersNeverSeeATornOrOlderValue) {
   constexpr std::uint64_t kWrites = 1'000'000;
   Seqlock<Odd> lock;
+  std::atomic<bool> writer_done{false};
   struct ReaderResult {
     std::uint64_t reads = 0, torn = 0, backwards = 0, last = 0;
   };
   std::vector<ReaderResult> results(2);
   std::vector<std::thread> readers;
   for (ReaderResult& r : results) {
-    readers.emplace_back([&lock, &r] {
+    readers.emplace_back([&lock, &r, &writer_done] {
+      std::uint64_t reads_after_done = 0;
       while (r.last < kWrites) {
+        if (writer_done.load(std::memory_order_acquire) && ++reads_after_done > 1000) break;
         const Odd v = lock.read();
         ++r.reads;
         if (!v.consistent()) ++r.torn;
@@ -73,6 +78,7 @@ TEST(Seqlock, ReadersNeverSeeATornOrOlderValue) {
     });
   }
   for (std::uint64_t n = 1; n <= kWrites; ++n) lock.write(Odd::of(n));
+  writer_done.store(true, std::memory_order_release);
   for (std::thread& t : readers) t.join();
 
   for (const ReaderResult& r : results) {
