@@ -1,0 +1,131 @@
+#include "daemon/config/daemon_config.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "control/crane_model.hpp"
+#include "control/mpc.hpp"
+#include "control/pendulum_mode.hpp"
+#include "daemon/config/can_bus_load.hpp"
+
+namespace antisway::config {
+
+namespace {
+
+void read_rt(Section s, RtConfig& r) {
+  s.integer("loop_priority", r.loop_priority, Range::closed(1, 99));
+  s.integer("mpc_priority", r.mpc_priority, Range::closed(1, 99));
+  s.integer("loop_cpu", r.loop_cpu, Range::closed(-1, 1023));
+  s.integer("mpc_cpu", r.mpc_cpu, Range::closed(-1, 1023));
+  s.boolean("lock_memory", r.lock_memory);
+  s.integer("overrun_fault_count", r.overrun_fault_count, Range::closed(1, 100000));
+  s.number("overrun_window_s", r.overrun_window_s, Range::positive());
+  if (r.mpc_priority >= r.loop_priority) {
+    s.error("mpc_priority", "the MPC thread must run below the loop's priority " +
+                                std::to_string(r.loop_priority));
+  }
+  s.finish();
+}
+
+void read_safety(Section s, SafetyConfig& c) {
+  s.integer("max_plan_age_periods", c.max_plan_age_periods, Range::closed(1, 100));
+  s.number("ipopt_deadline_s", c.ipopt_deadline_s, Range::positive());
+  s.number("stop_max_duration_s", c.stop_max_duration_s, Range::positive());
+  s.finish();
+}
+
+void read_logging(Section s, LoggingConfig& c) {
+  int level = 2;
+  const std::vector<std::string> levels{"trace", "debug", "info", "warn", "error"};
+  if (s.choice("level", levels, level)) c.level = levels[static_cast<std::size_t>(level)];
+  s.finish();
+}
+
+void read_trace(Section s, TraceConfig& c) {
+  s.number("ring_seconds", c.ring_seconds, Range::closed(1.0, 3600.0));
+  s.finish();
+}
+
+void read_control(Section s, ControlSocketConfig& c) {
+  s.text("socket", c.path);
+  s.text("group", c.group);
+  if (c.path.empty() || c.path.front() != '/') s.error("socket", "the control socket needs an absolute path");
+  s.finish();
+}
+
+}  // namespace
+
+DaemonConfig load_daemon_config(const std::string& path) {
+  DaemonConfig c;
+  c.controller = paper_controller_config();
+  IssueLog log(path);
+  YAML::Node doc = parse_file(log);
+  log.throw_if_any();
+  Section root(log, doc, "");
+  read_controller_config(root, c.controller);
+  read_can_config(root, c.can);
+  read_rt(root.child("rt"), c.rt);
+  read_safety(root.child("safety"), c.safety);
+  read_logging(root.child("logging"), c.logging);
+  read_trace(root.child("trace"), c.trace);
+  read_control(root.child("control"), c.control);
+  root.finish();
+
+  // Across sections.
+  if (std::abs(c.can.sync_period_s - c.controller.scheme.pid.period_s) > 1e-9) {
+    Section can = root.child("can");
+    can.error("sync_period_s", "the SYNC period must equal pid.period_s (" +
+                                   std::to_string(c.controller.scheme.pid.period_s) +
+                                   " s): one SYNC per control cycle");
+  }
+  if (c.controller.scheme.kind == control::SchemeKind::kMpc &&
+      c.can.drive.mode != drivers::cia402::Mode::kCyclicSynchronousTorque) {
+    Section drive = root.child("drive");
+    drive.error("mode", "controller.scheme mpc sends a force: it needs drive.mode torque");
+  }
+  log.throw_if_any();
+  return c;
+}
+
+std::string describe_daemon_config(const DaemonConfig& c) {
+  std::ostringstream s;
+  const control::MpcConfig& mpc = c.controller.scheme.mpc;
+  const control::PendulumMode mode = control::pendulum_mode(mpc.model);
+  s << "scheme: " << control::to_string(c.controller.scheme.kind) << "\n";
+  s << "pendulum: period " << 2.0 * std::numbers::pi / mode.natural_frequency_rad_s
+    << " s (wn " << mode.natural_frequency_rad_s << " rad/s, damping ratio " << mode.damping_ratio << ")\n";
+  for (double period : {c.controller.scheme.pid.period_s, mpc.period_s}) {
+    const auto d = control::discretize_zoh(control::continuous_model(mpc.model), period);
+    const Eigen::Vector4cd poles = d.Ad.eigenvalues();
+    s << "discrete model poles at " << period * 1e3 << " ms:";
+    for (int i = 0; i < 4; ++i) {
+      s << " " << poles[i].real() << (poles[i].imag() >= 0 ? "+" : "") << poles[i].imag() << "i"
+        << " (|" << std::abs(poles[i]) << "|)";
+    }
+    s << "\n";
+  }
+  const BusLoadEstimate load = estimate_bus_load(c.can, c.can.sync_period_s);
+  s << "bus load: " << 100.0 * load.load << " % of " << c.can.bitrate_bps / 1e3 << " kbit/s\n";
+  // MPC budget: time a few solves from representative states against the period.
+  control::Mpc solver(mpc);
+  control::MpcPlan plan;
+  double worst_us = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const double v = 1.2 * std::sin(0.1 * i);
+    const control::State x(0.0, v, 0.1 * std::cos(0.13 * i), 0.2 * std::sin(0.07 * i));
+    const auto t0 = std::chrono::steady_clock::now();
+    solver.step(x, i % 50 < 25 ? c.controller.reference_speed_mps : 0.0, plan);
+    const auto t1 = std::chrono::steady_clock::now();
+    worst_us = std::max(worst_us, std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  s << "MPC budget: " << mpc.period_s * 1e3 << " ms period, N_P " << mpc.prediction_horizon << ", N_C "
+    << mpc.control_horizon << ", solver " << (mpc.solver == control::QpSolverKind::kIpopt ? "ipopt" : "active-set")
+    << ": slowest of 200 solves " << worst_us << " us (" << 100.0 * worst_us * 1e-6 / mpc.period_s
+    << " % of the period)\n";
+  return s.str();
+}
+
+}  // namespace antisway::config

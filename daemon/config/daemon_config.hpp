@@ -1,0 +1,58 @@
+#pragma once
+
+#include <string>
+
+#include "daemon/config/can_config.hpp"
+#include "daemon/config/controller_config.hpp"
+
+namespace antisway::config {
+
+// Threads and their real-time settings (DESIGN.md, "Threads and timing").
+struct RtConfig {
+  int loop_priority = 80;        // SCHED_FIFO priority of the 1 kHz loop
+  int mpc_priority = 70;         // of the MPC thread (below the loop)
+  int loop_cpu = 1;              // CPU the loop is pinned to (-1: not pinned)
+  int mpc_cpu = 0;
+  bool lock_memory = true;       // mlockall and pre-faulted stacks
+  int overrun_fault_count = 20;  // this many overruns within overrun_window_s is a fault
+  double overrun_window_s = 1.0;
+};
+
+struct SafetyConfig {
+  int max_plan_age_periods = 3;     // MPC periods a plan may be late before a controlled stop
+  double ipopt_deadline_s = 0.020;  // an Ipopt solve slower than this is discarded (shifted plan used)
+  double stop_max_duration_s = 10.0;  // a controlled stop longer than this ends in quick stop
+};
+
+struct LoggingConfig {
+  std::string level = "info";  // trace, debug, info, warn, error
+};
+
+struct TraceConfig {
+  double ring_seconds = 120.0;  // how far back `antiswayctl trace` can reach
+};
+
+struct ControlSocketConfig {
+  std::string path = "/run/antisway/antiswayd.sock";
+  std::string group = "antisway";  // the socket is 0660 for this group
+};
+
+// The daemon's single configuration file.
+struct DaemonConfig {
+  ControllerConfig controller;
+  CanConfig can;
+  RtConfig rt;
+  SafetyConfig safety;
+  LoggingConfig logging;
+  TraceConfig trace;
+  ControlSocketConfig control;
+};
+
+// Loads and cross-checks a daemon configuration; throws ConfigError listing every issue.
+DaemonConfig load_daemon_config(const std::string& path);
+
+// What a configuration implies, for `antiswayd --check-config`: pendulum period, discrete model
+// poles, bus load at the configured bit rate, MPC budget (measured solves against the period).
+std::string describe_daemon_config(const DaemonConfig& c);
+
+}  // namespace antisway::config

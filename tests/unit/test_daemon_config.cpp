@@ -1,0 +1,88 @@
+// The daemon's single configuration file: the templates load, and the checks across sections name
+// the key that is wrong.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "daemon/config/daemon_config.hpp"
+
+namespace {
+
+using antisway::config::ConfigError;
+using antisway::config::DaemonConfig;
+using antisway::config::load_daemon_config;
+
+std::string source(const char* rel) { return std::string(ANTISWAY_SOURCE_DIR) + "/" + rel; }
+
+std::string write_temp(const std::string& text) {
+  char name[] = "/tmp/antisway_daemon_config_XXXXXX";
+  const int fd = mkstemp(name);
+  close(fd);
+  std::ofstream(name) << text;
+  return name;
+}
+
+std::vector<antisway::config::ConfigIssue> issues_of(const std::string& text) {
+  const std::string path = write_temp(text);
+  try {
+    load_daemon_config(path);
+  } catch (const ConfigError& e) {
+    std::remove(path.c_str());
+    return e.issues();
+  }
+  std::remove(path.c_str());
+  return {};
+}
+
+TEST(DaemonConfig, TheTemplateAndTheSimulationFileLoad) {
+  const DaemonConfig t = load_daemon_config(source("config/antiswayd.yaml"));
+  EXPECT_EQ(t.can.interface, "can0");
+  EXPECT_EQ(t.rt.loop_priority, 80);
+  EXPECT_EQ(t.control.path, "/run/antisway/antiswayd.sock");
+  EXPECT_DOUBLE_EQ(t.controller.scheme.pid.kp, 1800.0);
+  const DaemonConfig s = load_daemon_config(source("config/sim/daemon-sim.yaml"));
+  EXPECT_EQ(s.can.interface, "vcan0");
+  EXPECT_EQ(s.controller.scheme.kind, antisway::control::SchemeKind::kMpcPid);
+}
+
+TEST(DaemonConfig, SyncPeriodMustBeThePidPeriod) {
+  const auto issues = issues_of("can:\n  sync_period_s: 0.002\n");
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key, "can.sync_period_s");
+  EXPECT_EQ(issues[0].line, 2);
+}
+
+TEST(DaemonConfig, StandardMpcNeedsTorqueMode) {
+  const auto issues = issues_of("controller:\n  scheme: mpc\ndrive:\n  mode: velocity\n");
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key, "drive.mode");
+  EXPECT_EQ(issues[0].line, 4);
+}
+
+TEST(DaemonConfig, EveryErrorAtOnceAcrossSections) {
+  const auto issues = issues_of(
+      "rt:\n  loop_priority: 60\n  mpc_priority: 70\nlogging:\n  level: loud\n"
+      "control:\n  socket: relative.sock\nmpc:\n  control_horizon: 40\nbogus: 1\n");
+  std::vector<std::string> keys;
+  for (const auto& i : issues) keys.push_back(i.key);
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "rt.mpc_priority"), keys.end());
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "logging.level"), keys.end());
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "control.socket"), keys.end());
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "mpc.control_horizon"), keys.end());
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "bogus"), keys.end());
+  EXPECT_EQ(issues.size(), 5u);
+}
+
+TEST(DaemonConfig, DescribeReportsWhatTheConfigurationImplies) {
+  const DaemonConfig c = load_daemon_config(source("config/sim/daemon-sim.yaml"));
+  const std::string d = antisway::config::describe_daemon_config(c);
+  // Pendulum period 2 pi sqrt(l / g) = 2 pi sqrt(1.5 / 9.81) = 2.457 s.
+  EXPECT_NE(d.find("pendulum: period 2.45"), std::string::npos) << d;
+  EXPECT_NE(d.find("discrete model poles at 1 ms"), std::string::npos);
+  EXPECT_NE(d.find("discrete model poles at 24 ms"), std::string::npos);
+  EXPECT_NE(d.find("bus load: "), std::string::npos);
+  EXPECT_NE(d.find("MPC budget: 24 ms period"), std::string::npos);
+}
+
+}  // namespace
