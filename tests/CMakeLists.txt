@@ -24,10 +24,14 @@ foreach(level unit integration scenario)
     # Tests that run several threads also run under ThreadSanitizer in CI.
     if(name MATCHES "^test_(rt_|inproc_bus|daemon)")
       list(APPEND _labels threads)
+      list(APPEND ANTISWAY_THREAD_TESTS ${name})
     endif()
     set_tests_properties(${name} PROPERTIES LABELS "${_labels}" TIMEOUT 900)
   endforeach()
 endforeach()
+
+# `cmake --build --preset tsan --target antisway_thread_tests` builds only what CI runs under TSan.
+add_custom_target(antisway_thread_tests DEPENDS ${ANTISWAY_THREAD_TESTS})
 
 # Benchmarks: tests/bench/bench_<name>.cpp, built always, run by tools/run-benchmarks.sh.
 file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)
