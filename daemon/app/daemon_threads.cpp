@@ -1,0 +1,245 @@
+#include "daemon/app/daemon_threads.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+
+#include "daemon/app/event_log.hpp"
+
+namespace antisway::app {
+
+namespace {
+
+constexpr std::size_t kMaxOverrunWindow = 1024;  // overrun times the fault check remembers
+constexpr int kPublishEveryTicks = 10;
+
+}  // namespace
+
+DaemonThreads::DaemonThreads(const ThreadSettings& settings, core::RtCycle& cycle,
+                             core::Supervisor& supervisor, control::StateEstimator& estimator,
+                             core::MpcStage& stage, SnapshotMailbox& snapshots, PlanMailbox& plans,
+                             EventQueue& events, drivers::CanBus& bus, TraceRing* trace,
+                             TickObserver* observer)
+    : settings_(settings),
+      cycle_(cycle),
+      supervisor_(supervisor),
+      estimator_(estimator),
+      stage_(stage),
+      snapshots_(snapshots),
+      plans_(plans),
+      events_(events),
+      bus_(bus),
+      trace_(trace),
+      observer_(observer) {
+  solve_times_us_.reserve(settings_.max_solve_times);
+  state_.store(static_cast<std::uint8_t>(supervisor_.state()), std::memory_order_relaxed);
+}
+
+DaemonThreads::~DaemonThreads() {
+  request_quit();
+  join();
+}
+
+void DaemonThreads::start() {
+  // The grid's origin leaves the threads time to apply their settings and pre-fault.
+  origin_ns_ = rt::monotonic_tick_clock().now_ns() + 50'000'000;
+  log_thread_ = std::thread([this] { log_loop(); });
+  mpc_thread_ = std::thread([this] { mpc_loop(); });
+  rt_thread_ = std::thread([this] { rt_loop(); });
+  while (setups_done_.load(std::memory_order_acquire) < 2) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  realtime_ = loop_report_.realtime_scheduling;
+  // One line for both threads: the loop's warnings, and the MPC thread's where they differ.
+  std::string w = loop_report_.one_line();
+  for (const std::string& m : mpc_report_.warnings) {
+    if (std::find(loop_report_.warnings.begin(), loop_report_.warnings.end(), m) ==
+        loop_report_.warnings.end()) {
+      w += (w.empty() ? "MPC thread: " : "; MPC thread: ") + m;
+    }
+  }
+  rt_warning_ = w;
+}
+
+void DaemonThreads::join() {
+  if (rt_thread_.joinable()) rt_thread_.join();
+  if (mpc_thread_.joinable()) mpc_thread_.join();
+  if (log_thread_.joinable()) log_thread_.join();
+}
+
+LoopPublic DaemonThreads::loop_public() const noexcept { return loop_public_.read(); }
+MpcPublic DaemonThreads::mpc_public() const noexcept { return mpc_public_.read(); }
+
+void DaemonThreads::rt_loop() {
+  loop_report_ = rt::apply_rt_settings(settings_.loop);
+  setups_done_.fetch_add(1, std::memory_order_release);
+
+  rt::TickClock& clock = rt::monotonic_tick_clock();
+  rt::PeriodicTimer timer(settings_.period_ns, clock, rt::OverrunPolicy::kSkipMissed);
+  timer.start_at(origin_ns_);
+  std::array<std::int64_t, kMaxOverrunWindow> overrun_times{};
+  const std::size_t window_count = std::min<std::size_t>(
+      settings_.overrun_fault_count > 0 ? static_cast<std::size_t>(settings_.overrun_fault_count)
+                                        : 0,
+      kMaxOverrunWindow);
+  const auto window_ns = static_cast<std::int64_t>(settings_.overrun_window_s * 1e9);
+  std::uint64_t overruns = 0;
+  bool overrun_fault = false;
+  const double rope = settings_.rope_length_m;
+
+  while (!quit_.load(std::memory_order_relaxed)) {
+    const rt::Tick t = timer.wait();
+    wakeup_.record(t.latency_ns);
+    if (t.overrun()) {
+      cycle_.note_overrun(t.woke_ns, t.missed_periods, t.latency_ns);
+      if (window_count > 0) {
+        overrun_times[overruns % window_count] = t.woke_ns;
+        // The window_count-th most recent overrun is the one this slot held before.
+        if (overruns + 1 >= window_count && !overrun_fault) {
+          const std::int64_t oldest = overrun_times[(overruns + 1) % window_count];
+          if (t.woke_ns - oldest <= window_ns) {
+            supervisor_.fault(t.woke_ns, "too many loop overruns");
+            overrun_fault = true;
+          }
+        }
+      }
+      ++overruns;
+    }
+    cycle_.tick(t.woke_ns);
+    const std::int64_t done_ns = clock.now_ns();
+    compute_.record(done_ns - t.woke_ns);
+    if (observer_) observer_->after_tick(done_ns, cycle_);
+
+    const core::RtCycleOutput& out = cycle_.output();
+    if (trace_) {
+      const control::State& x = out.state_used;
+      ctl::TraceRow row;
+      row.t_s = static_cast<double>(t.deadline_ns - origin_ns_) * 1e-9;
+      row.w_mps = out.reference_mps;
+      row.payload_vel_mps = x[1] + rope * x[3] * std::cos(x[2]);
+      row.cart_pos_m = x[0];
+      row.cart_vel_mps = x[1];
+      row.theta_rad = x[2];
+      row.theta_dot_radps = x[3];
+      row.force_N = out.force_n;
+      row.force_ff_N = out.force_ff_n;
+      row.disturbance_N = estimator_.force_disturbance_n();
+      trace_->push(row);
+    }
+    const std::uint64_t ticks = cycle_.counters().ticks;
+    state_.store(static_cast<std::uint8_t>(supervisor_.state()), std::memory_order_release);
+    ticks_.store(ticks, std::memory_order_relaxed);
+    if (ticks % kPublishEveryTicks == 0 || supervisor_.state() != out.state) {
+      LoopPublic p;
+      p.ticks = ticks;
+      p.overruns = overruns;
+      p.state = supervisor_.state();
+      p.reason = supervisor_.last_reason();
+      p.statusword = cycle_.drive().feedback().statusword;
+      p.estimate_valid = cycle_.estimate_started();
+      p.bus = bus_.counters();
+      p.bus_state = bus_.state();
+      const core::RtCycleCounters& c = cycle_.counters();
+      p.shifted_plan_ticks = c.shifted_plan_ticks;
+      p.expired_plan_ticks = c.expired_plan_ticks;
+      p.emcys = c.emcys;
+      loop_public_.write(p);
+    }
+  }
+  // A last publication, so the main thread sees the final counters.
+  LoopPublic p = loop_public_.read();
+  p.ticks = cycle_.counters().ticks;
+  p.overruns = overruns;
+  p.state = supervisor_.state();
+  p.reason = supervisor_.last_reason();
+  p.statusword = cycle_.drive().feedback().statusword;
+  loop_public_.write(p);
+  rt_done_.store(true, std::memory_order_release);
+}
+
+void DaemonThreads::mpc_loop() {
+  mpc_report_ = rt::apply_rt_settings(settings_.mpc);
+  setups_done_.fetch_add(1, std::memory_order_release);
+
+  rt::TickClock& clock = rt::monotonic_tick_clock();
+  rt::PeriodicTimer timer(settings_.period_ns, clock, rt::OverrunPolicy::kSkipMissed);
+  timer.start_at(origin_ns_ + settings_.mpc_offset_ns);
+  const auto period = static_cast<std::uint64_t>(std::max(1, settings_.mpc_period_ticks));
+  bool solved_once = false;
+  std::uint64_t next_due_tick = 0;
+  MpcPublic pub;
+  std::uint64_t discarded_logged = 0;
+
+  while (!rt_done_.load(std::memory_order_acquire)) {
+    timer.wait();
+    core::StateSnapshot s;
+    if (!snapshots_.read(s) || !s.estimate_valid) continue;
+    if (solved_once && s.tick < next_due_tick) continue;
+    const std::int64_t t0 = clock.now_ns();
+    core::PlanMessage m = stage_.run(s);
+    const std::int64_t solve_ns = clock.now_ns() - t0;
+    m.solve_time_s = static_cast<double>(solve_ns) * 1e-9;
+    solved_once = true;
+    next_due_tick = (s.tick / period + 1) * period;
+    if (solve_times_us_.size() < solve_times_us_.capacity()) {
+      solve_times_us_.push_back(static_cast<double>(solve_ns) * 1e-3);
+    }
+    pub.solves = stage_.solves();
+    pub.failures = stage_.failures();
+    pub.last_solve_ns = solve_ns;
+    pub.max_solve_ns = std::max(pub.max_solve_ns, solve_ns);
+    pub.last_status = m.status;
+    if (settings_.mpc_deadline_s > 0.0 && m.solve_time_s > settings_.mpc_deadline_s) {
+      // Too late to be the plan of this period: the loop keeps the shifted previous plan.
+      ++pub.discarded;
+      if (pub.discarded == 1 || pub.discarded - discarded_logged >= 100) {
+        spdlog::warn("MPC solve took {:.1f} ms (deadline {:.1f} ms): plan discarded ({} so far)",
+                     m.solve_time_s * 1e3, settings_.mpc_deadline_s * 1e3, pub.discarded);
+        discarded_logged = pub.discarded;
+      }
+    } else {
+      plans_.write(m);
+    }
+    mpc_public_.write(pub);
+  }
+}
+
+void DaemonThreads::drain_events() {
+  events_.drain([this](const core::CoreEvent& e) {
+    const EventLine line = describe_event(e, origin_ns_);
+    switch (line.severity) {
+      case EventSeverity::kDebug:
+        spdlog::debug("{}", line.text);
+        break;
+      case EventSeverity::kInfo:
+        spdlog::info("{}", line.text);
+        break;
+      case EventSeverity::kWarning:
+        spdlog::warn("{}", line.text);
+        break;
+      case EventSeverity::kError:
+        spdlog::error("{}", line.text);
+        break;
+    }
+  });
+}
+
+void DaemonThreads::log_loop() {
+  std::uint64_t dropped_reported = 0;
+  for (;;) {
+    const bool last = rt_done_.load(std::memory_order_acquire);
+    drain_events();
+    const std::uint64_t dropped = events_.dropped();
+    if (dropped != dropped_reported) {
+      spdlog::warn("{} loop events were dropped (queue full)", dropped - dropped_reported);
+      dropped_reported = dropped;
+    }
+    if (last) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+}  // namespace antisway::app

@@ -1,0 +1,147 @@
+#pragma once
+// antiswayd's threads around the control logic (DESIGN.md, "Threads and timing"):
+//  - RT loop: real-time settings, a 1 kHz PeriodicTimer on the absolute monotonic grid, one
+//    RtCycle::tick per period; wake-up latency and tick compute time into histograms; overruns
+//    counted (and, past rt.overrun_fault_count within rt.overrun_window_s, a fault).
+//  - MPC: wakes on the same grid a little after each tick, and once per MPC period (counted in
+//    loop ticks, so a late loop delays the MPC with it) solves from the newest snapshot and
+//    publishes the plan. With Ipopt a solve slower than the deadline is discarded: the loop then
+//    runs on the shifted previous plan.
+//  - logging: drains the loop's event queue into spdlog.
+// The caller owns every object the threads use, builds them (after commissioning), then calls
+// start(); the main thread watches state() and asks for the end with request_quit().
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "daemon/app/trace_ring.hpp"
+#include "daemon/core/core_events.hpp"
+#include "daemon/core/mpc_stage.hpp"
+#include "daemon/core/rt_cycle.hpp"
+#include "daemon/core/state_snapshot.hpp"
+#include "daemon/core/supervisor.hpp"
+#include "daemon/rt/histogram.hpp"
+#include "daemon/rt/latest_mailbox.hpp"
+#include "daemon/rt/rt_thread.hpp"
+#include "daemon/rt/seqlock.hpp"
+#include "daemon/rt/spsc_queue.hpp"
+#include "drivers/can/can_bus.hpp"
+
+namespace antisway::app {
+
+using EventQueue = rt::SpscQueue<core::CoreEvent, 4096>;
+using SnapshotMailbox = rt::LatestMailbox<core::StateSnapshot>;
+using PlanMailbox = rt::LatestMailbox<core::PlanMessage>;
+
+// Runs on the RT thread after each tick, outside the compute-time measurement: antiswayd
+// --simulate steps the simulated crane there, in lockstep with the daemon's SYNCs.
+class TickObserver {
+ public:
+  virtual ~TickObserver() = default;
+  virtual void after_tick(std::int64_t now_ns, const core::RtCycle& cycle) noexcept = 0;
+};
+
+struct ThreadSettings {
+  rt::RtSettings loop;                 // the RT loop thread (memory locking is process-wide)
+  rt::RtSettings mpc;                  // the MPC thread
+  std::int64_t period_ns = 1'000'000;  // PID period
+  int mpc_period_ticks = 24;
+  std::int64_t mpc_offset_ns = 300'000;  // MPC wake-ups this long after the loop's
+  double mpc_deadline_s = 0.0;           // > 0: plans slower than this are discarded (Ipopt)
+  int overrun_fault_count = 20;          // 0: overruns never fault
+  double overrun_window_s = 1.0;
+  double rope_length_m = 1.5;             // payload velocity in the trace
+  std::size_t max_solve_times = 100'000;  // solve times kept for the metrics
+};
+
+// What the loop publishes for the other threads every few ticks.
+struct LoopPublic {
+  std::uint64_t ticks = 0;
+  std::uint64_t overruns = 0;
+  core::SupervisorState state = core::SupervisorState::kStartUp;
+  const char* reason = "";  // string literal
+  std::uint16_t statusword = 0;
+  bool estimate_valid = false;
+  drivers::BusCounters bus;
+  drivers::BusState bus_state = drivers::BusState::kErrorActive;
+  std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0, emcys = 0;
+};
+
+struct MpcPublic {
+  std::uint64_t solves = 0, failures = 0, discarded = 0;
+  std::int64_t last_solve_ns = 0;
+  std::int64_t max_solve_ns = 0;
+  control::SolveStatus last_status = control::SolveStatus::kNotSolved;
+};
+
+class DaemonThreads {
+ public:
+  DaemonThreads(const ThreadSettings& settings, core::RtCycle& cycle, core::Supervisor& supervisor,
+                control::StateEstimator& estimator, core::MpcStage& stage,
+                SnapshotMailbox& snapshots, PlanMailbox& plans, EventQueue& events,
+                drivers::CanBus& bus, TraceRing* trace, TickObserver* observer);
+  ~DaemonThreads();
+  DaemonThreads(const DaemonThreads&) = delete;
+  DaemonThreads& operator=(const DaemonThreads&) = delete;
+
+  // Starts the logger, the MPC thread and the RT loop; returns once both have applied their
+  // real-time settings. The warnings of that set-up are in rt_warning() (empty when all worked).
+  void start();
+  // The RT loop ends at its next tick, then the MPC and logging threads (after a last drain).
+  void request_quit() noexcept { quit_.store(true, std::memory_order_relaxed); }
+  void join();
+
+  // Any thread.
+  core::SupervisorState state() const noexcept {
+    return static_cast<core::SupervisorState>(state_.load(std::memory_order_acquire));
+  }
+  std::uint64_t ticks() const noexcept { return ticks_.load(std::memory_order_relaxed); }
+  LoopPublic loop_public() const noexcept;
+  MpcPublic mpc_public() const noexcept;
+  rt::HistogramSnapshot wakeup_latency() const noexcept { return wakeup_.snapshot(); }
+  rt::HistogramSnapshot tick_compute() const noexcept { return compute_.snapshot(); }
+  const std::string& rt_warning() const { return rt_warning_; }
+  bool realtime_scheduling() const { return realtime_; }
+  std::int64_t origin_ns() const { return origin_ns_; }
+  // After join(): the wall time of every MPC solve in microseconds (at most max_solve_times).
+  const std::vector<double>& solve_times_us() const { return solve_times_us_; }
+
+ private:
+  void rt_loop();
+  void mpc_loop();
+  void log_loop();
+  void drain_events();
+
+  ThreadSettings settings_;
+  core::RtCycle& cycle_;
+  core::Supervisor& supervisor_;
+  control::StateEstimator& estimator_;
+  core::MpcStage& stage_;
+  SnapshotMailbox& snapshots_;
+  PlanMailbox& plans_;
+  EventQueue& events_;
+  drivers::CanBus& bus_;
+  TraceRing* trace_;
+  TickObserver* observer_;
+
+  std::thread rt_thread_, mpc_thread_, log_thread_;
+  std::atomic<bool> quit_{false};
+  std::atomic<bool> rt_done_{false};
+  std::atomic<int> setups_done_{0};
+  rt::RtSetupReport loop_report_, mpc_report_;
+  std::string rt_warning_;
+  bool realtime_ = false;
+  std::int64_t origin_ns_ = 0;  // the grid's first deadline
+
+  std::atomic<std::uint8_t> state_{0};
+  std::atomic<std::uint64_t> ticks_{0};
+  rt::LatencyHistogram wakeup_, compute_;
+  rt::Seqlock<LoopPublic> loop_public_;
+  rt::Seqlock<MpcPublic> mpc_public_;
+  std::vector<double> solve_times_us_;
+};
+
+}  // namespace antisway::app

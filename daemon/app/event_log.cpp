@@ -1,0 +1,69 @@
+#include "daemon/app/event_log.hpp"
+
+#include <spdlog/fmt/fmt.h>
+
+#include "control/qp_solver.hpp"
+#include "daemon/core/supervisor.hpp"
+
+namespace antisway::app {
+
+EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns) {
+  using core::EventKind;
+  const double t = static_cast<double>(e.time_ns - t0_ns) * 1e-9;
+  const char* reason = e.reason ? e.reason : "";
+  switch (e.kind) {
+    case EventKind::kStateChange: {
+      const auto from = static_cast<core::SupervisorState>(e.from);
+      const auto to = static_cast<core::SupervisorState>(e.to);
+      const EventSeverity s =
+          to == core::SupervisorState::kFault ? EventSeverity::kError : EventSeverity::kInfo;
+      return {s, fmt::format("t={:.3f} s supervisor: {} -> {}: {}", t, core::to_string(from),
+                             core::to_string(to), reason)};
+    }
+    case EventKind::kFault:
+      return {EventSeverity::kError, fmt::format("t={:.3f} s fault: {}", t, reason)};
+    case EventKind::kStopRequest:
+      return {EventSeverity::kInfo, fmt::format("t={:.3f} s stop requested: {}", t, reason)};
+    case EventKind::kOverrun:
+      return {EventSeverity::kWarning,
+              fmt::format("t={:.3f} s overrun: tick {:.0f} period(s) late ({:.3f} ms)", t,
+                          e.value_a, e.value_b * 1e-6)};
+    case EventKind::kHeartbeat:
+      return {EventSeverity::kWarning,
+              fmt::format("t={:.3f} s heartbeat of node {}: {}", t, e.node, reason)};
+    case EventKind::kEmcy:
+      return {EventSeverity::kWarning,
+              fmt::format("t={:.3f} s EMCY from node {}: code 0x{:04X}, error register 0x{:02X}", t,
+                          e.node, e.code, static_cast<unsigned>(e.value_a))};
+    case EventKind::kPlanRejected:
+      return {EventSeverity::kWarning,
+              fmt::format("t={:.3f} s MPC plan rejected ({}): {}", t,
+                          control::to_string(static_cast<control::SolveStatus>(e.code)), reason)};
+    case EventKind::kPlanShifted:
+      // One period is routine with threads: the plan solved from the snapshot that starts an
+      // MPC period reaches the loop a tick later, so that first tick runs on u_bar_2 of the
+      // previous plan, which is the same plan's continuation.
+      return {e.value_a <= 1.0 ? EventSeverity::kDebug : EventSeverity::kWarning,
+              fmt::format("t={:.3f} s running on the shifted plan ({:.0f} period(s)): {}", t,
+                          e.value_a, reason)};
+    case EventKind::kPlanExpired:
+      return {
+          EventSeverity::kWarning,
+          fmt::format("t={:.3f} s MPC plan expired ({:.0f} ticks old): {}", t, e.value_a, reason)};
+    case EventKind::kMalformedFrame:
+      return {EventSeverity::kWarning,
+              fmt::format("t={:.3f} s malformed frame on 0x{:03X}: {}", t, e.code, reason)};
+    case EventKind::kSendFailed:
+      return {EventSeverity::kWarning,
+              fmt::format("t={:.3f} s send failed on 0x{:03X} (result {:.0f}): {}", t, e.code,
+                          e.value_a, reason)};
+    case EventKind::kNonFiniteForce:
+    case EventKind::kEstimatorReset:
+    case EventKind::kSetpointSaturated:
+      break;
+  }
+  return {EventSeverity::kWarning,
+          fmt::format("t={:.3f} s {}: {}", t, core::to_string(e.kind), reason)};
+}
+
+}  // namespace antisway::app

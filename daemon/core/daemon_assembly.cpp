@@ -1,0 +1,48 @@
+#include "daemon/core/daemon_assembly.hpp"
+
+#include <cmath>
+
+#include "daemon/config/can_plans.hpp"
+
+namespace antisway::core {
+
+const drivers::CommissioningReport* report_for(
+    const std::vector<drivers::CommissioningReport>& reports, drivers::canopen::NodeId node) {
+  for (const auto& report : reports) {
+    if (report.node == node) return &report;
+  }
+  return nullptr;
+}
+
+RtCycleConfig make_rt_cycle_config(const config::CanConfig& can,
+                                   const config::ControllerConfig& controller,
+                                   const std::vector<drivers::CommissioningReport>& reports,
+                                   StateSource state_source, int max_shift_periods) {
+  RtCycleConfig c;
+  c.drive = config::drive_config(can, report_for(reports, can.drive.node.node_id));
+  c.inclinometer =
+      config::inclinometer_config(can, report_for(reports, can.inclinometer.node.node_id));
+  c.inputs = config::cia401_inputs_config(can);
+  c.master_node = can.master_node_id;
+  c.master_heartbeat_period_ns = std::uint64_t{can.master_heartbeat_ms} * 1'000'000u;
+  for (const config::HeartbeatWatch& w : config::heartbeat_watches(can)) {
+    c.heartbeat_watches.push_back({w.node, w.timeout_ns});
+  }
+  c.reference_speed_mps = controller.reference_speed_mps;
+  c.state_source = state_source;
+  const control::SchemeConfig& s = controller.scheme;
+  c.plan.period_ticks = static_cast<int>(std::lround(s.mpc.period_s / s.pid.period_s));
+  c.plan.max_shift_periods = max_shift_periods;
+  c.plan.model = s.mpc.model;
+  c.plan.substep_period_s = s.pid.period_s;
+  return c;
+}
+
+SupervisorConfig make_supervisor_config(SupervisorConfig base,
+                                        const config::ControllerConfig& controller) {
+  const control::CraneParams& model = controller.scheme.mpc.model;
+  base.pendulum_omega_rad_s = std::sqrt(model.gravity_mps2 / model.rope_length_m);
+  return base;
+}
+
+}  // namespace antisway::core

@@ -1,0 +1,34 @@
+#pragma once
+// From the daemon's configuration and the commissioning reports to the loop's configuration:
+// what antiswayd and the lockstep harness both build after commissioning, so the two assemble
+// RtCycle and Supervisor the same way.
+
+#include <vector>
+
+#include "daemon/config/can_config.hpp"
+#include "daemon/config/controller_config.hpp"
+#include "daemon/core/rt_cycle.hpp"
+#include "daemon/core/supervisor.hpp"
+#include "drivers/devices/commissioning.hpp"
+
+namespace antisway::core {
+
+// The report of `node` among `reports`, or null.
+const drivers::CommissioningReport* report_for(
+    const std::vector<drivers::CommissioningReport>& reports, drivers::canopen::NodeId node);
+
+// Device configurations (values the configuration leaves to the devices come from the reports),
+// heartbeat watches, the master heartbeat, the operator reference speed and the plan selector
+// (MPC period in PID periods, the MPC model for shifted plans). `max_shift_periods` is how many
+// MPC periods a plan may be late before it counts as expired.
+RtCycleConfig make_rt_cycle_config(const config::CanConfig& can,
+                                   const config::ControllerConfig& controller,
+                                   const std::vector<drivers::CommissioningReport>& reports,
+                                   StateSource state_source = StateSource::kKalman,
+                                   int max_shift_periods = 4);
+
+// `base` with the pendulum frequency of the controller's model (the at-rest test of the stop).
+SupervisorConfig make_supervisor_config(SupervisorConfig base,
+                                        const config::ControllerConfig& controller);
+
+}  // namespace antisway::core
