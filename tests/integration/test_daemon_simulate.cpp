@@ -1,0 +1,244 @@
+// antiswayd as a process: `--simulate` (crane-sim linked in on the in-process bus, stepped in
+// lockstep on the daemon's SYNCs, while the daemon runs in real time with its threads) through
+// the paper's scenario, compared with crane-scenario's offline run of the same scheme; SIGTERM
+// while the cart moves; `--check-config` on a broken file. Each simulated run takes real time
+// (15 s for the scenario).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "control/controller_scheme.hpp"
+#include "tests/vcan/vcan_harness.hpp"  // Process, read_file, sleep_ms, wait_until
+#include "tools/scenario/metrics.hpp"
+#include "tools/scenario/scenario_config.hpp"
+#include "tools/scenario/scenario_runner.hpp"
+#include "tools/scenario/trace.hpp"
+
+namespace antisway {
+namespace {
+
+using vcan_test::Process;
+using vcan_test::read_file;
+
+constexpr double kRadToDeg = 57.29577951308232;
+
+std::string antiswayd() { return std::string(ANTISWAY_BINARY_DIR) + "/daemon/antiswayd"; }
+std::string source(const std::string& rel) { return std::string(ANTISWAY_SOURCE_DIR) + "/" + rel; }
+
+std::string fresh_dir(const std::string& name) {
+  const std::filesystem::path p =
+      std::filesystem::path(ANTISWAY_BINARY_DIR) / "tests/integration/daemon_simulate" / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+// The flat JSON object write_metrics_json writes: numbers (null for absent values).
+std::map<std::string, double> read_metrics(const std::string& path) {
+  std::map<std::string, double> out;
+  const std::string text = read_file(path);
+  const std::regex entry("\"([a-z_0-9]+)\"\\s*:\\s*(-?[0-9.eE+-]+)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), entry);
+       it != std::sregex_iterator(); ++it) {
+    out[(*it)[1]] = std::stod((*it)[2]);
+  }
+  return out;
+}
+
+std::string first_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+bool near(double x, double y, double abs_tol, double rel_tol) {
+  return std::abs(x - y) <= std::max(abs_tol, rel_tol * std::abs(y));
+}
+
+void require_binary() {
+  ASSERT_TRUE(std::filesystem::exists(antiswayd()))
+      << antiswayd() << " is missing: build the antiswayd target first";
+}
+
+TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
+  require_binary();
+  const std::string dir = fresh_dir("paper");
+  Process daemon({antiswayd(), "--config", source("config/sim/daemon-sim.yaml"), "--simulate",
+                  "--duration", "15", "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
+                 dir + "/antiswayd.log");
+  // 15 s of scenario in real time, the controlled stop after it, the plots: generous.
+  const int status = daemon.wait(180'000);
+  const std::string log = read_file(dir + "/antiswayd.log");
+  ASSERT_EQ(status, 0) << log;
+  EXPECT_NE(log.find("supervisor: commissioning -> ready: drive in Operation enabled"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("supervisor: ready -> operating: operator button pressed"), std::string::npos);
+  EXPECT_NE(log.find("supervisor: stopping -> stopped: drive disabled at rest"), std::string::npos);
+  EXPECT_NE(log.find("wake-up latency: n="), std::string::npos);
+
+  // One row per physics step (one per SYNC) of the 15 s.
+  EXPECT_EQ(first_line(dir + "/trace.csv"), scenario::kTraceHeader);
+  const std::vector<scenario::TraceRow> trace = scenario::read_trace_csv(dir + "/trace.csv");
+  EXPECT_NEAR(static_cast<double>(trace.size()), 15000.0, 5.0);
+  ASSERT_FALSE(trace.empty());
+  EXPECT_NEAR(trace.back().t, 14.999, 0.006);
+  for (const char* png : {"fig7_theta.png", "overview.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + png)) << png;
+  }
+
+  const std::map<std::string, double> b = read_metrics(dir + "/metrics.json");
+  const scenario::RunResult offline = scenario::run_scenario(
+      scenario::paper_scenario(), scenario::RunOptions{control::SchemeKind::kMpcPid, true});
+  const scenario::Metrics& a = offline.metrics;
+  for (const auto& [key, value] : b) std::printf("daemon %-30s %g\n", key.c_str(), value);
+  std::printf(
+      "offline: theta %.3f residual %.3f overshoot %.3f rise %.3f rms %.4f dist %.4f "
+      "dres %.3f stop %.3f force %.1f\n",
+      a.max_abs_theta_deg, a.residual_sway_deg, a.overshoot_pct, a.rise_time_95_s,
+      a.rms_vel_error_mps, a.disturbance_peak_dev_mps, a.disturbance_residual_sway_deg,
+      a.stop_distance_m, a.peak_force_n);
+
+  // Tolerances: test_daemon_lockstep's (device quantisation, the buttons' debounce, other noise
+  // draws) widened for what the threads add. The physics itself cannot see real-time jitter (it
+  // advances one period per SYNC), but the MPC does: its plan reaches the loop at least one tick
+  // after the snapshot it was solved from (the lockstep harness solves inline, in the same tick),
+  // and on a loaded 2-core machine the MPC thread may be preempted for longer, so the loop runs
+  // more ticks on the shifted previous plan. That changes the force by a fraction of a period's
+  // worth of feedforward, so: angles within 0.15 deg or 10 %, overshoot within 1 point or 20 %,
+  // times within 10 ms, velocities within 10 mm/s or 15 %, the stop within 5 cm or 10 %, forces
+  // within 5 %.
+  EXPECT_PRED4(near, b.at("max_abs_theta_deg"), a.max_abs_theta_deg, 0.15, 0.10);
+  EXPECT_PRED4(near, b.at("residual_sway_deg"), a.residual_sway_deg, 0.15, 0.10);
+  EXPECT_PRED4(near, b.at("overshoot_pct"), a.overshoot_pct, 1.0, 0.20);
+  EXPECT_PRED4(near, b.at("rise_time_95_s"), a.rise_time_95_s, 0.010, 0.0);
+  EXPECT_PRED4(near, b.at("rms_vel_error_mps"), a.rms_vel_error_mps, 0.010, 0.15);
+  EXPECT_PRED4(near, b.at("disturbance_peak_dev_mps"), a.disturbance_peak_dev_mps, 0.010, 0.15);
+  EXPECT_PRED4(near, b.at("disturbance_residual_sway_deg"), a.disturbance_residual_sway_deg, 0.15,
+               0.10);
+  EXPECT_PRED4(near, b.at("stop_distance_m"), a.stop_distance_m, 0.05, 0.10);
+  EXPECT_PRED4(near, b.at("peak_force_n"), a.peak_force_n, 5.0, 0.05);
+  // The daemon's own MPC solve times are in the metrics (measured by its MPC thread).
+  EXPECT_GT(b.count("mpc_solve_us_median"), 0u);
+}
+
+TEST(DaemonSimulate, SigtermWhileMovingStopsWithoutSwayDisablesTheDriveAndExitsZero) {
+  require_binary();
+  const std::string dir = fresh_dir("sigterm");
+  const std::string log_path = dir + "/antiswayd.log";
+  // The paper's crane and button timeline without the disturbance (a constant 500 N from 9 s
+  // would push the cart again once the drive is disabled).
+  const std::string scenario_path = dir + "/no-disturbance.yaml";
+  {
+    std::string text = read_file(source("config/sim/paper.yaml"));
+    text = std::regex_replace(text, std::regex("disturbances:\\s*\\n\\s*- \\{[^}]*\\}[^\\n]*"),
+                              "disturbances: []");
+    ASSERT_NE(text.find("disturbances: []"), std::string::npos) << text;
+    std::ofstream(scenario_path) << text;
+  }
+  Process daemon(
+      {antiswayd(), "--config", source("config/sim/daemon-sim.yaml"), "--simulate", "--scenario",
+       scenario_path, "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
+      log_path);
+  // The scenario presses the button at 1 s of crane time; the cart cruises at 1 m/s from ~2 s.
+  ASSERT_TRUE(vcan_test::wait_until(
+      [&] { return read_file(log_path).find("ready -> operating") != std::string::npos; }, 60'000))
+      << read_file(log_path);
+  vcan_test::sleep_ms(2000);
+  daemon.signal(SIGTERM);
+  const int status = daemon.wait(120'000);
+  const std::string log = read_file(log_path);
+  ASSERT_EQ(status, 0) << log;
+  EXPECT_NE(log.find("SIGTERM: controlled stop"), std::string::npos) << log;
+  EXPECT_NE(log.find("operating -> stopping: stop requested (signal)"), std::string::npos);
+  EXPECT_NE(log.find("stopping -> stopped: drive disabled at rest"), std::string::npos);
+  // CiA 402: Disable voltage leaves the drive in Switch on disabled (statusword 0x0250).
+  EXPECT_NE(log.find("drive statusword 0x0250 (Switch on disabled)"), std::string::npos);
+
+  const std::vector<scenario::TraceRow> trace = scenario::read_trace_csv(dir + "/trace.csv");
+  ASSERT_GT(trace.size(), 3000u);
+  // The stop request sets the reference to 0 while the button is still held (released at 6 s).
+  std::size_t stop_row = 0;
+  for (std::size_t i = 1; i < trace.size(); ++i) {
+    if (trace[i].t > 1.5 && trace[i - 1].w > 0.5 && trace[i].w == 0.0) {
+      stop_row = i;
+      break;
+    }
+  }
+  ASSERT_GT(stop_row, 0u) << "no stop found in the trace";
+  const scenario::TraceRow& at_stop = trace[stop_row];
+  EXPECT_LT(at_stop.t, 6.0) << "the stop came after the button's release";
+  EXPECT_GT(at_stop.cart_vel, 0.5) << "the cart was not moving at the stop request";
+  double max_theta_after = 0.0;
+  for (std::size_t i = stop_row; i < trace.size(); ++i) {
+    max_theta_after = std::max(max_theta_after, std::abs(trace[i].theta));
+  }
+  const double omega = std::sqrt(9.81 / 1.5);  // config/sim/paper.yaml's crane: l = 1.5 m
+  const scenario::TraceRow& last = trace.back();
+  const double amplitude = std::hypot(last.theta, last.theta_dot / omega);
+  const double abrupt = at_stop.cart_vel * omega / 9.81;
+  std::printf(
+      "stop at t=%.3f s from %.3f m/s: distance %.3f m, max |theta| after %.2f deg, "
+      "residual amplitude %.2f deg (an abrupt stop: %.2f deg), at rest at t=%.3f s\n",
+      at_stop.t, at_stop.cart_vel, last.cart_pos - at_stop.cart_pos, max_theta_after * kRadToDeg,
+      amplitude * kRadToDeg, abrupt * kRadToDeg, last.t);
+  // At rest: the supervisor's own criterion (1 cm/s, 2 deg sway amplitude), checked on the true
+  // plant state; the controlled stop leaves at most a quarter of an abrupt stop's sway.
+  EXPECT_LT(std::abs(last.cart_vel), 0.01);
+  EXPECT_LT(amplitude, 0.25 * abrupt);
+  EXPECT_GT(last.cart_pos, at_stop.cart_pos);  // braked forward, not reversed past the start
+}
+
+TEST(DaemonCheckConfig, BrokenFileReportsEveryErrorWithLineAndKeyAndExitsTwo) {
+  require_binary();
+  const std::string dir = fresh_dir("check_config");
+  const std::string path = dir + "/broken.yaml";
+  {
+    std::ofstream f(path);
+    f << "can:\n"                  // 1
+         "  interface: vcan0\n"    // 2
+         "  bitrate_bps: -5\n"     // 3
+         "drive:\n"                // 4
+         "  node_id: 300\n"        // 5
+         "rt:\n"                   // 6
+         "  loop_priority: 150\n"  // 7
+         "  bogus_key: 1\n";       // 8
+  }
+  Process check({antiswayd(), "--config", path, "--check-config"}, dir + "/out.log");
+  EXPECT_EQ(check.wait(30'000), 2);
+  const std::string out = read_file(dir + "/out.log");
+  EXPECT_NE(out.find(path + ":3:"), std::string::npos) << out;
+  EXPECT_NE(out.find("can.bitrate_bps"), std::string::npos) << out;
+  EXPECT_NE(out.find(path + ":5:"), std::string::npos) << out;
+  EXPECT_NE(out.find("drive.node_id"), std::string::npos) << out;
+  EXPECT_NE(out.find(path + ":7:"), std::string::npos) << out;
+  EXPECT_NE(out.find("rt.loop_priority"), std::string::npos) << out;
+  EXPECT_NE(out.find(path + ":8:"), std::string::npos) << out;
+  EXPECT_NE(out.find("rt.bogus_key"), std::string::npos) << out;
+}
+
+TEST(DaemonCheckConfig, ValidFileDescribesWhatItImpliesAndExitsZero) {
+  require_binary();
+  const std::string dir = fresh_dir("check_config_ok");
+  Process check({antiswayd(), "--config", source("config/sim/daemon-sim.yaml"), "--check-config"},
+                dir + "/out.log");
+  EXPECT_EQ(check.wait(60'000), 0);
+  const std::string out = read_file(dir + "/out.log");
+  // l = 1.5 m: T = 2 pi sqrt(l / g) = 2.4569 s.
+  EXPECT_NE(out.find("period 2.4569"), std::string::npos) << out;
+  EXPECT_NE(out.find("bus load"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace antisway
