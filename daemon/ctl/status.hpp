@@ -1,0 +1,128 @@
+// What `antiswayctl status` shows: a plain snapshot of the daemon, filled by the daemon, rendered
+// as JSON by the control server and parsed back by the client.
+//
+// Trivially copyable on purpose (fixed-size text, no std::string), so that the RT loop may publish
+// its part through a latest-value mailbox or seqlock without allocating. Texts longer than their
+// buffer are truncated; all texts are NUL-terminated.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <type_traits>
+
+namespace antisway::ctl {
+
+template <std::size_t Capacity>
+struct FixedText {
+  std::array<char, Capacity> chars{};  // NUL-terminated
+
+  void assign(std::string_view text) noexcept {
+    std::size_t n = text.size() < Capacity - 1 ? text.size() : Capacity - 1;
+    // When truncating, never cut a UTF-8 sequence in half (the JSON must stay valid UTF-8).
+    if (n < text.size()) {
+      while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0) == 0x80) --n;
+    }
+    for (std::size_t i = 0; i < n; ++i) chars[i] = text[i];
+    chars[n] = '\0';
+  }
+  std::string_view view() const noexcept {
+    std::size_t n = 0;
+    while (n < Capacity && chars[n] != '\0') ++n;
+    return {chars.data(), n};
+  }
+  bool empty() const noexcept { return chars[0] == '\0'; }
+  friend bool operator==(const FixedText& a, const FixedText& b) noexcept {
+    return a.view() == b.view();
+  }
+};
+
+using ShortText = FixedText<32>;  // state names, solver names, interface names
+using LongText = FixedText<96>;   // reasons and fault descriptions
+
+struct Fault {
+  std::uint32_t code = 0;  // e.g. the CANopen EMCY error code, or a daemon fault code
+  LongText text;
+};
+
+struct LatencyPercentiles {
+  std::int64_t p50_ns = 0;
+  std::int64_t p99_ns = 0;
+  std::int64_t p99_9_ns = 0;
+  std::int64_t max_ns = 0;
+};
+
+struct LoopStatistics {
+  std::uint64_t ticks = 0;
+  std::uint64_t overruns = 0;
+  LatencyPercentiles wakeup_latency;  // actual wake-up minus scheduled wake-up
+  LatencyPercentiles tick_compute;    // wake-up to end of the tick's work
+};
+
+struct MpcStatistics {
+  ShortText solver;  // "active-set", "ipopt"
+  std::int64_t last_solve_ns = 0;
+  ShortText last_status;  // "optimal", "deadline", "infeasible", ...
+  std::uint64_t solves = 0;
+  std::uint64_t fallbacks = 0;  // solves replaced by the shifted previous plan
+};
+
+struct BusCounters {
+  ShortText interface;  // "can0", "inproc"
+  ShortText state;      // "error-active", "error-warning", "error-passive", "bus-off"
+  std::uint64_t tx_frames = 0;
+  std::uint64_t rx_frames = 0;
+  std::uint64_t tx_queue_full = 0;
+  std::uint64_t error_frames = 0;
+};
+
+struct NodeStatus {
+  bool present = false;  // false: not configured (e.g. buttons on GPIO, no I/O node)
+  std::uint8_t node_id = 0;
+  ShortText nmt_state;                 // "operational", "pre-operational", "stopped", "unknown"
+  std::int64_t heartbeat_age_ns = -1;  // -1: no heartbeat seen yet
+  ShortText cia402_state;  // drive only, e.g. "operation-enabled"; empty for other nodes
+};
+
+struct DaemonStatus {
+  static constexpr std::size_t kMaxFaults = 8;
+  static constexpr int kJsonVersion = 1;
+
+  ShortText supervisor_state;  // "start-up", "commissioning", "ready", "operating", ...
+  LongText supervisor_reason;  // why the supervisor entered that state
+  std::array<Fault, kMaxFaults> faults{};
+  std::size_t fault_count = 0;  // active faults: faults[0 .. fault_count)
+  LoopStatistics loop;
+  MpcStatistics mpc;
+  BusCounters bus;
+  NodeStatus drive;
+  NodeStatus inclinometer;
+  NodeStatus io;
+  ShortText scheme;  // "mpc-pid", "mpc", "zv-pid", "pid"
+  double uptime_s = 0.0;
+
+  // Appends a fault; returns false (and keeps the first kMaxFaults) when the list is full.
+  bool add_fault(std::uint32_t code, std::string_view text) noexcept {
+    if (fault_count >= kMaxFaults) return false;
+    faults[fault_count].code = code;
+    faults[fault_count].text.assign(text);
+    ++fault_count;
+    return true;
+  }
+};
+
+static_assert(std::is_trivially_copyable_v<DaemonStatus>);
+
+// One JSON object (with a trailing newline), keys as documented in daemon/ctl/status_json.cpp.
+std::string to_json(const DaemonStatus& status);
+
+// Parses what to_json() writes. Unknown keys are ignored (newer daemons may add some); a missing
+// key, a wrong type or a version other than kJsonVersion throws std::runtime_error naming the key.
+DaemonStatus parse_status_json(std::string_view json);
+
+// Human-readable multi-line text for the terminal (what `antiswayctl status` prints).
+std::string to_text(const DaemonStatus& status);
+
+}  // namespace antisway::ctl

@@ -1,0 +1,184 @@
+// DaemonStatus JSON: exact text for a hand-built status, escaping, parsing (round trip, foreign
+// whitespace and escapes, errors naming the key) and the terminal text.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "daemon/ctl/json_reader.hpp"
+#include "daemon/ctl/status.hpp"
+
+namespace antisway::ctl {
+namespace {
+
+DaemonStatus sample_status() {
+  DaemonStatus s;
+  s.supervisor_state.assign("fault");
+  s.supervisor_reason.assign("drive heartbeat lost");
+  s.add_fault(0x8130, "heartbeat lost: drive");
+  s.add_fault(7, "inclinometer \"stale\"");
+  s.loop.ticks = 123456789012ULL;
+  s.loop.overruns = 3;
+  s.loop.wakeup_latency = {12000, 40000, 80000, 120000};
+  s.loop.tick_compute = {5000, 9000, 15000, 31000};
+  s.mpc.solver.assign("active-set");
+  s.mpc.last_solve_ns = 1234567;
+  s.mpc.last_status.assign("optimal");
+  s.mpc.solves = 500;
+  s.mpc.fallbacks = 2;
+  s.bus.interface.assign("can0");
+  s.bus.state.assign("error-active");
+  s.bus.tx_frames = 1000;
+  s.bus.rx_frames = 3000;
+  s.bus.tx_queue_full = 4;
+  s.bus.error_frames = 5;
+  s.drive = {true, 1, {}, 12000000, {}};
+  s.drive.nmt_state.assign("operational");
+  s.drive.cia402_state.assign("operation-enabled");
+  s.inclinometer.present = true;
+  s.inclinometer.node_id = 2;
+  s.inclinometer.nmt_state.assign("pre-operational");
+  s.inclinometer.heartbeat_age_ns = -1;
+  s.scheme.assign("mpc-pid");
+  s.uptime_s = 3723.5;
+  return s;
+}
+
+TEST(StatusJson, ExactTextForAHandBuiltStatus) {
+  const std::string expected =
+      R"({"version":1,"scheme":"mpc-pid","uptime_s":3723.500,)"
+      R"("supervisor":{"state":"fault","reason":"drive heartbeat lost"},)"
+      R"("faults":[{"code":33072,"text":"heartbeat lost: drive"},)"
+      R"({"code":7,"text":"inclinometer \"stale\""}],)"
+      R"("loop":{"ticks":123456789012,"overruns":3,)"
+      R"("wakeup_latency_ns":{"p50":12000,"p99":40000,"p99_9":80000,"max":120000},)"
+      R"("tick_compute_ns":{"p50":5000,"p99":9000,"p99_9":15000,"max":31000}},)"
+      R"("mpc":{"solver":"active-set","last_solve_ns":1234567,"last_status":"optimal",)"
+      R"("solves":500,"fallbacks":2},)"
+      R"("bus":{"interface":"can0","state":"error-active","tx_frames":1000,"rx_frames":3000,)"
+      R"("tx_queue_full":4,"error_frames":5},)"
+      R"("nodes":{"drive":{"present":true,"node_id":1,"nmt":"operational",)"
+      R"("heartbeat_age_ns":12000000,"cia402":"operation-enabled"},)"
+      R"("inclinometer":{"present":true,"node_id":2,"nmt":"pre-operational",)"
+      R"("heartbeat_age_ns":-1,"cia402":""},)"
+      R"("io":{"present":false,"node_id":0,"nmt":"","heartbeat_age_ns":-1,"cia402":""}}})"
+      "\n";
+  EXPECT_EQ(to_json(sample_status()), expected);
+}
+
+TEST(StatusJson, EscapesQuotesBackslashesAndControlCharacters) {
+  DaemonStatus s;
+  s.supervisor_reason.assign(
+      "a\"b\\c\nd\te\x01"
+      "f");
+  const std::string json = to_json(s);
+  EXPECT_NE(json.find(R"("reason":"a\"b\\c\nd\te\u0001f")"), std::string::npos) << json;
+  EXPECT_EQ(parse_status_json(json).supervisor_reason.view(),
+            "a\"b\\c\nd\te\x01"
+            "f");
+}
+
+TEST(StatusJson, RoundTripKeepsEveryField) {
+  const DaemonStatus in = sample_status();
+  const DaemonStatus out = parse_status_json(to_json(in));
+  EXPECT_EQ(out.supervisor_state, in.supervisor_state);
+  EXPECT_EQ(out.supervisor_reason, in.supervisor_reason);
+  ASSERT_EQ(out.fault_count, 2u);
+  EXPECT_EQ(out.faults[0].code, 0x8130u);
+  EXPECT_EQ(out.faults[1].text.view(), "inclinometer \"stale\"");
+  EXPECT_EQ(out.loop.ticks, 123456789012ULL);
+  EXPECT_EQ(out.loop.overruns, 3u);
+  EXPECT_EQ(out.loop.wakeup_latency.p99_9_ns, 80000);
+  EXPECT_EQ(out.loop.tick_compute.max_ns, 31000);
+  EXPECT_EQ(out.mpc.solver.view(), "active-set");
+  EXPECT_EQ(out.mpc.last_solve_ns, 1234567);
+  EXPECT_EQ(out.mpc.fallbacks, 2u);
+  EXPECT_EQ(out.bus.tx_queue_full, 4u);
+  EXPECT_EQ(out.bus.error_frames, 5u);
+  EXPECT_EQ(out.drive.cia402_state.view(), "operation-enabled");
+  EXPECT_EQ(out.drive.heartbeat_age_ns, 12000000);
+  EXPECT_EQ(out.inclinometer.node_id, 2);
+  EXPECT_FALSE(out.io.present);
+  EXPECT_EQ(out.scheme.view(), "mpc-pid");
+  EXPECT_DOUBLE_EQ(out.uptime_s, 3723.5);
+}
+
+TEST(StatusJson, ParsesForeignFormattingUnknownKeysAndUnicodeEscapes) {
+  // Pretty-printed, keys reordered, an extra key, \u escapes (e-acute, and U+1F600 as a pair).
+  std::string json = to_json(sample_status());
+  json.replace(json.find(R"("reason":"drive heartbeat lost")"),
+               std::string(R"("reason":"drive heartbeat lost")").size(),
+               "\"reason\" : \"caf\\u00e9 \\ud83d\\ude00\",\n  \"future_key\": [1, 2.5e3, null]");
+  const DaemonStatus s = parse_status_json(json);
+  EXPECT_EQ(s.supervisor_reason.view(), "caf\xC3\xA9 \xF0\x9F\x98\x80");
+}
+
+TEST(StatusJson, ErrorsNameTheKey) {
+  std::string json = to_json(sample_status());
+  std::string missing = json;
+  missing.replace(missing.find("\"tx_queue_full\""), 15, "\"tx_queue_fool\"");
+  try {
+    parse_status_json(missing);
+    FAIL() << "missing key accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bus.tx_queue_full"), std::string::npos) << e.what();
+  }
+  std::string wrong_type = json;
+  wrong_type.replace(wrong_type.find("\"overruns\":3"), 12, "\"overruns\":\"3\"");
+  try {
+    parse_status_json(wrong_type);
+    FAIL() << "string accepted as integer";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("loop.overruns"), std::string::npos) << e.what();
+  }
+  std::string version = json;
+  version.replace(version.find("\"version\":1"), 11, "\"version\":2");
+  EXPECT_THROW(parse_status_json(version), std::runtime_error);
+  EXPECT_THROW(parse_status_json(json.substr(0, json.size() / 2)), std::runtime_error);
+  EXPECT_THROW(parse_status_json("{} trailing"), std::runtime_error);
+}
+
+TEST(JsonReader, ReadsSixtyFourBitIntegersExactly) {
+  const JsonValue v = JsonValue::parse(R"({"a":18446744073709551615,"b":-9223372036854775808})");
+  EXPECT_EQ(v.at("a", "").as_uint64("a"), 18446744073709551615ULL);
+  EXPECT_EQ(v.at("b", "").as_int64("b"), INT64_MIN);
+  EXPECT_THROW(v.at("b", "").as_uint64("b"), std::runtime_error);
+}
+
+TEST(FixedText, TruncatesWithoutSplittingUtf8) {
+  FixedText<6> t;            // room for 5 bytes
+  t.assign("abcd\xC3\xA9");  // "abcd" + e-acute (2 bytes) = 6 bytes: the e-acute must go whole
+  EXPECT_EQ(t.view(), "abcd");
+  t.assign("abc\xC3\xA9");  // exactly 5 bytes: fits
+  EXPECT_EQ(t.view(), "abc\xC3\xA9");
+  t.assign("toolongtext");
+  EXPECT_EQ(t.view(), "toolo");
+}
+
+TEST(StatusJson, FaultListKeepsTheFirstEight) {
+  DaemonStatus s;
+  for (int i = 0; i < 8; ++i) EXPECT_TRUE(s.add_fault(static_cast<std::uint32_t>(i), "f"));
+  EXPECT_FALSE(s.add_fault(99, "ninth"));
+  EXPECT_EQ(parse_status_json(to_json(s)).fault_count, 8u);
+}
+
+TEST(StatusText, ShowsStateFaultsPercentilesAndNodes) {
+  const std::string text = to_text(sample_status());
+  EXPECT_NE(text.find("state:    fault (drive heartbeat lost)\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("up 01h02m03s"), std::string::npos) << text;
+  EXPECT_NE(text.find("  0x8130  heartbeat lost: drive\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("123456789012 ticks, 3 overruns"), std::string::npos) << text;
+  EXPECT_NE(text.find("p50 12.0 us, p99 40.0 us, p99.9 80.0 us, max 120.0 us"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("last solve 1.23 ms (optimal)"), std::string::npos) << text;
+  EXPECT_NE(text.find("tx queue full 4, error frames 5"), std::string::npos) << text;
+  EXPECT_NE(text.find("node 1, NMT operational, heartbeat 12.00 ms ago, CiA 402 operation-enabled"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("node 2, NMT pre-operational, no heartbeat yet"), std::string::npos) << text;
+  EXPECT_NE(text.find("io            not configured"), std::string::npos) << text;
+  EXPECT_NE(to_text(DaemonStatus{}).find("faults:   none"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace antisway::ctl
