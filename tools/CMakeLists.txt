@@ -11,3 +11,8 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/crane_sim/CMakeLists.txt)
   add_subdirectory(crane_sim)
 endif()
+
+# antiswayctl: the daemon's command-line client (status, trace, fault-reset over its Unix socket).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/antiswayctl/CMakeLists.txt)
+  add_subdirectory(antiswayctl)
+endif()
