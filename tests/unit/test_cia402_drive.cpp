@@ -8,17 +8,11 @@
 #include <initializer_list>
 #include <new>
 
+#include "daemon/rt/alloc_counter.hpp"
 #include "drivers/devices/cia402_drive.hpp"
 
 // Counts heap allocations in this test binary, to check the per-cycle functions make none.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "alloc_counter_hooks.cpp"
 
 namespace antisway::drivers {
 namespace {
@@ -154,13 +148,13 @@ TEST(Cia402Drive, PerCycleFunctionsDoNotAllocate) {
   const CanFrame t1 = frame(0x181, {0x37, 0x06, 0x18, 0xFC, 0xFF, 0xFF});
   const CanFrame t2 = frame(0x281, {0x90, 0xD0, 0x03, 0x00, 0x06, 0xFF});
   CanFrame out;
-  const long before = g_allocations.load();
+  const antisway::rt::alloc_counter::Scope allocations;
   for (int i = 0; i < 100; ++i) {
     d.on_frame(t1, 1);
     d.on_frame(t2, 1);
     d.encode_rpdo1(0x0F, 1.0 * i, 0.01 * i, out);
   }
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(allocations.allocations(), 0u);
   EXPECT_EQ(d.feedback().statusword, 0x0637);  // the loop did run
 }
 
