@@ -68,7 +68,8 @@ constexpr const char* kUsage =
     "                         or print what the configuration implies and exit 0\n"
     "  --simulate             drive crane-sim on the in-process bus instead of SocketCAN\n"
     "  --scenario FILE        crane-sim scenario (default config/sim/paper.yaml)\n"
-    "  --out DIR              with --simulate: DIR/trace.csv, DIR/metrics.json and plots\n"
+    "  --out DIR              with --simulate: DIR/trace.csv, DIR/metrics.json and plots;\n"
+    "                         on a real bus: DIR/trace.csv of the loop's state estimate\n"
     "  --duration S           run S seconds of loop time, then stop as on SIGTERM\n"
     "  --control-socket PATH  instead of the configuration's control.path\n";
 
@@ -123,9 +124,7 @@ std::string parse(int argc, char** argv, Options& o) {
     }
   }
   if (o.config_path.empty()) return "--config is required";
-  if (!o.simulate && (!o.scenario_path.empty() || !o.out_dir.empty())) {
-    return "--scenario and --out need --simulate";
-  }
+  if (!o.simulate && !o.scenario_path.empty()) return "--scenario needs --simulate";
   return {};
 }
 
@@ -284,6 +283,20 @@ int write_outputs(const std::string& dir, const std::vector<as::scenario::TraceR
   }
   spdlog::info("plots in {}", dir);
   return 0;
+}
+
+// On a real bus the daemon knows only its estimate: the ring's rows, in crane-scenario's columns.
+void write_estimate_trace(const std::string& dir, const as::app::TraceRing& ring,
+                          std::optional<double> duration_s) {
+  std::filesystem::create_directories(dir);
+  std::vector<as::scenario::TraceRow> rows;
+  for (const as::ctl::TraceRow& r : ring.newest(ring.capacity())) {
+    if (duration_s && r.t_s >= *duration_s - 1e-9) continue;
+    rows.push_back({r.t_s, r.w_mps, r.payload_vel_mps, r.cart_pos_m, r.cart_vel_mps, r.theta_rad,
+                    r.theta_dot_radps, r.force_N, r.force_ff_N, r.disturbance_N});
+  }
+  as::scenario::write_trace_csv(dir + "/trace.csv", rows);
+  spdlog::info("wrote {}/trace.csv ({} rows of the loop's state estimate)", dir, rows.size());
 }
 
 int run(const Options& opt) {
@@ -525,7 +538,14 @@ int run(const Options& opt) {
       last_ping_ns = now;
     }
     if (duration_ticks > 0 && threads.ticks() >= duration_ticks) request_stop("--duration reached");
-    if (state == SupervisorState::kStopped) break;
+    if (state == SupervisorState::kStopped) {
+      // Stopped without being asked (a node's trouble requested the stop): not a clean exit.
+      if (!stop_requested) {
+        spdlog::error("stopped without a stop request: {}", threads.loop_public().reason);
+        exit_code = 1;
+      }
+      break;
+    }
     if (state == SupervisorState::kFault && (stop_requested || opt.simulate)) {
       exit_code = 1;
       break;
@@ -562,6 +582,14 @@ int run(const Options& opt) {
                         threads.solve_times_us()) != 0) {
         exit_code = 1;
       }
+    } catch (const std::exception& e) {
+      spdlog::error("writing {}: {}", opt.out_dir, e.what());
+      exit_code = 1;
+    }
+  }
+  if (!simulated && !opt.out_dir.empty()) {
+    try {
+      write_estimate_trace(opt.out_dir, trace, opt.duration_s);
     } catch (const std::exception& e) {
       spdlog::error("writing {}: {}", opt.out_dir, e.what());
       exit_code = 1;

@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 #include "daemon/app/event_log.hpp"
 
@@ -13,7 +14,6 @@ namespace antisway::app {
 
 namespace {
 
-constexpr std::size_t kMaxOverrunWindow = 1024;  // overrun times the fault check remembers
 constexpr int kPublishEveryTicks = 10;
 
 }  // namespace
@@ -80,15 +80,16 @@ void DaemonThreads::rt_loop() {
   rt::TickClock& clock = rt::monotonic_tick_clock();
   rt::PeriodicTimer timer(settings_.period_ns, clock, rt::OverrunPolicy::kSkipMissed);
   timer.start_at(origin_ns_);
-  std::array<std::int64_t, kMaxOverrunWindow> overrun_times{};
-  const std::size_t window_count = std::min<std::size_t>(
-      settings_.overrun_fault_count > 0 ? static_cast<std::size_t>(settings_.overrun_fault_count)
-                                        : 0,
-      kMaxOverrunWindow);
+  // The times of the last overrun_fault_count overruns (allocated before the loop runs).
+  const std::size_t window_count = settings_.overrun_fault_count > 0
+                                       ? static_cast<std::size_t>(settings_.overrun_fault_count)
+                                       : 0;
+  std::vector<std::int64_t> overrun_times(window_count, 0);
   const auto window_ns = static_cast<std::int64_t>(settings_.overrun_window_s * 1e9);
   std::uint64_t overruns = 0;
   bool overrun_fault = false;
   const double rope = settings_.rope_length_m;
+  const double period_s = static_cast<double>(settings_.period_ns) * 1e-9;
 
   while (!quit_.load(std::memory_order_relaxed)) {
     const rt::Tick t = timer.wait();
@@ -117,7 +118,9 @@ void DaemonThreads::rt_loop() {
     if (trace_) {
       const control::State& x = out.state_used;
       ctl::TraceRow row;
-      row.t_s = static_cast<double>(t.deadline_ns - origin_ns_) * 1e-9;
+      // Loop time: one period per tick, i.e. per SYNC (skipped periods do not count), so the
+      // rows line up with a simulated crane's time in lockstep.
+      row.t_s = static_cast<double>(cycle_.counters().ticks - 1) * period_s;
       row.w_mps = out.reference_mps;
       row.payload_vel_mps = x[1] + rope * x[3] * std::cos(x[2]);
       row.cart_pos_m = x[0];
