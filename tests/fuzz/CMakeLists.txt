@@ -1,0 +1,34 @@
+# libFuzzer targets (issue 6): the CANopen frame decoders, the SDO client fed arbitrary server
+# answers, crane-sim's SDO server fed arbitrary requests, and the daemon's YAML config loader.
+# Added by tests/CMakeLists.txt when ANTISWAY_FUZZ=ON; the "fuzz" preset builds the libraries with
+# -fsanitize=fuzzer-no-link (coverage without libFuzzer's main) on top of the Asan build type, and
+# only these executables link libFuzzer itself. tools/fuzz.sh builds and runs them.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(WARNING "ANTISWAY_FUZZ=ON needs clang (libFuzzer); the fuzz targets are not built")
+  return()
+endif()
+
+set(_fuzz_deps_fuzz_canopen_frames antisway_drivers)
+set(_fuzz_deps_fuzz_sdo_client antisway_drivers)
+set(_fuzz_deps_fuzz_sdo_server antisway_crane_sim)
+set(_fuzz_deps_fuzz_config_loader antisway_daemon_core)
+
+set(ANTISWAY_FUZZ_TARGETS fuzz_canopen_frames fuzz_sdo_client fuzz_sdo_server fuzz_config_loader)
+foreach(name ${ANTISWAY_FUZZ_TARGETS})
+  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${_fuzz_deps_${name}} antisway_warnings)
+  target_compile_features(${name} PRIVATE cxx_std_20)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  # Replaying the seed corpus (and the saved crash reproducers) is a cheap regression test; the
+  # corpus directories are only read (-runs=0 mutates nothing and writes nothing).
+  set(_inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+    list(APPEND _inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+  endif()
+  add_test(NAME ${name}_corpus COMMAND ${name} -runs=0 ${_inputs})
+  set_tests_properties(${name}_corpus PROPERTIES LABELS "fuzz" TIMEOUT 300)
+endforeach()
+
+# `cmake --build --preset fuzz --target antisway_fuzz_targets` builds only the fuzzers.
+add_custom_target(antisway_fuzz_targets DEPENDS ${ANTISWAY_FUZZ_TARGETS})

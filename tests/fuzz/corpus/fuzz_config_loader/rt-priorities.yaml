@@ -1,0 +1,3 @@
+rt:
+  loop_priority: 90
+  mpc_priority: 95

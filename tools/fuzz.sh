@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (the "fuzz" preset: clang, ASan+UBSan, -fsanitize=fuzzer) and runs
+# each for SECONDS (default 10) on a copy of its seed corpus in the build directory; the seeds in
+# tests/fuzz/corpus/ are never written. Inputs found on earlier runs stay in the build directory's
+# corpus, so repeated or longer runs build on each other. Exits non-zero if any target crashed,
+# leaked, timed out or broke an invariant, and prints the input that did it (path and hex).
+#
+#   tools/fuzz.sh            # CI: 10 s per target
+#   tools/fuzz.sh 3600       # the longer run (README): an hour per target
+#   FUZZ_TARGETS="fuzz_sdo_client" tools/fuzz.sh 60
+#   FUZZ_BUILD_DIR=build/other tools/fuzz.sh   # an already configured build directory
+#
+# Reproduce a crash: build/fuzz/tests/fuzz/<target> <crash file>
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+seconds="${1:-10}"
+targets="${FUZZ_TARGETS:-fuzz_canopen_frames fuzz_sdo_client fuzz_sdo_server fuzz_config_loader}"
+build="${FUZZ_BUILD_DIR:-build/fuzz}"
+
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  if [ "$build" = build/fuzz ] && grep -q '"name": *"fuzz"' CMakePresets.json; then
+    cmake --preset fuzz
+  else
+    cmake -S . -B "$build" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Asan \
+      -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link -DANTISWAY_FUZZ=ON
+  fi
+fi
+# shellcheck disable=SC2086  # targets is a word list
+cmake --build "$build" --target $targets
+
+export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+
+failed=0
+for target in $targets; do
+  binary="$(find "$build" -type f -name "$target" -perm -u+x | head -n 1)"
+  if [ -z "$binary" ]; then
+    echo "fuzz.sh: $target was not built in $build" >&2
+    failed=1
+    continue
+  fi
+  run="$build/fuzz-run/$target"
+  mkdir -p "$run/corpus" "$run/artifacts"
+  cp -n tests/fuzz/corpus/"$target"/* "$run/corpus/" 2>/dev/null || true
+  inputs=("$run/corpus")  # the first directory is the one libFuzzer adds new inputs to
+  [ -d "tests/fuzz/regressions/$target" ] && inputs+=("tests/fuzz/regressions/$target")
+  options=(-max_total_time="$seconds" -timeout=30 -print_final_stats=1
+           -artifact_prefix="$run/artifacts/")
+  [ -f "tests/fuzz/$target.dict" ] && options+=(-dict="tests/fuzz/$target.dict")
+  echo "== $target: $seconds s, corpus $run/corpus"
+  rm -f "$run/artifacts/"*
+  if ! "$binary" "${options[@]}" "${inputs[@]}" >"$run/log.txt" 2>&1; then
+    failed=1
+    tail -n 60 "$run/log.txt"
+    echo "== $target FAILED; full log $run/log.txt"
+  else
+    grep -E '^(stat::number_of_executed_units|stat::peak_rss_mb)|^#[0-9]+.*DONE' "$run/log.txt" || true
+  fi
+  for artifact in "$run/artifacts/"*; do
+    [ -f "$artifact" ] || continue
+    failed=1
+    echo "== $target crash input: $artifact"
+    echo "   hex: $(od -An -v -tx1 "$artifact" | tr -d ' \n' | head -c 2000)"
+    echo "   reproduce: $binary $artifact"
+  done
+done
+exit "$failed"
