@@ -1,0 +1,224 @@
+// Solve-time distribution over the states the paper's scenario really visits (issue 5).
+//
+// Twenty runs of section V (seed, estimator on/off and plant cart mass varied, so that the
+// states differ from run to run) record every MPC input of an MPC-PID run with the active-set
+// solver. Each run's inputs are then replayed, in order, through a fresh Mpc per solver (so each
+// solver warm-starts from its own previous solution exactly as in the loop), and every
+// Mpc::step is timed with steady_clock; both solvers see the same states in the same order
+// (one pass per solver per run). A third row times the bare active-set QP
+// solve (the condenser update outside the clock) for comparison with published solve times.
+//
+// Usage: perf_solve_distribution [--runs N] [--csv per_solve.csv]
+// Prints one Markdown section on stdout.
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "control/active_set_qp_solver.hpp"
+#include "control/mpc.hpp"
+#include "control/mpc_condenser.hpp"
+#include "tools/perf/quantiles.hpp"
+#include "tools/perf/visited_states.hpp"
+#include "tools/scenario/scenario_config.hpp"
+
+namespace {
+
+using namespace antisway;
+using Clock = std::chrono::steady_clock;
+
+struct RunSetup {
+  unsigned seed;
+  bool estimator;
+  double cart_mass_kg;
+};
+
+// Run i: seeds 1..N, estimator on every other run, plant cart mass spread over +-10 % of the
+// paper's 49.4 kg (the controller keeps Table I's model).
+RunSetup setup_of(int i, int runs) {
+  const double spread = runs > 1 ? static_cast<double>(i) / (runs - 1) : 0.5;
+  return {static_cast<unsigned>(i + 1), i % 2 == 1, 49.4 * (0.9 + 0.2 * spread)};
+}
+
+// Involuntary context switches of this thread so far: a sample during which one happened was
+// preempted (by another process on this shared machine), and its time is the scheduler's, not
+// the solver's. Read outside the timed interval.
+long involuntary_switches() {
+  rusage u{};
+  getrusage(RUSAGE_THREAD, &u);
+  return u.ru_nivcsw;
+}
+
+struct Series {
+  std::vector<double> us;
+  std::vector<double> us_not_preempted;
+  std::vector<double> iterations;
+  int not_optimal = 0;
+  void add(double sample_us, int iter, control::SolveStatus status, bool preempted) {
+    us.push_back(sample_us);
+    if (!preempted) us_not_preempted.push_back(sample_us);
+    iterations.push_back(iter);
+    if (status != control::SolveStatus::kOptimal) ++not_optimal;
+  }
+};
+
+double elapsed_us(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+
+void print_row(const char* name, const Series& s, bool not_preempted = false) {
+  const perf::Quantiles q = perf::quantiles(not_preempted ? s.us_not_preempted : s.us);
+  const perf::Quantiles it = perf::quantiles(s.iterations);
+  std::printf("| %s | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.0f / %.0f | %d |\n", name, q.count,
+              q.min, q.median, q.p99, q.p999, q.max, it.median, it.max, s.not_optimal);
+}
+
+void print_ratio(const Series& num, const Series& den) {
+  const perf::Quantiles a = perf::quantiles(num.us), b = perf::quantiles(den.us);
+  std::printf("| ratio Ipopt / active set (Mpc::step) | | %.0f | %.0f | %.0f | %.0f | %.0f | | |\n",
+              a.min / b.min, a.median / b.median, a.p99 / b.p99, a.p999 / b.p999, a.max / b.max);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 20;
+  std::string csv_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--runs" && i + 1 < argc) {
+      runs = std::atoi(argv[++i]);
+    } else if (a == "--csv" && i + 1 < argc) {
+      csv_path = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: %s [--runs N] [--csv per_solve.csv]\n", argv[0]);
+      return 2;
+    }
+  }
+  if (runs < 1) {
+    std::fprintf(stderr, "--runs must be at least 1\n");
+    return 2;
+  }
+
+  Series active_set, ipopt, bare;
+  double max_force_gap_n = 0.0;
+  std::ofstream csv;
+  if (!csv_path.empty()) {
+    csv.open(csv_path);
+    csv << "run,solve,active_set_step_us,ipopt_step_us,active_set_qp_us,active_set_iterations,"
+           "ipopt_iterations\n";
+  }
+  const auto t_start = Clock::now();
+  for (int r = 0; r < runs; ++r) {
+    const RunSetup setup = setup_of(r, runs);
+    scenario::ScenarioFile f = scenario::paper_scenario();
+    f.scenario.seed = setup.seed;
+    f.scenario.sensors.seed = setup.seed;
+    f.scenario.plant.crane.cart_mass_kg = setup.cart_mass_kg;
+    f.controller.scheme.mpc.solver = control::QpSolverKind::kActiveSet;
+    const auto inputs = perf::visited_mpc_inputs(f, control::SchemeKind::kMpcPid, setup.estimator);
+
+    control::MpcConfig as_config = f.controller.scheme.mpc;
+    control::MpcConfig ip_config = as_config;
+    ip_config.solver = control::QpSolverKind::kIpopt;
+    control::Mpc as_mpc(as_config), ip_mpc(ip_config);
+
+    // The bare solve, warm-started the way Mpc::step does it (shifted previous sequence).
+    const control::MpcCondenser condenser(
+        control::discretize_zoh(control::continuous_model(as_config.model), as_config.period_s),
+        control::OcpSettings{as_config.prediction_horizon, as_config.control_horizon,
+                             as_config.weight_sway_rate, as_config.weight_force,
+                             as_config.weight_sway_angle},
+        as_config.limits);
+    control::ActiveSetQpSolver solver(condenser.structure(), as_config.max_iterations);
+    const int n = condenser.num_variables(), m = condenser.num_general_constraints();
+    Eigen::VectorXd g(n), lbA(m), ubA(m), z = Eigen::VectorXd::Zero(n);
+
+    // One pass per solver over the same inputs, in order: interleaving them would have every
+    // active-set solve start with caches full of Ipopt's data.
+    std::vector<double> as_force(inputs.size()), ip_force(inputs.size());
+    std::vector<double> as_us, ip_us, bare_us;
+    std::vector<int> as_iter, ip_iter;
+    control::MpcPlan plan;
+    for (std::size_t k = 0; k < inputs.size(); ++k) {
+      const long before = involuntary_switches();
+      const auto t0 = Clock::now();
+      const auto status = as_mpc.step(inputs[k].x, inputs[k].reference_mps, plan);
+      const auto t1 = Clock::now();
+      active_set.add(elapsed_us(t0, t1), plan.iterations, status, involuntary_switches() != before);
+      as_force[k] = plan.force_n;
+      as_us.push_back(elapsed_us(t0, t1));
+      as_iter.push_back(plan.iterations);
+    }
+    for (std::size_t k = 0; k < inputs.size(); ++k) {
+      condenser.update(inputs[k].x, inputs[k].reference_mps, g, lbA, ubA);
+      int iterations = 0;
+      const long before = involuntary_switches();
+      const auto t0 = Clock::now();
+      const auto status = solver.solve(g, lbA, ubA, z, iterations);
+      const auto t1 = Clock::now();
+      bare.add(elapsed_us(t0, t1), iterations, status, involuntary_switches() != before);
+      bare_us.push_back(elapsed_us(t0, t1));
+    }
+    for (std::size_t k = 0; k < inputs.size(); ++k) {
+      const long before = involuntary_switches();
+      const auto t0 = Clock::now();
+      const auto status = ip_mpc.step(inputs[k].x, inputs[k].reference_mps, plan);
+      const auto t1 = Clock::now();
+      ipopt.add(elapsed_us(t0, t1), plan.iterations, status, involuntary_switches() != before);
+      ip_force[k] = plan.force_n;
+      ip_us.push_back(elapsed_us(t0, t1));
+      ip_iter.push_back(plan.iterations);
+    }
+    for (std::size_t k = 0; k < inputs.size(); ++k) {
+      max_force_gap_n = std::max(max_force_gap_n, std::abs(as_force[k] - ip_force[k]));
+      if (csv.is_open()) {
+        csv << r << ',' << k << ',' << as_us[k] << ',' << ip_us[k] << ',' << bare_us[k] << ','
+            << as_iter[k] << ',' << ip_iter[k] << '\n';
+      }
+    }
+  }
+  const double wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+
+  const perf::Quantiles a = perf::quantiles(active_set.us), b = perf::quantiles(bare.us);
+  const perf::Quantiles an = perf::quantiles(active_set.us_not_preempted);
+  const perf::Quantiles bn = perf::quantiles(bare.us_not_preempted);
+  std::printf("## Solve-time distribution over the paper scenario's states\n\n");
+  std::printf(
+      "%d runs of section V (MPC-PID, seeds 1..%d, estimator on in every other run, "
+      "plant cart mass %.1f..%.1f kg), %zu MPC solves per solver on the same states, "
+      "one pass per solver. Times in microseconds, steady_clock per solve (its own cost, %.3f us, "
+      "included). Iterations: active-set changes / Ipopt iterations.\n\n",
+      runs, runs, setup_of(0, runs).cart_mass_kg, setup_of(runs - 1, runs).cart_mass_kg,
+      active_set.us.size(), perf::clock_overhead_us());
+  std::printf(
+      "| solver | solves | min | median | p99 | p99.9 | max | iterations median / max | "
+      "not optimal |\n|---|---|---|---|---|---|---|---|---|\n");
+  print_row("active set, Mpc::step", active_set);
+  print_row("Ipopt, Mpc::step", ipopt);
+  print_row("active set, QP solve only", bare);
+  print_row("active set, Mpc::step, not preempted", active_set, true);
+  print_row("active set, QP solve only, not preempted", bare, true);
+  print_ratio(ipopt, active_set);
+  std::printf("\nLargest |u_bar_1| difference between the solvers on the same state: %.3g N.\n",
+              max_force_gap_n);
+  std::printf(
+      "Goals (issue 5, active set): p99 <= 1 us: Mpc::step %.3f us (%s), QP solve %.3f us "
+      "(%s); max <= 50 us: Mpc::step %.3f us (%s), QP solve %.3f us (%s).\n",
+      a.p99, a.p99 <= 1.0 ? "met" : "missed", b.p99, b.p99 <= 1.0 ? "met" : "missed", a.max,
+      a.max <= 50.0 ? "met" : "missed", b.max, b.max <= 50.0 ? "met" : "missed");
+  std::printf(
+      "Without the %zu / %zu preempted samples (an involuntary context switch during the "
+      "solve, getrusage): Mpc::step p99 %.3f us, max %.3f us; QP solve p99 %.3f us, max "
+      "%.3f us.\n",
+      active_set.us.size() - active_set.us_not_preempted.size(),
+      bare.us.size() - bare.us_not_preempted.size(), an.p99, an.max, bn.p99, bn.max);
+  std::printf("Whole measurement: %.1f s wall.\n", wall_s);
+  return 0;
+}
