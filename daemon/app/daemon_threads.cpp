@@ -180,6 +180,11 @@ void DaemonThreads::mpc_loop() {
     timer.wait();
     core::StateSnapshot s;
     if (!snapshots_.read(s) || !s.estimate_valid) continue;
+    // Nothing to plan once the drive is off for good.
+    if (s.supervisor == core::SupervisorState::kFault ||
+        s.supervisor == core::SupervisorState::kStopped) {
+      continue;
+    }
     if (solved_once && s.tick < next_due_tick) continue;
     const std::int64_t t0 = clock.now_ns();
     core::PlanMessage m = stage_.run(s);
