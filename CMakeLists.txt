@@ -8,6 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(ANTISWAY_WERROR "Treat warnings as errors" ON)
 option(ANTISWAY_BUILD_TESTS "Build tests and benchmarks" ON)
+option(ANTISWAY_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 
 include(cmake/BuildTypes.cmake)
 

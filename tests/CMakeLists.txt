@@ -46,3 +46,8 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vcan/CMakeLists.txt)
   add_subdirectory(vcan)
 endif()
+
+# libFuzzer targets (clang): cmake --preset fuzz, or tools/fuzz.sh SECONDS.
+if(ANTISWAY_FUZZ)
+  add_subdirectory(fuzz)
+endif()

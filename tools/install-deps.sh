@@ -3,7 +3,7 @@
 # Idempotent: packages already present are skipped without touching apt.
 set -euo pipefail
 packages=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git clang libclang-rt-14-dev systemd
   libeigen3-dev coinor-libipopt-dev libspdlog-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libboost-dev libsystemd-dev libgpiod-dev
