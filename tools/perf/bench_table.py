@@ -19,7 +19,7 @@ PAIRS = [
     ("BM_MpcStepIpopt", "BM_MpcStepActiveSet", "MPC step: Ipopt / active set"),
     ("BM_MpcStepActiveSet", "BM_ActiveSetSolve", "MPC step / its QP solve (active set)"),
     ("BM_Condense", "BM_MpcStepActiveSet", "condensing once / one MPC step"),
-    ("BM_Scenario_MpcPid_Ipopt", "BM_Scenario_MpcPid_ActiveSet", "15 s scenario: Ipopt / active set"),
+    ("BM_Scenario_MpcPid_Ipopt/iterations:3", "BM_Scenario_MpcPid_ActiveSet", "15 s scenario: Ipopt / active set"),
     ("BM_MailboxWrite<StateSnapshot>", "BM_SeqlockWrite<StateSnapshot>",
      "snapshot write: mailbox / seqlock"),
     ("BM_MailboxWriteRead<StateSnapshot>", "BM_SeqlockWriteRead<StateSnapshot>",
