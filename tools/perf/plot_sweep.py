@@ -44,7 +44,8 @@ def main(argv):
     if not rows:
         sys.stderr.write(f"{argv[1]}: no rows\n")
         return 1
-    fig, axes = plt.subplots(len(SLICES), len(SCHEMES), figsize=(11, 8.5))
+    fig, axes = plt.subplots(len(SLICES), len(SCHEMES), figsize=(11, 9))
+    fig.subplots_adjust(hspace=0.4)
     for row, (slice_name, x_key, x_label) in enumerate(SLICES):
         grids = [grid(rows, slice_name, s, x_key) for s in SCHEMES]
         vmax = max(np.nanmax(g[2]) for g in grids)
