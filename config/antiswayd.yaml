@@ -136,6 +136,9 @@ safety:
   max_plan_age_periods: 3               # MPC periods the shifted previous plan may stand in, then a controlled stop
   ipopt_deadline_s: 0.020               # with mpc.solver ipopt: a slower solve is discarded
   stop_max_duration_s: 10.0             # a controlled stop that takes longer ends in quick stop
+  enable_timeout_s: 2.0                 # after commissioning the drive must reach Operation enabled within this
+  at_rest_sway_deg: 2.0                 # a stopped load whose sway amplitude is below this counts as at rest
+  at_rest_velocity_mps: 0.01            # and the cart below this speed
 
 logging:
   level: info                           # trace | debug | info | warn | error (to the journal via stderr)

@@ -364,6 +364,9 @@ int run(const Options& opt) {
   as::core::QueueEventSink<as::app::EventQueue> event_sink(events);
   as::core::SupervisorConfig supervisor_config;
   supervisor_config.stop_timeout_s = config.safety.stop_max_duration_s;
+  supervisor_config.enable_timeout_s = config.safety.enable_timeout_s;
+  supervisor_config.at_rest_sway_amplitude_rad = config.safety.at_rest_sway_deg * M_PI / 180.0;
+  supervisor_config.at_rest_velocity_mps = config.safety.at_rest_velocity_mps;
   supervisor_config = as::core::make_supervisor_config(supervisor_config, config.controller);
   as::core::Supervisor supervisor(supervisor_config, &event_sink);
 

@@ -32,6 +32,9 @@ endforeach()
 
 # `cmake --build --preset tsan --target antisway_thread_tests` builds only what CI runs under TSan.
 add_custom_target(antisway_thread_tests DEPENDS ${ANTISWAY_THREAD_TESTS})
+if(TARGET antiswayd)
+  add_dependencies(antisway_thread_tests antiswayd)  # test_daemon_simulate runs it
+endif()
 
 # Benchmarks: tests/bench/bench_<name>.cpp, built always, run by tools/run-benchmarks.sh.
 file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp)

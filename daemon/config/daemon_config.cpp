@@ -34,6 +34,9 @@ void read_safety(Section s, SafetyConfig& c) {
   s.integer("max_plan_age_periods", c.max_plan_age_periods, Range::closed(1, 100));
   s.number("ipopt_deadline_s", c.ipopt_deadline_s, Range::positive());
   s.number("stop_max_duration_s", c.stop_max_duration_s, Range::positive());
+  s.number("enable_timeout_s", c.enable_timeout_s, Range::positive());
+  s.number("at_rest_sway_deg", c.at_rest_sway_deg, Range::closed(0.01, 30.0));
+  s.number("at_rest_velocity_mps", c.at_rest_velocity_mps, Range::positive());
   s.finish();
 }
 

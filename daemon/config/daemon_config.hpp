@@ -22,6 +22,9 @@ struct SafetyConfig {
   int max_plan_age_periods = 3;     // MPC periods a plan may be late before a controlled stop
   double ipopt_deadline_s = 0.020;  // an Ipopt solve slower than this is discarded (shifted plan used)
   double stop_max_duration_s = 10.0;  // a controlled stop longer than this ends in quick stop
+  double enable_timeout_s = 2.0;      // commissioning done -> the drive must show Operation enabled
+  double at_rest_sway_deg = 2.0;      // sway amplitude below which a stopped load counts as at rest
+  double at_rest_velocity_mps = 0.01;  // cart speed below which it counts as at rest
 };
 
 struct LoggingConfig {

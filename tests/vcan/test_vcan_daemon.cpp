@@ -56,7 +56,8 @@ std::string daemon_config(const std::string& dir) {
   text = std::regex_replace(text, std::regex("heartbeat_timeout_ms: [0-9]+"),
                             "heartbeat_timeout_ms: 2000");
   std::ofstream(path) << text
-                      << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n";
+                      << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
+                      << "safety:\n  enable_timeout_s: 20.0\n";
   return path;
 }
 
