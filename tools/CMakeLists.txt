@@ -16,3 +16,6 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/antiswayctl/CMakeLists.txt)
   add_subdirectory(antiswayctl)
 endif()
+
+# Performance tools of the report (tools/perf/report.sh): solve distribution, scaling, robustness sweep.
+add_subdirectory(perf)
