@@ -1,20 +1,31 @@
 #!/usr/bin/env bash
-# The main job: builds antisway and runs the paper's section V scenario for all four controller
-# schemes against the simulated nonlinear crane, plus antisway's tuned MPC-PID (config/tuned.yaml),
-# then writes the plots and the metrics table.
+# The main job: builds antisway, then
+#  1. runs the daemon, antiswayd, in real time with its threads against the simulated crane
+#     (crane-sim on the in-process CAN bus) through the paper's section V scenario: out/daemon/
+#     gets trace.csv, metrics.json and the plots;
+#  2. runs the same scenario offline for all four controller schemes and antiswayd's tuned MPC-PID
+#     (config/tuned.yaml): out/paper/ gets the comparison table and the paper's figures overlaid.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-out=${1:-out/paper}
+out=${1:-out}
 tools/install-deps.sh
 cmake --preset release
 cmake --build --preset release
+
+echo "== antiswayd --simulate: the daemon drives the simulated crane for 15 s in real time"
+build/release/daemon/antiswayd --config config/sim/daemon-sim.yaml --simulate --duration 15 \
+  --control-socket "${TMPDIR:-/tmp}/antiswayd-main-$$.sock" --out "$out/daemon"
+
+echo "== crane-scenario: the four schemes and the tuned MPC-PID, offline"
 scenario=build/release/tools/crane-scenario
-"$scenario" --config config/paper.yaml --all --out "$out"
-"$scenario" --config config/tuned.yaml --scheme mpc-pid --out "$out/mpc-pid-tuned"
-runs=("$out/mpc-pid" "$out/mpc" "$out/zv-pid" "$out/pid" "$out/mpc-pid-tuned")
-/usr/bin/python3 tools/plot_scenario.py --out "$out/plots" "${runs[@]}"
-/usr/bin/python3 tools/metrics_table.py "${runs[@]}" > "$out/comparison.md"
+"$scenario" --config config/paper.yaml --all --out "$out/paper" > "$out/paper.log"
+"$scenario" --config config/tuned.yaml --scheme mpc-pid --out "$out/paper/mpc-pid-tuned" >> "$out/paper.log"
+runs=("$out/paper/mpc-pid" "$out/paper/mpc" "$out/paper/zv-pid" "$out/paper/pid" "$out/paper/mpc-pid-tuned")
+/usr/bin/python3 tools/plot_scenario.py --out "$out/paper/plots" "${runs[@]}"
+labels=(--label antiswayd --label mpc-pid --label mpc --label zv-pid --label pid --label mpc-pid-tuned)
+/usr/bin/python3 tools/metrics_table.py "${labels[@]}" "$out/daemon" "${runs[@]}" > "$out/comparison.md"
 echo
 cat "$out/comparison.md"
 echo
-echo "plots: $out/plots/*.png   traces: $out/<scheme>/trace.csv   metrics: $out/<scheme>/metrics.json"
+echo "antiswayd (mpc-pid, real time, over the CAN stack): $out/daemon/{trace.csv,metrics.json,*.png}"
+echo "offline schemes: $out/paper/<scheme>/{trace.csv,metrics.json}, figures $out/paper/plots/*.png"
