@@ -250,5 +250,35 @@ TEST(DaemonLockstep, NanInTheForcePathNeverReachesTheBus) {
   EXPECT_EQ(r.final_state, SupervisorState::kStopped) << core::to_string(r.final_state);
 }
 
+
+// The drive's own velocity loop (CSV, mode 9): RPDO1 carries the MPC's predicted cart velocity as
+// target velocity and u_bar_1 as torque offset; commissioning remaps RPDO1 and switches the mode.
+TEST(DaemonLockstep, VelocityModeUsesTheDrivesVelocityLoop) {
+  std::uint64_t rpdo8 = 0, rpdo_other = 0;
+  crane_sim::LockstepOptions o = paper_options();
+  o.can.drive.mode = cia402::Mode::kCyclicSynchronousVelocity;
+  o.on_frame = [&](const drivers::CanFrame& f, const std::string& sender, double) {
+    if (sender == "daemon" && f.id == 0x201) (f.len == 8 ? rpdo8 : rpdo_other)++;
+  };
+  const crane_sim::LockstepResult r = crane_sim::run_lockstep(o);
+  ASSERT_TRUE(r.commissioned);
+  ASSERT_EQ(r.reports.size(), 3u);
+  EXPECT_TRUE(r.reports[0].ok) << r.reports[0].error;
+  EXPECT_EQ(r.reports[0].mode_displayed, std::optional<std::int8_t>(9));
+  EXPECT_TRUE(has_transition(r, SupervisorState::kOperating));
+  EXPECT_GT(rpdo8, 14000u);  // controlword + target velocity (i32) + torque offset (i16)
+  EXPECT_EQ(rpdo_other, 0u);
+  const scenario::Metrics m = scenario::compute_metrics(
+      r.trace, crane_sim::lockstep_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
+  print("csv", m);
+  // The drive's loop (crane-sim: PI, 3000 N/(m/s)) follows the MPC's velocity as the daemon's
+  // own PID does: the load reaches the speed, and the paper's claim against standard MPC
+  // (RMS error 0.29 m/s, residual sway 5.7 deg on this crane) holds in this mode too.
+  EXPECT_LT(m.rise_time_95_s, 1.5);
+  EXPECT_LT(m.rms_vel_error_mps, 0.1);
+  EXPECT_LT(m.residual_sway_deg, 0.75 * 5.67);
+  EXPECT_LE(m.peak_force_n, 1000.0 + 1e-9);
+}
+
 }  // namespace
 }  // namespace antisway
