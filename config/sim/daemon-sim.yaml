@@ -60,3 +60,9 @@ buttons:
     active_low: false
     debounce_samples: 3
     stale_after_s: 0.1
+
+estimator:                              # matched to crane-sim's sensors (config/sim/paper.yaml):
+  cart_position_noise_m: 3.0e-6         #   encoder increments of 1/130380 m
+  cart_velocity_noise_mps: 1.0e-3
+  theta_noise_rad: 3.6e-4               #   0.02 deg noise, 0.01 deg resolution
+  theta_delay_steps: 10                 #   the inclinometer's 10 ms

@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "daemon/config/can_bus_load.hpp"
+#include "daemon/config/controller_config.hpp"
 #include "daemon/config/can_config.hpp"
+#include "daemon/config/controller_config.hpp"
 #include "daemon/config/can_plans.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "drivers/devices/drive_scaling.hpp"
@@ -43,6 +45,9 @@ std::vector<ConfigIssue> load_file(const std::string& path, CanConfig& out) {
   Section root(log, doc, "");
   if (log.empty()) {
     read_can_config(root, out);
+    // A daemon file may also hold the controller's sections: they are not unknown keys.
+    antisway::config::ControllerConfig controller;
+    antisway::config::read_controller_config(root, controller);
     root.finish();
   }
   return log.issues();

@@ -46,6 +46,13 @@ ScenarioFile paper_scenario() {
   p.crane.cart_viscous_friction_ns_per_m = 10.0;
   p.coulomb_static_n = 150.0;
   p.coulomb_sliding_n = 150.0;
+  // The estimator matched to the simulated sensors, as config/paper.yaml has it:
+  // sqrt(noise^2 + resolution^2 / 12) per channel and the inclinometer's 10-sample delay.
+  control::EstimatorConfig& e = f.controller.estimator;
+  e.cart_position_noise_m = 3.0e-6;
+  e.cart_velocity_noise_mps = 1.0e-3;
+  e.theta_noise_rad = 3.6e-4;
+  e.theta_delay_steps = 10;
   f.scenario.buttons = {ButtonPress{true, 1.0, 6.0}};
   f.scenario.disturbances = {DisturbanceStep{}};
   return f;
