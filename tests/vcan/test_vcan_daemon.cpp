@@ -41,8 +41,10 @@ constexpr double kRadToDeg = 57.29577951308232;
 std::string antiswayd_path() { return binary_dir() + "/daemon/antiswayd"; }
 
 // Not in the work directory: inside the VM the build tree is on 9p, which has no Unix sockets.
+// On tmpfs: inside the VM both the build tree and (for a checkout under /tmp) /tmp are the host's
+// files over 9p, where binding a Unix socket fails (ENXIO); /dev/shm is the VM's own tmpfs.
 std::string socket_path() {
-  return "/tmp/antiswayd-vcan-test-" + std::to_string(getpid()) + ".sock";
+  return "/dev/shm/antiswayd-vcan-test-" + std::to_string(getpid()) + ".sock";
 }
 
 // config/sim/daemon-sim.yaml with the wall-clock watchdogs relaxed for the VM (see the file
