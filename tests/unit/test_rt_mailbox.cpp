@@ -131,7 +131,9 @@ TEST(LatestMailbox, TwoThreadsNeverSeeATornOrOlderValue) {
   EXPECT_EQ(box.writes(), kWrites);
   // The loop may have ended on a peek(), which leaves the last value new for read(): then read()
   // gives exactly that value once. After that nothing new remains.
-  if (box.read(out)) EXPECT_EQ(out.fields[0], kWrites) << "only the peeked last value may remain";
+  if (box.read(out)) {
+    EXPECT_EQ(out.fields[0], kWrites) << "only the peeked last value may remain";
+  }
   EXPECT_FALSE(box.read(out)) << "the last value was read; nothing new remains";
 }
 
