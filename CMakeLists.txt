@@ -20,8 +20,11 @@ find_package(spdlog REQUIRED)
 
 add_library(antisway_warnings INTERFACE)
 # -Wno-restrict: GCC 12 reports false -Wrestrict on std::string concatenation at -O3 (GCC PR 105329).
+# -Wno-maybe-uninitialized: GCC 12 at -O1 with sanitizers warns falsely inside std::regex.
 target_compile_options(antisway_warnings INTERFACE -Wall -Wextra -Wpedantic
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict> $<$<BOOL:${ANTISWAY_WERROR}>:-Werror>)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<CONFIG:Asan,Tsan>>:-Wno-maybe-uninitialized>
+  $<$<BOOL:${ANTISWAY_WERROR}>:-Werror>)
 
 # Each folder is one library; sources are picked up by glob so that modules can be
 # added without touching this file (CONFIGURE_DEPENDS re-globs on every build).

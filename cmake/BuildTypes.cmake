@@ -1,6 +1,5 @@
 # Extra build types: Asan (AddressSanitizer + UndefinedBehaviorSanitizer) and Tsan (ThreadSanitizer).
-# -Wno-maybe-uninitialized: GCC 12 at -O1 with sanitizers warns falsely inside std::regex/std::function.
-set(_san_common "-O1 -g -fno-omit-frame-pointer -Wno-maybe-uninitialized")
+set(_san_common "-O1 -g -fno-omit-frame-pointer")
 set(CMAKE_CXX_FLAGS_ASAN "${_san_common} -fsanitize=address,undefined -fno-sanitize-recover=undefined"
     CACHE STRING "C++ flags for the Asan build type" FORCE)
 set(CMAKE_EXE_LINKER_FLAGS_ASAN "-fsanitize=address,undefined" CACHE STRING "" FORCE)
