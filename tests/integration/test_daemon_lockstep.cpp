@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/common/near.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "drivers/devices/cia402_state.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
@@ -127,9 +128,7 @@ TEST(DaemonLockstep, PaperScenarioMatchesCraneScenario) {
   // k+1 before its force is computed, which is the offline runner's order. So: times within 5 ms
   // (two debounce samples + one tick), angles within 0.05 deg or 10 %, velocities within
   // 5 mm/s or 10 %, forces within 5 %.
-  auto near = [](double x, double y, double abs_tol, double rel_tol) {
-    return std::abs(x - y) <= std::max(abs_tol, rel_tol * std::abs(y));
-  };
+  using test::near;
   EXPECT_PRED4(near, b.max_abs_theta_deg, a.max_abs_theta_deg, 0.05, 0.10);
   EXPECT_PRED4(near, b.residual_sway_deg, a.residual_sway_deg, 0.05, 0.10);
   EXPECT_PRED4(near, b.overshoot_pct, a.overshoot_pct, 0.5, 0.10);

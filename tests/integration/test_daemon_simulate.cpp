@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/common/near.hpp"
 #include "control/controller_scheme.hpp"
 #include "tests/vcan/vcan_harness.hpp"  // Process, read_file, sleep_ms, wait_until
 #include "tools/scenario/metrics.hpp"
@@ -62,9 +63,7 @@ std::string first_line(const std::string& path) {
   return line;
 }
 
-bool near(double x, double y, double abs_tol, double rel_tol) {
-  return std::abs(x - y) <= std::max(abs_tol, rel_tol * std::abs(y));
-}
+using test::near;
 
 void require_binary() {
   ASSERT_TRUE(std::filesystem::exists(antiswayd()))

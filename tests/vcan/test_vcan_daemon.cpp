@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/common/near.hpp"
 #include "control/controller_scheme.hpp"
 #include "daemon/ctl/control_client.hpp"
 #include "daemon/ctl/status.hpp"
@@ -63,9 +64,7 @@ std::string daemon_config(const std::string& dir) {
   return path;
 }
 
-bool near(double x, double y, double abs_tol, double rel_tol) {
-  return std::abs(x - y) <= std::max(abs_tol, rel_tol * std::abs(y));
-}
+using test::near;
 
 struct Processes {
   Process sim;
