@@ -61,6 +61,18 @@ struct LoopStatistics {
   LatencyPercentiles tick_compute;    // wake-up to end of the tick's work
 };
 
+// Page faults and resident memory: the RT loop must not fault once it has settled (memory locked,
+// stacks pre-faulted), and the resident size shows what mlockall pinned.
+struct MemoryStatistics {
+  // Minor faults of the RT thread itself (RUSAGE_THREAD) since its loop settled (after its first
+  // ticks); -1 until the loop has settled.
+  std::int64_t rt_thread_minor_faults_since_settle = -1;
+  std::uint64_t process_minor_faults = 0;  // RUSAGE_SELF, since the process started
+  std::uint64_t process_major_faults = 0;
+  std::uint64_t rss_bytes = 0;     // VmRSS
+  std::uint64_t locked_bytes = 0;  // VmLck (everything, once mlockall succeeded)
+};
+
 struct MpcStatistics {
   ShortText solver;  // "active-set", "ipopt"
   std::int64_t last_solve_ns = 0;
@@ -95,6 +107,7 @@ struct DaemonStatus {
   std::array<Fault, kMaxFaults> faults{};
   std::size_t fault_count = 0;  // active faults: faults[0 .. fault_count)
   LoopStatistics loop;
+  MemoryStatistics memory;
   MpcStatistics mpc;
   BusCounters bus;
   NodeStatus drive;

@@ -4,6 +4,8 @@
 //  "faults":[{"code":33072,"text":"..."}],
 //  "loop":{"ticks":N,"overruns":N,
 //          "wakeup_latency_ns":{"p50":N,"p99":N,"p99_9":N,"max":N},"tick_compute_ns":{...}},
+//  "memory":{"rt_thread_minor_faults_since_settle":N (-1: not settled yet),
+//            "process_minor_faults":N,"process_major_faults":N,"rss_bytes":N,"locked_bytes":N},
 //  "mpc":{"solver":"active-set","last_solve_ns":N,"last_status":"optimal","solves":N,"fallbacks":N},
 //  "bus":{"interface":"can0","state":"error-active","tx_frames":N,"rx_frames":N,
 //         "tx_queue_full":N,"error_frames":N},
@@ -173,6 +175,15 @@ std::string to_json(const DaemonStatus& s) {
       write_percentiles(loop, "tick_compute_ns", s.loop.tick_compute);
     }
     {
+      ObjectWriter memory(root.key("memory"));
+      memory.i64("rt_thread_minor_faults_since_settle",
+                 s.memory.rt_thread_minor_faults_since_settle);
+      memory.u64("process_minor_faults", s.memory.process_minor_faults);
+      memory.u64("process_major_faults", s.memory.process_major_faults);
+      memory.u64("rss_bytes", s.memory.rss_bytes);
+      memory.u64("locked_bytes", s.memory.locked_bytes);
+    }
+    {
       ObjectWriter mpc(root.key("mpc"));
       mpc.text("solver", s.mpc.solver.view());
       mpc.i64("last_solve_ns", s.mpc.last_solve_ns);
@@ -230,6 +241,14 @@ DaemonStatus parse_status_json(std::string_view json) {
       read_percentiles(loop.at("wakeup_latency_ns", "loop"), "loop.wakeup_latency_ns");
   s.loop.tick_compute =
       read_percentiles(loop.at("tick_compute_ns", "loop"), "loop.tick_compute_ns");
+
+  const JsonValue& memory = root.at("memory", "");
+  s.memory.rt_thread_minor_faults_since_settle =
+      read_i64(memory, "rt_thread_minor_faults_since_settle", "memory");
+  s.memory.process_minor_faults = read_u64(memory, "process_minor_faults", "memory");
+  s.memory.process_major_faults = read_u64(memory, "process_major_faults", "memory");
+  s.memory.rss_bytes = read_u64(memory, "rss_bytes", "memory");
+  s.memory.locked_bytes = read_u64(memory, "locked_bytes", "memory");
 
   const JsonValue& mpc = root.at("mpc", "");
   read_text(s.mpc.solver, mpc, "solver", "mpc");

@@ -38,6 +38,23 @@ std::string format_uptime(double seconds) {
   return buf;
 }
 
+std::string format_mebibytes(std::uint64_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(bytes) / (1024.0 * 1024.0));
+  return buf;
+}
+
+std::string memory_line(const MemoryStatistics& m) {
+  std::string line = "memory:   RSS " + format_mebibytes(m.rss_bytes) + " (locked " +
+                     format_mebibytes(m.locked_bytes) + "), RT thread minor page faults ";
+  line += m.rt_thread_minor_faults_since_settle < 0
+              ? std::string("- (loop not settled yet)")
+              : std::to_string(m.rt_thread_minor_faults_since_settle) + " since the loop settled";
+  line += ", process " + std::to_string(m.process_minor_faults) + " minor / " +
+          std::to_string(m.process_major_faults) + " major\n";
+  return line;
+}
+
 std::string or_dash(std::string_view text) { return text.empty() ? "-" : std::string(text); }
 
 std::string percentiles_line(const char* label, const LatencyPercentiles& p) {
@@ -82,6 +99,7 @@ std::string to_text(const DaemonStatus& s) {
          std::to_string(s.loop.overruns) + " overruns\n";
   out += percentiles_line("wake-up latency  ", s.loop.wakeup_latency);
   out += percentiles_line("tick compute     ", s.loop.tick_compute);
+  out += memory_line(s.memory);
 
   out += "mpc:      " + or_dash(s.mpc.solver.view()) + ", last solve " +
          format_duration_ns(s.mpc.last_solve_ns) + " (" + or_dash(s.mpc.last_status.view()) +

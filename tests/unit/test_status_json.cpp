@@ -21,6 +21,11 @@ DaemonStatus sample_status() {
   s.loop.overruns = 3;
   s.loop.wakeup_latency = {12000, 40000, 80000, 120000};
   s.loop.tick_compute = {5000, 9000, 15000, 31000};
+  s.memory.rt_thread_minor_faults_since_settle = 0;
+  s.memory.process_minor_faults = 4321;
+  s.memory.process_major_faults = 6;
+  s.memory.rss_bytes = 13 * 1024 * 1024 + 512 * 1024;  // 13.5 MiB
+  s.memory.locked_bytes = 12 * 1024 * 1024;
   s.mpc.solver.assign("active-set");
   s.mpc.last_solve_ns = 1234567;
   s.mpc.last_status.assign("optimal");
@@ -53,6 +58,8 @@ TEST(StatusJson, ExactTextForAHandBuiltStatus) {
       R"("loop":{"ticks":123456789012,"overruns":3,)"
       R"("wakeup_latency_ns":{"p50":12000,"p99":40000,"p99_9":80000,"max":120000},)"
       R"("tick_compute_ns":{"p50":5000,"p99":9000,"p99_9":15000,"max":31000}},)"
+      R"("memory":{"rt_thread_minor_faults_since_settle":0,"process_minor_faults":4321,)"
+      R"("process_major_faults":6,"rss_bytes":14155776,"locked_bytes":12582912},)"
       R"("mpc":{"solver":"active-set","last_solve_ns":1234567,"last_status":"optimal",)"
       R"("solves":500,"fallbacks":2},)"
       R"("bus":{"interface":"can0","state":"error-active","tx_frames":1000,"rx_frames":3000,)"
@@ -90,6 +97,11 @@ TEST(StatusJson, RoundTripKeepsEveryField) {
   EXPECT_EQ(out.loop.overruns, 3u);
   EXPECT_EQ(out.loop.wakeup_latency.p99_9_ns, 80000);
   EXPECT_EQ(out.loop.tick_compute.max_ns, 31000);
+  EXPECT_EQ(out.memory.rt_thread_minor_faults_since_settle, 0);
+  EXPECT_EQ(out.memory.process_minor_faults, 4321u);
+  EXPECT_EQ(out.memory.process_major_faults, 6u);
+  EXPECT_EQ(out.memory.rss_bytes, 14155776u);
+  EXPECT_EQ(out.memory.locked_bytes, 12582912u);
   EXPECT_EQ(out.mpc.solver.view(), "active-set");
   EXPECT_EQ(out.mpc.last_solve_ns, 1234567);
   EXPECT_EQ(out.mpc.fallbacks, 2u);
@@ -115,6 +127,14 @@ TEST(StatusJson, ParsesForeignFormattingUnknownKeysAndUnicodeEscapes) {
 
 TEST(StatusJson, ErrorsNameTheKey) {
   std::string json = to_json(sample_status());
+  std::string missing_memory = json;
+  missing_memory.replace(missing_memory.find("\"rss_bytes\""), 11, "\"rss_bites\"");
+  try {
+    parse_status_json(missing_memory);
+    FAIL() << "missing memory key accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("memory.rss_bytes"), std::string::npos) << e.what();
+  }
   std::string missing = json;
   missing.replace(missing.find("\"tx_queue_full\""), 15, "\"tx_queue_fool\"");
   try {
@@ -170,6 +190,10 @@ TEST(StatusText, ShowsStateFaultsPercentilesAndNodes) {
   EXPECT_NE(text.find("123456789012 ticks, 3 overruns"), std::string::npos) << text;
   EXPECT_NE(text.find("p50 12.0 us, p99 40.0 us, p99.9 80.0 us, max 120.0 us"), std::string::npos)
       << text;
+  EXPECT_NE(text.find("memory:   RSS 13.5 MiB (locked 12.0 MiB), RT thread minor page faults 0 "
+                      "since the loop settled, process 4321 minor / 6 major\n"),
+            std::string::npos)
+      << text;
   EXPECT_NE(text.find("last solve 1.23 ms (optimal)"), std::string::npos) << text;
   EXPECT_NE(text.find("tx queue full 4, error frames 5"), std::string::npos) << text;
   EXPECT_NE(text.find("node 1, NMT operational, heartbeat 12.00 ms ago, CiA 402 operation-enabled"),
@@ -178,6 +202,8 @@ TEST(StatusText, ShowsStateFaultsPercentilesAndNodes) {
   EXPECT_NE(text.find("node 2, NMT pre-operational, no heartbeat yet"), std::string::npos) << text;
   EXPECT_NE(text.find("io            not configured"), std::string::npos) << text;
   EXPECT_NE(to_text(DaemonStatus{}).find("faults:   none"), std::string::npos);
+  EXPECT_NE(to_text(DaemonStatus{}).find("RT thread minor page faults - (loop not settled yet)"),
+            std::string::npos);
 }
 
 }  // namespace
