@@ -17,6 +17,13 @@ struct BusCounters {
   std::uint64_t rx_overruns = 0;
 };
 
+// The outcome of CanBus::recover(). `detail` is a string literal (recover() runs on the RT thread
+// and must not allocate), e.g. "controller restart requested (IFLA_CAN_RESTART)".
+struct RecoveryResult {
+  bool requested;      // a recovery was started (or the bus was found usable again)
+  const char* detail;  // what was done or why not
+};
+
 // A CAN interface. Non-blocking: send() and receive() never wait. Implementations:
 // SocketCanBus (Linux raw socket) and the in-process bus for tests.
 class CanBus {
@@ -27,6 +34,9 @@ class CanBus {
   virtual bool receive(CanFrame& frame) = 0;
   virtual BusState state() const = 0;
   virtual BusCounters counters() const = 0;
+  // Tries to bring a bus-off or down bus back (a controller restart); non-blocking, does not
+  // allocate. The result shows in state() later (a "restarted" error frame, traffic again).
+  virtual RecoveryResult recover() { return {false, "recovery not supported"}; }
 };
 
 }  // namespace antisway::drivers
