@@ -115,6 +115,30 @@ BusCounters InprocBus::Endpoint::counters() const {
   return counters_;
 }
 
+RecoveryResult InprocBus::Endpoint::recover() {
+  std::lock_guard lock(core_->queue_mutex);
+  ++recovery_attempts_;
+  if (recovery_refusal_ != nullptr) return {false, recovery_refusal_};
+  if (!recovery_succeeds_) return {true, "in-process bus: recovery requested, bus unchanged"};
+  state_ = BusState::kErrorActive;
+  return {true, "in-process bus: recovered"};
+}
+
+void InprocBus::Endpoint::set_recovery_succeeds(bool succeeds) {
+  std::lock_guard lock(core_->queue_mutex);
+  recovery_succeeds_ = succeeds;
+}
+
+void InprocBus::Endpoint::set_recovery_refusal(const char* detail_literal) {
+  std::lock_guard lock(core_->queue_mutex);
+  recovery_refusal_ = detail_literal;
+}
+
+unsigned InprocBus::Endpoint::recovery_attempts() const {
+  std::lock_guard lock(core_->queue_mutex);
+  return recovery_attempts_;
+}
+
 void InprocBus::Endpoint::set_filters(std::span<const CanFilter> filters) {
   std::lock_guard lock(core_->queue_mutex);
   filters_.assign(filters.begin(), filters.end());

@@ -66,6 +66,10 @@ class InprocBus::Endpoint final : public CanBus {
   bool receive(CanFrame& frame) override;
   BusState state() const override;
   BusCounters counters() const override;
+  // Counts the attempt; with set_recovery_succeeds(true) the state goes back to error-active
+  // ({true, "in-process bus: recovered"}), otherwise nothing changes ({true, "in-process bus:
+  // recovery requested, bus unchanged"}). With a refusal set, returns {false, refusal}.
+  RecoveryResult recover() override;
 
   // Empty (the default) receives everything.
   void set_filters(std::span<const CanFilter> filters);
@@ -75,6 +79,10 @@ class InprocBus::Endpoint final : public CanBus {
   void inject_send_result(std::optional<SendResult> result);
   // Fault injection: the state() reported (kErrorActive by default).
   void inject_state(BusState state);
+  // Test controls for recover().
+  void set_recovery_succeeds(bool succeeds);
+  void set_recovery_refusal(const char* detail_literal);  // nullptr: no refusal (the default)
+  unsigned recovery_attempts() const;
 
   std::size_t pending() const;
   const std::string& name() const { return name_; }
@@ -91,6 +99,9 @@ class InprocBus::Endpoint final : public CanBus {
   std::vector<CanFilter> filters_;
   std::optional<SendResult> injected_send_;
   BusState state_ = BusState::kErrorActive;
+  bool recovery_succeeds_ = false;
+  const char* recovery_refusal_ = nullptr;
+  unsigned recovery_attempts_ = 0;
   BusCounters counters_{};
   bool attached_ = true;
 };

@@ -197,5 +197,48 @@ TEST(InprocBus, ConcurrentSendersLoseNothing) {
   EXPECT_EQ(n102, 1000);
 }
 
+TEST(InprocBus, RecoverCountsAttemptsAndRestoresErrorActiveOnlyWhenSetToSucceed) {
+  InprocBus bus;
+  auto a = bus.attach("a");
+  auto b = bus.attach("b");
+  a->inject_state(BusState::kBusOff);
+  RecoveryResult r = a->recover();
+  EXPECT_TRUE(r.requested);
+  EXPECT_STREQ(r.detail, "in-process bus: recovery requested, bus unchanged");
+  EXPECT_EQ(a->state(), BusState::kBusOff);
+  EXPECT_EQ(a->send(make_frame(1, {})), SendResult::kBusOff);
+
+  a->set_recovery_refusal("refused for the test");
+  r = a->recover();
+  EXPECT_FALSE(r.requested);
+  EXPECT_STREQ(r.detail, "refused for the test");
+  EXPECT_EQ(a->state(), BusState::kBusOff);
+
+  a->set_recovery_refusal(nullptr);
+  a->set_recovery_succeeds(true);
+  r = a->recover();
+  EXPECT_TRUE(r.requested);
+  EXPECT_STREQ(r.detail, "in-process bus: recovered");
+  EXPECT_EQ(a->state(), BusState::kErrorActive);
+  EXPECT_EQ(a->recovery_attempts(), 3u);
+  EXPECT_EQ(a->send(make_frame(2, {})), SendResult::kSent);
+  CanFrame got;
+  ASSERT_TRUE(b->receive(got));
+  EXPECT_EQ(got.id, 2u);
+  EXPECT_EQ(b->recovery_attempts(), 0u);  // per endpoint
+}
+
+TEST(InprocBus, BaseClassRecoverIsNotSupported) {
+  struct Minimal final : CanBus {
+    SendResult send(const CanFrame&) override { return SendResult::kSent; }
+    bool receive(CanFrame&) override { return false; }
+    BusState state() const override { return BusState::kBusOff; }
+    BusCounters counters() const override { return {}; }
+  } minimal;
+  const RecoveryResult r = minimal.recover();
+  EXPECT_FALSE(r.requested);
+  EXPECT_STREQ(r.detail, "recovery not supported");
+}
+
 }  // namespace
 }  // namespace antisway::drivers
