@@ -9,6 +9,7 @@ packages=(
   libboost-dev libsystemd-dev libgpiod-dev
   python3-matplotlib python3-numpy
   can-utils iproute2 qemu-system-x86 busybox-static cpio
+  rt-tests stress-ng
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -9,12 +9,17 @@
 #include <vector>
 
 #include "daemon/app/event_log.hpp"
+#include "daemon/rt/process_memory.hpp"
 
 namespace antisway::app {
 
 namespace {
 
 constexpr int kPublishEveryTicks = 10;
+// The fault count is sampled once a second, on a tick between two publications (a getrusage call
+// is a system call of about a microsecond: never on a tick that already does more).
+constexpr std::uint64_t kFaultSampleEveryTicks = 1000;
+constexpr std::uint64_t kFaultSamplePhase = kPublishEveryTicks / 2;
 
 }  // namespace
 
@@ -71,7 +76,20 @@ void DaemonThreads::join() {
 }
 
 LoopPublic DaemonThreads::loop_public() const noexcept { return loop_public_.read(); }
+
 MpcPublic DaemonThreads::mpc_public() const noexcept { return mpc_public_.read(); }
+
+ctl::MemoryStatistics DaemonThreads::memory_statistics() const {
+  ctl::MemoryStatistics m;
+  m.rt_thread_minor_faults_since_settle = rt_minor_faults_since_settle();
+  const rt::PageFaults process = rt::process_page_faults();
+  m.process_minor_faults = static_cast<std::uint64_t>(process.minor);
+  m.process_major_faults = static_cast<std::uint64_t>(process.major);
+  const rt::ResidentMemory resident = rt::resident_memory();
+  m.rss_bytes = resident.rss_bytes;
+  m.locked_bytes = resident.locked_bytes;
+  return m;
+}
 
 void DaemonThreads::rt_loop() {
   loop_report_ = rt::apply_rt_settings(settings_.loop);
@@ -90,6 +108,8 @@ void DaemonThreads::rt_loop() {
   bool overrun_fault = false;
   const double rope = settings_.rope_length_m;
   const double period_s = static_cast<double>(settings_.period_ns) * 1e-9;
+  std::uint64_t loop_ticks = 0;  // wait() calls since this loop started
+  std::int64_t settled_minor_faults = -1;
 
   while (!quit_.load(std::memory_order_relaxed)) {
     const rt::Tick t = timer.wait();
@@ -151,6 +171,18 @@ void DaemonThreads::rt_loop() {
       p.emcys = c.emcys;
       loop_public_.write(p);
     }
+    ++loop_ticks;
+    if (loop_ticks == kSettleTicks) {
+      settled_minor_faults = rt::thread_page_faults().minor;
+      rt_faults_since_settle_.store(0, std::memory_order_relaxed);
+    } else if (settled_minor_faults >= 0 && ticks % kFaultSampleEveryTicks == kFaultSamplePhase) {
+      rt_faults_since_settle_.store(rt::thread_page_faults().minor - settled_minor_faults,
+                                    std::memory_order_relaxed);
+    }
+  }
+  if (settled_minor_faults >= 0) {
+    rt_faults_since_settle_.store(rt::thread_page_faults().minor - settled_minor_faults,
+                                  std::memory_order_relaxed);
   }
   // A last publication, so the main thread sees the final counters.
   LoopPublic p = loop_public_.read();

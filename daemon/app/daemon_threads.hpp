@@ -8,6 +8,9 @@
 //    publishes the plan. With Ipopt a solve slower than the deadline is discarded: the loop then
 //    runs on the shifted previous plan.
 //  - logging: drains the loop's event queue into spdlog.
+// Page faults: the RT thread reads its own minor-fault count (getrusage RUSAGE_THREAD) once its
+// loop has settled (after kSettleTicks ticks: memory locked, stack pre-faulted, every code path
+// of a tick taken once), then at most once a second and at the end; the difference must stay 0.
 // The caller owns every object the threads use, builds them (after commissioning), then calls
 // start(); the main thread watches state() and asks for the end with request_quit().
 
@@ -23,6 +26,7 @@
 #include "daemon/core/rt_cycle.hpp"
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/supervisor.hpp"
+#include "daemon/ctl/status.hpp"
 #include "daemon/rt/histogram.hpp"
 #include "daemon/rt/latest_mailbox.hpp"
 #include "daemon/rt/rt_thread.hpp"
@@ -79,6 +83,9 @@ struct MpcPublic {
 
 class DaemonThreads {
  public:
+  // Ticks after which the loop counts as settled for the page-fault count.
+  static constexpr std::uint64_t kSettleTicks = 1000;
+
   DaemonThreads(const ThreadSettings& settings, core::RtCycle& cycle, core::Supervisor& supervisor,
                 control::StateEstimator& estimator, core::MpcStage& stage,
                 SnapshotMailbox& snapshots, PlanMailbox& plans, EventQueue& events,
@@ -103,6 +110,13 @@ class DaemonThreads {
   MpcPublic mpc_public() const noexcept;
   rt::HistogramSnapshot wakeup_latency() const noexcept { return wakeup_.snapshot(); }
   rt::HistogramSnapshot tick_compute() const noexcept { return compute_.snapshot(); }
+  // The RT thread's minor page faults since its loop settled (-1: not settled yet), as of its last
+  // sample (at most a second old; exact after join()).
+  std::int64_t rt_minor_faults_since_settle() const noexcept {
+    return rt_faults_since_settle_.load(std::memory_order_relaxed);
+  }
+  // Those, the process's faults and its resident memory. Reads /proc: not for the RT thread.
+  ctl::MemoryStatistics memory_statistics() const;
   const std::string& rt_warning() const { return rt_warning_; }
   bool realtime_scheduling() const { return realtime_; }
   std::int64_t origin_ns() const { return origin_ns_; }
@@ -138,6 +152,7 @@ class DaemonThreads {
 
   std::atomic<std::uint8_t> state_{0};
   std::atomic<std::uint64_t> ticks_{0};
+  std::atomic<std::int64_t> rt_faults_since_settle_{-1};
   rt::LatencyHistogram wakeup_, compute_;
   rt::Seqlock<LoopPublic> loop_public_;
   rt::Seqlock<MpcPublic> mpc_public_;
