@@ -217,6 +217,7 @@ as::ctl::DaemonStatus make_status(const as::app::DaemonThreads& threads,
   s.loop.overruns = loop.overruns;
   s.loop.wakeup_latency = percentiles(threads.wakeup_latency());
   s.loop.tick_compute = percentiles(threads.tick_compute());
+  s.memory = threads.memory_statistics();
   s.mpc.solver.assign(config.controller.scheme.mpc.solver == as::control::QpSolverKind::kIpopt
                           ? "ipopt"
                           : "active-set");
@@ -252,6 +253,16 @@ void print_loop_statistics(const as::app::DaemonThreads& threads) {
               threads.realtime_scheduling() ? "on" : "off (best-effort)");
   std::printf("wake-up latency: %s\n", threads.wakeup_latency().summary().c_str());
   std::printf("tick compute:    %s\n", threads.tick_compute().summary().c_str());
+  const as::ctl::MemoryStatistics memory = threads.memory_statistics();
+  std::printf(
+      "RT thread minor page faults since the loop settled: %s, process: %llu, RSS %.1f MiB "
+      "(locked %.1f MiB)\n",
+      memory.rt_thread_minor_faults_since_settle < 0
+          ? "- (the loop never settled)"
+          : std::to_string(memory.rt_thread_minor_faults_since_settle).c_str(),
+      static_cast<unsigned long long>(memory.process_minor_faults),
+      static_cast<double>(memory.rss_bytes) / (1024.0 * 1024.0),
+      static_cast<double>(memory.locked_bytes) / (1024.0 * 1024.0));
   std::printf("mpc: %llu solves, %llu failed, %llu discarded (deadline), max %.3f ms\n",
               static_cast<unsigned long long>(mpc.solves),
               static_cast<unsigned long long>(mpc.failures),
@@ -259,10 +270,62 @@ void print_loop_statistics(const as::app::DaemonThreads& threads) {
   std::fflush(stdout);
 }
 
-int write_outputs(const std::string& dir, const std::vector<as::scenario::TraceRow>& rows,
-                  double duration_s, const as::crane_sim::SimScenario& sim,
-                  const as::config::DaemonConfig& config, const std::vector<double>& solve_us) {
+// DIR/loop_stats.json: the loop's histograms (non-empty bins as [lower_ns, upper_ns, count]; the
+// overflow bin's upper bound is -1), its percentiles (bin upper bounds, as in the status),
+// overruns, page faults and resident memory, for tools/perf/rt_vs_cyclictest.sh. DIR/trace.csv,
+// DIR/metrics.json and the plots: the simulated crane's run.
+int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
+                  const std::vector<as::scenario::TraceRow>& rows, double duration_s,
+                  const as::crane_sim::SimScenario& sim, const as::config::DaemonConfig& config) {
   std::filesystem::create_directories(dir);
+  {
+    const as::app::LoopPublic loop = threads.loop_public();
+    const as::ctl::MemoryStatistics memory = threads.memory_statistics();
+    std::string json =
+        "{\"ticks\":" + std::to_string(loop.ticks) +
+        ",\"overruns\":" + std::to_string(loop.overruns) +
+        ",\"realtime_scheduling\":" + (threads.realtime_scheduling() ? "true" : "false") +
+        ",\"period_ns\":" +
+        std::to_string(std::llround(config.controller.scheme.pid.period_s * 1e9));
+    auto histogram = [&json](const char* name, const as::rt::HistogramSnapshot& h) {
+      char head[256];
+      std::snprintf(head, sizeof head,
+                    ",\"%s\":{\"count\":%llu,\"min\":%lld,\"p50\":%lld,\"p99\":%lld,"
+                    "\"p99_9\":%lld,\"max\":%lld,\"mean\":%.1f,\"bins\":[",
+                    name, static_cast<unsigned long long>(h.count()),
+                    static_cast<long long>(h.min_ns()), static_cast<long long>(h.p50_ns()),
+                    static_cast<long long>(h.p99_ns()), static_cast<long long>(h.p999_ns()),
+                    static_cast<long long>(h.max_ns()), h.mean_ns());
+      json += head;
+      bool first = true;
+      for (std::size_t b = 0; b < as::rt::HistogramSnapshot::kBuckets; ++b) {
+        if (h.bucket_count(b) == 0) continue;
+        const std::int64_t upper = b == as::rt::HistogramSnapshot::kOverflowBucket
+                                       ? -1
+                                       : as::rt::HistogramSnapshot::bucket_upper_ns(b);
+        json += (first ? "[" : ",[") +
+                std::to_string(as::rt::HistogramSnapshot::bucket_lower_ns(b)) + "," +
+                std::to_string(upper) + "," + std::to_string(h.bucket_count(b)) + "]";
+        first = false;
+      }
+      json += "]}";
+    };
+    histogram("wakeup_latency_ns", threads.wakeup_latency());
+    histogram("tick_compute_ns", threads.tick_compute());
+    json += ",\"memory\":{\"rt_thread_minor_faults_since_settle\":" +
+            std::to_string(memory.rt_thread_minor_faults_since_settle) +
+            ",\"settle_ticks\":" + std::to_string(as::app::DaemonThreads::kSettleTicks) +
+            ",\"process_minor_faults\":" + std::to_string(memory.process_minor_faults) +
+            ",\"process_major_faults\":" + std::to_string(memory.process_major_faults) +
+            ",\"rss_bytes\":" + std::to_string(memory.rss_bytes) +
+            ",\"locked_bytes\":" + std::to_string(memory.locked_bytes) + "}}\n";
+    std::FILE* f = std::fopen((dir + "/loop_stats.json").c_str(), "w");
+    if (!f || std::fputs(json.c_str(), f) < 0 || std::fclose(f) != 0) {
+      spdlog::error("writing {}/loop_stats.json failed", dir);
+      return 1;
+    }
+  }
+  const std::vector<double>& solve_us = threads.solve_times_us();
   std::vector<as::scenario::TraceRow> trace;
   for (const auto& r : rows) {
     if (r.t < duration_s - 1e-9) trace.push_back(r);
@@ -581,8 +644,7 @@ int run(const Options& opt) {
   if (simulated && !opt.out_dir.empty()) {
     const double duration = run_s > 0.0 ? run_s : static_cast<double>(loop.ticks) * pid_period_s;
     try {
-      if (write_outputs(opt.out_dir, simulated->rows(), duration, scenario, config,
-                        threads.solve_times_us()) != 0) {
+      if (write_outputs(opt.out_dir, threads, simulated->rows(), duration, scenario, config) != 0) {
         exit_code = 1;
       }
     } catch (const std::exception& e) {
