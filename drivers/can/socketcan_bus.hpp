@@ -7,7 +7,15 @@
 // frames are returned. Received frames carry the kernel receive time (SO_TIMESTAMPNS,
 // CLOCK_REALTIME ns). A full transmit queue (ENOBUFS, EAGAIN) returns kQueueFull and is counted;
 // the caller decides whether to drop or retry next cycle. Neither send() nor receive() allocates.
+//
+// States: a bus-off error frame gives kBusOff, a "restarted" error frame or a controller "back to
+// error-active" status gives kErrorActive (bus_state_after); send() or receive() failing with
+// ENETDOWN / ENXIO gives kDown, a data frame received while kDown gives kErrorActive again.
+// recover() asks the kernel for a controller restart over rtnetlink (what `ip link set can0 type
+// can restart` does; needs CAP_NET_ADMIN, and only works on a real CAN controller in bus-off
+// with restart-ms 0), and while kDown first checks whether the interface is up and running again.
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
@@ -50,6 +58,14 @@ class SocketCanBus final : public CanBus {
   bool receive(CanFrame& frame) override;
   BusState state() const override { return state_; }
   BusCounters counters() const override { return counters_; }
+  // Non-blocking, no allocation. While kDown: the interface flags (SIOCGIFFLAGS) are checked, and
+  // IFF_UP|IFF_RUNNING sets kErrorActive again ({true, ...}); IFF_UP clear is {false, ...}; up
+  // without carrier (a controller in bus-off) goes on to the restart request. Otherwise: an
+  // RTM_NEWLINK with IFLA_CAN_RESTART = 1 is sent and the kernel's answer read if it is there;
+  // `detail` names the refusal (EOPNOTSUPP on vcan, EPERM without CAP_NET_ADMIN, EINVAL with
+  // automatic restart configured, EBUSY when not bus-off). The new state arrives later as a
+  // "restarted" error frame. recovery_errno() holds the errno of the last refusal (0 if none).
+  RecoveryResult recover() override;
 
   // Replaces the receive filters (CAN_RAW_FILTER). Throws SocketCanError on failure.
   void set_filters(std::span<const CanFilter> filters);
@@ -60,9 +76,12 @@ class SocketCanBus final : public CanBus {
   const CanErrorFrame& last_error() const { return last_error_; }
   // errno of the last send()/receive() that failed for another reason than a full queue.
   int last_errno() const { return last_errno_; }
+  int recovery_errno() const { return recovery_errno_; }
 
  private:
   void handle_error_frame(const CanFrame& frame);
+  void note_errno(int err);
+  RecoveryResult request_restart();
 
   std::string interface_name_;
   int fd_ = -1;
@@ -72,6 +91,10 @@ class SocketCanBus final : public CanBus {
   CanErrorFrame last_error_{};
   std::uint32_t kernel_drops_seen_ = 0;  // SO_RXQ_OVFL is cumulative
   int last_errno_ = 0;
+  int ifindex_ = 0;
+  int netlink_fd_ = -1;  // NETLINK_ROUTE, for recover(); -1 if it could not be opened
+  std::uint32_t netlink_seq_ = 0;
+  int recovery_errno_ = 0;
 };
 
 // Conversions between CanFrame and the kernel's can_id encoding (flags in the top bits), pure so
@@ -82,5 +105,12 @@ std::uint32_t to_socketcan_id(const CanFrame& frame);
 bool from_socketcan_id(std::uint32_t can_id, CanFrame& frame);
 // A CanFilter in the kernel's (can_id, can_mask) encoding.
 void to_socketcan_filter(const CanFilter& filter, std::uint32_t& can_id, std::uint32_t& can_mask);
+
+// The rtnetlink request for a CAN controller restart: RTM_NEWLINK (NLM_F_REQUEST | NLM_F_ACK) for
+// `ifindex` with IFLA_LINKINFO { IFLA_INFO_KIND "can", IFLA_INFO_DATA { IFLA_CAN_RESTART u32 1 } }.
+// Written into `out`; returns its length (56 bytes), or 0 if `out` is too small.
+std::size_t build_can_restart_request(int ifindex, std::uint32_t seq, std::span<std::uint8_t> out);
+// The detail text (a string literal) for the kernel's answer to that request (0: accepted).
+const char* can_restart_answer_text(int err);
 
 }  // namespace antisway::drivers

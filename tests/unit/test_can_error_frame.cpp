@@ -107,5 +107,24 @@ TEST(CanErrorFrame, IdWithoutFlagAndShortFrameAreSafe) {
   EXPECT_EQ(e.tx_error_count.value_or(99), 0);
 }
 
+TEST(CanErrorFrame, KernelSequenceIntoBusOffAndBackByRestart) {
+  // What drivers/net/can/dev sends as a controller degrades, goes bus-off and is restarted.
+  BusState s = BusState::kErrorActive;
+  auto step = [&s](std::uint32_t id, std::array<std::uint8_t, 8> data) {
+    s = bus_state_after(s, decode_can_error_frame(error_frame(id, data)));
+    return s;
+  };
+  // can_change_state(): CRTL | CNT, data[1] = TX_WARNING, counters 96/0.
+  EXPECT_EQ(step(0x20000204, {0, 0x08, 0, 0, 0, 0, 96, 0}), BusState::kErrorWarning);
+  EXPECT_EQ(step(0x20000204, {0, 0x20, 0, 0, 0, 0, 128, 0}), BusState::kErrorPassive);
+  EXPECT_EQ(step(0x20000040, {}), BusState::kBusOff);  // can_bus_off()
+  // Bus errors with counters while bus-off do not leave it.
+  EXPECT_EQ(step(0x20000288, {0, 0, 0x08, 0, 0, 0, 0, 0}), BusState::kBusOff);
+  EXPECT_EQ(step(0x20000100, {}), BusState::kErrorActive);  // can_restart()
+  // A controller that recovers by itself reports CAN_ERR_CRTL_ACTIVE instead of a restart.
+  EXPECT_EQ(step(0x20000040, {}), BusState::kBusOff);
+  EXPECT_EQ(step(0x20000004, {0, 0x40, 0, 0, 0, 0, 0, 0}), BusState::kErrorActive);
+}
+
 }  // namespace
 }  // namespace antisway::drivers

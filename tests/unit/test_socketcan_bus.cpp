@@ -2,7 +2,9 @@
 // errors for bad interfaces. Frame traffic on a real socket is tested on vcan.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cerrno>
+#include <cstdint>
 #include <string>
 
 #include "drivers/can/socketcan_bus.hpp"
@@ -77,6 +79,44 @@ TEST(SocketCanBus, InterfaceThatIsNotCanThrowsClearError) {
 TEST(SocketCanBus, InvalidInterfaceNameThrows) {
   EXPECT_THROW(SocketCanBus(""), SocketCanError);
   EXPECT_THROW(SocketCanBus("a_name_longer_than_ifnamsiz"), SocketCanError);
+}
+
+TEST(SocketCanBus, CanRestartRequestBytes) {
+  // `ip link set can0 type can restart` as bytes (x86, little-endian): nlmsghdr, ifinfomsg,
+  // IFLA_LINKINFO(18) { IFLA_INFO_KIND(1) "can", IFLA_INFO_DATA(2) { IFLA_CAN_RESTART(7) u32 1 } }.
+  const std::array<std::uint8_t, 56> expected = {
+      56, 0, 0,  0,                    // nlmsg_len
+      16, 0,                           // RTM_NEWLINK
+      5,  0,                           // NLM_F_REQUEST | NLM_F_ACK
+      7,  0, 0,  0,                    // seq
+      0,  0, 0,  0,                    // pid: the kernel
+      0,  0, 0,  0,                    // ifi_family AF_UNSPEC, pad, ifi_type
+      5,  0, 0,  0,                    // ifi_index
+      0,  0, 0,  0,                    // ifi_flags
+      0,  0, 0,  0,                    // ifi_change
+      24, 0, 18, 0,                    // IFLA_LINKINFO, 4 + 8 + 12
+      8,  0, 1,  0, 'c', 'a', 'n', 0,  // IFLA_INFO_KIND "can"
+      12, 0, 2,  0,                    // IFLA_INFO_DATA, 4 + 8
+      8,  0, 7,  0, 1,   0,   0,   0,  // IFLA_CAN_RESTART = 1
+  };
+  std::array<std::uint8_t, 64> out;
+  out.fill(0xEE);
+  ASSERT_EQ(build_can_restart_request(5, 7, out), 56u);
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(out[i], expected[i]) << "byte " << i;
+  }
+  EXPECT_EQ(out[56], 0xEE);  // nothing written past the message
+  std::array<std::uint8_t, 55> small{};
+  EXPECT_EQ(build_can_restart_request(5, 7, small), 0u);
+}
+
+TEST(SocketCanBus, CanRestartAnswerTexts) {
+  EXPECT_NE(std::string(can_restart_answer_text(0)).find("accepted"), std::string::npos);
+  EXPECT_NE(std::string(can_restart_answer_text(EOPNOTSUPP)).find("EOPNOTSUPP"), std::string::npos);
+  EXPECT_NE(std::string(can_restart_answer_text(EINVAL)).find("restart-ms"), std::string::npos);
+  EXPECT_NE(std::string(can_restart_answer_text(EPERM)).find("CAP_NET_ADMIN"), std::string::npos);
+  EXPECT_NE(std::string(can_restart_answer_text(EBUSY)).find("not bus-off"), std::string::npos);
+  EXPECT_NE(std::string(can_restart_answer_text(E2BIG)).find("refused"), std::string::npos);
 }
 
 }  // namespace
