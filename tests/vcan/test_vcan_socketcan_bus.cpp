@@ -1,10 +1,14 @@
-// SocketCanBus on a real vcan interface: kernel receive time stamps and a transmit burst into a
-// one-frame transmit queue.
+// SocketCanBus on a real vcan interface: kernel receive time stamps, a transmit burst into a
+// one-frame transmit queue, error frames injected from user space (cansend), recover() against
+// the kernel, and the interface going down and up again.
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -15,6 +19,7 @@ namespace antisway {
 namespace {
 
 using namespace vcan_test;
+using drivers::BusState;
 using drivers::CanFrame;
 using drivers::SendResult;
 
@@ -97,6 +102,158 @@ TEST(VcanSocketCanBus, BurstIntoOneFrameTransmitQueueNeverBlocks) {
   EXPECT_EQ(sent + full, kFrames);
   EXPECT_EQ(tx.counters().tx_frames, sent);
   EXPECT_EQ(tx.counters().tx_queue_full, full);
+}
+
+const char* state_name(BusState s) {
+  switch (s) {
+    case BusState::kErrorActive:
+      return "error-active";
+    case BusState::kErrorWarning:
+      return "error-warning";
+    case BusState::kErrorPassive:
+      return "error-passive";
+    case BusState::kBusOff:
+      return "bus-off";
+    case BusState::kDown:
+      return "down";
+  }
+  return "?";
+}
+
+// Sends `frame` with cansend and polls `bus` (receive() consumes error frames) until its state is
+// `want` or 3 s have passed; returns whether it got there.
+bool inject_and_wait(drivers::SocketCanBus& bus, const std::string& frame, BusState want) {
+  if (cansend(frame) != 0) {
+    ADD_FAILURE() << "cansend " << frame << " failed";
+    return false;
+  }
+  return wait_until([&] { return bus.state() == want; }, 3000,
+                    [&] {
+                      CanFrame f;
+                      while (bus.receive(f)) {
+                      }
+                    });
+}
+
+// The kernel (af_can.c) hands a frame whose can_id carries CAN_ERR_FLAG to the sockets whose
+// CAN_RAW_ERR_FILTER has one of its class bits, whoever sent it; vcan loops every frame back. So
+// frames from cansend play the controller's error frames here.
+TEST(VcanSocketCanBus, InjectedErrorFramesDriveTheBusState) {
+  drivers::SocketCanBus bus(interface_name());
+  ASSERT_EQ(bus.state(), BusState::kErrorActive);
+  // CAN_ERR_FLAG | CAN_ERR_BUSOFF, as can_bus_off() sends it.
+  if (!inject_and_wait(bus, "20000040#0000000000000000", BusState::kBusOff)) {
+    if (bus.counters().error_frames == 0) {
+      GTEST_SKIP() << "this kernel's vcan did not deliver a user-sent CAN_ERR_FLAG frame to a "
+                      "socket with CAN_RAW_ERR_FILTER (error_frames stayed 0)";
+    }
+    FAIL() << "error frame received but state is " << state_name(bus.state());
+  }
+  std::printf("injected bus-off error frame: delivered, state %s, error_frames %llu\n",
+              state_name(bus.state()),
+              static_cast<unsigned long long>(bus.counters().error_frames));
+  EXPECT_TRUE(bus.last_error().bus_off);
+  EXPECT_EQ(bus.error_counters().bus_off, 1u);
+  EXPECT_EQ(bus.counters().error_frames, 1u);
+  EXPECT_EQ(bus.counters().rx_frames, 0u);  // error frames are not data frames
+
+  // CAN_ERR_RESTARTED, as can_restart() sends it.
+  ASSERT_TRUE(inject_and_wait(bus, "20000100#0000000000000000", BusState::kErrorActive))
+      << "state " << state_name(bus.state());
+  EXPECT_TRUE(bus.last_error().restarted);
+  EXPECT_EQ(bus.error_counters().restarts, 1u);
+
+  // CAN_ERR_CRTL with data[1] = CAN_ERR_CRTL_TX_PASSIVE, then CAN_ERR_CRTL_ACTIVE.
+  ASSERT_TRUE(inject_and_wait(bus, "20000004#0020000000000000", BusState::kErrorPassive))
+      << "state " << state_name(bus.state());
+  ASSERT_TRUE(inject_and_wait(bus, "20000004#0040000000000000", BusState::kErrorActive))
+      << "state " << state_name(bus.state());
+  // Bus-off left by the controller's own "back to error-active" status, too.
+  ASSERT_TRUE(inject_and_wait(bus, "20000040#0000000000000000", BusState::kBusOff));
+  ASSERT_TRUE(inject_and_wait(bus, "20000004#0040000000000000", BusState::kErrorActive));
+  EXPECT_EQ(bus.counters().error_frames, 6u);
+
+  // Data frames still come through the same socket, in between.
+  ASSERT_EQ(cansend("123#CAFE"), 0);
+  CanFrame got;
+  ASSERT_TRUE(wait_until([&] { return bus.receive(got); }, 3000));
+  EXPECT_EQ(got.id, 0x123u);
+  EXPECT_EQ(got.len, 2);
+  EXPECT_EQ(got.data[0], 0xCA);
+}
+
+TEST(VcanSocketCanBus, RecoverOnVcanIsRefusedWithTheKernelsReason) {
+  drivers::SocketCanBus bus(interface_name());
+  const auto start = std::chrono::steady_clock::now();
+  const drivers::RecoveryResult r = bus.recover();
+  const double took_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::printf("recover() on %s: requested=%d, errno %d (%s), detail \"%s\", %.3f ms\n",
+              interface_name(), r.requested ? 1 : 0, bus.recovery_errno(),
+              std::strerror(bus.recovery_errno()), r.detail, took_ms);
+  RecordProperty("recover_detail", r.detail);
+  EXPECT_FALSE(r.requested) << r.detail;
+  ASSERT_NE(r.detail, nullptr);
+  EXPECT_NE(std::string(r.detail).find("refused"), std::string::npos) << r.detail;
+  // vcan has no CAN controller: EOPNOTSUPP (or EINVAL); EPERM if this runs without root.
+  const int e = bus.recovery_errno();
+  EXPECT_TRUE(e == EOPNOTSUPP || e == EINVAL || e == EPERM) << std::strerror(e);
+  EXPECT_EQ(bus.state(), BusState::kErrorActive);  // a refused restart changes nothing
+  // A second request gets its own answer (not a stale one).
+  const drivers::RecoveryResult again = bus.recover();
+  EXPECT_FALSE(again.requested);
+  EXPECT_STREQ(again.detail, r.detail);
+}
+
+// Brings the interface down for a test and up again however the test ends.
+class LinkDown {
+ public:
+  explicit LinkDown(std::string iface) : iface_(std::move(iface)) {
+    ok_ = run({"ip", "link", "set", iface_, "down"}) == 0;
+  }
+  ~LinkDown() { up(); }
+  bool ok() const { return ok_; }
+  bool up() {
+    if (!ok_ || is_up_) return true;
+    is_up_ = run({"ip", "link", "set", iface_, "up"}) == 0;
+    return is_up_;
+  }
+
+ private:
+  std::string iface_;
+  bool ok_ = false;
+  bool is_up_ = false;
+};
+
+TEST(VcanSocketCanBus, InterfaceDownIsKDownAndRecoverSeesItUpAgain) {
+  drivers::SocketCanBus bus(interface_name());
+  drivers::SocketCanBus peer(interface_name());
+  LinkDown link(interface_name());
+  if (!link.ok()) GTEST_SKIP() << "cannot set the interface down (not root?)";
+
+  // The first send after the link went down may get the socket's pending ENETDOWN, the next one
+  // meets the down interface itself: both say ENETDOWN.
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(bus.send(frame(0x323, i)), SendResult::kError);
+    EXPECT_EQ(bus.last_errno(), ENETDOWN) << std::strerror(bus.last_errno());
+    EXPECT_EQ(bus.state(), BusState::kDown) << state_name(bus.state());
+  }
+  drivers::RecoveryResult r = bus.recover();
+  std::printf("recover() while down: requested=%d, \"%s\"\n", r.requested ? 1 : 0, r.detail);
+  EXPECT_FALSE(r.requested);
+  EXPECT_NE(std::string(r.detail).find("IFF_UP"), std::string::npos) << r.detail;
+  EXPECT_EQ(bus.state(), BusState::kDown);
+
+  ASSERT_TRUE(link.up());
+  r = bus.recover();
+  std::printf("recover() after up: requested=%d, \"%s\"\n", r.requested ? 1 : 0, r.detail);
+  EXPECT_TRUE(r.requested) << r.detail;
+  EXPECT_EQ(bus.state(), BusState::kErrorActive) << state_name(bus.state());
+  ASSERT_EQ(bus.send(frame(0x324, 7)), SendResult::kSent) << std::strerror(bus.last_errno());
+  // The peer's socket saw the link go down (pending ENETDOWN) but gets the frame afterwards.
+  CanFrame got;
+  ASSERT_TRUE(wait_until([&] { return peer.receive(got) && got.id == 0x324u; }, 3000));
+  EXPECT_EQ(got.data[0], 7);
 }
 
 }  // namespace
