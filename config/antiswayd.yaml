@@ -139,6 +139,16 @@ safety:
   enable_timeout_s: 2.0                 # after commissioning the drive must reach Operation enabled within this
   at_rest_sway_deg: 2.0                 # a stopped load whose sway amplitude is below this counts as at rest
   at_rest_velocity_mps: 0.01            # and the cart below this speed
+  # Inclinometer silent, frozen or out of range: zv_open_loop = the operator finishes the motion on
+  # the ramped, ZV-shaped open-loop reference (status and log say DEGRADED); controlled_stop = stop
+  # on that reference, then the drive is disabled until `antiswayctl fault-reset`.
+  on_inclinometer_fault: zv_open_loop
+  degraded_acceleration_mps2: 1.5       # ramp of the open-loop reference (also used when the MPC fails)
+  inclinometer_frozen_after_s: 0.5      # frozen: the value unchanged this long ...
+  inclinometer_frozen_velocity_change_mps: 0.1  # ... while the cart speed changed by this much
+  fault_quick_stop_timeout_s: 5.0       # on a fault the drive's quick stop runs at most this long, then voltage off
+  bus_recovery_first_s: 0.1             # bus-off: first recovery attempt after this, then doubling ...
+  bus_recovery_max_s: 5.0               # ... up to this interval
 
 logging:
   level: info                           # trace | debug | info | warn | error (to the journal via stderr)

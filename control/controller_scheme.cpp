@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kNoReference = std::numeric_limits<double>::quiet_NaN();
 
-double clamp_force(double f, const Limits& l) { return std::clamp(f, l.force_min_n, l.force_max_n); }
+double clamp_force(double f, const Limits& l) {
+  return std::clamp(f, l.force_min_n, l.force_max_n);
+}
 
 // Coulomb friction compensation in the direction the loop is asked to move, linear inside the band
 // so that a reference near zero does not chatter between +F and -F.
@@ -35,6 +37,7 @@ class MpcScheme final : public ControllerScheme {
     return {f, f, kNoReference};
   }
   void reset(const State&) override { mpc_.reset(); }
+  void reset_loop(const State&) override {}  // the RT side holds no state of its own
 
  private:
   Mpc mpc_;
@@ -42,8 +45,7 @@ class MpcScheme final : public ControllerScheme {
 
 class MpcPidScheme final : public ControllerScheme {
  public:
-  explicit MpcPidScheme(const SchemeConfig& c)
-      : config_(c), mpc_(c.mpc), pid_(c.pid) {}
+  explicit MpcPidScheme(const SchemeConfig& c) : config_(c), mpc_(c.mpc), pid_(c.pid) {}
   SchemeKind kind() const override { return SchemeKind::kMpcPid; }
   bool uses_mpc() const override { return true; }
   SolveStatus plan(const State& x, double w, MpcPlan& out) override { return mpc_.step(x, w, out); }
@@ -60,6 +62,7 @@ class MpcPidScheme final : public ControllerScheme {
     mpc_.reset();
     pid_.reset(x[kCartVel], x[kCartVel]);
   }
+  void reset_loop(const State& x) override { pid_.reset(x[kCartVel], x[kCartVel]); }
 
  private:
   SchemeConfig config_;
@@ -108,10 +111,14 @@ std::unique_ptr<ControllerScheme> make_scheme(const SchemeConfig& c) {
     }
   }
   switch (c.kind) {
-    case SchemeKind::kMpc: return std::make_unique<MpcScheme>(c);
-    case SchemeKind::kMpcPid: return std::make_unique<MpcPidScheme>(c);
-    case SchemeKind::kZvPid: return std::make_unique<PidScheme>(c, true);
-    case SchemeKind::kPid: return std::make_unique<PidScheme>(c, false);
+    case SchemeKind::kMpc:
+      return std::make_unique<MpcScheme>(c);
+    case SchemeKind::kMpcPid:
+      return std::make_unique<MpcPidScheme>(c);
+    case SchemeKind::kZvPid:
+      return std::make_unique<PidScheme>(c, true);
+    case SchemeKind::kPid:
+      return std::make_unique<PidScheme>(c, false);
   }
   throw std::invalid_argument("unknown controller scheme");
 }

@@ -39,9 +39,10 @@ struct SchemeConfig {
 
 // What the 1 kHz part of a scheme produces each PID period.
 struct TickOutput {
-  double force_n = 0.0;                  // total force command (feedforward + feedback), saturated
-  double force_ff_n = 0.0;               // the MPC feedforward part (u_bar_1), 0 without MPC
-  double cart_velocity_reference_mps = 0.0;  // the velocity loop's setpoint (NaN when there is none)
+  double force_n = 0.0;     // total force command (feedforward + feedback), saturated
+  double force_ff_n = 0.0;  // the MPC feedforward part (u_bar_1), 0 without MPC
+  double cart_velocity_reference_mps =
+      0.0;  // the velocity loop's setpoint (NaN when there is none)
 };
 
 // A controller scheme split the way the daemon runs it: plan() every MPC period (MPC thread),
@@ -56,9 +57,13 @@ class ControllerScheme {
   virtual SolveStatus plan(const State& x, double reference_mps, MpcPlan& out) = 0;
   // RT thread: one PID period. `plan` is the newest plan and `substep` the number of PID periods
   // since the state it was computed from (0 on the tick that starts the MPC period).
-  virtual TickOutput tick(const State& x, double reference_mps, const MpcPlan& plan, int substep) = 0;
+  virtual TickOutput tick(const State& x, double reference_mps, const MpcPlan& plan,
+                          int substep) = 0;
   // Bumpless (re)start from the measured state with the drive at rest.
   virtual void reset(const State& x) = 0;
+  // The RT thread's part only (PID, shaper), from the measured state at rest, while the MPC
+  // thread may be planning: used when the loop starts driving again after a fault reset.
+  virtual void reset_loop(const State& x) { reset(x); }
 };
 
 // Throws std::invalid_argument with the reason when the configuration is inconsistent.

@@ -205,6 +205,7 @@ as::ctl::LatencyPercentiles percentiles(const as::rt::HistogramSnapshot& h) {
 }
 
 as::ctl::DaemonStatus make_status(const as::app::DaemonThreads& threads,
+                                  const as::core::CycleHealth& health,
                                   const as::config::DaemonConfig& config,
                                   const std::string& interface_name, std::int64_t started_ns) {
   as::ctl::DaemonStatus s;
@@ -212,7 +213,25 @@ as::ctl::DaemonStatus make_status(const as::app::DaemonThreads& threads,
   const as::app::MpcPublic mpc = threads.mpc_public();
   s.supervisor_state.assign(as::core::to_string(threads.state()));
   s.supervisor_reason.assign(loop.reason ? loop.reason : "");
-  if (threads.state() == SupervisorState::kFault) s.add_fault(0, loop.reason ? loop.reason : "");
+  if (threads.state() == SupervisorState::kFault) {
+    const bool emcy =
+        health.last_emcy_code != 0 && health.last_emcy_node == config.can.drive.node.node_id;
+    s.add_fault(emcy ? health.last_emcy_code : 0,
+                std::string(loop.reason ? loop.reason : "") +
+                    (emcy ? std::string(": ") + health.last_emcy_text : ""));
+  }
+  if (health.inclinometer_failed) {
+    s.add_fault(0, std::string("inclinometer: ") + health.inclinometer_reason);
+  }
+  if (health.buttons_lost) s.add_fault(0, std::string("buttons: ") + health.buttons_reason);
+  if (health.bus_state != as::drivers::BusState::kErrorActive && health.bus_reason[0]) {
+    s.add_fault(0, std::string("CAN bus: ") + health.bus_reason);
+  }
+  if (health.degraded) s.degraded.assign(health.degraded_reason);
+  s.last_fault_reset.assign(health.last_fault_reset);
+  s.bus.tx_retried = health.tx_retried;
+  s.bus.tx_dropped = health.tx_dropped;
+  s.bus.recovery_attempts = health.bus_recovery_attempts;
   s.loop.ticks = loop.ticks;
   s.loop.overruns = loop.overruns;
   s.loop.wakeup_latency = percentiles(threads.wakeup_latency());
@@ -362,6 +381,29 @@ void write_estimate_trace(const std::string& dir, const as::app::TraceRing& ring
   spdlog::info("wrote {}/trace.csv ({} rows of the loop's state estimate)", dir, rows.size());
 }
 
+// `antiswayctl fault-reset`: the loop checks that the cause is gone and answers within a few
+// ticks; the answer is its text.
+as::ctl::FaultResetResult fault_reset(const as::app::DaemonThreads& threads,
+                                      as::core::RtCycle& cycle) {
+  const SupervisorState state = threads.state();
+  if (state != SupervisorState::kFault && state != SupervisorState::kStopped) {
+    return {false, std::string("no fault to reset (state ") + as::core::to_string(state) + ")"};
+  }
+  const as::core::CycleHealth before = cycle.health();
+  cycle.request_fault_reset();
+  for (int i = 0; i < 500; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const as::core::CycleHealth h = cycle.health();
+    if (h.fault_resets_accepted != before.fault_resets_accepted) {
+      return {true, h.last_fault_reset};
+    }
+    if (h.fault_resets_refused != before.fault_resets_refused) {
+      return {false, h.last_fault_reset};
+    }
+  }
+  return {false, "the loop did not answer within 0.5 s"};
+}
+
 int run(const Options& opt) {
   as::config::DaemonConfig config;
   try {
@@ -426,10 +468,7 @@ int run(const Options& opt) {
   as::app::EventQueue events;
   as::core::QueueEventSink<as::app::EventQueue> event_sink(events);
   as::core::SupervisorConfig supervisor_config;
-  supervisor_config.stop_timeout_s = config.safety.stop_max_duration_s;
-  supervisor_config.enable_timeout_s = config.safety.enable_timeout_s;
-  supervisor_config.at_rest_sway_amplitude_rad = config.safety.at_rest_sway_deg * M_PI / 180.0;
-  supervisor_config.at_rest_velocity_mps = config.safety.at_rest_velocity_mps;
+  as::core::apply_safety(config.safety, supervisor_config);
   supervisor_config = as::core::make_supervisor_config(supervisor_config, config.controller);
   as::core::Supervisor supervisor(supervisor_config, &event_sink);
 
@@ -477,15 +516,19 @@ int run(const Options& opt) {
   as::app::PlanMailbox plan_box;
   as::core::MailboxSnapshotSink<as::app::SnapshotMailbox> snapshots(snapshot_box);
   as::core::MailboxPlanSource<as::app::PlanMailbox> plans(plan_box);
-  const as::core::RtCycleConfig cycle_config = as::core::make_rt_cycle_config(
+  as::core::RtCycleConfig cycle_config = as::core::make_rt_cycle_config(
       config.can, controller, reports, as::core::StateSource::kKalman,
       config.safety.max_plan_age_periods);
+  as::core::apply_safety(config.safety, cycle_config);
+  const std::unique_ptr<as::control::FallbackScheme> fallback =
+      as::core::make_fallback(controller, config.safety);
   std::unique_ptr<as::drivers::GpioInputs> gpio;
   if (config.can.buttons.source == as::config::ButtonSource::kGpio) {
     gpio = std::make_unique<as::drivers::GpioInputs>(as::config::gpio_inputs_config(config.can));
   }
   as::core::RtCycle cycle(cycle_config, *bus, *scheme, estimator, supervisor, snapshots, plans,
                           event_sink, gpio.get());
+  cycle.set_fallback(fallback.get());
 
   const double pid_period_s = controller.scheme.pid.period_s;
   as::app::TraceRing trace(
@@ -526,14 +569,13 @@ int run(const Options& opt) {
     so.group = config.control.group;
     so.max_trace_seconds = config.trace.ring_seconds;
     as::ctl::ControlHandlers handlers;
-    handlers.status = [&] { return make_status(threads, config, interface_name, started_ns); };
+    handlers.status = [&] {
+      return make_status(threads, cycle.health(), config, interface_name, started_ns);
+    };
     handlers.trace = [&](double seconds) {
       return trace.newest(static_cast<std::size_t>(std::max(0.0, seconds / pid_period_s)));
     };
-    handlers.fault_reset = [] {
-      return as::ctl::FaultResetResult{
-          false, "a fault is terminal: restart antiswayd (systemctl restart antiswayd)"};
-    };
+    handlers.fault_reset = [&] { return fault_reset(threads, cycle); };
     try {
       server = std::make_unique<as::ctl::ControlServer>(so, handlers);
       for (const std::string& w : server->warnings()) spdlog::warn("control socket: {}", w);
@@ -555,6 +597,7 @@ int run(const Options& opt) {
   std::uint64_t ticks_at_last_ping = 0;
   SupervisorState last_state = threads.state();
   bool ready_sent = false, stop_requested = false;
+  SupervisorState waiting_in = SupervisorState::kStartUp;
   std::int64_t stop_requested_ns = 0;
   const double stop_limit_s = config.safety.stop_max_duration_s +
                               supervisor_config.quick_stop_timeout_s +
@@ -604,7 +647,7 @@ int run(const Options& opt) {
       last_ping_ns = now;
     }
     if (duration_ticks > 0 && threads.ticks() >= duration_ticks) request_stop("--duration reached");
-    if (state == SupervisorState::kStopped) {
+    if (state == SupervisorState::kStopped && (stop_requested || opt.simulate)) {
       // Stopped without being asked (a node's trouble requested the stop): not a clean exit.
       if (!stop_requested) {
         spdlog::error("stopped without a stop request: {}", threads.loop_public().reason);
@@ -612,6 +655,14 @@ int run(const Options& opt) {
       }
       break;
     }
+    if ((state == SupervisorState::kStopped || state == SupervisorState::kFault) &&
+        state != waiting_in && !stop_requested) {
+      spdlog::error(
+          "{}: {}; the drive is stopped and disabled. Waiting for `antiswayctl fault-reset` "
+          "once the cause is gone, or for SIGTERM",
+          as::core::to_string(state), threads.loop_public().reason);
+    }
+    waiting_in = state;
     if (state == SupervisorState::kFault && (stop_requested || opt.simulate)) {
       exit_code = 1;
       break;

@@ -32,9 +32,10 @@ EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns) {
       return {EventSeverity::kWarning,
               fmt::format("t={:.3f} s heartbeat of node {}: {}", t, e.node, reason)};
     case EventKind::kEmcy:
-      return {EventSeverity::kWarning,
-              fmt::format("t={:.3f} s EMCY from node {}: code 0x{:04X}, error register 0x{:02X}", t,
-                          e.node, e.code, static_cast<unsigned>(e.value_a))};
+      return {
+          EventSeverity::kWarning,
+          fmt::format("t={:.3f} s EMCY from node {}: code 0x{:04X} ({}), error register 0x{:02X}",
+                      t, e.node, e.code, reason, static_cast<unsigned>(e.value_a))};
     case EventKind::kPlanRejected:
       return {EventSeverity::kWarning,
               fmt::format("t={:.3f} s MPC plan rejected ({}): {}", t,
@@ -57,6 +58,27 @@ EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns) {
       return {EventSeverity::kWarning,
               fmt::format("t={:.3f} s send failed on 0x{:03X} (result {:.0f}): {}", t, e.code,
                           e.value_a, reason)};
+    case EventKind::kDegraded:
+      return {EventSeverity::kError,
+              fmt::format("t={:.3f} s DEGRADED: {}: open-loop ZV-shaped reference, no sway "
+                          "feedback",
+                          t, reason)};
+    case EventKind::kBusState:
+      return {e.code == 0 ? EventSeverity::kInfo : EventSeverity::kError,
+              fmt::format("t={:.3f} s CAN bus: {}", t, reason)};
+    case EventKind::kBusRecovery:
+      return {EventSeverity::kWarning,
+              fmt::format("t={:.3f} s CAN bus recovery attempt {:.0f}: {}", t, e.value_a, reason)};
+    case EventKind::kFaultReset:
+      return {EventSeverity::kWarning, fmt::format("t={:.3f} s fault reset: {}", t, reason)};
+    case EventKind::kButtonsLost:
+      return {EventSeverity::kError,
+              fmt::format("t={:.3f} s buttons read as released: {}", t, reason)};
+    case EventKind::kSendRetried:
+      return {EventSeverity::kWarning,
+              fmt::format("t={:.3f} s {:.0f} frame(s) kept after a full transmit queue sent a "
+                          "tick late: {}",
+                          t, e.value_a, reason)};
     case EventKind::kNonFiniteForce:
     case EventKind::kEstimatorReset:
     case EventKind::kSetpointSaturated:

@@ -24,8 +24,8 @@ void read_rt(Section s, RtConfig& r) {
   s.integer("overrun_fault_count", r.overrun_fault_count, Range::closed(1, 100000));
   s.number("overrun_window_s", r.overrun_window_s, Range::positive());
   if (r.mpc_priority >= r.loop_priority) {
-    s.error("mpc_priority", "the MPC thread must run below the loop's priority " +
-                                std::to_string(r.loop_priority));
+    s.error("mpc_priority",
+            "the MPC thread must run below the loop's priority " + std::to_string(r.loop_priority));
   }
   s.finish();
 }
@@ -37,6 +37,21 @@ void read_safety(Section s, SafetyConfig& c) {
   s.number("enable_timeout_s", c.enable_timeout_s, Range::positive());
   s.number("at_rest_sway_deg", c.at_rest_sway_deg, Range::closed(0.01, 30.0));
   s.number("at_rest_velocity_mps", c.at_rest_velocity_mps, Range::positive());
+  const std::vector<std::string> reactions{"zv_open_loop", "controlled_stop"};
+  int reaction = c.inclinometer_fault_stops ? 1 : 0;
+  if (s.choice("on_inclinometer_fault", reactions, reaction)) {
+    c.inclinometer_fault_stops = reaction == 1;
+  }
+  s.number("degraded_acceleration_mps2", c.degraded_acceleration_mps2, Range::closed(0.01, 20.0));
+  s.number("inclinometer_frozen_after_s", c.inclinometer_frozen_after_s, Range::closed(0.01, 10.0));
+  s.number("inclinometer_frozen_velocity_change_mps", c.inclinometer_frozen_velocity_change_mps,
+           Range::closed(0.001, 10.0));
+  s.number("fault_quick_stop_timeout_s", c.fault_quick_stop_timeout_s, Range::positive());
+  s.number("bus_recovery_first_s", c.bus_recovery_first_s, Range::closed(0.001, 60.0));
+  s.number("bus_recovery_max_s", c.bus_recovery_max_s, Range::closed(0.001, 600.0));
+  if (c.bus_recovery_max_s < c.bus_recovery_first_s) {
+    s.error("bus_recovery_max_s", "must be at least bus_recovery_first_s");
+  }
   s.finish();
 }
 
@@ -55,7 +70,8 @@ void read_trace(Section s, TraceConfig& c) {
 void read_control(Section s, ControlSocketConfig& c) {
   s.text("socket", c.path);
   s.text("group", c.group);
-  if (c.path.empty() || c.path.front() != '/') s.error("socket", "the control socket needs an absolute path");
+  if (c.path.empty() || c.path.front() != '/')
+    s.error("socket", "the control socket needs an absolute path");
   s.finish();
 }
 
@@ -98,8 +114,8 @@ std::string describe_daemon_config(const DaemonConfig& c) {
   const control::MpcConfig& mpc = c.controller.scheme.mpc;
   const control::PendulumMode mode = control::pendulum_mode(mpc.model);
   s << "scheme: " << control::to_string(c.controller.scheme.kind) << "\n";
-  s << "pendulum: period " << 2.0 * std::numbers::pi / mode.natural_frequency_rad_s
-    << " s (wn " << mode.natural_frequency_rad_s << " rad/s, damping ratio " << mode.damping_ratio << ")\n";
+  s << "pendulum: period " << 2.0 * std::numbers::pi / mode.natural_frequency_rad_s << " s (wn "
+    << mode.natural_frequency_rad_s << " rad/s, damping ratio " << mode.damping_ratio << ")\n";
   for (double period : {c.controller.scheme.pid.period_s, mpc.period_s}) {
     const auto d = control::discretize_zoh(control::continuous_model(mpc.model), period);
     const Eigen::Vector4cd poles = d.Ad.eigenvalues();
@@ -124,8 +140,9 @@ std::string describe_daemon_config(const DaemonConfig& c) {
     const auto t1 = std::chrono::steady_clock::now();
     worst_us = std::max(worst_us, std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
-  s << "MPC budget: " << mpc.period_s * 1e3 << " ms period, N_P " << mpc.prediction_horizon << ", N_C "
-    << mpc.control_horizon << ", solver " << (mpc.solver == control::QpSolverKind::kIpopt ? "ipopt" : "active-set")
+  s << "MPC budget: " << mpc.period_s * 1e3 << " ms period, N_P " << mpc.prediction_horizon
+    << ", N_C " << mpc.control_horizon << ", solver "
+    << (mpc.solver == control::QpSolverKind::kIpopt ? "ipopt" : "active-set")
     << ": slowest of 200 solves " << worst_us << " us (" << 100.0 * worst_us * 1e-6 / mpc.period_s
     << " % of the period)\n";
   return s.str();

@@ -9,9 +9,9 @@ namespace antisway::config {
 
 // Threads and their real-time settings (DESIGN.md, "Threads and timing").
 struct RtConfig {
-  int loop_priority = 80;        // SCHED_FIFO priority of the 1 kHz loop
-  int mpc_priority = 70;         // of the MPC thread (below the loop)
-  int loop_cpu = 1;              // CPU the loop is pinned to (-1: not pinned)
+  int loop_priority = 80;  // SCHED_FIFO priority of the 1 kHz loop
+  int mpc_priority = 70;   // of the MPC thread (below the loop)
+  int loop_cpu = 1;        // CPU the loop is pinned to (-1: not pinned)
   int mpc_cpu = 0;
   bool lock_memory = true;       // mlockall and pre-faulted stacks
   int overrun_fault_count = 20;  // this many overruns within overrun_window_s is a fault
@@ -19,12 +19,22 @@ struct RtConfig {
 };
 
 struct SafetyConfig {
-  int max_plan_age_periods = 3;     // MPC periods a plan may be late before a controlled stop
-  double ipopt_deadline_s = 0.020;  // an Ipopt solve slower than this is discarded (shifted plan used)
+  int max_plan_age_periods = 3;  // MPC periods a plan may be late before a controlled stop
+  double ipopt_deadline_s =
+      0.020;  // an Ipopt solve slower than this is discarded (shifted plan used)
   double stop_max_duration_s = 10.0;  // a controlled stop longer than this ends in quick stop
   double enable_timeout_s = 2.0;      // commissioning done -> the drive must show Operation enabled
   double at_rest_sway_deg = 2.0;      // sway amplitude below which a stopped load counts as at rest
   double at_rest_velocity_mps = 0.01;  // cart speed below which it counts as at rest
+  // Inclinometer silent, frozen or out of range: "zv_open_loop" (the operator finishes the
+  // motion on the ZV-shaped open-loop reference, degraded) or "controlled_stop".
+  bool inclinometer_fault_stops = false;
+  double degraded_acceleration_mps2 = 1.5;   // ramp of the open-loop fallback's reference
+  double inclinometer_frozen_after_s = 0.5;  // unchanged this long while the cart accelerates
+  double inclinometer_frozen_velocity_change_mps = 0.1;
+  double fault_quick_stop_timeout_s = 5.0;  // fault with the drive enabled: quick stop this long
+  double bus_recovery_first_s = 0.1;        // bus-off: first recovery attempt, then doubling
+  double bus_recovery_max_s = 5.0;          // ... up to this interval
 };
 
 struct LoggingConfig {

@@ -32,6 +32,18 @@ const char* to_string(EventKind kind) {
       return "send failed";
     case EventKind::kSetpointSaturated:
       return "set-point saturated";
+    case EventKind::kDegraded:
+      return "degraded";
+    case EventKind::kBusState:
+      return "bus state";
+    case EventKind::kBusRecovery:
+      return "bus recovery";
+    case EventKind::kFaultReset:
+      return "fault reset";
+    case EventKind::kButtonsLost:
+      return "buttons lost";
+    case EventKind::kSendRetried:
+      return "send retried";
   }
   return "unknown event";
 }

@@ -23,6 +23,12 @@ enum class EventKind : std::uint8_t {
   kMalformedFrame,     // code: CAN id
   kSendFailed,         // code: CAN id, value_a: SendResult
   kSetpointSaturated,  // a set-point did not fit its PDO type (clipped)
+  kDegraded,           // the loop switched to the open-loop fallback (reason says why)
+  kBusState,           // code: drivers::BusState the bus entered
+  kBusRecovery,        // a recovery attempt (value_a: attempt number; reason: the outcome)
+  kFaultReset,         // the operator's fault reset: accepted or refused (reason)
+  kButtonsLost,        // the buttons read released: their source is gone (reason)
+  kSendRetried,        // frames kept after ENOBUFS went out a tick later (value_a: frames)
 };
 
 const char* to_string(EventKind kind);

@@ -1,6 +1,7 @@
 #include "daemon/core/daemon_assembly.hpp"
 
 #include <cmath>
+#include <numbers>
 
 #include "daemon/config/can_plans.hpp"
 
@@ -43,6 +44,33 @@ SupervisorConfig make_supervisor_config(SupervisorConfig base,
   const control::CraneParams& model = controller.scheme.mpc.model;
   base.pendulum_omega_rad_s = std::sqrt(model.gravity_mps2 / model.rope_length_m);
   return base;
+}
+
+void apply_safety(const config::SafetyConfig& safety, RtCycleConfig& cycle) {
+  cycle.on_inclinometer_fault = safety.inclinometer_fault_stops
+                                    ? InclinometerFaultReaction::kControlledStop
+                                    : InclinometerFaultReaction::kZvOpenLoop;
+  cycle.inclinometer_watch.frozen_after_s = safety.inclinometer_frozen_after_s;
+  cycle.inclinometer_watch.frozen_velocity_change_mps =
+      safety.inclinometer_frozen_velocity_change_mps;
+  cycle.bus_watch.first_recovery_s = safety.bus_recovery_first_s;
+  cycle.bus_watch.max_recovery_s = safety.bus_recovery_max_s;
+  cycle.plan.max_shift_periods = safety.max_plan_age_periods;
+}
+
+void apply_safety(const config::SafetyConfig& safety, SupervisorConfig& supervisor) {
+  supervisor.stop_timeout_s = safety.stop_max_duration_s;
+  supervisor.enable_timeout_s = safety.enable_timeout_s;
+  supervisor.at_rest_sway_amplitude_rad = safety.at_rest_sway_deg * std::numbers::pi / 180.0;
+  supervisor.at_rest_velocity_mps = safety.at_rest_velocity_mps;
+  supervisor.fault_quick_stop_timeout_s = safety.fault_quick_stop_timeout_s;
+}
+
+std::unique_ptr<control::FallbackScheme> make_fallback(const config::ControllerConfig& controller,
+                                                       const config::SafetyConfig& safety) {
+  control::FallbackConfig fb;
+  fb.acceleration_mps2 = safety.degraded_acceleration_mps2;
+  return std::make_unique<control::FallbackScheme>(controller.scheme, fb);
 }
 
 }  // namespace antisway::core

@@ -3,10 +3,13 @@
 // what antiswayd and the lockstep harness both build after commissioning, so the two assemble
 // RtCycle and Supervisor the same way.
 
+#include <memory>
 #include <vector>
 
+#include "control/fallback_scheme.hpp"
 #include "daemon/config/can_config.hpp"
 #include "daemon/config/controller_config.hpp"
+#include "daemon/config/daemon_config.hpp"
 #include "daemon/core/rt_cycle.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "drivers/devices/commissioning.hpp"
@@ -30,5 +33,14 @@ RtCycleConfig make_rt_cycle_config(const config::CanConfig& can,
 // `base` with the pendulum frequency of the controller's model (the at-rest test of the stop).
 SupervisorConfig make_supervisor_config(SupervisorConfig base,
                                         const config::ControllerConfig& controller);
+
+// The `safety` section's settings of the loop (inclinometer reaction and watch, bus recovery)
+// and of the supervisor (stop and at-rest limits, fault quick stop).
+void apply_safety(const config::SafetyConfig& safety, RtCycleConfig& cycle);
+void apply_safety(const config::SafetyConfig& safety, SupervisorConfig& supervisor);
+
+// The open-loop fallback (ramp + ZV + the controller's PID) for a failed inclinometer or MPC.
+std::unique_ptr<control::FallbackScheme> make_fallback(const config::ControllerConfig& controller,
+                                                       const config::SafetyConfig& safety);
 
 }  // namespace antisway::core

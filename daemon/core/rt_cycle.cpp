@@ -29,6 +29,16 @@ drivers::Cia402Drive make_drive(const RtCycleConfig& c, const control::Controlle
 
 }  // namespace
 
+const char* to_string(InclinometerFaultReaction reaction) {
+  switch (reaction) {
+    case InclinometerFaultReaction::kZvOpenLoop:
+      return "zv_open_loop";
+    case InclinometerFaultReaction::kControlledStop:
+      return "controlled_stop";
+  }
+  return "unknown";
+}
+
 RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
                  control::ControllerScheme& scheme, control::StateEstimator& estimator,
                  Supervisor& supervisor, SnapshotSink& snapshots, PlanSource& plans,
@@ -47,10 +57,18 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
       inputs_(config.inputs),
       sync_(config.sync_counter_overflow),
       master_heartbeat_(config.master_node, config.master_heartbeat_period_ns),
-      plan_selector_(config.plan) {
+      plan_selector_(config.plan),
+      inclinometer_watch_(config.inclinometer_watch),
+      bus_watch_(config.bus_watch),
+      tx_(config.tx_retry_capacity) {
   for (const HeartbeatWatchEntry& w : config.heartbeat_watches) {
     heartbeats_.watch(w.node, w.timeout_ns);
   }
+}
+
+void RtCycle::set_fallback(control::FallbackScheme* fallback) {
+  fallback_ = fallback;
+  if (fallback_) fallback_->reset(control::State::Zero());
 }
 
 void RtCycle::push(EventKind kind, std::int64_t now_ns, const char* reason, std::uint32_t code,
@@ -81,16 +99,163 @@ void RtCycle::on_heartbeat_event(const co::HeartbeatEvent& e, std::int64_t now_n
   const bool rebooted = e.kind == co::HeartbeatEventKind::kBootUp;
   const bool left_operational = e.kind == co::HeartbeatEventKind::kStateChanged && e.state &&
                                 *e.state != co::NmtState::kOperational;
+  const bool is_io = !external_buttons_ && e.node == config_.inputs.node;
+  if (is_drive && e.kind == co::HeartbeatEventKind::kRecovered) drive_heartbeat_lost_ = false;
+  if (is_io && e.kind == co::HeartbeatEventKind::kRecovered) io_lost_ = false;  // then re-arm
   if (!lost && !rebooted && !left_operational) return;
   if (is_drive) {
+    if (lost) drive_heartbeat_lost_ = true;
+    if (rebooted) drive_rebooted_ = true;
     supervisor_.fault(now_ns, lost       ? "drive heartbeat lost"
                               : rebooted ? "drive rebooted (boot-up message)"
                                          : "drive left NMT operational");
+  } else if (e.node == config_.inclinometer.node) {
+    inclinometer_failed(now_ns, lost       ? "inclinometer heartbeat lost"
+                                : rebooted ? "inclinometer rebooted (boot-up message)"
+                                           : "inclinometer left NMT operational");
+  } else if (is_io) {
+    io_lost_ = true;
+    lose_buttons(now_ns, lost       ? "I/O module heartbeat lost"
+                         : rebooted ? "I/O module rebooted (boot-up message)"
+                                    : "I/O module left NMT operational");
   } else {
-    supervisor_.request_stop(now_ns, lost       ? "heartbeat of a sensor node lost"
-                                     : rebooted ? "a sensor node rebooted"
-                                                : "a sensor node left NMT operational");
+    supervisor_.request_stop(now_ns, lost       ? "heartbeat of a watched node lost"
+                                     : rebooted ? "a watched node rebooted"
+                                                : "a watched node left NMT operational");
   }
+}
+
+void RtCycle::inclinometer_failed(std::int64_t now_ns, const char* reason) {
+  if (h_.inclinometer_failed) return;
+  h_.inclinometer_failed = true;
+  h_.inclinometer_reason = reason;
+  if (fallback_) fallback_pending_ = reason;
+  if (!fallback_ || config_.on_inclinometer_fault == InclinometerFaultReaction::kControlledStop) {
+    supervisor_.request_stop(now_ns, reason);
+  }
+}
+
+void RtCycle::lose_buttons(std::int64_t now_ns, const char* reason) {
+  buttons_armed_ = false;
+  if (h_.buttons_lost) return;
+  h_.buttons_lost = true;
+  h_.buttons_reason = reason;
+  push(EventKind::kButtonsLost, now_ns, reason);
+}
+
+drivers::ButtonState RtCycle::read_buttons(std::uint64_t now) {
+  const auto now_ns = static_cast<std::int64_t>(now);
+  drivers::OperatorInputs& source =
+      external_buttons_ ? *external_buttons_ : static_cast<drivers::OperatorInputs&>(inputs_);
+  drivers::ButtonState b = source.update(now);
+  const drivers::InputHealth health = source.health();
+  if (io_lost_ || health != drivers::InputHealth::kOk) {
+    // No data yet at start-up is not a loss; anything after the buttons were armed is.
+    if (buttons_armed_ || io_lost_) {
+      lose_buttons(now_ns, io_lost_ ? (h_.buttons_reason[0] ? h_.buttons_reason : "I/O module lost")
+                           : health == drivers::InputHealth::kStale
+                               ? "button inputs stale (no PDO or sample in time)"
+                           : health == drivers::InputHealth::kReadError
+                               ? "button inputs read error"
+                               : "button inputs have no data");
+    }
+    return {};
+  }
+  if (b.forward && b.backward) {
+    ++counters_.both_buttons_ticks;
+    if (!both_pressed_) {
+      push(EventKind::kButtonsLost, now_ns, "both buttons pressed at once: read as released");
+    }
+    both_pressed_ = true;
+    return {};
+  }
+  both_pressed_ = false;
+  if (!buttons_armed_) {
+    // Presses count again only after both buttons were seen released (a button held while
+    // the inputs were away, or at start-up, does not start the cart).
+    if (b.forward || b.backward) return {};
+    buttons_armed_ = true;
+    h_.buttons_lost = false;
+    h_.buttons_reason = "";
+  }
+  return b;
+}
+
+void RtCycle::watch_bus(std::int64_t now_ns) {
+  const BusAction action = bus_watch_.update(now_ns, bus_.state(), counters_.frames_received);
+  h_.bus_state = bus_watch_.state();
+  h_.bus_recovery_attempts = bus_watch_.recovery_attempts();
+  const char* reason = bus_watch_.reason();
+  switch (action) {
+    case BusAction::kNone:
+      return;
+    case BusAction::kControlledStop:
+      h_.bus_reason = reason;
+      push(EventKind::kBusState, now_ns, reason, static_cast<std::uint32_t>(h_.bus_state));
+      supervisor_.request_stop(now_ns, reason);
+      return;
+    case BusAction::kFault:
+      h_.bus_reason = reason;
+      push(EventKind::kBusState, now_ns, reason, static_cast<std::uint32_t>(h_.bus_state));
+      supervisor_.fault(now_ns, reason);
+      return;
+    case BusAction::kAttemptRecovery: {
+      const drivers::RecoveryResult r = bus_.recover();
+      push(EventKind::kBusRecovery, now_ns, r.detail, r.requested ? 1u : 0u, 0,
+           static_cast<double>(h_.bus_recovery_attempts));
+      return;
+    }
+    case BusAction::kRecovered:
+      h_.bus_reason = reason;
+      push(EventKind::kBusState, now_ns, reason, 0);
+      return;
+  }
+}
+
+void RtCycle::handle_fault_reset(std::int64_t now_ns) {
+  if (!fault_reset_requested_.exchange(false, std::memory_order_relaxed)) return;
+  const char* refused = nullptr;
+  const drivers::InclinometerReading theta = inclinometer_.read(static_cast<std::uint64_t>(now_ns));
+  const bool inclinometer_ok = theta.ok() && !inclinometer_watch_.frozen();
+  if (drive_heartbeat_lost_) {
+    refused = "the drive's heartbeat is still missing";
+  } else if (drive_rebooted_) {
+    refused = "the drive rebooted since commissioning (its PDO set-up is gone): restart antiswayd";
+  } else if (h_.bus_state == drivers::BusState::kBusOff ||
+             h_.bus_state == drivers::BusState::kDown) {
+    refused = "the CAN bus is still bus-off or down";
+  } else if (!inclinometer_ok && (!fallback_ || config_.on_inclinometer_fault ==
+                                                    InclinometerFaultReaction::kControlledStop)) {
+    refused = "the inclinometer still fails";
+  }
+  if (!refused && supervisor_.operator_fault_reset(now_ns, refused)) {
+    ++h_.fault_resets_accepted;
+    h_.last_fault_reset = "accepted: enabling the drive again";
+    push(EventKind::kFaultReset, now_ns, h_.last_fault_reset);
+    if (inclinometer_ok) {
+      h_.inclinometer_failed = false;
+      h_.inclinometer_reason = "";
+      h_.degraded = false;
+      h_.degraded_reason = "";
+      inclinometer_watch_.reset();
+    } else if (h_.degraded) {
+      h_.degraded = false;  // engaged again, at rest, on the first tick that runs a scheme
+      fallback_pending_ = h_.inclinometer_reason;
+    }
+    restart_scheme_ = true;
+    return;
+  }
+  ++h_.fault_resets_refused;
+  h_.last_fault_reset = refused;
+  push(EventKind::kFaultReset, now_ns, refused);
+}
+
+void RtCycle::publish_health() {
+  const drivers::TxRetryCounters tc = tx_.counters();
+  h_.tx_queued = tc.queued;
+  h_.tx_retried = tc.retried_ok;
+  h_.tx_dropped = tc.dropped;
+  health_.write(h_);
 }
 
 void RtCycle::dispatch(const drivers::CanFrame& frame, std::int64_t now_ns) {
@@ -108,6 +273,9 @@ void RtCycle::dispatch(const drivers::CanFrame& frame, std::int64_t now_ns) {
       return;
     }
     ++counters_.emcys;
+    h_.last_emcy_code = r.emcy.error_code;
+    h_.last_emcy_node = r.emcy.node;
+    h_.last_emcy_text = co::emcy_error_code_text(r.emcy.error_code);
     push(EventKind::kEmcy, now_ns, co::emcy_error_code_text(r.emcy.error_code), r.emcy.error_code,
          r.emcy.node, r.emcy.error_register);
     if (r.emcy.is_error_reset() || !supervisor_.commissioned()) return;
@@ -170,8 +338,12 @@ void RtCycle::check_heartbeats(std::int64_t now_ns) {
 control::State RtCycle::estimate(std::int64_t now_ns) {
   const drivers::DriveFeedback& fb = drive_.feedback();
   const drivers::InclinometerReading theta = inclinometer_.read(static_cast<std::uint64_t>(now_ns));
-  const bool theta_new = theta_fresh_ && theta.ok();
+  const bool sample = theta_fresh_ && theta.ok();
   theta_fresh_ = false;
+  inclinometer_watch_.update(now_ns, sample, theta.angle_rad, fb.velocity_mps);
+  // A failed inclinometer is not believed again before the operator's fault reset.
+  const bool theta_usable = theta.ok() && !h_.inclinometer_failed && !inclinometer_watch_.frozen();
+  const bool theta_new = sample && theta_usable;
   if (!estimate_started_) {
     if (!fb.have_status || !fb.have_position || !theta.ok()) return control::State::Zero();
     estimator_.reset(control::State(fb.position_m, fb.velocity_mps, theta.angle_rad, 0.0));
@@ -192,14 +364,23 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
   if (config_.state_source == StateSource::kMeasured) {
     x[control::kCartPos] = fb.position_m;
     x[control::kCartVel] = fb.velocity_mps;
-    if (theta.ok()) x[control::kTheta] = theta.angle_rad;
+    if (theta_usable) x[control::kTheta] = theta.angle_rad;
   }
   return x;
 }
 
 void RtCycle::send(const drivers::CanFrame& frame, std::int64_t now_ns) {
-  const drivers::SendResult r = bus_.send(frame);
+  const drivers::SendResult r = tx_.send(bus_, frame);
   if (r == drivers::SendResult::kSent) return;
+  if (r == drivers::SendResult::kQueueFull) {
+    if (!tx_full_reported_) {
+      push(EventKind::kSendFailed, now_ns,
+           "transmit queue full (ENOBUFS): the frame and the ones after it go out next tick",
+           frame.id, 0, static_cast<double>(r));
+    }
+    tx_full_reported_ = true;
+    return;
+  }
   ++counters_.send_failures;
   push(EventKind::kSendFailed, now_ns, "CAN send failed", frame.id, 0, static_cast<double>(r));
 }
@@ -210,21 +391,26 @@ void RtCycle::tick(std::int64_t now_ns) {
   drivers::CanFrame frame;
   while (bus_.receive(frame)) dispatch(frame, now_ns);
   check_heartbeats(now_ns);
-  buttons_ = external_buttons_ ? external_buttons_->update(now) : inputs_.update(now);
+  watch_bus(now_ns);
+  buttons_ = read_buttons(now);
   if (stop_requested_.exchange(false, std::memory_order_relaxed)) {
     supervisor_.request_stop(now_ns, "stop requested (signal)");
   }
+  handle_fault_reset(now_ns);
 
   // 2. State.
   const control::State x = estimate(now_ns);
   const drivers::DriveFeedback& fb = drive_.feedback();
   const drivers::InclinometerReading theta = inclinometer_.read(now);
-  if (estimate_started_ && !theta.ok() &&
-      (supervisor_.state() == SupervisorState::kReady ||
-       supervisor_.state() == SupervisorState::kOperating)) {
-    supervisor_.request_stop(now_ns, theta.status == drivers::InclinometerStatus::kStale
-                                         ? "inclinometer stale"
-                                         : "inclinometer out of range");
+  if (estimate_started_ && supervisor_.commissioned() && !h_.inclinometer_failed) {
+    if (!theta.ok()) {
+      inclinometer_failed(now_ns, theta.status == drivers::InclinometerStatus::kStale
+                                      ? "inclinometer stale (no slope PDO in time)"
+                                      : "inclinometer out of range");
+    } else if (inclinometer_watch_.frozen()) {
+      inclinometer_failed(now_ns,
+                          "inclinometer frozen (value unchanged while the cart accelerates)");
+    }
   }
 
   // 3. Supervisor and reference.
@@ -236,7 +422,7 @@ void RtCycle::tick(std::int64_t now_ns) {
   in.cart_velocity_mps = x[control::kCartVel];
   in.theta_rad = x[control::kTheta];
   in.theta_dot_rad_s = x[control::kThetaDot];
-  in.plan_expired = last_plan_expired_;
+  in.plan_expired = last_plan_expired_ && !fallback_;  // with a fallback the loop stops on it
   const SupervisorCommand cmd = supervisor_.step(in);
   const double w = cmd.operator_reference
                        ? control::operator_reference(buttons_.forward, buttons_.backward,
@@ -283,6 +469,11 @@ void RtCycle::tick(std::int64_t now_ns) {
     counters_.shifted_plan_ticks += selected.choice == PlanChoice::kShifted;
     counters_.expired_plan_ticks += selected.choice == PlanChoice::kExpired;
     last_plan_expired_ = selected.choice == PlanChoice::kExpired;
+    if (last_plan_expired_ && fallback_ && !h_.degraded && cmd.run_scheme && estimate_started_) {
+      fallback_pending_ = "no usable MPC plan";
+      supervisor_.request_stop(now_ns,
+                               "no usable MPC plan: controlled stop on the open-loop fallback");
+    }
   } else {
     static const control::MpcPlan kNoPlan{};
     selected.plan = &kNoPlan;
@@ -291,7 +482,30 @@ void RtCycle::tick(std::int64_t now_ns) {
   // 5. Controller.
   control::TickOutput out{0.0, 0.0, 0.0};
   if (cmd.run_scheme && estimate_started_) {
-    out = scheme_.tick(x, w, *selected.plan, selected.substep);
+    if (fallback_pending_ && !h_.degraded) {
+      const bool was_driving = !restart_scheme_;
+      const double v_ref = was_driving && std::isfinite(last_velocity_reference_mps_)
+                               ? last_velocity_reference_mps_
+                               : x[control::kCartVel];
+      fallback_->engage(x, v_ref, was_driving ? last_force_n_ : 0.0);
+      h_.degraded = true;
+      h_.degraded_reason = fallback_pending_;
+      push(EventKind::kDegraded, now_ns, fallback_pending_);
+      restart_scheme_ = false;
+    }
+    fallback_pending_ = nullptr;
+    if (restart_scheme_) {
+      scheme_.reset_loop(x);  // after a fault reset: at rest, from the measured state
+      restart_scheme_ = false;
+    }
+    if (h_.degraded) {
+      static const control::MpcPlan kNoFallbackPlan{};
+      out = fallback_->tick(x, w, kNoFallbackPlan, 0);
+      ++counters_.degraded_ticks;
+    } else {
+      out = scheme_.tick(x, w, *selected.plan, selected.substep);
+    }
+    last_velocity_reference_mps_ = out.cart_velocity_reference_mps;
   }
 
   // 6. Nothing non-finite goes to the bus.
@@ -311,6 +525,14 @@ void RtCycle::tick(std::int64_t now_ns) {
   // 7. Process data, SYNC, heartbeat.
   std::uint16_t controlword = cmd.controlword;
   output_.sent_process_data = false;
+  if (tx_.pending() > 0) {
+    const std::size_t resent = tx_.flush(bus_);
+    if (resent > 0) {
+      push(EventKind::kSendRetried, now_ns, "in their original order", 0, 0,
+           static_cast<double>(resent));
+    }
+    if (tx_.pending() == 0) tx_full_reported_ = false;
+  }
   if (cmd.cyclic) {
     drivers::CanFrame rpdo;
     drivers::CommandStatus status = drive_.encode_rpdo1(controlword, force, velocity, rpdo);
@@ -352,6 +574,7 @@ void RtCycle::tick(std::int64_t now_ns) {
   last_force_n_ = force;
   ++tick_;
   ++counters_.ticks;
+  publish_health();
 }
 
 }  // namespace antisway::core

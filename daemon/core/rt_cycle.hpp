@@ -9,9 +9,21 @@
 //   4. publish the state snapshot; take the newest MPC plan (PlanSelector: fresh or shifted);
 //   5. scheme.tick() with the plan's age as sub-step;
 //   6. guard: a non-finite set-point never reaches the bus (zero force, controlled stop request);
-//   7. RPDO1 (CST: target torque from the force; CSV: target velocity from the velocity
-//      reference and torque offset from the feedforward), then SYNC, then the master heartbeat
-//      when due.
+//   7. frames a full transmit queue (ENOBUFS) kept from the last tick, in order; then RPDO1
+//      (CST: target torque from the force; CSV: target velocity from the velocity reference and
+//      torque offset from the feedforward), SYNC and the master heartbeat when due.
+// Failures it reacts to itself (the fault table of the README):
+//  - the inclinometer silent (heartbeat or PDOs), frozen (InclinometerWatch) or out of range:
+//    latched; the open-loop fallback (rate-limited, ZV-shaped reference into the velocity loop)
+//    takes over bumplessly, and per `on_inclinometer_fault` the operator goes on driving on it
+//    (degraded) or a controlled stop runs on it;
+//  - no usable MPC plan (after the shifted plan ran out): the fallback takes over and a
+//    controlled stop runs on it;
+//  - the I/O module lost (heartbeat, stale PDOs): the buttons read released, so the cart stops
+//    as after a release; they count again only after both were seen released;
+//  - CAN error-passive / bus-off (BusWatch): controlled stop or fault, recovery with back-off.
+// Without a fallback (set_fallback not called) the first two request a controlled stop on the
+// main scheme instead.
 // tick() does not allocate, lock (besides what the CanBus does), log or throw; what happens
 // goes to the caller's EventSink. The scheme is reset by its owner before the loop starts (the
 // MPC side of it may be running on another thread, so the loop never resets it).
@@ -21,12 +33,17 @@
 #include <vector>
 
 #include "control/controller_scheme.hpp"
+#include "control/fallback_scheme.hpp"
 #include "control/state_estimator.hpp"
+#include "daemon/core/bus_watch.hpp"
 #include "daemon/core/core_events.hpp"
+#include "daemon/core/inclinometer_watch.hpp"
 #include "daemon/core/plan_selector.hpp"
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/supervisor.hpp"
+#include "daemon/rt/seqlock.hpp"
 #include "drivers/can/can_bus.hpp"
+#include "drivers/can/tx_retry_queue.hpp"
 #include "drivers/canopen/heartbeat.hpp"
 #include "drivers/canopen/sync.hpp"
 #include "drivers/devices/cia402_drive.hpp"
@@ -40,6 +57,13 @@ enum class StateSource : std::uint8_t {
   kKalman,    // the Kalman estimate of all four states (default)
   kMeasured,  // measured position, velocity and theta; only theta_dot (never measured) estimated
 };
+
+// What the loop does when the inclinometer fails (safety.on_inclinometer_fault).
+enum class InclinometerFaultReaction : std::uint8_t {
+  kZvOpenLoop,      // the operator finishes the motion on the open-loop fallback (degraded)
+  kControlledStop,  // a controlled stop on the open-loop fallback, then the drive disabled
+};
+const char* to_string(InclinometerFaultReaction reaction);
 
 struct HeartbeatWatchEntry {
   drivers::canopen::NodeId node = 0;
@@ -57,6 +81,10 @@ struct RtCycleConfig {
   double reference_speed_mps = 1.0;  // alpha of (6)
   StateSource state_source = StateSource::kKalman;
   PlanSelectorConfig plan;  // period_ticks = MPC period / PID period
+  InclinometerFaultReaction on_inclinometer_fault = InclinometerFaultReaction::kZvOpenLoop;
+  InclinometerWatchConfig inclinometer_watch;
+  BusWatchConfig bus_watch;
+  std::size_t tx_retry_capacity = 32;  // frames kept after ENOBUFS for the next tick
 };
 
 struct RtCycleCounters {
@@ -71,6 +99,28 @@ struct RtCycleCounters {
   std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0;
   std::uint64_t emcys = 0;
   std::uint64_t estimator_resets = 0;
+  std::uint64_t degraded_ticks = 0;
+  std::uint64_t both_buttons_ticks = 0;
+};
+
+// The loop's view of what is wrong, for `antiswayctl status` (any thread reads it through
+// RtCycle::health()). Texts are string literals.
+struct CycleHealth {
+  bool degraded = false;  // the open-loop fallback drives (no sway feedback)
+  const char* degraded_reason = "";
+  bool inclinometer_failed = false;  // latched until a fault reset finds it healthy
+  const char* inclinometer_reason = "";
+  bool buttons_lost = false;  // buttons read released (I/O module lost or not re-armed)
+  const char* buttons_reason = "";
+  drivers::BusState bus_state = drivers::BusState::kErrorActive;
+  unsigned bus_recovery_attempts = 0;
+  const char* bus_reason = "";
+  std::uint16_t last_emcy_code = 0;
+  std::uint8_t last_emcy_node = 0;
+  const char* last_emcy_text = "";
+  std::uint64_t tx_queued = 0, tx_retried = 0, tx_dropped = 0;
+  std::uint64_t fault_resets_accepted = 0, fault_resets_refused = 0;
+  const char* last_fault_reset = "";  // the answer to the last fault reset request
 };
 
 // What the last tick did.
@@ -102,6 +152,15 @@ class RtCycle {
 
   // Any thread, async-signal-safe: the next tick requests a controlled stop.
   void request_stop() noexcept { stop_requested_.store(true, std::memory_order_relaxed); }
+  // Any thread: the operator's fault reset; the next tick checks that the cause is gone and
+  // answers in health().last_fault_reset (fault_resets_accepted/refused count up).
+  void request_fault_reset() noexcept {
+    fault_reset_requested_.store(true, std::memory_order_relaxed);
+  }
+  // Before the loop runs: the open-loop fallback for a failed inclinometer or MPC. Its reset()
+  // is called here; engage() when it takes over.
+  void set_fallback(control::FallbackScheme* fallback);
+  CycleHealth health() const noexcept { return health_.read(); }
   // The RT thread reports a late wake-up (goes to the event sink).
   void note_overrun(std::int64_t now_ns, std::uint64_t missed_periods, std::int64_t late_ns);
 
@@ -124,6 +183,12 @@ class RtCycle {
   void check_heartbeats(std::int64_t now_ns);
   control::State estimate(std::int64_t now_ns);
   void send(const drivers::CanFrame& frame, std::int64_t now_ns);
+  void watch_bus(std::int64_t now_ns);
+  void handle_fault_reset(std::int64_t now_ns);
+  void inclinometer_failed(std::int64_t now_ns, const char* reason);
+  void lose_buttons(std::int64_t now_ns, const char* reason);
+  drivers::ButtonState read_buttons(std::uint64_t now_ns);
+  void publish_health();
 
   RtCycleConfig config_;
   drivers::CanBus& bus_;
@@ -142,8 +207,24 @@ class RtCycle {
   drivers::canopen::SyncProducer sync_;
   drivers::canopen::HeartbeatProducer master_heartbeat_;
   PlanSelector plan_selector_;
+  InclinometerWatch inclinometer_watch_;
+  BusWatch bus_watch_;
+  drivers::TxRetryQueue tx_;
+  control::FallbackScheme* fallback_ = nullptr;
+  rt::Seqlock<CycleHealth> health_;
+  CycleHealth h_{};  // the loop's copy, published each tick
 
   std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> fault_reset_requested_{false};
+  bool io_lost_ = false;
+  bool drive_heartbeat_lost_ = false;
+  bool drive_rebooted_ = false;
+  const char* fallback_pending_ = nullptr;  // engage the fallback on the next scheme tick
+  bool restart_scheme_ = false;             // after a fault reset
+  double last_velocity_reference_mps_ = 0.0;
+  bool buttons_armed_ = true;
+  bool both_pressed_ = false;
+  bool tx_full_reported_ = false;
   std::uint64_t tick_ = 0;
   bool estimate_started_ = false;
   bool theta_fresh_ = false;  // a slope arrived since the last tick

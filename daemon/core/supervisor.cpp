@@ -66,6 +66,7 @@ Supervisor::Supervisor(const SupervisorConfig& config, EventSink* events)
   require_positive(config.disable_timeout_s, "disable_timeout_s");
   require_positive(config.quick_stop_timeout_s, "quick_stop_timeout_s");
   require_positive(config.plan_expired_quick_stop_s, "plan_expired_quick_stop_s");
+  require_positive(config.fault_quick_stop_timeout_s, "fault_quick_stop_timeout_s");
 }
 
 void Supervisor::enter(SupervisorState next, std::int64_t now_ns, const char* reason) {
@@ -84,6 +85,7 @@ void Supervisor::enter(SupervisorState next, std::int64_t now_ns, const char* re
   stop_phase_ = next == SupervisorState::kStopping ? StopPhase::kControlled : StopPhase::kNone;
   phase_since_ns_ = now_ns;
   plan_missing_ = false;
+  if (next == SupervisorState::kFault) fault_since_ns_ = now_ns;
 }
 
 void Supervisor::enter_stop_phase(StopPhase phase, std::int64_t now_ns, const char* reason) {
@@ -156,6 +158,35 @@ void Supervisor::force_not_finite(std::int64_t now_ns) {
              nonfinite_ticks_ > config_.max_nonfinite_ticks_in_stop) {
     enter_stop_phase(StopPhase::kQuickStop, now_ns, "force stays non-finite: drive quick stop");
   }
+}
+
+bool Supervisor::operator_fault_reset(std::int64_t now_ns, const char*& refused_reason) {
+  if (state_ != SupervisorState::kFault && state_ != SupervisorState::kStopped) {
+    refused_reason = "no fault to reset: the supervisor is neither in fault nor stopped";
+    return false;
+  }
+  if (!commissioned_) {
+    refused_reason = "the nodes were never commissioned: restart antiswayd";
+    return false;
+  }
+  sequencer_.reset();
+  commissioned_ns_ = now_ns;  // the enable timeout starts again
+  resting_ = false;
+  enter(SupervisorState::kCommissioning, now_ns, "operator fault reset: enabling the drive again");
+  return true;
+}
+
+std::uint16_t Supervisor::fault_controlword(const SupervisorTick& in) const {
+  if (!in.have_drive_status) return cw::kDisableVoltage;
+  const cia402::State drive = cia402::decode_state(in.statusword);
+  const bool quick_stop_over =
+      in.now_ns - fault_since_ns_ > to_ns(config_.fault_quick_stop_timeout_s);
+  if (drive == cia402::State::kOperationEnabled && !quick_stop_over) return cw::kQuickStop;
+  if (drive == cia402::State::kQuickStopActive && !quick_stop_over &&
+      std::abs(in.cart_velocity_mps) >= config_.at_rest_velocity_mps) {
+    return cw::kQuickStop;
+  }
+  return cw::kDisableVoltage;
 }
 
 bool Supervisor::at_rest(const SupervisorTick& in) {
@@ -319,8 +350,10 @@ SupervisorCommand Supervisor::step(const SupervisorTick& in) {
       }
       break;
     case SupervisorState::kStopped:
-    case SupervisorState::kFault:
       c.controlword = cw::kDisableVoltage;
+      break;
+    case SupervisorState::kFault:
+      c.controlword = fault_controlword(in);
       break;
   }
   // On the tick that enters Ready the sequencer's last command is Enable operation already.

@@ -10,10 +10,16 @@
 //    at rest for a hold time, then the drive is disabled (-> stopped). If that takes longer than
 //    stop_timeout_s, or the force stays non-finite, or no MPC plan arrives for too long, the
 //    drive's own quick stop ramps the cart down instead.
-//  - fault: drive fault, the drive's heartbeat lost, an EMCY of the drive, commissioning failed or
-//    the drive did not enable. Voltage disabled. Terminal (restart the daemon).
-// Trouble in the other nodes (inclinometer, I/O module) requests a controlled stop, not a fault:
-// the drive still works, and stopping with the model is better than letting the payload swing.
+//  - fault: drive fault, the drive's heartbeat lost, an EMCY of the drive, commissioning failed,
+//    the drive did not enable, bus-off, too many loop overruns. A drive that still shows
+//    Operation enabled gets the CiA 402 quick stop (it ramps the cart down by its own quick-stop
+//    deceleration), then voltage is disabled; a coasting cart is the last resort, not the first.
+//    Latched: only the operator's fault reset (operator_fault_reset) leaves it, through the
+//    enable sequence again (which sends the CiA 402 fault-reset edge when the drive needs it).
+//    kStopped (a controlled stop that someone other than the operator asked for) is left the same
+//    way.
+// Trouble in the other nodes (inclinometer, I/O module) does not fault the drive: the loop
+// decides (degraded open-loop motion, buttons read released, or a controlled stop).
 // Every transition goes to the event sink with its reason (a string literal).
 
 #include <cstdint>
@@ -54,6 +60,7 @@ struct SupervisorConfig {
   double quick_stop_timeout_s = 5.0;          // quick stop -> disable voltage regardless
   unsigned max_nonfinite_ticks_in_stop = 10;  // consecutive, then quick stop
   double plan_expired_quick_stop_s = 0.5;     // plans missing this long while stopping
+  double fault_quick_stop_timeout_s = 5.0;    // fault with the drive enabled: quick stop this long
   drivers::cia402::EnableSequencer::Options enable;
 };
 
@@ -92,6 +99,10 @@ class Supervisor {
   void fault(std::int64_t now_ns, const char* reason);
   // The scheme's force was not finite this tick (it was replaced by zero before the bus).
   void force_not_finite(std::int64_t now_ns);
+  // The operator acknowledged (antiswayctl fault-reset): from kFault or kStopped back through the
+  // enable sequence to kReady. The caller checks first that the cause is gone (nodes alive, bus
+  // up). Returns false, with the reason, in any other state or before commissioning.
+  bool operator_fault_reset(std::int64_t now_ns, const char*& refused_reason);
 
   SupervisorCommand step(const SupervisorTick& in);
 
@@ -107,6 +118,7 @@ class Supervisor {
   void enter_stop_phase(StopPhase phase, std::int64_t now_ns, const char* reason);
   bool at_rest(const SupervisorTick& in);
   bool drive_failed(const SupervisorTick& in, bool enabled_expected);
+  std::uint16_t fault_controlword(const SupervisorTick& in) const;
   SupervisorCommand step_commissioning(const SupervisorTick& in);
   SupervisorCommand step_stopping(const SupervisorTick& in);
 
@@ -124,6 +136,7 @@ class Supervisor {
   bool nonfinite_this_tick_ = false;
   bool plan_missing_ = false;
   std::int64_t plan_missing_since_ns_ = 0;
+  std::int64_t fault_since_ns_ = 0;
   const char* last_reason_ = "";
   std::int64_t last_transition_ns_ = 0;
   unsigned transitions_ = 0;

@@ -88,6 +88,9 @@ struct BusCounters {
   std::uint64_t rx_frames = 0;
   std::uint64_t tx_queue_full = 0;
   std::uint64_t error_frames = 0;
+  std::uint64_t tx_retried = 0;         // frames sent a tick late after ENOBUFS, in order
+  std::uint64_t tx_dropped = 0;         // frames dropped: the retry queue was full
+  std::uint64_t recovery_attempts = 0;  // bus-off / down: recovery attempts so far
 };
 
 struct NodeStatus {
@@ -113,7 +116,9 @@ struct DaemonStatus {
   NodeStatus drive;
   NodeStatus inclinometer;
   NodeStatus io;
-  ShortText scheme;  // "mpc-pid", "mpc", "zv-pid", "pid"
+  LongText degraded;          // why the open-loop fallback drives; empty: not degraded
+  LongText last_fault_reset;  // the answer to the last `antiswayctl fault-reset`
+  ShortText scheme;           // "mpc-pid", "mpc", "zv-pid", "pid"
   double uptime_s = 0.0;
 
   // Appends a fault; returns false (and keeps the first kMaxFaults) when the list is full.

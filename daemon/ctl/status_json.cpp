@@ -1,6 +1,7 @@
 // JSON form of DaemonStatus (protocol version 1):
 // {"version":1,"scheme":"mpc-pid","uptime_s":12.345,
-//  "supervisor":{"state":"operating","reason":"..."},
+//  "supervisor":{"state":"operating","reason":"..."},"degraded":"..." ("": not degraded),
+//  "last_fault_reset":"...",
 //  "faults":[{"code":33072,"text":"..."}],
 //  "loop":{"ticks":N,"overruns":N,
 //          "wakeup_latency_ns":{"p50":N,"p99":N,"p99_9":N,"max":N},"tick_compute_ns":{...}},
@@ -8,7 +9,8 @@
 //            "process_minor_faults":N,"process_major_faults":N,"rss_bytes":N,"locked_bytes":N},
 //  "mpc":{"solver":"active-set","last_solve_ns":N,"last_status":"optimal","solves":N,"fallbacks":N},
 //  "bus":{"interface":"can0","state":"error-active","tx_frames":N,"rx_frames":N,
-//         "tx_queue_full":N,"error_frames":N},
+//         "tx_queue_full":N,"error_frames":N,"tx_retried":N,"tx_dropped":N,
+//         "recovery_attempts":N},
 //  "nodes":{"drive":{"present":true,"node_id":1,"nmt":"operational","heartbeat_age_ns":N,
 //                    "cia402":"operation-enabled"},"inclinometer":{...},"io":{...}}}
 #include <cinttypes>
@@ -154,6 +156,8 @@ std::string to_json(const DaemonStatus& s) {
       sup.text("state", s.supervisor_state.view());
       sup.text("reason", s.supervisor_reason.view());
     }
+    root.text("degraded", s.degraded.view());
+    root.text("last_fault_reset", s.last_fault_reset.view());
     {
       std::string& faults = root.key("faults");
       faults += '[';
@@ -199,6 +203,9 @@ std::string to_json(const DaemonStatus& s) {
       bus.u64("rx_frames", s.bus.rx_frames);
       bus.u64("tx_queue_full", s.bus.tx_queue_full);
       bus.u64("error_frames", s.bus.error_frames);
+      bus.u64("tx_retried", s.bus.tx_retried);
+      bus.u64("tx_dropped", s.bus.tx_dropped);
+      bus.u64("recovery_attempts", s.bus.recovery_attempts);
     }
     {
       ObjectWriter nodes(root.key("nodes"));
@@ -226,6 +233,8 @@ DaemonStatus parse_status_json(std::string_view json) {
   const JsonValue& sup = root.at("supervisor", "");
   read_text(s.supervisor_state, sup, "state", "supervisor");
   read_text(s.supervisor_reason, sup, "reason", "supervisor");
+  s.degraded.assign(root.at("degraded", "").as_string("degraded"));
+  s.last_fault_reset.assign(root.at("last_fault_reset", "").as_string("last_fault_reset"));
 
   for (const JsonValue& f : root.at("faults", "").as_array("faults")) {
     const std::uint64_t code = read_u64(f, "code", "faults[]");
@@ -264,6 +273,9 @@ DaemonStatus parse_status_json(std::string_view json) {
   s.bus.rx_frames = read_u64(bus, "rx_frames", "bus");
   s.bus.tx_queue_full = read_u64(bus, "tx_queue_full", "bus");
   s.bus.error_frames = read_u64(bus, "error_frames", "bus");
+  s.bus.tx_retried = read_u64(bus, "tx_retried", "bus");
+  s.bus.tx_dropped = read_u64(bus, "tx_dropped", "bus");
+  s.bus.recovery_attempts = read_u64(bus, "recovery_attempts", "bus");
 
   const JsonValue& nodes = root.at("nodes", "");
   s.drive = read_node(nodes.at("drive", "nodes"), "nodes.drive");

@@ -81,6 +81,13 @@ std::string to_text(const DaemonStatus& s) {
   if (!s.supervisor_reason.empty()) out += " (" + std::string(s.supervisor_reason.view()) + ")";
   out += "\n";
   out += "scheme:   " + or_dash(s.scheme.view()) + ", up " + format_uptime(s.uptime_s) + "\n";
+  if (!s.degraded.empty()) {
+    out += "DEGRADED: " + std::string(s.degraded.view()) +
+           " (open-loop ZV-shaped reference, no sway feedback)\n";
+  }
+  if (!s.last_fault_reset.empty()) {
+    out += "fault reset: " + std::string(s.last_fault_reset.view()) + "\n";
+  }
 
   const std::size_t faults =
       s.fault_count < DaemonStatus::kMaxFaults ? s.fault_count : DaemonStatus::kMaxFaults;
@@ -108,8 +115,13 @@ std::string to_text(const DaemonStatus& s) {
 
   out += "bus:      " + or_dash(s.bus.interface.view()) + " " + or_dash(s.bus.state.view()) +
          ", tx " + std::to_string(s.bus.tx_frames) + ", rx " + std::to_string(s.bus.rx_frames) +
-         ", tx queue full " + std::to_string(s.bus.tx_queue_full) + ", error frames " +
-         std::to_string(s.bus.error_frames) + "\n";
+         ", tx queue full " + std::to_string(s.bus.tx_queue_full) + " (retried " +
+         std::to_string(s.bus.tx_retried) + ", dropped " + std::to_string(s.bus.tx_dropped) +
+         "), error frames " + std::to_string(s.bus.error_frames) +
+         (s.bus.recovery_attempts > 0
+              ? ", recovery attempts " + std::to_string(s.bus.recovery_attempts)
+              : std::string()) +
+         "\n";
 
   out += "nodes:\n";
   out += node_line("drive         ", s.drive);

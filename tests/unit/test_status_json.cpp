@@ -37,6 +37,11 @@ DaemonStatus sample_status() {
   s.bus.rx_frames = 3000;
   s.bus.tx_queue_full = 4;
   s.bus.error_frames = 5;
+  s.bus.tx_retried = 3;
+  s.bus.tx_dropped = 1;
+  s.bus.recovery_attempts = 2;
+  s.degraded.assign("inclinometer frozen");
+  s.last_fault_reset.assign("the drive's heartbeat is still missing");
   s.drive = {true, 1, {}, 12000000, {}};
   s.drive.nmt_state.assign("operational");
   s.drive.cia402_state.assign("operation-enabled");
@@ -53,6 +58,8 @@ TEST(StatusJson, ExactTextForAHandBuiltStatus) {
   const std::string expected =
       R"({"version":1,"scheme":"mpc-pid","uptime_s":3723.500,)"
       R"("supervisor":{"state":"fault","reason":"drive heartbeat lost"},)"
+      R"("degraded":"inclinometer frozen",)"
+      R"("last_fault_reset":"the drive's heartbeat is still missing",)"
       R"("faults":[{"code":33072,"text":"heartbeat lost: drive"},)"
       R"({"code":7,"text":"inclinometer \"stale\""}],)"
       R"("loop":{"ticks":123456789012,"overruns":3,)"
@@ -63,7 +70,8 @@ TEST(StatusJson, ExactTextForAHandBuiltStatus) {
       R"("mpc":{"solver":"active-set","last_solve_ns":1234567,"last_status":"optimal",)"
       R"("solves":500,"fallbacks":2},)"
       R"("bus":{"interface":"can0","state":"error-active","tx_frames":1000,"rx_frames":3000,)"
-      R"("tx_queue_full":4,"error_frames":5},)"
+      R"("tx_queue_full":4,"error_frames":5,"tx_retried":3,"tx_dropped":1,)"
+      R"("recovery_attempts":2},)"
       R"("nodes":{"drive":{"present":true,"node_id":1,"nmt":"operational",)"
       R"("heartbeat_age_ns":12000000,"cia402":"operation-enabled"},)"
       R"("inclinometer":{"present":true,"node_id":2,"nmt":"pre-operational",)"
@@ -107,6 +115,11 @@ TEST(StatusJson, RoundTripKeepsEveryField) {
   EXPECT_EQ(out.mpc.fallbacks, 2u);
   EXPECT_EQ(out.bus.tx_queue_full, 4u);
   EXPECT_EQ(out.bus.error_frames, 5u);
+  EXPECT_EQ(out.bus.tx_retried, 3u);
+  EXPECT_EQ(out.bus.tx_dropped, 1u);
+  EXPECT_EQ(out.bus.recovery_attempts, 2u);
+  EXPECT_EQ(out.degraded.view(), "inclinometer frozen");
+  EXPECT_EQ(out.last_fault_reset.view(), "the drive's heartbeat is still missing");
   EXPECT_EQ(out.drive.cia402_state.view(), "operation-enabled");
   EXPECT_EQ(out.drive.heartbeat_age_ns, 12000000);
   EXPECT_EQ(out.inclinometer.node_id, 2);
@@ -195,7 +208,17 @@ TEST(StatusText, ShowsStateFaultsPercentilesAndNodes) {
             std::string::npos)
       << text;
   EXPECT_NE(text.find("last solve 1.23 ms (optimal)"), std::string::npos) << text;
-  EXPECT_NE(text.find("tx queue full 4, error frames 5"), std::string::npos) << text;
+  EXPECT_NE(
+      text.find("tx queue full 4 (retried 3, dropped 1), error frames 5, recovery attempts 2"),
+      std::string::npos)
+      << text;
+  EXPECT_NE(text.find("DEGRADED: inclinometer frozen (open-loop ZV-shaped reference, no sway "
+                      "feedback)\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("fault reset: the drive's heartbeat is still missing\n"), std::string::npos)
+      << text;
+  EXPECT_EQ(to_text(DaemonStatus{}).find("DEGRADED"), std::string::npos);
   EXPECT_NE(text.find("node 1, NMT operational, heartbeat 12.00 ms ago, CiA 402 operation-enabled"),
             std::string::npos)
       << text;

@@ -5,6 +5,7 @@
 
 #include "control/state_estimator.hpp"
 #include "daemon/config/can_plans.hpp"
+#include "daemon/core/daemon_assembly.hpp"
 #include "daemon/core/inline_mpc.hpp"
 #include "daemon/core/mpc_stage.hpp"
 #include "daemon/rt/spsc_queue.hpp"
@@ -17,32 +18,11 @@ namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
-const drivers::CommissioningReport* report_for(const std::vector<drivers::CommissioningReport>& r,
-                                               drivers::canopen::NodeId node) {
-  for (const auto& report : r) {
-    if (report.node == node) return &report;
-  }
-  return nullptr;
-}
-
 core::RtCycleConfig rt_config(const LockstepOptions& o,
                               const std::vector<drivers::CommissioningReport>& reports) {
-  core::RtCycleConfig c;
-  c.drive = config::drive_config(o.can, report_for(reports, o.can.drive.node.node_id));
-  c.inclinometer =
-      config::inclinometer_config(o.can, report_for(reports, o.can.inclinometer.node.node_id));
-  c.inputs = config::cia401_inputs_config(o.can);
-  c.master_node = o.can.master_node_id;
-  c.master_heartbeat_period_ns = std::uint64_t{o.can.master_heartbeat_ms} * 1'000'000u;
-  for (const config::HeartbeatWatch& w : config::heartbeat_watches(o.can)) {
-    c.heartbeat_watches.push_back({w.node, w.timeout_ns});
-  }
-  c.reference_speed_mps = o.controller.reference_speed_mps;
-  c.state_source = o.state_source;
-  const control::SchemeConfig& s = o.controller.scheme;
-  c.plan.period_ticks = static_cast<int>(std::lround(s.mpc.period_s / s.pid.period_s));
-  c.plan.model = s.mpc.model;
-  c.plan.substep_period_s = s.pid.period_s;
+  core::RtCycleConfig c = core::make_rt_cycle_config(o.can, o.controller, reports, o.state_source,
+                                                     o.safety.max_plan_age_periods);
+  core::apply_safety(o.safety, c);
   return c;
 }
 
@@ -127,6 +107,14 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   const core::RtCycleConfig cycle_config = rt_config(o, result.reports);
   core::InlineMpc mpc(stage, cycle_config.plan.period_ticks);
   core::RtCycle cycle(cycle_config, *daemon_ep, *scheme, estimator, supervisor, mpc, mpc, events);
+  std::unique_ptr<control::FallbackScheme> fallback;
+  if (o.fallback) {
+    config::ControllerConfig fallback_controller = o.controller;
+    fallback_controller.scheme = scheme_config;
+    fallback = core::make_fallback(fallback_controller, o.safety);
+    cycle.set_fallback(fallback.get());
+  }
+  LockstepHooks hooks{cycle, supervisor, bus, *daemon_ep, sim};
 
   const long steps = std::lround(o.duration_s / o.sim.period_s);
   result.trace.reserve(static_cast<std::size_t>(steps));
@@ -140,6 +128,7 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
       cycle.request_stop();
       stop_sent = true;
     }
+    if (o.before_tick) o.before_tick(t, hooks);
     const std::uint64_t syncs_before = sim.counters().syncs;
     cycle.tick(now_ns);
     sim.poll(static_cast<std::uint64_t>(now_ns));  // RPDO1 committed, physics step, TPDOs
@@ -165,6 +154,7 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   result.final_state = supervisor.state();
   result.final_statusword = cycle.drive().feedback().statusword;
   result.counters = cycle.counters();
+  result.health = cycle.health();
   result.mpc_solves = stage.solves();
   result.mpc_failures = stage.failures();
   return result;

@@ -26,10 +26,12 @@
 #include "control/controller_scheme.hpp"
 #include "daemon/config/can_config.hpp"
 #include "daemon/config/controller_config.hpp"
+#include "daemon/config/daemon_config.hpp"
 #include "daemon/core/core_events.hpp"
 #include "daemon/core/rt_cycle.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "drivers/can/can_frame.hpp"
+#include "drivers/can/inproc_bus.hpp"
 #include "drivers/devices/commissioning.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
 #include "tools/scenario/metrics.hpp"
@@ -37,12 +39,27 @@
 
 namespace antisway::crane_sim {
 
+class CraneSim;
+
+// What a test may reach into each tick (fault injection on the daemon's side of the bus, the
+// operator's fault reset).
+struct LockstepHooks {
+  core::RtCycle& cycle;
+  core::Supervisor& supervisor;
+  drivers::InprocBus& bus;
+  drivers::InprocBus::Endpoint& daemon_endpoint;
+  CraneSim& sim;
+};
+
 struct LockstepOptions {
   SimScenario sim = paper_sim_scenario();
   config::ControllerConfig controller = config::paper_controller_config();
   control::SchemeKind scheme = control::SchemeKind::kMpcPid;
   config::CanConfig can;  // defaults match crane-sim's devices
   core::SupervisorConfig supervisor;
+  // The loop's part of the `safety` section (inclinometer reaction, watch, bus recovery).
+  config::SafetyConfig safety;
+  bool fallback = true;  // the open-loop fallback for a failed inclinometer or MPC, as antiswayd
   core::StateSource state_source = core::StateSource::kKalman;
   double duration_s = 15.0;         // crane-sim time to run for
   std::optional<double> stop_at_s;  // request a controlled stop (as SIGTERM does) at this time
@@ -50,6 +67,8 @@ struct LockstepOptions {
   std::function<std::unique_ptr<control::ControllerScheme>(
       std::unique_ptr<control::ControllerScheme>)>
       wrap_scheme;
+  // Called before each tick with crane-sim's time.
+  std::function<void(double sim_time_s, LockstepHooks& hooks)> before_tick;
   // Every frame on the bus, with its sender ("daemon" or "crane-sim") and crane-sim's time.
   std::function<void(const drivers::CanFrame&, const std::string& sender, double sim_time_s)>
       on_frame;
@@ -64,6 +83,7 @@ struct LockstepResult {
   core::SupervisorState final_state = core::SupervisorState::kStartUp;
   std::uint16_t final_statusword = 0;  // the drive's statusword as the daemon last saw it
   core::RtCycleCounters counters;
+  core::CycleHealth health;
   std::uint64_t mpc_solves = 0, mpc_failures = 0;
 };
 
