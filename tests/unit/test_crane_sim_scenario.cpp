@@ -97,6 +97,42 @@ TEST(CraneSimScenario, UnknownKeysAndWrongTypesNameFileLineAndKey) {
       << issues;
 }
 
+TEST(CraneSimScenario, DisconnectedAndOutOfRangeFaults) {
+  const std::string path = write_temp("crane_sim_faults2.yaml",
+                                      "faults:\n"
+                                      "  - {at_s: 4.0, node: drive, kind: disconnected}\n"
+                                      "  - {at_s: 1.0, until_s: 2.0, node: inclinometer, "
+                                      "kind: out_of_range}\n"
+                                      "  - {at_s: 3.0, node: inclinometer, kind: out_of_range, "
+                                      "slope_deg: -45.5}\n");
+  const SimScenario s = load_sim_scenario(path);
+  ASSERT_EQ(s.faults.size(), 3u);
+  EXPECT_EQ(s.faults[0].device, SimDevice::kDrive);
+  EXPECT_EQ(s.faults[0].kind, FaultKind::kDisconnected);
+  EXPECT_TRUE(std::isinf(s.faults[0].until_s));
+  EXPECT_EQ(s.faults[1].kind, FaultKind::kOutOfRange);
+  EXPECT_EQ(s.faults[1].until_s, 2.0);
+  EXPECT_EQ(s.faults[1].slope_deg, 90.0);  // the documented default
+  EXPECT_EQ(s.faults[2].slope_deg, -45.5);
+  EXPECT_STREQ(to_string(FaultKind::kDisconnected), "disconnected");
+  EXPECT_STREQ(to_string(FaultKind::kOutOfRange), "out_of_range");
+}
+
+TEST(CraneSimScenario, OutOfRangeOnlyForTheInclinometerAndSlopeOnlyForIt) {
+  const std::string path = write_temp("crane_sim_bad_faults.yaml",
+                                      "faults:\n"
+                                      "  - {at_s: 1.0, node: drive, kind: out_of_range}\n"
+                                      "  - {at_s: 1.0, node: io, kind: disconnected, "
+                                      "slope_deg: 3}\n"
+                                      "  - {at_s: 1.0, node: io, kind: unplugged}\n");
+  const std::string issues = issues_of(path);
+  EXPECT_NE(issues.find("faults[0].node: only the inclinometer can read out of range"),
+            std::string::npos)
+      << issues;
+  EXPECT_NE(issues.find("faults[1].slope_deg: unknown key"), std::string::npos) << issues;
+  EXPECT_NE(issues.find("faults[2].kind"), std::string::npos) << issues;
+}
+
 TEST(CraneSimScenario, MissingFileIsAnError) {
   EXPECT_NE(issues_of("/nonexistent/crane.yaml").find("cannot open the file"), std::string::npos);
 }

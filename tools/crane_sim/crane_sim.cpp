@@ -32,6 +32,33 @@ sim::SensorParams chain_params(sim::SensorParams p) {
 
 }  // namespace
 
+const char* to_string(StepTrigger trigger) {
+  switch (trigger) {
+    case StepTrigger::kSync:
+      return "sync";
+    case StepTrigger::kWallClock:
+      return "wall-clock";
+    case StepTrigger::kFreeRun:
+      return "free-run";
+  }
+  return "?";
+}
+
+bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& rows) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) return false;
+  std::fputs(
+      "time_s,cart_pos_m,cart_vel_mps,theta_rad,theta_dot_rad_s,drive_force_n,drive_state,"
+      "trigger,buttons\n",
+      f);
+  for (const PlantTraceRow& r : rows) {
+    std::fprintf(f, "%.6f,%.9g,%.9g,%.9g,%.9g,%.6g,%s,%s,%u\n", r.time_s, r.cart_pos_m,
+                 r.cart_vel_mps, r.theta_rad, r.theta_dot_rad_s, r.drive_force_n,
+                 to_string(r.drive_state), to_string(r.trigger), unsigned{r.buttons});
+  }
+  return std::fclose(f) == 0;
+}
+
 CraneSim::CraneSim(CanBus& bus, const SimScenario& scenario, Stepping stepping)
     : bus_(bus),
       scenario_(scenario),
@@ -105,6 +132,12 @@ void CraneSim::apply_faults() {
       case FaultKind::kFrozenSensor:
         inclinometer_.set_frozen(active);
         break;
+      case FaultKind::kDisconnected:
+        target.set_disconnected(active);
+        break;
+      case FaultKind::kOutOfRange:
+        inclinometer_.set_out_of_range(active, f.slope_deg);
+        break;
       case FaultKind::kEmcy:
         if (f.device == SimDevice::kDrive) {
           drive_.raise_fault(f.emcy_code, f.error_register);
@@ -116,7 +149,12 @@ void CraneSim::apply_faults() {
   }
 }
 
-void CraneSim::step() {
+void CraneSim::record_trace(std::size_t reserve_rows) {
+  tracing_ = true;
+  trace_.reserve(reserve_rows);
+}
+
+void CraneSim::step(StepTrigger trigger) {
   const double dt = period_s();
   apply_faults();
   const double force_n = drive_.compute_force_n(readings_, dt);
@@ -127,16 +165,27 @@ void CraneSim::step() {
   drive_.update_feedback(readings_);
   inclinometer_.update(readings_.theta_rad);
   io_.set_inputs(button_bits());  // sampled at the same instant as the sensors
+  if (tracing_) {
+    const sim::PlantState& x = plant_.state();
+    trace_.push_back({time_s_, x.cart_pos_m, x.cart_vel_mps, x.theta_rad, x.theta_dot_rad_s,
+                      force_n, drive_.state(), trigger, button_bits()});
+  }
 }
 
 void CraneSim::handle_frame(const CanFrame& frame, std::uint64_t now_ns) {
   ++counters_.frames_received;
   if (!frame.extended && !frame.rtr && frame.id == drivers::canopen::kSyncCobId) {
     ++counters_.syncs;
+    last_sync_ns_ = now_ns;
+    if (free_running_) {
+      free_running_ = false;
+      spdlog::info("SYNC again after {} free-running step(s): lockstep", free_run_steps_done_);
+    }
+    free_run_steps_done_ = 0;
     drive_.on_sync();
     inclinometer_.on_sync();
     io_.on_sync();
-    if (stepping_ == Stepping::kLockstep) step();
+    if (stepping_ == Stepping::kLockstep) step(StepTrigger::kSync);
     drive_.transmit_sync_pdos();
     inclinometer_.transmit_sync_pdos();
     io_.transmit_sync_pdos();
@@ -170,9 +219,33 @@ void CraneSim::handle_frame(const CanFrame& frame, std::uint64_t now_ns) {
   io_.on_frame(frame, now_ns);
 }
 
+void CraneSim::free_run(std::uint64_t now_ns) {
+  if (stepping_ != Stepping::kLockstep || free_run_after_ns_ == 0 || counters_.syncs == 0) return;
+  if (now_ns < last_sync_ns_ + free_run_after_ns_) return;
+  const auto period_ns = static_cast<std::uint64_t>(period_s() * 1e9);
+  if (period_ns == 0) return;
+  if (!free_running_) {
+    free_running_ = true;
+    ++counters_.free_run_episodes;
+    spdlog::warn("t={:.3f} s: no SYNC for {} ms: the physics runs on the wall clock", time_s_,
+                 (now_ns - last_sync_ns_) / 1'000'000u);
+  }
+  // The periods since the last SYNC, caught up at once; a stall of this process beyond a few
+  // seconds is skipped rather than raced through.
+  constexpr std::uint64_t kMaxCatchUpSteps = 5000;
+  const std::uint64_t due = (now_ns - last_sync_ns_) / period_ns;
+  if (due > free_run_steps_done_ + kMaxCatchUpSteps) free_run_steps_done_ = due - kMaxCatchUpSteps;
+  while (free_run_steps_done_ < due) {
+    step(StepTrigger::kFreeRun);
+    ++free_run_steps_done_;
+    ++counters_.free_run_steps;
+  }
+}
+
 void CraneSim::poll(std::uint64_t now_ns) {
   CanFrame frame;
   while (bus_.receive(frame)) handle_frame(frame, now_ns);
+  free_run(now_ns);  // before the timers: the plant moved while the consumer timer ran
   drive_.poll(now_ns);
   inclinometer_.poll(now_ns);
   io_.poll(now_ns);

@@ -13,6 +13,16 @@
 //    trigger synchronous TPDOs.
 // Communication timers (heartbeats, consumer timeouts, event timers) run on the time passed to
 // poll(), in both modes.
+//  - Free run after SYNC loss (lockstep, optional, set_free_run_after_ns): once SYNCs have
+//    started and none came for that long, the physics steps on poll()'s clock from the last
+//    SYNC on (catching up the gap at once), until the next SYNC. A crane does not stop when its
+//    master dies: with it the drive's own reaction to the lost master heartbeat (0x1016) moves
+//    the cart, which a lockstep plant without SYNCs would hide. The gap should be well above
+//    the master's worst SYNC jitter, or late SYNCs let the plant run ahead of the master.
+//
+// Trace (optional, record_trace): the true plant after each physics step, with the drive's
+// force and CiA 402 state and what triggered the step, kept in memory (written by the caller,
+// write_trace_csv, so that a signal handler need not do I/O).
 //
 // External buttons (choice): frames on io.external_buttons_cob_id (default 0x203, the I/O
 // module's RPDO1 COB-ID in the predefined connection set, unused by this I/O module) set the
@@ -26,6 +36,7 @@
 // COB-ID from another sender are counted (foreign_tpdo_frames) and logged once.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "drivers/can/can_bus.hpp"
@@ -40,12 +51,36 @@ namespace antisway::crane_sim {
 
 enum class Stepping { kLockstep, kWallClock };
 
+// What advanced the physics by one period.
+enum class StepTrigger : std::uint8_t { kSync, kWallClock, kFreeRun };
+const char* to_string(StepTrigger trigger);
+
+struct PlantTraceRow {
+  double time_s = 0.0;  // simulated time after the step
+  double cart_pos_m = 0.0;
+  double cart_vel_mps = 0.0;
+  double theta_rad = 0.0;
+  double theta_dot_rad_s = 0.0;
+  double drive_force_n = 0.0;  // the drive's force during the step
+  Cia402State drive_state = Cia402State::kNotReadyToSwitchOn;
+  StepTrigger trigger = StepTrigger::kSync;
+  std::uint8_t buttons = 0;  // the I/O module's input bits sampled after the step
+};
+
+// CSV with a header: time_s,cart_pos_m,cart_vel_mps,theta_rad,theta_dot_rad_s,drive_force_n,
+// drive_state,trigger,buttons (state as to_string(Cia402State), e.g. "operation enabled"; trigger
+// sync, wall-clock or free-run; buttons the input bits in decimal). Returns false if the file
+// cannot be written.
+bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& rows);
+
 struct CraneSimCounters {
   std::uint64_t frames_received = 0;
   std::uint64_t syncs = 0;
   std::uint64_t steps = 0;
   std::uint64_t external_button_frames = 0;
   std::uint64_t foreign_tpdo_frames = 0;
+  std::uint64_t free_run_steps = 0;
+  std::uint64_t free_run_episodes = 0;
 };
 
 class CraneSim {
@@ -60,7 +95,14 @@ class CraneSim {
   // One frame (poll() calls this for each frame received).
   void handle_frame(const CanFrame& frame, std::uint64_t now_ns);
   // One physics period.
-  void step();
+  void step(StepTrigger trigger = StepTrigger::kWallClock);
+
+  // Lockstep only; 0 (the default) turns it off. See the file comment.
+  void set_free_run_after_ns(std::uint64_t gap_ns) { free_run_after_ns_ = gap_ns; }
+  bool free_running() const { return free_running_; }
+  // Starts recording a trace row per step (`reserve_rows` reserved at once).
+  void record_trace(std::size_t reserve_rows);
+  const std::vector<PlantTraceRow>& trace() const { return trace_; }
 
   double time_s() const { return time_s_; }
   double period_s() const;
@@ -78,6 +120,7 @@ class CraneSim {
 
  private:
   void apply_faults();
+  void free_run(std::uint64_t now_ns);
   std::uint8_t button_bits() const;
 
   CanBus& bus_;
@@ -95,6 +138,12 @@ class CraneSim {
   bool foreign_logged_ = false;
   const OdEntry* cycle_period_ = nullptr;
   CraneSimCounters counters_;
+  std::uint64_t free_run_after_ns_ = 0;
+  std::uint64_t last_sync_ns_ = 0;
+  bool free_running_ = false;
+  std::uint64_t free_run_steps_done_ = 0;  // since the last SYNC
+  bool tracing_ = false;
+  std::vector<PlantTraceRow> trace_;
 };
 
 }  // namespace antisway::crane_sim

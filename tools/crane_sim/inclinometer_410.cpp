@@ -29,7 +29,8 @@ Inclinometer410::Inclinometer410(CanBus& bus, const InclinometerSettings& settin
 
 void Inclinometer410::update(double theta_measured_rad) {
   if (frozen_) return;
-  const double deg = theta_measured_rad * 180.0 / std::numbers::pi;
+  const double deg =
+      out_of_range_ ? out_of_range_slope_deg_ : theta_measured_rad * 180.0 / std::numbers::pi;
   const double counts = std::round(deg / resolution_deg());
   slope_->value = static_cast<std::int64_t>(std::clamp(counts, -32768.0, 32767.0));
 }

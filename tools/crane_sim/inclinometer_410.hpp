@@ -8,7 +8,8 @@
 //
 // The reading comes from the sensor chain (noise, delay) and is quantised here to the current
 // resolution (quantisation commutes with the pure delay, so the order does not matter). A
-// frozen sensor (fault injection) keeps reporting its last value.
+// frozen sensor (fault injection) keeps reporting its last value; one out of range (fault
+// injection) reports a fixed slope beyond its range; frozen wins when both are set.
 
 #include <cstdint>
 
@@ -31,6 +32,13 @@ class Inclinometer410 final : public SimNode {
   void update(double theta_measured_rad);
   void set_frozen(bool frozen) { frozen_ = frozen; }
   bool frozen() const { return frozen_; }
+  // Fault injection: the slope reads `slope_deg` (quantised, saturated at the int16 limits)
+  // whatever the rope does, as a sensor past the end of its measuring range reports.
+  void set_out_of_range(bool active, double slope_deg = 90.0) {
+    out_of_range_ = active;
+    out_of_range_slope_deg_ = slope_deg;
+  }
+  bool out_of_range() const { return out_of_range_; }
   std::int16_t slope() const { return static_cast<std::int16_t>(slope_->value); }
   double resolution_deg() const { return static_cast<double>(resolution_->value) * 1e-3; }
 
@@ -38,6 +46,8 @@ class Inclinometer410 final : public SimNode {
   OdEntry* resolution_ = nullptr;
   OdEntry* slope_ = nullptr;
   bool frozen_ = false;
+  bool out_of_range_ = false;
+  double out_of_range_slope_deg_ = 90.0;
 };
 
 }  // namespace antisway::crane_sim

@@ -2,7 +2,7 @@
 // around the nonlinear crane) on a SocketCAN interface. Logs go to stderr.
 //
 //   crane-sim --interface vcan0 --scenario config/sim/paper.yaml [--lockstep|--wall-clock]
-//             [--duration S]
+//             [--duration S] [--trace FILE] [--free-run-after-ms MS]
 
 #include <poll.h>
 #include <signal.h>
@@ -37,13 +37,21 @@ constexpr const char* kUsage =
     "  --scenario FILE    scenario YAML (see config/sim/paper.yaml)\n"
     "  --lockstep         one physics period per SYNC received (default)\n"
     "  --wall-clock       physics on a 1 kHz timer, independent of SYNC\n"
-    "  --duration S       stop after S seconds of simulated time (default: until SIGINT/SIGTERM)\n";
+    "  --duration S       stop after S seconds of simulated time (default: until SIGINT/SIGTERM)\n"
+    "  --trace FILE       CSV of the true plant per physics step (time_s, cart_pos_m,\n"
+    "                     cart_vel_mps, theta_rad, theta_dot_rad_s, drive_force_n, drive_state,\n"
+    "                     trigger, buttons), kept in memory, written at exit (also on "
+    "SIGINT/SIGTERM)\n"
+    "  --free-run-after-ms MS  lockstep: once SYNCs stop for MS ms, step the physics on the\n"
+    "                     wall clock until they come back (the master died; default: off)\n";
 
 struct Options {
   std::string interface_name;
   std::string scenario_path;
   Stepping stepping = Stepping::kLockstep;
   std::optional<double> duration_s;
+  std::string trace_path;
+  int free_run_after_ms = 0;
 };
 
 // Returns an error message, or empty on success.
@@ -83,12 +91,29 @@ std::string parse(int argc, char** argv, Options& o) {
         return std::string("--duration: '") + v + "' is not a positive number of seconds";
       }
       o.duration_s = d;
+    } else if (a == "--trace") {
+      const char* v = value("--trace");
+      if (!v) return "--trace needs a file";
+      o.trace_path = v;
+    } else if (a == "--free-run-after-ms") {
+      const char* v = value("--free-run-after-ms");
+      if (!v) return "--free-run-after-ms needs a number of milliseconds";
+      char* end = nullptr;
+      errno = 0;
+      const long ms = std::strtol(v, &end, 10);
+      if (end == v || *end != '\0' || errno != 0 || ms <= 0 || ms > 600'000) {
+        return std::string("--free-run-after-ms: '") + v + "' is not 1..600000 milliseconds";
+      }
+      o.free_run_after_ms = static_cast<int>(ms);
     } else {
       return "unknown argument '" + a + "'";
     }
   }
   if (o.interface_name.empty()) return "--interface is required";
   if (o.scenario_path.empty()) return "--scenario is required";
+  if (o.free_run_after_ms > 0 && o.stepping != Stepping::kLockstep) {
+    return "--free-run-after-ms applies to --lockstep only";
+  }
   return {};
 }
 
@@ -130,6 +155,21 @@ int main(int argc, char** argv) {
   try {
     antisway::drivers::SocketCanBus bus(opt.interface_name);
     antisway::crane_sim::CraneSim sim(bus, scenario, opt.stepping);
+    if (!opt.trace_path.empty()) sim.record_trace(200'000);
+    sim.set_free_run_after_ns(static_cast<std::uint64_t>(opt.free_run_after_ms) * 1'000'000u);
+    // The trace is written however the loop ends (signal, duration, poll error).
+    struct TraceWriter {
+      const antisway::crane_sim::CraneSim& sim;
+      const std::string& path;
+      ~TraceWriter() {
+        if (path.empty()) return;
+        if (antisway::crane_sim::write_trace_csv(path, sim.trace())) {
+          spdlog::info("trace: {} rows to {}", sim.trace().size(), path);
+        } else {
+          spdlog::error("trace: cannot write {}", path);
+        }
+      }
+    } trace_writer{sim, opt.trace_path};
     spdlog::info(
         "on {}: drive node {}, inclinometer node {}, I/O node {}, {} stepping, period {} s",
         opt.interface_name, scenario.drive.node, scenario.inclinometer.node, scenario.io.node,
@@ -161,8 +201,11 @@ int main(int argc, char** argv) {
       }
     }
     const auto& c = sim.counters();
-    spdlog::info("stopped at t={:.3f} s: {} steps, {} SYNCs, {} frames received, cart at {:.4f} m",
-                 sim.time_s(), c.steps, c.syncs, c.frames_received, sim.plant_state().cart_pos_m);
+    spdlog::info(
+        "stopped at t={:.3f} s: {} steps ({} free-running), {} SYNCs, {} frames received, cart at "
+        "{:.4f} m",
+        sim.time_s(), c.steps, c.free_run_steps, c.syncs, c.frames_received,
+        sim.plant_state().cart_pos_m);
   } catch (const antisway::drivers::SocketCanError& e) {
     std::fprintf(stderr, "crane-sim: %s\n", e.what());
     return 1;

@@ -298,7 +298,7 @@ void SimNode::configure_heartbeats(std::uint64_t now_ns) {
 }
 
 bool SimNode::send(const CanFrame& frame) {
-  if (silent_) {
+  if (silent_ || disconnected_) {
     ++counters_.silent_drops;
     return false;
   }
@@ -362,6 +362,10 @@ void SimNode::handle_nmt(const CanFrame& frame, std::uint64_t now_ns) {
 
 void SimNode::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
   now_ns_ = now_ns;
+  if (disconnected_) {
+    ++counters_.disconnected_drops;
+    return;
+  }
   if (frame.extended) return;
   if (frame.id == co::kNmtCobId) {
     handle_nmt(frame, now_ns);
@@ -417,6 +421,10 @@ void SimNode::commit_rpdo(PdoChannel& ch) {
 }
 
 void SimNode::on_sync() {
+  if (disconnected_) {
+    ++counters_.disconnected_drops;
+    return;
+  }
   ++counters_.syncs;
   bool any = false;
   for (PdoChannel& ch : rpdos_) {
@@ -445,7 +453,7 @@ void SimNode::send_tpdo(PdoChannel& ch, const CanFrame& frame, std::uint64_t now
 }
 
 void SimNode::transmit_sync_pdos() {
-  if (nmt_state_ != NmtState::kOperational) return;
+  if (nmt_state_ != NmtState::kOperational || disconnected_) return;  // the SYNC never came
   for (PdoChannel& ch : tpdos_) {
     if (!ch.valid || ch.transmission_type > 240) continue;
     CanFrame frame;

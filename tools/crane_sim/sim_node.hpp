@@ -81,8 +81,9 @@ inline constexpr std::uint8_t kManufacturer = 0x80;
 
 struct NodeCounters {
   std::uint64_t frames_sent = 0;
-  std::uint64_t sends_refused = 0;  // the bus refused (queue full, bus off)
-  std::uint64_t silent_drops = 0;   // frames not sent because the node was made silent
+  std::uint64_t sends_refused = 0;       // the bus refused (queue full, bus off)
+  std::uint64_t silent_drops = 0;        // frames not sent because the node was silent/disconnected
+  std::uint64_t disconnected_drops = 0;  // frames (SYNCs included) that never reached the node
   std::uint64_t tpdos_sent = 0;
   std::uint64_t rpdos_received = 0;
   std::uint64_t rpdo_length_errors = 0;
@@ -125,6 +126,11 @@ class SimNode {
   // keeps receiving, as a node whose transmitter died.
   void set_silent(bool silent) { silent_ = silent; }
   bool silent() const { return silent_; }
+  // Fault injection: a disconnected node (a cut cable) neither sends nor receives anything (no
+  // NMT, SDO, PDO, SYNC or heartbeat reaches it). Its own timers run on, so its master-heartbeat
+  // consumer (0x1016) times out and the device reacts by itself (on_heartbeat_lost).
+  void set_disconnected(bool disconnected) { disconnected_ = disconnected; }
+  bool disconnected() const { return disconnected_; }
 
   NodeId id() const { return id_; }
   NmtState nmt_state() const { return nmt_state_; }
@@ -202,6 +208,7 @@ class SimNode {
   SdoServer sdo_;
   NmtState nmt_state_ = NmtState::kBootUp;
   bool silent_ = false;
+  bool disconnected_ = false;
   bool setup_finished_ = false;
   std::array<PdoChannel, kPdoCount> tpdos_{};
   std::array<PdoChannel, kPdoCount> rpdos_{};

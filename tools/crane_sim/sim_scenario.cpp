@@ -1,5 +1,6 @@
 #include "tools/crane_sim/sim_scenario.hpp"
 
+#include <cmath>
 #include <set>
 
 #include "daemon/config/yaml_section.hpp"
@@ -17,6 +18,10 @@ const char* to_string(FaultKind kind) {
       return "emcy";
     case FaultKind::kFrozenSensor:
       return "frozen";
+    case FaultKind::kDisconnected:
+      return "disconnected";
+    case FaultKind::kOutOfRange:
+      return "out_of_range";
   }
   return "?";
 }
@@ -147,8 +152,9 @@ void read_faults(Section& top, SimScenario& s) {
     if (!f.choice("node", {"drive", "inclinometer", "io"}, device) && !f.has("node")) {
       f.error("node", "required (drive, inclinometer or io)");
     }
-    if (!f.choice("kind", {"silent", "emcy", "frozen"}, kind) && !f.has("kind")) {
-      f.error("kind", "required (silent, emcy or frozen)");
+    if (!f.choice("kind", {"silent", "emcy", "frozen", "disconnected", "out_of_range"}, kind) &&
+        !f.has("kind")) {
+      f.error("kind", "required (silent, emcy, frozen, disconnected or out_of_range)");
     }
     fault.device = static_cast<SimDevice>(device);
     fault.kind = static_cast<FaultKind>(kind);
@@ -159,6 +165,13 @@ void read_faults(Section& top, SimScenario& s) {
     }
     if (fault.kind == FaultKind::kFrozenSensor && fault.device != SimDevice::kInclinometer) {
       f.error("node", "only the inclinometer can freeze");
+    }
+    if (fault.kind == FaultKind::kOutOfRange) {
+      if (fault.device != SimDevice::kInclinometer) {
+        f.error("node", "only the inclinometer can read out of range");
+      }
+      f.number("slope_deg", fault.slope_deg);
+      if (!std::isfinite(fault.slope_deg)) f.error("slope_deg", "must be finite");
     }
     if (fault.until_s <= fault.at_s) f.error("until_s", "must be after at_s");
     f.finish();

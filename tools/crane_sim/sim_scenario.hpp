@@ -23,9 +23,19 @@
 //   io:            forward_bit, backward_bit, external_buttons_cob_id (0 = off)
 //   scenario:      buttons: [{direction: forward|backward, press_s, release_s}],
 //                  disturbances: [{start_s, end_s, force_n}]
-//   faults:        [{at_s, until_s, node: drive|inclinometer|io, kind: silent|emcy|frozen,
-//                    code, error_register}]  (frozen: inclinometer only; code/error_register:
-//                    emcy only; until_s: silent and frozen, default forever)
+//   faults:        [{at_s, until_s, node: drive|inclinometer|io,
+//                    kind: silent|emcy|frozen|disconnected|out_of_range, code, error_register,
+//                    slope_deg}]
+//                  silent: the node sends nothing but still receives (a dead transmitter);
+//                  disconnected: it neither sends nor receives (a cut cable: its own timers run
+//                    on, so a drive's master-heartbeat consumer 0x1016 times out and the drive
+//                    stops by itself); emcy: one EMCY (the drive also enters Fault);
+//                  frozen (inclinometer only): the last slope is reported on;
+//                  out_of_range (inclinometer only): the slope reads slope_deg (default 90 deg,
+//                    beyond the measuring range of a rope-angle sensor and far beyond the
+//                    master's plausible sway angle), as a sensor past its range end reports.
+//                  code/error_register: emcy only; slope_deg: out_of_range only; until_s: all
+//                  but emcy, default forever.
 // Times are simulated seconds from the first physics step.
 
 #include <cstdint>
@@ -54,7 +64,7 @@ struct SimDisturbance {
   double force_n = 0.0;
 };
 
-enum class FaultKind { kSilent, kEmcy, kFrozenSensor };
+enum class FaultKind { kSilent, kEmcy, kFrozenSensor, kDisconnected, kOutOfRange };
 enum class SimDevice { kDrive, kInclinometer, kIo };
 
 const char* to_string(FaultKind kind);
@@ -67,6 +77,7 @@ struct FaultInjection {
   FaultKind kind = FaultKind::kSilent;
   std::uint16_t emcy_code = 0x1000;  // generic error
   std::uint8_t error_register = 0;   // bits besides the generic one
+  double slope_deg = 90.0;           // out_of_range: the slope reported
 };
 
 struct SimScenario {
