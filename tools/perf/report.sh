@@ -1,21 +1,28 @@
 #!/bin/bash
 # The performance report of issue 5: builds Release, runs every benchmark (tests/bench/bench_*)
 # and the three perf tools, draws the plots, and writes out/perf/report.md with the machine's
-# description. Shared, noisy machines: read the ratios, not the absolute figures.
+# description, and the RT loop against cyclictest (tools/perf/rt_vs_cyclictest.sh, idle and loaded;
+# --skip-rt includes the last committed docs/perf/rt_vs_cyclictest.md instead). Shared, noisy
+# machines: read the ratios, not the absolute figures.
 #
-# Usage: tools/perf/report.sh [--build-dir DIR] [--out DIR] [--skip-build]
+# Usage: tools/perf/report.sh [--build-dir DIR] [--out DIR] [--skip-build] [--skip-rt]
+#          [--rt-duration S]
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 BUILD="$ROOT/build/perf-release"
 OUT="$ROOT/out/perf"
 SKIP_BUILD=0
+SKIP_RT=0
+RT_DURATION=20
 while [ $# -gt 0 ]; do
   case "$1" in
     --build-dir) BUILD="$2"; shift 2 ;;
     --out) OUT="$2"; shift 2 ;;
     --skip-build) SKIP_BUILD=1; shift ;;
-    *) echo "usage: $0 [--build-dir DIR] [--out DIR] [--skip-build]" >&2; exit 2 ;;
+    --skip-rt) SKIP_RT=1; shift ;;
+    --rt-duration) RT_DURATION="$2"; shift 2 ;;
+    *) echo "usage: $0 [--build-dir DIR] [--out DIR] [--skip-build] [--skip-rt] [--rt-duration S]" >&2; exit 2 ;;
   esac
 done
 mkdir -p "$OUT"
@@ -37,7 +44,7 @@ if [ "$SKIP_BUILD" -eq 0 ]; then
     HOOK=(-DCMAKE_PROJECT_antisway_INCLUDE="$HOOK_FILE")
   fi
   cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release "${HOOK[@]}" > "$OUT/configure.log"
-  cmake --build "$BUILD" --target "${BENCHES[@]}" "${TOOLS[@]}" -j"$(nproc)" > "$OUT/build.log"
+  cmake --build "$BUILD" --target "${BENCHES[@]}" "${TOOLS[@]}" antiswayd -j"$(nproc)" > "$OUT/build.log"
 fi
 find_exe() { find "$BUILD" -type f -name "$1" -perm -u+x | head -n1; }
 
@@ -62,6 +69,19 @@ echo "robustness sweep..." >&2
 "$(find_exe perf_robustness_sweep)" --threads 2 --csv "$OUT/sweep.csv" > "$OUT/sweep.md"
 "$PY" "$ROOT/tools/perf/plot_scaling.py" "$OUT/scaling.csv" "$OUT/scaling.png"
 "$PY" "$ROOT/tools/perf/plot_sweep.py" "$OUT/sweep.csv" "$OUT/sweep_heatmaps.png"
+if [ "$SKIP_RT" -eq 0 ] && [ -z "$(find_exe antiswayd)" ]; then
+  echo "no antiswayd in $BUILD: the RT section is the committed one (docs/perf/)" >&2
+  SKIP_RT=1
+fi
+if [ "$SKIP_RT" -eq 0 ]; then
+  echo "RT loop against cyclictest..." >&2
+  "$ROOT/tools/perf/rt_vs_cyclictest.sh" --duration "$RT_DURATION" \
+    --antiswayd "$(find_exe antiswayd)" --out "$OUT/rt" --markdown "$OUT/rt_vs_cyclictest.md" \
+    > /dev/null
+  RT_SECTION="$OUT/rt_vs_cyclictest.md"
+else
+  RT_SECTION="$ROOT/docs/perf/rt_vs_cyclictest.md"
+fi
 
 {
   echo "# Performance report"
@@ -95,6 +115,11 @@ echo "robustness sweep..." >&2
   echo
   echo "![residual sway heat-maps](sweep_heatmaps.png)"
   echo
+  if [ -f "$RT_SECTION" ]; then
+    [ "$SKIP_RT" -eq 0 ] || echo "<!-- --skip-rt: the RT section of an earlier run, $RT_SECTION -->"
+    cat "$RT_SECTION"
+    echo
+  fi
   echo "Raw data: \`*.json\` (benchmarks), \`solve_distribution.csv\` (every solve),"
   echo "\`scaling.csv\`, \`sweep.csv\` in this directory."
 } > "$OUT/report.md"
