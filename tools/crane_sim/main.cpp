@@ -206,6 +206,16 @@ int main(int argc, char** argv) {
         "{:.4f} m",
         sim.time_s(), c.steps, c.free_run_steps, c.syncs, c.frames_received,
         sim.plant_state().cart_pos_m);
+    for (const auto device :
+         {antisway::crane_sim::SimDevice::kDrive, antisway::crane_sim::SimDevice::kInclinometer,
+          antisway::crane_sim::SimDevice::kIo}) {
+      const auto& n = sim.node(device).counters();
+      spdlog::info(
+          "node {} ({}): {} frames sent, {} refused by the bus, {} heartbeats, {} EMCYs, {} "
+          "master heartbeat timeouts",
+          sim.node(device).id(), antisway::crane_sim::to_string(device), n.frames_sent,
+          n.sends_refused, n.heartbeats_sent, n.emcys_sent, n.master_heartbeat_timeouts);
+    }
   } catch (const antisway::drivers::SocketCanError& e) {
     std::fprintf(stderr, "crane-sim: %s\n", e.what());
     return 1;
