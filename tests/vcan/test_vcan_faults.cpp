@@ -575,6 +575,10 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
   // The code and its text (CiA 402: 0x2310 continuous over current) in the log.
   EXPECT_NE(emcy_log.find("0x2310 (continuous over current)"), std::string::npos) << emcy_log;
 
+  // The operator lets go of the button first: a reset with the button held would drive on at once.
+  ASSERT_NO_FATAL_FAILURE(release());
+  ASSERT_TRUE(wait_ticks(ticks() + 200, 60'000));
+  EXPECT_EQ(state(), "fault");
   const std::string reset_log = dir_ + "/antiswayctl-fault-reset.txt";
   const int reset_status =
       run({antiswayctl_path(), "--socket", socket_path(), "fault-reset"}, reset_log);
@@ -592,15 +596,13 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
 
   const std::size_t inject = row_at(trace_, kFaultAtS);
   expect_cruising_at(inject);
-  EXPECT_EQ(trace_[inject + 2].state, "fault");  // the step at 4 s raised it
-  // The cart coasts to rest; the stop ends where the drive is enabled again (or the trace ends).
-  std::size_t stop = trace_.size() - 1;
-  for (std::size_t i = inject; i < trace_.size(); ++i) {
-    if (trace_[i].state != "fault") {
-      stop = i;
-      break;
-    }
-  }
+  // The cart coasts to rest; the stop ends where the drive leaves Fault (the operator's reset),
+  // or where the trace ends.
+  std::size_t fault_row = inject;
+  while (fault_row + 1 < trace_.size() && trace_[fault_row].state != "fault") ++fault_row;
+  EXPECT_LE(trace_[fault_row].t, kFaultAtS + 0.002);  // the drive faulted at once
+  std::size_t stop = fault_row;
+  while (stop + 1 < trace_.size() && trace_[stop + 1].state == "fault") ++stop;
   EXPECT_LT(std::abs(trace_[stop].v), 0.01);
   const double v0 = trace_[inject].v;
   const double stop_m = trace_[stop].x - trace_[inject].x;
