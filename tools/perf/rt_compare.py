@@ -179,12 +179,15 @@ def section(run_dirs):
         comp = stats["tick_compute_ns"]
         # The daemon's own percentile is the upper edge of its 1 us bin: never under-reported.
         comp_p99_us = comp["p99"] / 1000.0
+        under_goal = sum(n for lo, up, n in comp["bins"] if 0 <= up <= GOAL_COMPUTE_P99_US * 1000)
+        under_goal_share = under_goal / comp["count"] if comp["count"] else float("nan")
         mem = stats.get("memory", {})
         faults = mem.get("rt_thread_minor_faults_since_settle", -1)
         out.append(
             f"Tick compute (wake-up to end of the tick's work): p50 < {comp['p50'] / 1000:.0f} us,"
             f" p99 < {comp_p99_us:.0f} us, p99.9 < {comp['p99_9'] / 1000:.0f} us,"
-            f" max {comp['max'] / 1000:.1f} us."
+            f" max {comp['max'] / 1000:.1f} us; {100.0 * under_goal_share:.2f} % of the ticks under"
+            f" {GOAL_COMPUTE_P99_US:g} us."
             f" RT thread minor page faults after tick {mem.get('settle_ticks', '?')}:"
             f" {faults if faults >= 0 else 'not measured'};"
             f" process {mem.get('process_minor_faults', '?')} minor /"
@@ -194,14 +197,14 @@ def section(run_dirs):
             f" reserved address space that is never resident)."
         )
         out.append("")
-        rows_goal.append((name, rs[1], rs[3], comp_p99_us, faults))
+        rows_goal.append((name, rs[1], rs[3], comp_p99_us, faults, comp["p50"]))
         details.append((name, dv, cv))
     out.append("### Goals (issue 5)")
     out.append("")
     out.append("| run | wake-up p99 ratio <= 1.2 | wake-up max ratio <= 2 | tick compute p99 < 5 us |"
                " no RT-thread page faults after settling |")
     out.append("|---|---|---|---|---|")
-    for name, r99, rmax, comp99, faults in rows_goal:
+    for name, r99, rmax, comp99, faults, _ in rows_goal:
         # The compute p99 is the upper edge of its bin: "< 5 us" holds when that edge is <= 5 us.
         comp = (f"met (< {comp99:.0f} us)" if comp99 <= GOAL_COMPUTE_P99_US
                 else f"missed: p99 in [{comp99 - 1:.0f}, {comp99:.0f}) us")
@@ -210,6 +213,19 @@ def section(run_dirs):
         out.append(f"| {name} | {verdict(r99, GOAL_P99_RATIO)} | {verdict(rmax, GOAL_MAX_RATIO)} |"
                    f" {comp} | {fault_text} |")
     out.append("")
+    by_name = {row[0]: row for row in rows_goal}
+    if "idle" in by_name and "loaded" in by_name and by_name["loaded"][5] < by_name["idle"][5]:
+        out.append(
+            "The tick computes faster on the loaded CPU than on the idle one. The likely reason (not"
+        )
+        out.append(
+            "measured here): an idle virtual CPU halts between ticks, and each tick then starts with"
+        )
+        out.append(
+            "caches, TLB and branch predictors that other work on the host has cooled, while a busy"
+        )
+        out.append("CPU stays warm; idle=poll on the loop's CPU would test that.")
+        out.append("")
     out.append(
         "Both run on the same CPU at the same priority: when their 1 ms grids happen to fall within"
     )

@@ -8,8 +8,21 @@
 // (one pass per solver per run). A third row times the bare active-set QP
 // solve (the condenser update outside the clock) for comparison with published solve times.
 //
-// Usage: perf_solve_distribution [--runs N] [--csv per_solve.csv]
+// The active-set passes run as the daemon's MPC thread does: SCHED_FIFO (priority 70, as
+// rt.mpc_priority) with memory locked, where permitted, so that other processes of this shared
+// machine do not preempt them; Ipopt's long passes run at normal priority (holding a CPU at
+// SCHED_FIFO for minutes would starve the machine's other users). Two baselines in the same run
+// tell the solver's own worst case from the machine's: a busy-wait of the active-set median's
+// length timed right after every Mpc::step (same thread, same priority: its max is what
+// interrupts and the hypervisor add to any sample of that length), and a second active-set pass
+// over the same states with a fresh Mpc (a state that is slow by itself is slow in both passes;
+// the per-state minimum of the two passes keeps that and drops one-off interruptions).
+//
+// Usage: perf_solve_distribution [--runs N] [--csv per_solve.csv] [--no-rt] [--no-ipopt]
 // Prints one Markdown section on stdout.
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -49,10 +62,30 @@ RunSetup setup_of(int i, int runs) {
 // Involuntary context switches of this thread so far: a sample during which one happened was
 // preempted (by another process on this shared machine), and its time is the scheduler's, not
 // the solver's. Read outside the timed interval.
-long involuntary_switches() {
+// Minor faults too: a sample that faulted a page in paid for the kernel's work, not the solver's.
+struct Interruptions {
+  long involuntary_switches = 0;
+  long minor_faults = 0;
+};
+Interruptions interruptions() {
   rusage u{};
   getrusage(RUSAGE_THREAD, &u);
-  return u.ru_nivcsw;
+  return {u.ru_nivcsw, u.ru_minflt};
+}
+
+// SCHED_FIFO at `priority` for the calling thread, or back to SCHED_OTHER with priority 0.
+bool set_fifo(int priority) {
+  sched_param p{};
+  p.sched_priority = priority;
+  return pthread_setschedparam(pthread_self(), priority > 0 ? SCHED_FIFO : SCHED_OTHER, &p) == 0;
+}
+
+// Spins until `us` microseconds have passed on steady_clock: a sample of known length.
+void busy_wait_us(double us) {
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double, std::micro>(us));
+  while (Clock::now() < end) {
+  }
 }
 
 struct Series {
@@ -60,7 +93,11 @@ struct Series {
   std::vector<double> us_not_preempted;
   std::vector<double> iterations;
   int not_optimal = 0;
-  void add(double sample_us, int iter, control::SolveStatus status, bool preempted) {
+  int faulted = 0;  // samples during which the thread took a page fault
+  void add(double sample_us, int iter, control::SolveStatus status, const Interruptions& before,
+           const Interruptions& after) {
+    const bool preempted = after.involuntary_switches != before.involuntary_switches;
+    if (after.minor_faults != before.minor_faults) ++faulted;
     us.push_back(sample_us);
     if (!preempted) us_not_preempted.push_back(sample_us);
     iterations.push_back(iter);
@@ -89,6 +126,8 @@ void print_ratio(const Series& num, const Series& den) {
 
 int main(int argc, char** argv) {
   int runs = 20;
+  bool realtime = true;
+  bool with_ipopt = true;
   std::string csv_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -96,8 +135,13 @@ int main(int argc, char** argv) {
       runs = std::atoi(argv[++i]);
     } else if (a == "--csv" && i + 1 < argc) {
       csv_path = argv[++i];
+    } else if (a == "--no-rt") {
+      realtime = false;
+    } else if (a == "--no-ipopt") {
+      with_ipopt = false;
     } else {
-      std::fprintf(stderr, "usage: %s [--runs N] [--csv per_solve.csv]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--runs N] [--csv per_solve.csv] [--no-rt] [--no-ipopt]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -106,7 +150,15 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  Series active_set, ipopt, bare;
+  constexpr int kMpcPriority = 70;  // the daemon's rt.mpc_priority
+  bool memory_locked = false;
+  if (realtime) {
+    memory_locked = mlockall(MCL_CURRENT) == 0;
+    munlockall();
+    realtime = set_fifo(kMpcPriority);
+    set_fifo(0);
+  }
+  Series active_set, ipopt, bare, baseline, per_state_min;
   double max_force_gap_n = 0.0;
   std::ofstream csv;
   if (!csv_path.empty()) {
@@ -146,32 +198,55 @@ int main(int argc, char** argv) {
     std::vector<double> as_us, ip_us, bare_us;
     std::vector<int> as_iter, ip_iter;
     control::MpcPlan plan;
+    // Memory locked (current pages only: locking Ipopt's future allocations would slow it down)
+    // and SCHED_FIFO, as the daemon's MPC thread.
+    if (memory_locked) mlockall(MCL_CURRENT);
+    if (realtime) set_fifo(kMpcPriority);
+    const double wait_us = active_set.us.empty() ? 0.45 : perf::median_of(active_set.us);
     for (std::size_t k = 0; k < inputs.size(); ++k) {
-      const long before = involuntary_switches();
-      const auto t0 = Clock::now();
+      Interruptions before = interruptions();
+      auto t0 = Clock::now();
       const auto status = as_mpc.step(inputs[k].x, inputs[k].reference_mps, plan);
-      const auto t1 = Clock::now();
-      active_set.add(elapsed_us(t0, t1), plan.iterations, status, involuntary_switches() != before);
+      auto t1 = Clock::now();
+      active_set.add(elapsed_us(t0, t1), plan.iterations, status, before, interruptions());
       as_force[k] = plan.force_n;
       as_us.push_back(elapsed_us(t0, t1));
       as_iter.push_back(plan.iterations);
+      before = interruptions();
+      t0 = Clock::now();
+      busy_wait_us(wait_us);
+      t1 = Clock::now();
+      baseline.add(elapsed_us(t0, t1), 0, control::SolveStatus::kOptimal, before, interruptions());
+    }
+    {
+      control::Mpc replay(as_config);
+      for (std::size_t k = 0; k < inputs.size(); ++k) {
+        const Interruptions before = interruptions();
+        const auto t0 = Clock::now();
+        const auto status = replay.step(inputs[k].x, inputs[k].reference_mps, plan);
+        const auto t1 = Clock::now();
+        per_state_min.add(std::min(as_us[k], elapsed_us(t0, t1)), plan.iterations, status, before,
+                          interruptions());
+      }
     }
     for (std::size_t k = 0; k < inputs.size(); ++k) {
       condenser.update(inputs[k].x, inputs[k].reference_mps, g, lbA, ubA);
       int iterations = 0;
-      const long before = involuntary_switches();
+      const Interruptions before = interruptions();
       const auto t0 = Clock::now();
       const auto status = solver.solve(g, lbA, ubA, z, iterations);
       const auto t1 = Clock::now();
-      bare.add(elapsed_us(t0, t1), iterations, status, involuntary_switches() != before);
+      bare.add(elapsed_us(t0, t1), iterations, status, before, interruptions());
       bare_us.push_back(elapsed_us(t0, t1));
     }
-    for (std::size_t k = 0; k < inputs.size(); ++k) {
-      const long before = involuntary_switches();
+    if (realtime) set_fifo(0);
+    if (memory_locked) munlockall();
+    for (std::size_t k = 0; with_ipopt && k < inputs.size(); ++k) {
+      const Interruptions before = interruptions();
       const auto t0 = Clock::now();
       const auto status = ip_mpc.step(inputs[k].x, inputs[k].reference_mps, plan);
       const auto t1 = Clock::now();
-      ipopt.add(elapsed_us(t0, t1), plan.iterations, status, involuntary_switches() != before);
+      ipopt.add(elapsed_us(t0, t1), plan.iterations, status, before, interruptions());
       ip_force[k] = plan.force_n;
       ip_us.push_back(elapsed_us(t0, t1));
       ip_iter.push_back(plan.iterations);
@@ -193,21 +268,32 @@ int main(int argc, char** argv) {
   std::printf(
       "%d runs of section V (MPC-PID, seeds 1..%d, estimator on in every other run, "
       "plant cart mass %.1f..%.1f kg), %zu MPC solves per solver on the same states, "
-      "one pass per solver. Times in microseconds, steady_clock per solve (its own cost, %.3f us, "
-      "included). Iterations: active-set changes / Ipopt iterations.\n\n",
+      "one pass per solver (and a replay pass for the active set's per-state minimum). Times in "
+      "microseconds, steady_clock per solve (its own cost, %.3f us, "
+      "included). Iterations: active-set changes / Ipopt iterations. Active-set passes and the "
+      "baseline %s.\n\n",
       runs, runs, setup_of(0, runs).cart_mass_kg, setup_of(runs - 1, runs).cart_mass_kg,
-      active_set.us.size(), perf::clock_overhead_us());
+      active_set.us.size(), perf::clock_overhead_us(),
+      realtime ? (memory_locked ? "at SCHED_FIFO 70 with memory locked (as the daemon's MPC thread)"
+                                : "at SCHED_FIFO 70 (memory locking refused)")
+               : "at normal priority (SCHED_FIFO not permitted or --no-rt)");
   std::printf(
       "| solver | solves | min | median | p99 | p99.9 | max | iterations median / max | "
       "not optimal |\n|---|---|---|---|---|---|---|---|---|\n");
   print_row("active set, Mpc::step", active_set);
-  print_row("Ipopt, Mpc::step", ipopt);
+  if (with_ipopt) print_row("Ipopt, Mpc::step", ipopt);
   print_row("active set, QP solve only", bare);
   print_row("active set, Mpc::step, not preempted", active_set, true);
   print_row("active set, QP solve only, not preempted", bare, true);
-  print_ratio(ipopt, active_set);
-  std::printf("\nLargest |u_bar_1| difference between the solvers on the same state: %.3g N.\n",
-              max_force_gap_n);
+  print_row("active set, Mpc::step, per-state min of 2 passes", per_state_min);
+  print_row("baseline: busy-wait of the active-set median after each step", baseline);
+  if (with_ipopt) print_ratio(ipopt, active_set);
+  if (with_ipopt) {
+    std::printf("\nLargest |u_bar_1| difference between the solvers on the same state: %.3g N.\n",
+                max_force_gap_n);
+  } else {
+    std::printf("\n(--no-ipopt: Ipopt not run.)\n");
+  }
   std::printf(
       "Goals (issue 5, active set): p99 <= 1 us: Mpc::step %.3f us (%s), QP solve %.3f us "
       "(%s); max <= 50 us: Mpc::step %.3f us (%s), QP solve %.3f us (%s).\n",
@@ -219,6 +305,16 @@ int main(int argc, char** argv) {
       "%.3f us.\n",
       active_set.us.size() - active_set.us_not_preempted.size(),
       bare.us.size() - bare.us_not_preempted.size(), an.p99, an.max, bn.p99, bn.max);
+  const perf::Quantiles base = perf::quantiles(baseline.us);
+  const perf::Quantiles psm = perf::quantiles(per_state_min.us);
+  std::printf(
+      "Baselines in the same run: the busy-wait of %.3f us (the active-set median) timed after "
+      "each step took up to %.3f us (p99.9 %.3f us), which the machine adds to any sample of "
+      "that length; Mpc::step max / busy-wait max = %.2f. The slowest state by itself (per-state "
+      "minimum of two passes) took %.3f us (p99 %.3f us). Samples with a page fault: Mpc::step "
+      "%d, QP solve %d, busy-wait %d.\n",
+      base.min, base.max, base.p999, a.max / base.max, psm.max, psm.p99, active_set.faulted,
+      bare.faulted, baseline.faulted);
   std::printf("Whole measurement: %.1f s wall.\n", wall_s);
   return 0;
 }
