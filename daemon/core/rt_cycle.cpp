@@ -17,6 +17,11 @@ namespace cia402 = drivers::cia402;
 
 namespace {
 
+// Exponential average over about 200 ticks (0.2 s at 1 kHz).
+constexpr double kForceAverageWeight = 1.0 / 200.0;
+// A fault reset needs the drive's statusword of the last few cycles.
+constexpr std::int64_t kFreshStatusNs = 50'000'000;
+
 drivers::Cia402Drive make_drive(const RtCycleConfig& c, const control::ControllerScheme& scheme) {
   if (c.drive.mode == cia402::Mode::kCyclicSynchronousVelocity &&
       scheme.kind() == control::SchemeKind::kMpc) {
@@ -103,6 +108,12 @@ void RtCycle::on_heartbeat_event(const co::HeartbeatEvent& e, std::int64_t now_n
   if (is_drive && e.kind == co::HeartbeatEventKind::kRecovered) drive_heartbeat_lost_ = false;
   if (is_io && e.kind == co::HeartbeatEventKind::kRecovered) io_lost_ = false;  // then re-arm
   if (!lost && !rebooted && !left_operational) return;
+  if (left_operational && *e.state == co::NmtState::kPreOperational) {
+    // CiA 301 0x1029: a node drops to pre-operational on a communication error (e.g. the
+    // master's heartbeat missing during a bus-off). The master starts it again so that its
+    // PDOs flow; the fault below stays latched until the operator's reset.
+    send(co::nmt_command_frame(co::NmtCommand::kStart, e.node), now_ns);
+  }
   if (is_drive) {
     if (lost) drive_heartbeat_lost_ = true;
     if (rebooted) drive_rebooted_ = true;
@@ -161,12 +172,13 @@ drivers::ButtonState RtCycle::read_buttons(std::uint64_t now) {
     }
     return {};
   }
-  if (b.forward && b.backward) {
+  if (source.both_pressed() || (b.forward && b.backward)) {
     ++counters_.both_buttons_ticks;
     if (!both_pressed_) {
       push(EventKind::kButtonsLost, now_ns, "both buttons pressed at once: read as released");
     }
     both_pressed_ = true;
+    buttons_armed_ = false;  // both released first, then a single button counts again
     return {};
   }
   both_pressed_ = false;
@@ -208,6 +220,9 @@ void RtCycle::watch_bus(std::int64_t now_ns) {
     case BusAction::kRecovered:
       h_.bus_reason = reason;
       push(EventKind::kBusState, now_ns, reason, 0);
+      // Nodes that dropped to pre-operational while the bus was off (their master heartbeat
+      // consumer timed out) process PDOs again; the fault stays latched for the operator.
+      send(co::nmt_command_frame(co::NmtCommand::kStart, 0), now_ns);
       return;
   }
 }
@@ -217,8 +232,13 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
   const char* refused = nullptr;
   const drivers::InclinometerReading theta = inclinometer_.read(static_cast<std::uint64_t>(now_ns));
   const bool inclinometer_ok = theta.ok() && !inclinometer_watch_.frozen();
+  const drivers::DriveFeedback& fb = drive_.feedback();
+  const bool status_fresh =
+      fb.have_status && now_ns - static_cast<std::int64_t>(fb.status_time_ns) < kFreshStatusNs;
   if (drive_heartbeat_lost_) {
     refused = "the drive's heartbeat is still missing";
+  } else if (!status_fresh) {
+    refused = "no fresh statusword from the drive (its PDOs are missing)";
   } else if (drive_rebooted_) {
     refused = "the drive rebooted since commissioning (its PDO set-up is gone): restart antiswayd";
   } else if (h_.bus_state == drivers::BusState::kBusOff ||
@@ -243,6 +263,10 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
       fallback_pending_ = h_.inclinometer_reason;
     }
     restart_scheme_ = true;
+    buttons_armed_ = false;  // a button held through the fault does not start the cart
+    // Nodes that dropped to pre-operational on the master's lost heartbeat (CiA 301 0x1029)
+    // process PDOs again; for operational nodes the command changes nothing.
+    send(co::nmt_command_frame(co::NmtCommand::kStart, 0), now_ns);
     return;
   }
   ++h_.fault_resets_refused;
@@ -273,12 +297,13 @@ void RtCycle::dispatch(const drivers::CanFrame& frame, std::int64_t now_ns) {
       return;
     }
     ++counters_.emcys;
+    push(EventKind::kEmcy, now_ns, co::emcy_error_code_text(r.emcy.error_code), r.emcy.error_code,
+         r.emcy.node, r.emcy.error_register);
+    if (r.emcy.is_error_reset()) return;
     h_.last_emcy_code = r.emcy.error_code;
     h_.last_emcy_node = r.emcy.node;
     h_.last_emcy_text = co::emcy_error_code_text(r.emcy.error_code);
-    push(EventKind::kEmcy, now_ns, co::emcy_error_code_text(r.emcy.error_code), r.emcy.error_code,
-         r.emcy.node, r.emcy.error_register);
-    if (r.emcy.is_error_reset() || !supervisor_.commissioned()) return;
+    if (!supervisor_.commissioned()) return;
     if (r.emcy.node == drive_.node()) {
       supervisor_.fault(now_ns, "EMCY from the drive");
     } else {
@@ -371,7 +396,10 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
 
 void RtCycle::send(const drivers::CanFrame& frame, std::int64_t now_ns) {
   const drivers::SendResult r = tx_.send(bus_, frame);
-  if (r == drivers::SendResult::kSent) return;
+  if (r == drivers::SendResult::kSent) {
+    send_failing_ = false;
+    return;
+  }
   if (r == drivers::SendResult::kQueueFull) {
     if (!tx_full_reported_) {
       push(EventKind::kSendFailed, now_ns,
@@ -382,7 +410,12 @@ void RtCycle::send(const drivers::CanFrame& frame, std::int64_t now_ns) {
     return;
   }
   ++counters_.send_failures;
-  push(EventKind::kSendFailed, now_ns, "CAN send failed", frame.id, 0, static_cast<double>(r));
+  // The first failure of a run is logged (a bus-off fails every frame of every tick); the
+  // counter has them all.
+  if (!send_failing_) {
+    push(EventKind::kSendFailed, now_ns, "CAN send failed", frame.id, 0, static_cast<double>(r));
+  }
+  send_failing_ = true;
 }
 
 void RtCycle::tick(std::int64_t now_ns) {
@@ -483,11 +516,11 @@ void RtCycle::tick(std::int64_t now_ns) {
   control::TickOutput out{0.0, 0.0, 0.0};
   if (cmd.run_scheme && estimate_started_) {
     if (fallback_pending_ && !h_.degraded) {
+      // From where the cart is (the old scheme's reference may already be far ahead of it,
+      // e.g. an MPC braking hard), with the force that held it lately (its 0.2 s average):
+      // taking over the last force of such a transient would go on braking at that rate.
       const bool was_driving = !restart_scheme_;
-      const double v_ref = was_driving && std::isfinite(last_velocity_reference_mps_)
-                               ? last_velocity_reference_mps_
-                               : x[control::kCartVel];
-      fallback_->engage(x, v_ref, was_driving ? last_force_n_ : 0.0);
+      fallback_->engage(x, x[control::kCartVel], was_driving ? force_average_n_ : 0.0);
       h_.degraded = true;
       h_.degraded_reason = fallback_pending_;
       push(EventKind::kDegraded, now_ns, fallback_pending_);
@@ -505,7 +538,6 @@ void RtCycle::tick(std::int64_t now_ns) {
     } else {
       out = scheme_.tick(x, w, *selected.plan, selected.substep);
     }
-    last_velocity_reference_mps_ = out.cart_velocity_reference_mps;
   }
 
   // 6. Nothing non-finite goes to the bus.
@@ -572,6 +604,11 @@ void RtCycle::tick(std::int64_t now_ns) {
   output_.substep = selected.substep;
   output_.state_used = x;
   last_force_n_ = force;
+  if (cmd.run_scheme) {
+    force_average_n_ += (force - force_average_n_) * kForceAverageWeight;
+  } else {
+    force_average_n_ = 0.0;
+  }
   ++tick_;
   ++counters_.ticks;
   publish_health();

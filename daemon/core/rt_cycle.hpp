@@ -221,10 +221,11 @@ class RtCycle {
   bool drive_rebooted_ = false;
   const char* fallback_pending_ = nullptr;  // engage the fallback on the next scheme tick
   bool restart_scheme_ = false;             // after a fault reset
-  double last_velocity_reference_mps_ = 0.0;
-  bool buttons_armed_ = true;
+  double force_average_n_ = 0.0;            // the set-point force, averaged over about 0.2 s
+  bool buttons_armed_ = false;              // armed once both buttons are seen released
   bool both_pressed_ = false;
   bool tx_full_reported_ = false;
+  bool send_failing_ = false;
   std::uint64_t tick_ = 0;
   bool estimate_started_ = false;
   bool theta_fresh_ = false;  // a slope arrived since the last tick

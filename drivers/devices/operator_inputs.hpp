@@ -51,6 +51,8 @@ class ButtonDecoder {
   ButtonDecoder(unsigned debounce_samples, bool active_low);
   ButtonState update(bool forward_level, bool backward_level);
   ButtonState state() const { return combine_buttons(forward_.state(), backward_.state()); }
+  // Both debounced buttons pressed (state() reads that as neither).
+  bool both_pressed() const { return forward_.state() && backward_.state(); }
   void reset();
 
  private:
@@ -68,6 +70,8 @@ class OperatorInputs {
   // here (one sample per call); the CiA 401 module samples on each received PDO.
   virtual ButtonState update(std::uint64_t now_ns) = 0;
   virtual InputHealth health() const = 0;
+  // Both buttons pressed at once (update() reads that as neither), for the log and the status.
+  virtual bool both_pressed() const { return false; }
 };
 
 struct Cia401InputsConfig {
@@ -92,6 +96,7 @@ class Cia401Inputs final : public OperatorInputs {
   // Each PDO of the module is one debounce sample; time is frame.timestamp_ns or else now_ns.
   InputFrameStatus on_frame(const CanFrame& frame, std::uint64_t now_ns);
   ButtonState update(std::uint64_t now_ns) override;
+  bool both_pressed() const override { return decoder_.both_pressed(); }
   InputHealth health() const override { return health_; }
 
   std::uint32_t tpdo1_cob_id() const { return cob_id_; }
@@ -126,6 +131,7 @@ class GpioInputs final : public OperatorInputs {
   GpioInputs& operator=(const GpioInputs&) = delete;
 
   ButtonState update(std::uint64_t now_ns) override;
+  bool both_pressed() const override { return decoder_.both_pressed(); }
   InputHealth health() const override { return health_; }
   std::uint64_t read_errors() const { return read_errors_; }
 

@@ -235,7 +235,58 @@ TEST_F(SupervisorTest, DriveLeavingOperationEnabledIsAFault) {
   EXPECT_EQ(last_reason(), "drive left Operation enabled");
 }
 
-TEST_F(SupervisorTest, ExternalFaultFromAnyStateAndFaultIsTerminal) {
+TEST_F(SupervisorTest, FaultWithTheDriveStillEnabledQuickStopsItThenDisablesVoltage) {
+  to_ready();
+  sup_.fault(now_, "too many loop overruns");
+  // CiA 402 transition 11: the drive ramps the cart down on its quick-stop deceleration.
+  EXPECT_EQ(tick(kOperationEnabled, false, 0.8).controlword, cw::kQuickStop);
+  EXPECT_EQ(tick(kQuickStopActive, false, 0.4).controlword, cw::kQuickStop);
+  // At rest in Quick stop active: transition 12 to Switch on disabled.
+  EXPECT_EQ(tick(kQuickStopActive, false, 0.0).controlword, cw::kDisableVoltage);
+  EXPECT_EQ(tick(kSwitchOnDisabled).controlword, cw::kDisableVoltage);
+  // A drive that faulted itself gets no quick stop (it is already in its fault reaction).
+  EXPECT_EQ(tick(kFault).controlword, cw::kDisableVoltage);
+}
+
+TEST_F(SupervisorTest, FaultQuickStopEndsAfterItsTimeout) {
+  to_ready();
+  sup_.fault(now_, "too many loop overruns");
+  for (int i = 0; i < 5000; ++i)
+    EXPECT_EQ(tick(kOperationEnabled, false, 0.5).controlword, cw::kQuickStop) << i;
+  EXPECT_EQ(tick(kOperationEnabled, false, 0.5).controlword, cw::kDisableVoltage);  // 5 s default
+}
+
+TEST_F(SupervisorTest, OperatorFaultResetRunsTheEnableSequenceAgain) {
+  const char* refused = "";
+  EXPECT_FALSE(sup_.operator_fault_reset(now_, refused));
+  EXPECT_STREQ(refused, "no fault to reset: the supervisor is neither in fault nor stopped");
+  to_ready();
+  EXPECT_FALSE(sup_.operator_fault_reset(now_, refused));
+  tick(kFault);  // the drive faulted (e.g. after its EMCY)
+  ASSERT_EQ(sup_.state(), SupervisorState::kFault);
+  tick(kFault);
+  tick(kFault);
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);  // latched: no reset without the operator
+  ASSERT_TRUE(sup_.operator_fault_reset(now_, refused));
+  EXPECT_EQ(sup_.state(), SupervisorState::kCommissioning);
+  EXPECT_EQ(last_reason(), "operator fault reset: enabling the drive again");
+  // CiA 402 fault reset: a rising edge of controlword bit 7, then the enable sequence.
+  bool edge = false;
+  std::uint16_t previous = tick(kFault).controlword;
+  for (int i = 0; i < 30 && !edge; ++i) {
+    const std::uint16_t c = tick(kFault).controlword;
+    edge = (c & cw::kFaultReset) && !(previous & cw::kFaultReset);
+    previous = c;
+  }
+  EXPECT_TRUE(edge);
+  EXPECT_EQ(tick(kSwitchOnDisabled).controlword, cw::kShutdown);
+  EXPECT_EQ(tick(kReadyToSwitchOn).controlword, cw::kSwitchOn);
+  EXPECT_EQ(tick(kSwitchedOn).controlword, cw::kEnableOperation);
+  tick(kOperationEnabled);
+  EXPECT_EQ(sup_.state(), SupervisorState::kReady);
+}
+
+TEST_F(SupervisorTest, ExternalFaultFromAnyStateIsLatched) {
   to_ready();
   sup_.fault(now_, "drive heartbeat lost");
   EXPECT_EQ(sup_.state(), SupervisorState::kFault);

@@ -1,5 +1,6 @@
 #include "tools/crane_sim/lockstep_harness.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -46,6 +47,12 @@ scenario::MetricWindows lockstep_windows(const SimScenario& sim, double referenc
   return w;
 }
 
+double LockstepResult::sim_time_at(std::int64_t ns) const {
+  if (sim_time_per_tick.empty() || ns < tick0_ns) return 0.0;
+  const auto k = static_cast<std::size_t>((ns - tick0_ns) / kMs);
+  return sim_time_per_tick[std::min(k, sim_time_per_tick.size() - 1)];
+}
+
 LockstepResult run_lockstep(const LockstepOptions& o) {
   LockstepResult result;
   if (!(std::abs(o.sim.period_s - o.controller.scheme.pid.period_s) < 1e-12) ||
@@ -75,6 +82,7 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   // Start-up: power on, then SDO commissioning of every node, crane-sim answering in between.
   std::int64_t now_ns = 1000 * kMs;
   sim.power_on(static_cast<std::uint64_t>(now_ns));
+  if (o.before_commissioning) o.before_commissioning(sim);
   supervisor.begin_commissioning(now_ns);
   drivers::CommissioningOptions options = config::commissioning_options(o.can);
   options.sdo.idle = [&] { sim.poll(static_cast<std::uint64_t>(now_ns)); };
@@ -119,7 +127,11 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   const long steps = std::lround(o.duration_s / o.sim.period_s);
   result.trace.reserve(static_cast<std::size_t>(steps));
   bool stop_sent = false;
-  while (static_cast<long>(sim.counters().steps) < steps) {
+  result.tick0_ns = now_ns + kMs;
+  result.sim_time_per_tick.reserve(static_cast<std::size_t>(steps) + 1000);
+  const auto max_ticks = static_cast<std::uint64_t>(steps) +
+                         static_cast<std::uint64_t>(std::llround(o.max_loop_s / 1e-3));
+  while (static_cast<long>(sim.counters().steps) < steps && hooks.tick < max_ticks) {
     now_ns += kMs;
     const double t = sim.time_s();
     const sim::PlantState truth = sim.plant_state();
@@ -128,7 +140,9 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
       cycle.request_stop();
       stop_sent = true;
     }
+    result.sim_time_per_tick.push_back(t);
     if (o.before_tick) o.before_tick(t, hooks);
+    ++hooks.tick;
     const std::uint64_t syncs_before = sim.counters().syncs;
     cycle.tick(now_ns);
     sim.poll(static_cast<std::uint64_t>(now_ns));  // RPDO1 committed, physics step, TPDOs

@@ -49,6 +49,7 @@ struct LockstepHooks {
   drivers::InprocBus& bus;
   drivers::InprocBus::Endpoint& daemon_endpoint;
   CraneSim& sim;
+  std::uint64_t tick = 0;  // loop ticks so far (crane-sim's time stands still without SYNCs)
 };
 
 struct LockstepOptions {
@@ -62,11 +63,14 @@ struct LockstepOptions {
   bool fallback = true;  // the open-loop fallback for a failed inclinometer or MPC, as antiswayd
   core::StateSource state_source = core::StateSource::kKalman;
   double duration_s = 15.0;         // crane-sim time to run for
+  double max_loop_s = 60.0;         // beyond duration_s: loop time without SYNCs reaching crane-sim
   std::optional<double> stop_at_s;  // request a controlled stop (as SIGTERM does) at this time
   // Replaces the scheme the daemon runs by a wrapper of it (fault injection in tests).
   std::function<std::unique_ptr<control::ControllerScheme>(
       std::unique_ptr<control::ControllerScheme>)>
       wrap_scheme;
+  // Called once after power-on, before the SDO commissioning (e.g. to change an object).
+  std::function<void(CraneSim& sim)> before_commissioning;
   // Called before each tick with crane-sim's time.
   std::function<void(double sim_time_s, LockstepHooks& hooks)> before_tick;
   // Every frame on the bus, with its sender ("daemon" or "crane-sim") and crane-sim's time.
@@ -84,6 +88,11 @@ struct LockstepResult {
   std::uint16_t final_statusword = 0;  // the drive's statusword as the daemon last saw it
   core::RtCycleCounters counters;
   core::CycleHealth health;
+  // crane-sim's time at each loop tick: tick k ran at daemon time tick0_ns + k ms.
+  std::vector<double> sim_time_per_tick;
+  std::int64_t tick0_ns = 0;
+  // crane-sim's time when the loop ran at daemon time `ns` (an event's time_ns).
+  double sim_time_at(std::int64_t ns) const;
   std::uint64_t mpc_solves = 0, mpc_failures = 0;
 };
 

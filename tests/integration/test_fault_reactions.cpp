@@ -1,0 +1,591 @@
+// The fault table of the README, row by row, on the in-process bus: the daemon's control logic
+// (RtCycle + MPC + Supervisor, assembled as antiswayd assembles them, with the open-loop
+// fallback) against crane-sim in lockstep, each fault injected while the cart runs at 1 m/s.
+// Independent truth: crane-sim's true plant (cart position and speed, sway angle and rate), the
+// CiA 402 state of the simulated drive, the frames on the bus, and the physics of a pendulum at
+// rest (amplitude sqrt(theta^2 + (theta_dot / omega)^2) with omega = sqrt(g / l)).
+//
+// Each test prints one FAULT-ROW line with the reaction time (injection to the daemon's reaction,
+// in crane-sim time), the stop distance (from the injection, or from the release where the
+// operator ends the motion, to rest) and the residual sway amplitude at rest.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "daemon/core/supervisor.hpp"
+#include "drivers/can/inproc_bus.hpp"
+#include "drivers/devices/cia402_state.hpp"
+#include "tools/crane_sim/crane_sim.hpp"
+#include "tools/crane_sim/lockstep_harness.hpp"
+#include "tools/scenario/scenario_runner.hpp"
+
+namespace antisway {
+namespace {
+
+namespace cia402 = drivers::cia402;
+using core::EventKind;
+using core::SupervisorState;
+using crane_sim::FaultInjection;
+using crane_sim::FaultKind;
+using crane_sim::LockstepHooks;
+using crane_sim::LockstepOptions;
+using crane_sim::LockstepResult;
+using crane_sim::SimDevice;
+
+constexpr double kRadToDeg = 57.29577951308232;
+constexpr double kOmega = 2.557;    // sqrt(9.81 / 1.5) of the paper's crane
+constexpr double kInjectS = 4.0;    // the cart has run at 1 m/s for about 2 s
+constexpr double kReleaseS = 10.0;  // the operator's button
+
+// The paper's crane and controller, one forward press from 1 s to kReleaseS, no disturbance.
+LockstepOptions base_options(double duration_s = 20.0) {
+  LockstepOptions o;
+  o.controller = scenario::paper_scenario().controller;
+  o.scheme = control::SchemeKind::kMpcPid;
+  o.sim.disturbances.clear();
+  o.sim.buttons = {{true, 1.0, kReleaseS}};
+  o.duration_s = duration_s;
+  return o;
+}
+
+FaultInjection fault(SimDevice device, FaultKind kind, double at_s = kInjectS,
+                     double until_s = std::numeric_limits<double>::infinity()) {
+  FaultInjection f;
+  f.device = device;
+  f.kind = kind;
+  f.at_s = at_s;
+  f.until_s = until_s;
+  return f;
+}
+
+double amplitude_rad(const scenario::TraceRow& r) {
+  return std::hypot(r.theta, r.theta_dot / kOmega);
+}
+
+// Index of the first trace row at or after t.
+std::size_t row_at(const LockstepResult& r, double t) {
+  for (std::size_t i = 0; i < r.trace.size(); ++i) {
+    if (r.trace[i].t >= t) return i;
+  }
+  return r.trace.empty() ? 0 : r.trace.size() - 1;
+}
+
+// From `from_s` on: the first time the cart is at rest for good (|v| < 5 mm/s to the end).
+std::optional<double> rest_time(const LockstepResult& r, double from_s) {
+  std::optional<double> since;
+  for (std::size_t i = row_at(r, from_s); i < r.trace.size(); ++i) {
+    if (std::abs(r.trace[i].cart_vel) < 0.005) {
+      if (!since) since = r.trace[i].t;
+    } else {
+      since.reset();
+    }
+  }
+  return since;
+}
+
+struct StopFigures {
+  double distance_m = NAN;
+  double residual_deg = NAN;  // largest amplitude over the last second of the run
+  bool at_rest = false;
+};
+
+// The stop that begins at from_s (the injection or the release): the distance the cart still
+// travels, and the sway left once it is at rest.
+StopFigures stop_figures(const LockstepResult& r, double from_s) {
+  StopFigures s;
+  if (r.trace.empty()) return s;
+  const std::optional<double> rest = rest_time(r, from_s);
+  s.at_rest = rest.has_value();
+  s.distance_m = std::abs(r.trace.back().cart_pos - r.trace[row_at(r, from_s)].cart_pos);
+  double worst = 0.0;
+  for (std::size_t i = row_at(r, r.trace.back().t - 1.0); i < r.trace.size(); ++i) {
+    worst = std::max(worst, amplitude_rad(r.trace[i]));
+  }
+  s.residual_deg = worst * kRadToDeg;
+  return s;
+}
+
+double amplitude_deg_at(const LockstepResult& r, double t) {
+  return amplitude_rad(r.trace[row_at(r, t)]) * kRadToDeg;
+}
+
+// The first event matching `match`, in crane-sim time (nullopt: none).
+std::optional<double> first_event(const LockstepResult& r,
+                                  const std::function<bool(const core::CoreEvent&)>& match) {
+  for (const core::CoreEvent& e : r.events) {
+    if (match(e)) return r.sim_time_at(e.time_ns);
+  }
+  return std::nullopt;
+}
+
+std::optional<double> entered(const LockstepResult& r, SupervisorState to,
+                              const char* reason = nullptr) {
+  return first_event(r, [&](const core::CoreEvent& e) {
+    return (e.kind == EventKind::kStateChange || e.kind == EventKind::kFault) && e.from != e.to &&
+           e.to == static_cast<std::uint8_t>(to) && (!reason || std::strcmp(e.reason, reason) == 0);
+  });
+}
+
+std::optional<double> event_of(const LockstepResult& r, EventKind kind,
+                               const char* reason = nullptr) {
+  return first_event(r, [&](const core::CoreEvent& e) {
+    return e.kind == kind && (!reason || std::strcmp(e.reason, reason) == 0);
+  });
+}
+
+void print_row(const char* row, std::optional<double> reaction_s, const StopFigures& s) {
+  char reaction[32] = "-";
+  if (reaction_s) std::snprintf(reaction, sizeof reaction, "%.0f", *reaction_s * 1e3);
+  std::printf("FAULT-ROW %s: reaction %s ms, stop distance %.3f m, residual sway %.2f deg\n", row,
+              reaction, s.distance_m, s.residual_deg);
+}
+
+// The speed the cart holds before the injection (the press has settled).
+void expect_running_at_injection(const LockstepResult& r) {
+  ASSERT_TRUE(r.commissioned);
+  ASSERT_FALSE(r.trace.empty());
+  EXPECT_NEAR(r.trace[row_at(r, kInjectS - 0.01)].cart_vel, 1.0, 0.05);
+}
+
+// ---- drive ----------------------------------------------------------------------------------
+
+TEST(FaultReactions, DriveHeartbeatLostIsAFaultAndTheDriveStopsByItself) {
+  LockstepOptions o = base_options();
+  o.sim.faults = {fault(SimDevice::kDrive, FaultKind::kDisconnected)};
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  const std::optional<double> t_fault = entered(r, SupervisorState::kFault, "drive heartbeat lost");
+  ASSERT_TRUE(t_fault.has_value());
+  // The consumer time is 250 ms after the last heartbeat (sent every 100 ms).
+  EXPECT_GE(*t_fault - kInjectS, 0.15 - 0.002);
+  EXPECT_LE(*t_fault - kInjectS, 0.25 + 0.002);
+  EXPECT_EQ(r.final_state, SupervisorState::kFault);
+  // The drive, cut off from the master's heartbeat (0x1016, 250 ms), left Operation enabled by
+  // itself and the cart stopped: 150 N of friction on 59.4 kg takes 1 m/s away in about 0.4 s.
+  const StopFigures s = stop_figures(r, kInjectS);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 0.25 + 0.25 + 0.5);  // detection + the drive's consumer time + coasting
+  print_row("drive heartbeat lost", *t_fault - kInjectS, s);
+}
+
+TEST(FaultReactions, DriveEmcyIsAFaultWithItsCodeAndOnlyTheOperatorResetsIt) {
+  LockstepOptions o = base_options(22.0);
+  FaultInjection emcy = fault(SimDevice::kDrive, FaultKind::kEmcy);
+  emcy.emcy_code = 0x2310;  // CiA 301: continuous over-current
+  o.sim.faults = {emcy};
+  o.sim.buttons = {{true, 1.0, 13.0}, {true, 15.0, 18.0}};
+  bool refused_while_running = false;
+  o.before_tick = [&](double t, LockstepHooks& h) {
+    if (t >= 3.0 && t < 3.0005) h.cycle.request_fault_reset();  // nothing to reset yet
+    if (t >= 3.05 && t < 3.0505) {
+      refused_while_running = h.cycle.health().fault_resets_refused == 1;
+    }
+    if (t >= 12.0 && t < 12.0005) h.cycle.request_fault_reset();
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  EXPECT_TRUE(refused_while_running);
+  const std::optional<double> t_fault = entered(r, SupervisorState::kFault, "EMCY from the drive");
+  ASSERT_TRUE(t_fault.has_value());
+  EXPECT_LE(*t_fault - kInjectS, 0.003);  // the frame after the next SYNC
+  bool logged = false;
+  for (const core::CoreEvent& e : r.events) {
+    if (e.kind == EventKind::kEmcy && e.code == 0x2310) {
+      logged = std::string(e.reason).find("current") != std::string::npos;
+    }
+  }
+  EXPECT_TRUE(logged) << "the EMCY event carries the code and its CiA 301 text";
+  // Faulted until the operator's reset at 12 s, then Ready again through the enable sequence.
+  const std::optional<double> t_reset =
+      event_of(r, EventKind::kFaultReset, "accepted: enabling the drive again");
+  ASSERT_TRUE(t_reset.has_value());
+  EXPECT_NEAR(*t_reset, 12.0, 0.002);
+  EXPECT_EQ(r.health.fault_resets_accepted, 1u);
+  EXPECT_EQ(r.health.last_emcy_code, 0x2310);
+  // The button held through the reset (until 13 s) did not restart the cart; the new press did.
+  for (double t = 12.01; t < 13.0; t += 0.1) EXPECT_EQ(r.trace[row_at(r, t)].w, 0.0) << t;
+  EXPECT_EQ(r.trace[row_at(r, 16.0)].w, 1.0);
+  EXPECT_GT(r.trace[row_at(r, 17.0)].cart_vel, 0.9);
+  EXPECT_NE(r.final_state, SupervisorState::kFault);
+  LockstepResult until_reset = r;
+  until_reset.trace.resize(row_at(r, 11.9));
+  const StopFigures first_stop = stop_figures(until_reset, kInjectS);
+  EXPECT_TRUE(first_stop.at_rest);
+  EXPECT_LT(first_stop.distance_m, 0.6);  // the drive's fault reaction: coast on 150 N friction
+  print_row("drive EMCY / CiA 402 fault", *t_fault - kInjectS, first_stop);
+}
+
+// ---- inclinometer ---------------------------------------------------------------------------
+
+struct InclinometerCase {
+  FaultKind kind;
+  const char* reason;  // the loop's reason (degraded / stop)
+  const char* row;
+};
+
+class InclinometerFault : public ::testing::TestWithParam<InclinometerCase> {};
+
+// Default reaction (zv_open_loop): the operator keeps driving on the open-loop fallback; the stop
+// after the release adds no sway of its own: what is left is what swung when the sensor failed.
+TEST_P(InclinometerFault, DefaultFinishesTheMotionOnTheOpenLoopFallback) {
+  const InclinometerCase c = GetParam();
+  LockstepOptions o = base_options();
+  o.sim.faults = {fault(SimDevice::kInclinometer, c.kind)};
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  const std::optional<double> t_degraded = event_of(r, EventKind::kDegraded, c.reason);
+  ASSERT_TRUE(t_degraded.has_value()) << c.reason;
+  EXPECT_TRUE(r.health.degraded);
+  EXPECT_STREQ(r.health.degraded_reason, c.reason);
+  EXPECT_TRUE(r.health.inclinometer_failed);
+  // No stop: the operator finished the motion, the cart came to rest, the drive stays enabled.
+  EXPECT_FALSE(entered(r, SupervisorState::kStopping).has_value());
+  EXPECT_EQ(r.final_state, SupervisorState::kReady);
+  EXPECT_GT(r.counters.degraded_ticks, 5000u);
+  EXPECT_EQ(r.counters.nonfinite_caught, 0u);
+  const StopFigures s = stop_figures(r, kReleaseS);
+  EXPECT_TRUE(s.at_rest);
+  // Ramp (1.5 m/s^2) plus the ZV delay of half a period: 1 m/s * (0.67 s / 2 + 1.23 s).
+  EXPECT_LT(s.distance_m, 1.7);
+  // The fallback cancels the sway its own stop would cause; the sway present when the sensor
+  // failed stays (damping is slow), so the limit is that sway plus a margin.
+  const double sway_at_failure_deg = amplitude_deg_at(r, *t_degraded);
+  EXPECT_LT(s.residual_deg, sway_at_failure_deg + 1.0) << "sway at failure " << sway_at_failure_deg;
+  EXPECT_LT(s.residual_deg, 5.0);
+  // Frozen is seen only once the cart accelerates (here: the release), so its reaction is
+  // counted from there.
+  const double from = c.kind == FaultKind::kFrozenSensor ? kReleaseS : kInjectS;
+  EXPECT_GE(*t_degraded, from);
+  print_row(c.row, *t_degraded - from, s);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Kinds, InclinometerFault,
+    ::testing::Values(
+        InclinometerCase{FaultKind::kSilent, "inclinometer stale (no slope PDO in time)",
+                         "inclinometer silent (zv_open_loop)"},
+        InclinometerCase{FaultKind::kFrozenSensor,
+                         "inclinometer frozen (value unchanged while the cart accelerates)",
+                         "inclinometer frozen (zv_open_loop)"},
+        InclinometerCase{FaultKind::kOutOfRange, "inclinometer out of range",
+                         "inclinometer out of range (zv_open_loop)"}),
+    [](const ::testing::TestParamInfo<InclinometerCase>& i) {
+      return std::string(crane_sim::to_string(i.param.kind)) == "out_of_range"
+                 ? std::string("OutOfRange")
+             : i.param.kind == FaultKind::kSilent ? std::string("Silent")
+                                                  : std::string("Frozen");
+    });
+
+TEST(FaultReactions, InclinometerSilentWithControlledStopStopsOnTheFallbackAndDisables) {
+  LockstepOptions o = base_options();
+  o.safety.inclinometer_fault_stops = true;
+  o.sim.faults = {fault(SimDevice::kInclinometer, FaultKind::kSilent)};
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  const std::optional<double> t_stop =
+      entered(r, SupervisorState::kStopping, "inclinometer stale (no slope PDO in time)");
+  ASSERT_TRUE(t_stop.has_value());
+  EXPECT_LE(*t_stop - kInjectS, 0.02 + 0.003);  // stale after 20 ms
+  EXPECT_TRUE(r.health.degraded);
+  EXPECT_EQ(r.final_state, SupervisorState::kStopped);
+  const StopFigures s = stop_figures(r, kInjectS);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 1.7);
+  const double sway_at_failure_deg = amplitude_deg_at(r, *t_stop);
+  EXPECT_LT(s.residual_deg, sway_at_failure_deg + 1.0) << "sway at failure " << sway_at_failure_deg;
+  print_row("inclinometer silent (controlled_stop)", *t_stop - kInjectS, s);
+}
+
+// ---- I/O module and buttons -----------------------------------------------------------------
+
+TEST(FaultReactions, IoModuleLostReadsButtonsReleasedAndTheCartStopsWithoutSway) {
+  LockstepOptions o = base_options();
+  // The module is gone from 4 s to 6 s; the operator holds the button until 10 s and presses
+  // again from 12 s to 14 s.
+  o.sim.faults = {fault(SimDevice::kIo, FaultKind::kDisconnected, kInjectS, 6.0)};
+  o.sim.buttons = {{true, 1.0, kReleaseS}, {true, 12.0, 14.0}};
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  const std::optional<double> t_lost = event_of(r, EventKind::kButtonsLost);
+  ASSERT_TRUE(t_lost.has_value());
+  // The module's PDOs stop at once: stale after 100 ms, before its heartbeat times out (250 ms).
+  EXPECT_LE(*t_lost - kInjectS, 0.1 + 0.005);
+  EXPECT_EQ(r.trace[row_at(r, *t_lost + 0.002)].w, 0.0);
+  // A normal stop, not a fault: back to ready; the button held after the module came back does
+  // not restart the cart, the new press does.
+  EXPECT_FALSE(entered(r, SupervisorState::kStopping).has_value());
+  EXPECT_FALSE(entered(r, SupervisorState::kFault).has_value());
+  for (double t = 6.5; t < kReleaseS; t += 0.25) EXPECT_EQ(r.trace[row_at(r, t)].w, 0.0) << t;
+  EXPECT_EQ(r.trace[row_at(r, 13.0)].w, 1.0);
+  LockstepResult first = r;
+  first.trace.resize(row_at(r, 11.9));
+  const StopFigures s = stop_figures(first, kInjectS);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 0.8);    // the anti-sway stop of the scheme (0.53 m in section V)
+  EXPECT_LT(s.residual_deg, 3.5);  // what the paper's tuning leaves after a release (2.9 deg)
+  print_row("I/O module lost", *t_lost - kInjectS, s);
+}
+
+TEST(FaultReactions, BothButtonsAtOnceReadAsReleasedUntilBothAreLetGo) {
+  LockstepOptions o = base_options();
+  // Forward held 1..10 s; backward pressed as well 4..5 s; forward again alone 12..14 s.
+  o.sim.buttons = {{true, 1.0, kReleaseS}, {false, kInjectS, 5.0}, {true, 12.0, 14.0}};
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  const std::optional<double> t_both =
+      event_of(r, EventKind::kButtonsLost, "both buttons pressed at once: read as released");
+  ASSERT_TRUE(t_both.has_value());
+  EXPECT_LE(*t_both - kInjectS, 0.005);  // debounce: 3 PDOs
+  // Letting go of one button does not restart the cart with the other still held.
+  for (double t = *t_both + 0.002; t < kReleaseS; t += 0.25) {
+    EXPECT_EQ(r.trace[row_at(r, t)].w, 0.0) << t;
+  }
+  EXPECT_EQ(r.trace[row_at(r, 13.0)].w, 1.0);
+  LockstepResult first = r;
+  first.trace.resize(row_at(r, 11.9));
+  const StopFigures s = stop_figures(first, kInjectS);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 0.8);
+  EXPECT_LT(s.residual_deg, 3.5);
+  print_row("both buttons at once", *t_both - kInjectS, s);
+}
+
+// ---- CAN bus --------------------------------------------------------------------------------
+
+TEST(FaultReactions, ErrorPassiveWithTrafficIsAControlledStop) {
+  LockstepOptions o = base_options();
+  o.before_tick = [](double t, LockstepHooks& h) {
+    if (t >= kInjectS && t < kInjectS + 0.0005)
+      h.daemon_endpoint.inject_state(drivers::BusState::kErrorPassive);
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  const std::optional<double> t_stop = entered(r, SupervisorState::kStopping);
+  ASSERT_TRUE(t_stop.has_value());
+  EXPECT_LE(*t_stop - kInjectS, 0.002);
+  EXPECT_EQ(r.final_state, SupervisorState::kStopped);
+  const StopFigures s = stop_figures(r, kInjectS);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 0.8);
+  EXPECT_LT(s.residual_deg, 3.5);
+  print_row("CAN error-passive (bus carries frames)", *t_stop - kInjectS, s);
+}
+
+// In lockstep crane-sim's time stands still while no SYNC reaches it, so this test counts loop
+// ticks (1 ms of daemon time each); the drive's own timers run on daemon time.
+TEST(FaultReactions, BusOffIsAFaultRecoveredWithBackOffThenTheOperatorResets) {
+  LockstepOptions o = base_options(22.0);
+  o.sim.buttons = {{true, 1.0, kReleaseS}, {true, 15.0, 18.0}};
+  std::optional<std::uint64_t> off_tick;
+  o.before_tick = [&](double t, LockstepHooks& h) {
+    if (!off_tick && t >= kInjectS) {
+      off_tick = h.tick;
+      h.daemon_endpoint.inject_state(drivers::BusState::kBusOff);
+      h.daemon_endpoint.inject_send_result(drivers::SendResult::kBusOff);  // nothing goes out
+    }
+    if (off_tick && h.tick == *off_tick + 3000) {  // the bus is back after 3 s
+      h.daemon_endpoint.set_recovery_succeeds(true);
+      h.daemon_endpoint.inject_send_result(std::nullopt);
+    }
+    if (off_tick && h.tick == *off_tick + 5000) h.cycle.request_fault_reset();
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  ASSERT_TRUE(off_tick.has_value());
+  const std::int64_t off_ns = r.tick0_ns + static_cast<std::int64_t>(*off_tick) * 1'000'000;
+  std::optional<std::int64_t> fault_ns, recovered_ns;
+  std::vector<std::int64_t> attempts_ns;
+  for (const core::CoreEvent& e : r.events) {
+    if (!fault_ns && e.kind == EventKind::kFault) fault_ns = e.time_ns;
+    if (e.kind == EventKind::kBusRecovery) attempts_ns.push_back(e.time_ns);
+    if (!recovered_ns && e.kind == EventKind::kBusState && e.code == 0) recovered_ns = e.time_ns;
+  }
+  ASSERT_TRUE(fault_ns.has_value());
+  EXPECT_LE(*fault_ns - off_ns, 1'000'000);  // the tick that saw the bus-off
+  // Recovery attempts at +0.1, +0.3, +0.7, +1.5 s: the interval doubles from 0.1 s.
+  ASSERT_GE(attempts_ns.size(), 4u);
+  const std::int64_t ms = 1'000'000;
+  EXPECT_NEAR(static_cast<double>(attempts_ns[0] - *fault_ns), 100.0 * ms, 1.0 * ms);
+  EXPECT_NEAR(static_cast<double>(attempts_ns[1] - attempts_ns[0]), 200.0 * ms, 1.0 * ms);
+  EXPECT_NEAR(static_cast<double>(attempts_ns[2] - attempts_ns[1]), 400.0 * ms, 1.0 * ms);
+  EXPECT_NEAR(static_cast<double>(attempts_ns[3] - attempts_ns[2]), 800.0 * ms, 1.0 * ms);
+  ASSERT_TRUE(recovered_ns.has_value());
+  EXPECT_GE(*recovered_ns, off_ns + 3000 * ms);
+  EXPECT_LE(*recovered_ns, off_ns + 3000 * ms + 1600 * ms);  // the next attempt after 3 s
+  // Still faulted until the operator's reset; then the second press drives again.
+  const std::optional<double> t_reset =
+      event_of(r, EventKind::kFaultReset, "accepted: enabling the drive again");
+  EXPECT_TRUE(t_reset.has_value()) << r.health.last_fault_reset;
+  EXPECT_GT(r.trace[row_at(r, 17.0)].cart_vel, 0.9);
+  LockstepResult first = r;
+  first.trace.resize(row_at(r, 11.9));
+  const StopFigures s = stop_figures(first, kInjectS);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 1.0);
+  print_row("CAN bus-off", static_cast<double>(*fault_ns - off_ns) * 1e-9, s);
+}
+
+TEST(FaultReactions, FullTransmitQueueSendsTheCycleNextTickInOrder) {
+  LockstepOptions o = base_options();
+  struct Sent {
+    std::uint32_t id;
+    double t;
+  };
+  std::vector<Sent> sent;
+  o.on_frame = [&](const drivers::CanFrame& f, const std::string& sender, double t) {
+    if (sender == "daemon" && t >= kInjectS - 0.003 && t < kInjectS + 0.01)
+      sent.push_back({f.id, t});
+  };
+  int full_ticks = 0;
+  o.before_tick = [&](double t, LockstepHooks& h) {
+    const bool full = t >= kInjectS && full_ticks < 3;
+    if (full) ++full_ticks;
+    h.daemon_endpoint.inject_send_result(full ? std::optional(drivers::SendResult::kQueueFull)
+                                              : std::nullopt);
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  // Three ticks of RPDO1 + SYNC (+ a master heartbeat when one fell due) were kept and went
+  // out, oldest first, before the fourth tick's.
+  EXPECT_GE(r.health.tx_queued, 6u);
+  EXPECT_LE(r.health.tx_queued, 7u);
+  EXPECT_EQ(r.health.tx_retried, r.health.tx_queued);
+  EXPECT_EQ(r.health.tx_dropped, 0u);
+  std::vector<std::uint32_t> ids;
+  for (const Sent& f : sent) ids.push_back(f.id);
+  const std::vector<std::uint32_t> burst = {0x201, 0x080, 0x201, 0x080, 0x201, 0x080, 0x201, 0x080};
+  EXPECT_NE(std::search(ids.begin(), ids.end(), burst.begin(), burst.end()), ids.end());
+  EXPECT_TRUE(event_of(r, EventKind::kSendRetried).has_value());
+  EXPECT_FALSE(entered(r, SupervisorState::kStopping).has_value());
+  EXPECT_FALSE(entered(r, SupervisorState::kFault).has_value());
+  const StopFigures s = stop_figures(r, kReleaseS);
+  print_row("transmit queue full (ENOBUFS, 3 ticks)", 0.001, s);
+}
+
+// ---- MPC ------------------------------------------------------------------------------------
+
+// The scheme the daemon runs, whose plans go wrong from a given plan on.
+class FailingPlans final : public control::ControllerScheme {
+ public:
+  enum class How { kFailed, kNonFinite };
+  FailingPlans(std::unique_ptr<control::ControllerScheme> inner, int from_plan, How how)
+      : inner_(std::move(inner)), from_plan_(from_plan), how_(how) {}
+  control::SchemeKind kind() const override { return inner_->kind(); }
+  bool uses_mpc() const override { return inner_->uses_mpc(); }
+  control::SolveStatus plan(const control::State& x, double w, control::MpcPlan& out) override {
+    const control::SolveStatus s = inner_->plan(x, w, out);
+    if (++plans_ < from_plan_) return s;
+    if (how_ == How::kFailed) {
+      out.status = control::SolveStatus::kSolverError;
+      return out.status;
+    }
+    out.force_n = std::numeric_limits<double>::quiet_NaN();
+    out.cart_velocity_next_mps = std::numeric_limits<double>::infinity();
+    return s;
+  }
+  control::TickOutput tick(const control::State& x, double w, const control::MpcPlan& p,
+                           int substep) override {
+    return inner_->tick(x, w, p, substep);
+  }
+  void reset(const control::State& x) override { inner_->reset(x); }
+  void reset_loop(const control::State& x) override { inner_->reset_loop(x); }
+
+ private:
+  std::unique_ptr<control::ControllerScheme> inner_;
+  int from_plan_;
+  How how_;
+  int plans_ = 0;
+};
+
+class MpcFailure : public ::testing::TestWithParam<FailingPlans::How> {};
+
+TEST_P(MpcFailure, ShiftedPlanForTheConfiguredPeriodsThenAControlledStopOnTheFallback) {
+  LockstepOptions o = base_options();
+  const int from_plan = static_cast<int>(std::lround(kInjectS / 0.024));
+  o.wrap_scheme = [&](std::unique_ptr<control::ControllerScheme> s) {
+    return std::make_unique<FailingPlans>(std::move(s), from_plan, GetParam());
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  const std::optional<double> t_first_bad = first_event(r, [&](const core::CoreEvent& e) {
+    return e.kind == EventKind::kPlanRejected && r.sim_time_at(e.time_ns) > kInjectS - 0.1;
+  });
+  const std::optional<double> t_shifted = event_of(r, EventKind::kPlanShifted);
+  const std::optional<double> t_stop =
+      entered(r, SupervisorState::kStopping,
+              "no usable MPC plan: controlled stop on the open-loop fallback");
+  ASSERT_TRUE(t_first_bad && t_shifted && t_stop);
+  // max_plan_age_periods (3) MPC periods on the shifted plan, then the stop.
+  const double shifted_s = *t_stop - *t_first_bad;
+  EXPECT_GE(shifted_s, 3 * 0.024 - 0.002);
+  EXPECT_LE(shifted_s, 4 * 0.024 + 0.002);
+  EXPECT_TRUE(r.health.degraded);
+  EXPECT_STREQ(r.health.degraded_reason, "no usable MPC plan");
+  EXPECT_EQ(r.counters.nonfinite_caught, 0u);  // a bad plan never reached the set-point
+  EXPECT_EQ(r.final_state, SupervisorState::kStopped);
+  const StopFigures s = stop_figures(r, *t_first_bad);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 1.7);
+  EXPECT_LT(s.residual_deg, amplitude_deg_at(r, *t_stop) + 1.0);
+  print_row(GetParam() == FailingPlans::How::kFailed ? "MPC solve failed" : "MPC plan non-finite",
+            *t_stop - *t_first_bad, s);
+}
+
+INSTANTIATE_TEST_SUITE_P(Kinds, MpcFailure,
+                         ::testing::Values(FailingPlans::How::kFailed,
+                                           FailingPlans::How::kNonFinite),
+                         [](const ::testing::TestParamInfo<FailingPlans::How>& i) {
+                           return i.param == FailingPlans::How::kFailed ? "Failed" : "NonFinite";
+                         });
+
+// ---- commissioning --------------------------------------------------------------------------
+
+TEST(FaultReactions, UnknownNodeIdentityRefusesToStartNamingNodeAndObject) {
+  LockstepOptions o = base_options(1.0);
+  o.can.drive.node.identity = drivers::IdentityCheck{0x12345678u, 0x1u, std::nullopt};
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  EXPECT_FALSE(r.commissioned);
+  EXPECT_EQ(r.final_state, SupervisorState::kFault);
+  ASSERT_FALSE(r.reports.empty());
+  const std::string& e = r.reports.back().error;
+  EXPECT_NE(e.find("node 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("0x1018"), std::string::npos) << e;
+  EXPECT_NE(e.find("vendor id"), std::string::npos) << e;
+  EXPECT_TRUE(r.trace.empty());  // nothing moved
+  print_row("unknown node identity", std::nullopt, StopFigures{0.0, 0.0, true});
+}
+
+TEST(FaultReactions, SdoAbortAtCommissioningRefusesToStartNamingObjectAndAbortText) {
+  LockstepOptions o = base_options(1.0);
+  // A drive without cyclic synchronous torque: its 0x6060 takes 9 (CSV) only, so the write of
+  // 10 (CST) is answered with an SDO abort.
+  o.sim.drive.initial_mode = 9;
+  o.before_commissioning = [](crane_sim::CraneSim& sim) {
+    sim.node(SimDevice::kDrive).od().at(0x6060, 0).allowed = {9};
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  EXPECT_FALSE(r.commissioned);
+  EXPECT_EQ(r.final_state, SupervisorState::kFault);
+  ASSERT_FALSE(r.reports.empty());
+  const std::string& e = r.reports.back().error;
+  EXPECT_NE(e.find("node 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("0x6060"), std::string::npos) << e;
+  EXPECT_NE(e.find("0x06090030 Invalid value for parameter"), std::string::npos) << e;
+  std::printf("commissioning error: %s\n", e.c_str());
+  EXPECT_NE(e.find("abort"), std::string::npos) << e;
+  EXPECT_TRUE(r.trace.empty());
+  print_row("SDO abort at commissioning", std::nullopt, StopFigures{0.0, 0.0, true});
+}
+
+}  // namespace
+}  // namespace antisway
