@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "daemon/app/event_log.hpp"
+#include "daemon/core/overrun_watch.hpp"
 #include "daemon/rt/process_memory.hpp"
 
 namespace antisway::app {
@@ -98,14 +99,8 @@ void DaemonThreads::rt_loop() {
   rt::TickClock& clock = rt::monotonic_tick_clock();
   rt::PeriodicTimer timer(settings_.period_ns, clock, rt::OverrunPolicy::kSkipMissed);
   timer.start_at(origin_ns_);
-  // The times of the last overrun_fault_count overruns (allocated before the loop runs).
-  const std::size_t window_count = settings_.overrun_fault_count > 0
-                                       ? static_cast<std::size_t>(settings_.overrun_fault_count)
-                                       : 0;
-  std::vector<std::int64_t> overrun_times(window_count, 0);
-  const auto window_ns = static_cast<std::int64_t>(settings_.overrun_window_s * 1e9);
+  core::OverrunWatch overrun_watch(settings_.overrun_fault_count, settings_.overrun_window_s);
   std::uint64_t overruns = 0;
-  bool overrun_fault = false;
   const double rope = settings_.rope_length_m;
   const double period_s = static_cast<double>(settings_.period_ns) * 1e-9;
   std::uint64_t loop_ticks = 0;  // wait() calls since this loop started
@@ -116,17 +111,7 @@ void DaemonThreads::rt_loop() {
     wakeup_.record(t.latency_ns);
     if (t.overrun()) {
       cycle_.note_overrun(t.woke_ns, t.missed_periods, t.latency_ns);
-      if (window_count > 0) {
-        overrun_times[overruns % window_count] = t.woke_ns;
-        // The window_count-th most recent overrun is the one this slot held before.
-        if (overruns + 1 >= window_count && !overrun_fault) {
-          const std::int64_t oldest = overrun_times[(overruns + 1) % window_count];
-          if (t.woke_ns - oldest <= window_ns) {
-            supervisor_.fault(t.woke_ns, "too many loop overruns");
-            overrun_fault = true;
-          }
-        }
-      }
+      if (overrun_watch.note(t.woke_ns)) supervisor_.fault(t.woke_ns, "too many loop overruns");
       ++overruns;
     }
     cycle_.tick(t.woke_ns);
