@@ -145,18 +145,20 @@ def section(run_dirs):
         with open(os.path.join(run_dir, "loop_stats.json")) as f:
             stats = json.load(f)
         d = daemon_distribution(stats["wakeup_latency_ns"])
-        c = cyclictest_distribution(os.path.join(run_dir, "cyclictest.txt"))
+        ct_path = os.path.join(run_dir, "cyclictest.txt")
+        c = cyclictest_distribution(ct_path) if os.path.exists(ct_path) else None
         qs = [("p50", 0.5), ("p99", 0.99), ("p99.9", 0.999)]
         dv = [d.percentile_us(q) for _, q in qs] + [d.max_us]
-        cv = [c.percentile_us(q) for _, q in qs] + [c.max_us]
+        cv = [c.percentile_us(q) for _, q in qs] + [c.max_us] if c else [None] * 4
         out.append(
             f"### {name}: {env.get('LOAD_DESCRIPTION', '')}".rstrip(": ")
         )
         out.append("")
+        ct_text = (f"cyclictest {c.count} cycles ({c.overflow} above its"
+                   f" {env.get('HIST_US', '?')} us histogram)" if c else "no cyclictest")
         out.append(
-            f"Daemon {d.count} ticks ({stats['overruns']} overruns), cyclictest {c.count} cycles"
-            f" ({c.overflow} above its {env.get('HIST_US', '?')} us histogram); SCHED_FIFO"
-            f" {env.get('PRIORITY', '?')} both, CPU {env.get('CPU', 'any')},"
+            f"Daemon {d.count} ticks ({stats['overruns']} overruns), {ct_text}; SCHED_FIFO"
+            f" {env.get('PRIORITY', '?')}, CPU {env.get('CPU', 'any')},"
             f" period {stats.get('period_ns', 0) / 1000:.0f} us; load average at start"
             f" {env.get('LOADAVG', '?')}."
         )
@@ -172,9 +174,11 @@ def section(run_dirs):
         out.append("| wake-up latency (us) | p50 | p99 | p99.9 | max |")
         out.append("|---|---|---|---|---|")
         out.append("| antiswayd loop | " + " | ".join(us(v) for v in dv) + " |")
-        out.append("| cyclictest | " + " | ".join(us(v) for v in cv) + " |")
         rs = [ratio(a, b) for a, b in zip(dv, cv)]
-        out.append("| ratio daemon / cyclictest | " + " | ".join(fmt_ratio(r) for r in rs) + " |")
+        if c:
+            out.append("| cyclictest | " + " | ".join(us(v) for v in cv) + " |")
+            out.append("| ratio daemon / cyclictest | " + " | ".join(fmt_ratio(r) for r in rs)
+                       + " |")
         out.append("")
         comp = stats["tick_compute_ns"]
         # The daemon's own percentile is the upper edge of its 1 us bin: never under-reported.
@@ -210,10 +214,24 @@ def section(run_dirs):
                 else f"missed: p99 in [{comp99 - 1:.0f}, {comp99:.0f}) us")
         fault_text = ("met (0)" if faults == 0 else
                       "not measured" if faults < 0 else f"missed ({faults})")
-        out.append(f"| {name} | {verdict(r99, GOAL_P99_RATIO)} | {verdict(rmax, GOAL_MAX_RATIO)} |"
-                   f" {comp} | {fault_text} |")
+        r99_text = verdict(r99, GOAL_P99_RATIO) if not math.isnan(r99) else "no cyclictest"
+        rmax_text = verdict(rmax, GOAL_MAX_RATIO) if not math.isnan(rmax) else "no cyclictest"
+        out.append(f"| {name} | {r99_text} | {rmax_text} | {comp} | {fault_text} |")
     out.append("")
     by_name = {row[0]: row for row in rows_goal}
+    if "alone" in by_name and "idle" in by_name and by_name["idle"][3] > by_name["alone"][3]:
+        out.append(
+            f"Sharing its CPU with cyclictest, the daemon's tick compute p99 grows from"
+            f" < {by_name['alone'][3]:.0f} us (alone) to < {by_name['idle'][3]:.0f} us (idle run):"
+        )
+        out.append(
+            "most likely cyclictest's timer interrupt and wake-up landing inside some of the"
+        )
+        out.append(
+            "daemon's ticks (and the daemon's in cyclictest's), as often as the two grids' phase"
+        )
+        out.append("brings them together.")
+        out.append("")
     if "idle" in by_name and "loaded" in by_name and by_name["loaded"][5] < by_name["idle"][5]:
         out.append(
             "The tick computes faster on the loaded CPU than on the idle one. The likely reason (not"
@@ -227,15 +245,12 @@ def section(run_dirs):
         out.append("CPU stays warm; idle=poll on the loop's CPU would test that.")
         out.append("")
     out.append(
-        "Both run on the same CPU at the same priority: when their 1 ms grids happen to fall within"
+        "Both run on the same CPU at the same priority, on fixed absolute CLOCK_MONOTONIC grids:"
     )
     out.append(
-        "a few microseconds of each other, one waits for the other's work, a little every period;"
+        "their phase, which decides how often one's interrupt or work delays the other, is set"
     )
-    out.append(
-        "the grids' phase is fixed for a run (both are absolute CLOCK_MONOTONIC grids), so a run"
-    )
-    out.append("either has that coupling throughout or not at all. cyclictest also holds")
+    out.append("by when each started and differs from run to run. cyclictest also holds")
     out.append("`/dev/cpu_dma_latency` at 0 while it runs, for both. Raw data: `loop_stats.json`,")
     out.append("`cyclictest.txt` and `run.env` in each run's directory.")
     return "\n".join(out) + "\n"

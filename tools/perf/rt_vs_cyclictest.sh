@@ -3,10 +3,12 @@
 # 1 kHz loop against the simulated crane) and cyclictest run at the same time, at the same
 # SCHED_FIFO priority, period and CPU, first idle, then with that CPU loaded by stress-ng --cpu 1;
 # prints both wake-up latency distributions side by side with the ratios daemon/cyclictest,
-# against the goals, and writes the Markdown section.
+# against the goals, and writes the Markdown section. A third phase runs the daemon alone (idle,
+# no cyclictest): sharing a CPU, each program's timer interrupts and work land in the other's
+# ticks now and then, which the daemon's tick compute time shows.
 #
 # Usage: tools/perf/rt_vs_cyclictest.sh [--duration S] [--antiswayd PATH] [--config FILE]
-#          [--out DIR] [--markdown FILE] [--phases "idle loaded"]
+#          [--out DIR] [--markdown FILE] [--phases "idle loaded alone"]
 #   --duration S     seconds of the daemon's scenario per phase (default 20; its controlled stop
 #                    adds a few seconds, which cyclictest covers too)
 #   --antiswayd PATH default build/release/daemon/antiswayd
@@ -25,7 +27,7 @@ ANTISWAYD="$ROOT/build/release/daemon/antiswayd"
 CONFIG="$ROOT/config/sim/daemon-sim.yaml"
 OUT="$ROOT/out/perf/rt"
 MARKDOWN="$ROOT/docs/perf/rt_vs_cyclictest.md"
-PHASES="idle loaded"
+PHASES="idle loaded alone"
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) DURATION="$2"; shift 2 ;;
@@ -97,6 +99,8 @@ run_phase() {
     stress-ng --cpu 1 "${STRESS_AFFINITY[@]}" --timeout "$((DURATION + 120))s" > "$dir/stress-ng.log" 2>&1 &
     STRESS_PID=$!
     sleep 2  # let it reach full load
+  elif [ "$phase" = alone ]; then
+    description="the daemon alone, no cyclictest, no added load"
   else
     description="no added load"
   fi
@@ -117,18 +121,22 @@ run_phase() {
     > "$dir/antiswayd.stdout" 2> "$dir/antiswayd.stderr" &
   DAEMON_PID=$!
   # The same rate (1000 us) and priority; -D is only a bound, the end is the daemon's loop's end.
-  cyclictest -m -p "$PRIORITY" -i 1000 -t 1 "${AFFINITY[@]}" -D "$((DURATION + 120))" \
-    -h "$HIST_US" -q > "$dir/cyclictest.txt" 2> "$dir/cyclictest.stderr" &
-  CT_PID=$!
+  if [ "$phase" != alone ]; then
+    cyclictest -m -p "$PRIORITY" -i 1000 -t 1 "${AFFINITY[@]}" -D "$((DURATION + 120))" \
+      -h "$HIST_US" -q > "$dir/cyclictest.txt" 2> "$dir/cyclictest.stderr" &
+    CT_PID=$!
+  fi
 
   # The daemon logs its final state once its loop has ended: then cyclictest stops too.
   while kill -0 "$DAEMON_PID" 2> /dev/null && ! grep -q "final state" "$dir/antiswayd.stderr"; do
     sleep 0.2
   done
-  kill -INT "$CT_PID" 2> /dev/null || true
   local ct_rc=0 daemon_rc=0
-  wait "$CT_PID" || ct_rc=$?
-  CT_PID=""
+  if [ -n "$CT_PID" ]; then
+    kill -INT "$CT_PID" 2> /dev/null || true
+    wait "$CT_PID" || ct_rc=$?
+    CT_PID=""
+  fi
   wait "$DAEMON_PID" || daemon_rc=$?
   DAEMON_PID=""
   if [ -n "$STRESS_PID" ]; then
@@ -139,7 +147,7 @@ run_phase() {
 
   # Did cyclictest get its priority? Its warnings, and the policy it ran with, tell.
   local ct_rt=yes
-  if grep -qiE "unable|permission|failed|not permitted|error" "$dir/cyclictest.stderr"; then
+  if [ -f "$dir/cyclictest.stderr" ] && grep -qiE "unable|permission|failed|not permitted|error" "$dir/cyclictest.stderr"; then
     ct_rt="$(tr '\n' ' ' < "$dir/cyclictest.stderr" | cut -c1-200)"
     echo "rt_vs_cyclictest: cyclictest could not get SCHED_FIFO $PRIORITY: $ct_rt" >&2
   fi
