@@ -111,7 +111,9 @@ void DaemonThreads::rt_loop() {
     wakeup_.record(t.latency_ns);
     if (t.overrun()) {
       cycle_.note_overrun(t.woke_ns, t.missed_periods, t.latency_ns);
-      if (overrun_watch.note(t.woke_ns)) supervisor_.fault(t.woke_ns, "too many loop overruns");
+      if (overrun_watch.note(t.woke_ns)) {
+        supervisor_.fault_after_stop(t.woke_ns, "too many loop overruns");
+      }
       ++overruns;
     }
     cycle_.tick(t.woke_ns);

@@ -71,6 +71,11 @@ Supervisor::Supervisor(const SupervisorConfig& config, EventSink* events)
 
 void Supervisor::enter(SupervisorState next, std::int64_t now_ns, const char* reason) {
   if (next == state_) return;
+  if (next == SupervisorState::kStopped && fault_after_stop_) {
+    next = SupervisorState::kFault;  // the stop is over: now the fault that asked for it
+    reason = fault_after_stop_;
+  }
+  if (next == SupervisorState::kFault) fault_after_stop_ = nullptr;
   CoreEvent e;
   e.time_ns = now_ns;
   e.kind = next == SupervisorState::kFault ? EventKind::kFault : EventKind::kStateChange;
@@ -147,6 +152,21 @@ void Supervisor::request_stop(std::int64_t now_ns, const char* reason) {
 
 void Supervisor::fault(std::int64_t now_ns, const char* reason) {
   enter(SupervisorState::kFault, now_ns, reason);
+}
+
+void Supervisor::fault_after_stop(std::int64_t now_ns, const char* reason) {
+  switch (state_) {
+    case SupervisorState::kReady:
+    case SupervisorState::kOperating:
+      fault_after_stop_ = reason;
+      request_stop(now_ns, reason);
+      return;
+    case SupervisorState::kStopping:
+      fault_after_stop_ = reason;
+      return;
+    default:
+      fault(now_ns, reason);
+  }
 }
 
 void Supervisor::force_not_finite(std::int64_t now_ns) {

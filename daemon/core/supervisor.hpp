@@ -97,6 +97,10 @@ class Supervisor {
   // From the loop (or a thread that forwards a signal through an atomic flag into the loop).
   void request_stop(std::int64_t now_ns, const char* reason);
   void fault(std::int64_t now_ns, const char* reason);
+  // A fault of the daemon itself while the drive and the sensors still work (e.g. an overrun
+  // burst): a controlled stop first (no sway from the reaction), then kFault with `reason`.
+  // Outside ready/operating/stopping it is fault() at once.
+  void fault_after_stop(std::int64_t now_ns, const char* reason);
   // The scheme's force was not finite this tick (it was replaced by zero before the bus).
   void force_not_finite(std::int64_t now_ns);
   // The operator acknowledged (antiswayctl fault-reset): from kFault or kStopped back through the
@@ -137,6 +141,7 @@ class Supervisor {
   bool plan_missing_ = false;
   std::int64_t plan_missing_since_ns_ = 0;
   std::int64_t fault_since_ns_ = 0;
+  const char* fault_after_stop_ = nullptr;  // the fault that the running stop ends in
   const char* last_reason_ = "";
   std::int64_t last_transition_ns_ = 0;
   unsigned transitions_ = 0;

@@ -225,6 +225,58 @@ TEST(FaultReactions, DriveEmcyIsAFaultWithItsCodeAndOnlyTheOperatorResetsIt) {
   print_row("drive EMCY / CiA 402 fault", *t_fault - kInjectS, first_stop);
 }
 
+// A fault of the daemon itself while the drive and the sensors still work (the overrun burst of
+// DaemonThreads): a controlled stop with anti-sway first, then the fault, latched.
+TEST(FaultReactions, OverrunBurstFaultStopsWithAntiSwayThenLatches) {
+  LockstepOptions o = base_options();
+  o.before_tick = [](double t, LockstepHooks& h) {
+    if (t >= kInjectS && t < kInjectS + 0.0005) {
+      h.supervisor.fault_after_stop(h.now_ns, "too many loop overruns");
+    }
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  const std::optional<double> t_stop =
+      entered(r, SupervisorState::kStopping, "too many loop overruns");
+  ASSERT_TRUE(t_stop.has_value());
+  EXPECT_LE(*t_stop - kInjectS, 0.002);
+  EXPECT_TRUE(entered(r, SupervisorState::kFault, "too many loop overruns").has_value());
+  EXPECT_EQ(r.final_state, SupervisorState::kFault);
+  EXPECT_EQ(cia402::decode_state(r.final_statusword), cia402::State::kSwitchOnDisabled);
+  const StopFigures s = stop_figures(r, kInjectS);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 0.8);
+  EXPECT_LT(s.residual_deg, 3.5);
+  print_row("RT loop overrun burst (controlled stop, then fault)", *t_stop - kInjectS, s);
+}
+
+// Any other fault while the drive still shows Operation enabled: the drive's CiA 402 quick stop
+// ramps the cart down (on its quick-stop deceleration, without anti-sway), then voltage is
+// disabled.
+TEST(FaultReactions, FaultWithTheDriveEnabledQuickStopsThenDisables) {
+  LockstepOptions o = base_options();
+  o.before_tick = [](double t, LockstepHooks& h) {
+    if (t >= kInjectS && t < kInjectS + 0.0005) h.supervisor.fault(h.now_ns, "an injected fault");
+  };
+  std::vector<std::pair<double, std::uint16_t>> controlwords;
+  o.on_frame = [&](const drivers::CanFrame& f, const std::string& sender, double t) {
+    if (sender == "daemon" && f.id == 0x201 && t >= kInjectS) {
+      controlwords.emplace_back(t, static_cast<std::uint16_t>(f.data[0] | (f.data[1] << 8)));
+    }
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  ASSERT_FALSE(controlwords.empty());
+  EXPECT_EQ(controlwords.front().second, cia402::controlword::kQuickStop);
+  EXPECT_EQ(controlwords.back().second, cia402::controlword::kDisableVoltage);
+  EXPECT_EQ(r.final_state, SupervisorState::kFault);
+  EXPECT_EQ(cia402::decode_state(r.final_statusword), cia402::State::kSwitchOnDisabled);
+  const StopFigures s = stop_figures(r, kInjectS);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 0.6);
+  print_row("fault with the drive still enabled (quick stop)", 0.001, s);
+}
+
 // ---- inclinometer ---------------------------------------------------------------------------
 
 struct InclinometerCase {

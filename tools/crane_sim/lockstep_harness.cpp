@@ -141,6 +141,7 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
       stop_sent = true;
     }
     result.sim_time_per_tick.push_back(t);
+    hooks.now_ns = now_ns;
     if (o.before_tick) o.before_tick(t, hooks);
     ++hooks.tick;
     const std::uint64_t syncs_before = sim.counters().syncs;

@@ -49,7 +49,8 @@ struct LockstepHooks {
   drivers::InprocBus& bus;
   drivers::InprocBus::Endpoint& daemon_endpoint;
   CraneSim& sim;
-  std::uint64_t tick = 0;  // loop ticks so far (crane-sim's time stands still without SYNCs)
+  std::uint64_t tick = 0;   // loop ticks so far (crane-sim's time stands still without SYNCs)
+  std::int64_t now_ns = 0;  // the daemon's time of the tick about to run
 };
 
 struct LockstepOptions {
