@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "tests/common/near.hpp"
 #include "control/controller_scheme.hpp"
+#include "tests/common/near.hpp"
 #include "tests/vcan/vcan_harness.hpp"  // Process, read_file, sleep_ms, wait_until
 #include "tools/scenario/metrics.hpp"
 #include "tools/scenario/scenario_config.hpp"
@@ -132,9 +132,9 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   EXPECT_GT(b.count("mpc_solve_us_median"), 0u);
 }
 
-TEST(DaemonSimulate, SigtermWhileMovingStopsWithoutSwayDisablesTheDriveAndExitsZero) {
+void signal_while_moving_stops_without_sway(int signal_number, const std::string& name) {
   require_binary();
-  const std::string dir = fresh_dir("sigterm");
+  const std::string dir = fresh_dir(name);
   const std::string log_path = dir + "/antiswayd.log";
   // The paper's crane and button timeline without the disturbance (a constant 500 N from 9 s
   // would push the cart again once the drive is disabled).
@@ -155,11 +155,11 @@ TEST(DaemonSimulate, SigtermWhileMovingStopsWithoutSwayDisablesTheDriveAndExitsZ
       [&] { return read_file(log_path).find("ready -> operating") != std::string::npos; }, 60'000))
       << read_file(log_path);
   vcan_test::sleep_ms(2000);
-  daemon.signal(SIGTERM);
+  daemon.signal(signal_number);
   const int status = daemon.wait(120'000);
   const std::string log = read_file(log_path);
   ASSERT_EQ(status, 0) << log;
-  EXPECT_NE(log.find("SIGTERM: controlled stop"), std::string::npos) << log;
+  EXPECT_NE(log.find(name + ": controlled stop"), std::string::npos) << log;
   EXPECT_NE(log.find("operating -> stopping: stop requested (signal)"), std::string::npos);
   EXPECT_NE(log.find("stopping -> stopped: drive disabled at rest"), std::string::npos);
   // CiA 402: Disable voltage leaves the drive in Switch on disabled (statusword 0x0250).
@@ -197,6 +197,17 @@ TEST(DaemonSimulate, SigtermWhileMovingStopsWithoutSwayDisablesTheDriveAndExitsZ
   EXPECT_LT(std::abs(last.cart_vel), 0.01);
   EXPECT_LT(amplitude, 0.25 * abrupt);
   EXPECT_GT(last.cart_pos, at_stop.cart_pos);  // braked forward, not reversed past the start
+  std::printf(
+      "FAULT-ROW %s: reaction - ms (next tick), stop distance %.3f m, residual sway %.2f deg\n",
+      name.c_str(), last.cart_pos - at_stop.cart_pos, amplitude * kRadToDeg);
+}
+
+TEST(DaemonSimulate, SigtermWhileMovingStopsWithoutSwayDisablesTheDriveAndExitsZero) {
+  signal_while_moving_stops_without_sway(SIGTERM, "SIGTERM");
+}
+
+TEST(DaemonSimulate, SigintWhileMovingStopsWithoutSwayDisablesTheDriveAndExitsZero) {
+  signal_while_moving_stops_without_sway(SIGINT, "SIGINT");
 }
 
 TEST(DaemonCheckConfig, BrokenFileReportsEveryErrorWithLineAndKeyAndExitsTwo) {
