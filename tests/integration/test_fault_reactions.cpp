@@ -115,6 +115,13 @@ StopFigures stop_figures(const LockstepResult& r, double from_s) {
   return s;
 }
 
+// The same for a run that goes on after the stop (a second press): only the trace before until_s.
+StopFigures stop_figures_before(const LockstepResult& r, double from_s, double until_s) {
+  LockstepResult cut = r;
+  cut.trace.resize(row_at(r, until_s));
+  return stop_figures(cut, from_s);
+}
+
 double amplitude_deg_at(const LockstepResult& r, double t) {
   return amplitude_rad(r.trace[row_at(r, t)]) * kRadToDeg;
 }
@@ -217,9 +224,7 @@ TEST(FaultReactions, DriveEmcyIsAFaultWithItsCodeAndOnlyTheOperatorResetsIt) {
   EXPECT_EQ(r.trace[row_at(r, 16.0)].w, 1.0);
   EXPECT_GT(r.trace[row_at(r, 17.0)].cart_vel, 0.9);
   EXPECT_NE(r.final_state, SupervisorState::kFault);
-  LockstepResult until_reset = r;
-  until_reset.trace.resize(row_at(r, 11.9));
-  const StopFigures first_stop = stop_figures(until_reset, kInjectS);
+  const StopFigures first_stop = stop_figures_before(r, kInjectS, 11.9);
   EXPECT_TRUE(first_stop.at_rest);
   EXPECT_LT(first_stop.distance_m, 0.6);  // the drive's fault reaction: coast on 150 N friction
   print_row("drive EMCY / CiA 402 fault", *t_fault - kInjectS, first_stop);
@@ -379,9 +384,7 @@ TEST(FaultReactions, IoModuleLostReadsButtonsReleasedAndTheCartStopsWithoutSway)
   EXPECT_FALSE(entered(r, SupervisorState::kFault).has_value());
   for (double t = 6.5; t < kReleaseS; t += 0.25) EXPECT_EQ(r.trace[row_at(r, t)].w, 0.0) << t;
   EXPECT_EQ(r.trace[row_at(r, 13.0)].w, 1.0);
-  LockstepResult first = r;
-  first.trace.resize(row_at(r, 11.9));
-  const StopFigures s = stop_figures(first, kInjectS);
+  const StopFigures s = stop_figures_before(r, kInjectS, 11.9);
   EXPECT_TRUE(s.at_rest);
   EXPECT_LT(s.distance_m, 0.8);    // the anti-sway stop of the scheme (0.53 m in section V)
   EXPECT_LT(s.residual_deg, 3.5);  // what the paper's tuning leaves after a release (2.9 deg)
@@ -403,9 +406,7 @@ TEST(FaultReactions, BothButtonsAtOnceReadAsReleasedUntilBothAreLetGo) {
     EXPECT_EQ(r.trace[row_at(r, t)].w, 0.0) << t;
   }
   EXPECT_EQ(r.trace[row_at(r, 13.0)].w, 1.0);
-  LockstepResult first = r;
-  first.trace.resize(row_at(r, 11.9));
-  const StopFigures s = stop_figures(first, kInjectS);
+  const StopFigures s = stop_figures_before(r, kInjectS, 11.9);
   EXPECT_TRUE(s.at_rest);
   EXPECT_LT(s.distance_m, 0.8);
   EXPECT_LT(s.residual_deg, 3.5);
@@ -479,9 +480,7 @@ TEST(FaultReactions, BusOffIsAFaultRecoveredWithBackOffThenTheOperatorResets) {
       event_of(r, EventKind::kFaultReset, "accepted: enabling the drive again");
   EXPECT_TRUE(t_reset.has_value()) << r.health.last_fault_reset;
   EXPECT_GT(r.trace[row_at(r, 17.0)].cart_vel, 0.9);
-  LockstepResult first = r;
-  first.trace.resize(row_at(r, 11.9));
-  const StopFigures s = stop_figures(first, kInjectS);
+  const StopFigures s = stop_figures_before(r, kInjectS, 11.9);
   EXPECT_TRUE(s.at_rest);
   EXPECT_LT(s.distance_m, 1.0);
   print_row("CAN bus-off", static_cast<double>(*fault_ns - off_ns) * 1e-9, s);
