@@ -125,11 +125,13 @@ void BM_RtCycleTick(benchmark::State& state) {
   message.plan = a_plan(cc.scheme);
   message.status = control::SolveStatus::kOptimal;
   message.usable = true;
-  const NodeFrames node_frames;
+  NodeFrames node_frames;
   std::int64_t now_ns = 0;
   core::StateSnapshot snap;
-  // Warm up into Operation enabled with a plan before timing.
+  // Warm up into Operation enabled with a plan before timing. The button is seen released first
+  // (presses count only after that), then held.
   for (int k = 0; k < 200; ++k) {
+    node_frames.tpdos[3].data[0] = k < 20 ? 0 : 1;
     node_frames.send(*nodes);
     cycle.tick(now_ns += kMs);
     NodeFrames::drain(*nodes);
@@ -164,7 +166,7 @@ void BM_InprocBusTraffic(benchmark::State& state) {
   drivers::InprocBus bus;
   auto daemon = bus.attach("daemon");
   auto nodes = bus.attach("nodes");
-  const NodeFrames node_frames;
+  NodeFrames node_frames;
   const drivers::CanFrame rpdo = frame(0x201, {0x0F, 0, 0, 0});
   const drivers::CanFrame sync = frame(0x080, {});
   for (auto _ : state) {
