@@ -10,8 +10,8 @@
 // reaction: from the injection seen in candump (the drive's last frame, its EMCY, the
 // inclinometer's last or first wrong frame, the daemon's last frame) to the daemon's reaction
 // seen in candump (controlword change on 0x201, NMT) or, when the reaction shows on the bus
-// only later or not at all, to the log line that reports it (its wall-clock time stamp, written
-// by the logging thread: an upper bound); for the SIGKILL, to the drive's EMCY 0x8130.
+// only later or not at all, to the log line that reports it (its wall-clock stamp, written by
+// the logging thread: an upper bound); for the SIGKILL, to the drive's EMCY 0x8130.
 // Stop distance and residual sway come from crane-sim's trace, in crane time.
 //
 // Inside the VM (tools/with-vcan.sh on a kernel without CAN) wake-ups are up to 180 ms late and
@@ -42,6 +42,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "daemon/ctl/control_client.hpp"
@@ -69,10 +70,10 @@ constexpr double kCoastDecelMinMps2 = 2.0;
 constexpr double kSwayPositionSlackM = 0.15;
 
 // Timeouts of the VM configuration (see daemon_config()).
-constexpr int kDriveHeartbeatTimeoutMs = 1000;   // the daemon's consumer of the drive
-constexpr int kMasterHeartbeatTimeoutMs = 1000;  // the drive's consumer of the daemon (0x1016)
+constexpr int kDriveHeartbeatTimeoutMs = 2000;   // the daemon's consumer of the drive
+constexpr int kMasterHeartbeatTimeoutMs = 2000;  // the drive's consumer of the daemon (0x1016)
 constexpr int kMasterHeartbeatPeriodMs = 100;    // can.master_heartbeat_ms
-constexpr double kInclinometerStaleS = 0.5;
+constexpr double kInclinometerStaleS = 1.0;
 constexpr double kFaultAtS = 4.0;  // config/sim/faults/*.yaml
 
 std::string antiswayd_path() { return binary_dir() + "/daemon/antiswayd"; }
@@ -108,9 +109,10 @@ std::string replace_once(std::string text, const std::string& from, const std::s
   return text.replace(at, from.size(), to);
 }
 
-// config/sim/daemon-sim.yaml with the wall-clock limits set for the VM (wake-ups up to 180 ms
-// late, and crane-sim, a process of its own, may not run for 150 ms): heartbeat consumers both
-// ways 1 s (producers 100 ms), the inclinometer stale after 0.5 s, the buttons after 2 s;
+// config/sim/daemon-sim.yaml with the wall-clock limits set for the VM: heartbeat consumers both
+// ways 2 s (producers 100 ms), the inclinometer stale after 1 s, the buttons after 2 s. With
+// five builds sharing the host's two cores the whole TCG VM was seen to stall for over a second
+// (heartbeats lost both ways at once, then recovered), which tripped 1 s consumers;
 // overruns never fault (as in test_vcan_daemon.cpp), MPC plans may be up to 100 periods (2.4 s)
 // late before the daemon calls them unusable. And the drive in CSV (mode velocity): the velocity
 // loop then runs in the drive, i.e. in crane-sim's process, right at each physics step. With the
@@ -128,7 +130,8 @@ std::string daemon_config(const std::string& dir, const std::string& safety_extr
                       "master_heartbeat_ms: " + std::to_string(kMasterHeartbeatPeriodMs));
   text = std::regex_replace(text, std::regex(" heartbeat_timeout_ms: 250"),
                             " heartbeat_timeout_ms: " + std::to_string(kDriveHeartbeatTimeoutMs));
-  text = replace_once(text, "stale_after_s: 0.02", "stale_after_s: 0.5");
+  text = replace_once(text, "stale_after_s: 0.02",
+                      "stale_after_s: " + std::to_string(kInclinometerStaleS));
   text = replace_once(text, "stale_after_s: 0.1", "stale_after_s: 2.0");
   text = replace_once(text, "  mode: torque", "  mode: velocity");
   std::ofstream(path) << text << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
@@ -209,8 +212,13 @@ std::optional<std::uint64_t> log_line_time_us(const std::string& line, std::uint
   return static_cast<std::uint64_t>(t) * 1'000'000u + static_cast<std::uint64_t>(ms) * 1000u;
 }
 
-// The first log line at or after `after_us` (by its stamp, to the millisecond) that contains
-// one of `needles` (case-insensitive); its time.
+// The first log line stamped at or after `after_us` (less 50 ms: log stamps were seen up to 34 ms
+// before candump's receive stamp of the frame that caused them; the VM's two CPUs' clocks seem
+// to disagree by that much) that contains one of
+// `needles` (case-insensitive); its stamp. The stamp is when the logging thread wrote the line,
+// after the RT loop queued the event: an upper bound of the event's time. (The lines' "t=" is
+// the loop's own time, which leaves out the periods a late loop skips: it drifts from the wall
+// clock in the VM and cannot be mapped onto candump's.)
 std::optional<std::uint64_t> log_time_of(const std::string& log, std::uint64_t after_us,
                                          const std::vector<std::string>& needles) {
   std::istringstream in(log);
@@ -221,7 +229,7 @@ std::optional<std::uint64_t> log_time_of(const std::string& log, std::uint64_t a
     for (const std::string& n : needles) hit = hit || l.find(lower(n)) != std::string::npos;
     if (!hit) continue;
     const auto t = log_line_time_us(line, after_us);
-    if (t && *t + 1000 >= after_us) return t;
+    if (t && *t + 50'000 >= after_us) return std::max(*t, after_us);
   }
   return std::nullopt;
 }
@@ -230,13 +238,61 @@ std::optional<std::uint64_t> log_time_of(const std::string& log, std::uint64_t a
 // (CSV) until its own consumer of the master heartbeat (0x1016) faults it, then coasts. The
 // daemon never asks for more than limits.cart_velocity_max_mps (1.2 m/s); the drive's velocity
 // loop (damping 0.8) overshoots a step by 1.5 %: at most 1.25 m/s, for at most the consumer time
-// (1 s of wall clock, so at most 1 s of crane time, see the file comment) plus 0.5 s for
+// (2 s of wall clock, so at most 2 s of crane time, see the file comment) plus 0.5 s for
 // crane-sim's own late wake-ups, then coasting from there.
 double held_velocity_stop_limit_m(double v0_mps) {
   const double t_s = kMasterHeartbeatTimeoutMs / 1000.0 + 0.5;
   const double v_hold = std::max(v0_mps, 1.25);
   return v_hold * t_s + v_hold * v_hold / (2 * kCoastDecelMinMps2) + kSwayPositionSlackM;
 }
+
+// candump -L as vcan_harness.hpp's Candump records it (same probe and end frames, parsed by
+// Candump::lines()), with a socket receive buffer of 8 MiB where it may set one (root, as in the
+// VM): with the default buffer candump was seen to miss frames (an EMCY) while the VM stalled.
+class BigBufferCandump {
+ public:
+  explicit BigBufferCandump(std::string path) : path_(std::move(path)) {}
+  ~BigBufferCandump() {
+    if (process_.running()) process_.terminate(2000);
+  }
+
+  void start() {
+    std::vector<std::string> argv = {"stdbuf", "-oL", "candump", "-L"};
+    if (geteuid() == 0) {
+      argv.push_back("-r");
+      argv.push_back("8388608");
+    }
+    argv.push_back(interface_name());
+    process_ = Process(argv, path_);
+    drivers::SocketCanBus bus(interface_name());
+    for (int i = 0; i < 400; ++i) {
+      bus.send(frame_7ff({0x50, 0x52}));  // Candump::kProbe
+      sleep_ms(25);
+      if (has(Candump::kProbe)) return;
+    }
+    throw std::runtime_error("candump never saw the probe frame; log: " + read_file(path_));
+  }
+  void stop() {
+    if (!process_.running()) return;
+    drivers::SocketCanBus(interface_name()).send(frame_7ff({0x45, 0x4E, 0x44}));  // kEnd
+    for (int i = 0; i < 3000 && !has(Candump::kEnd); ++i) sleep_ms(10);
+    process_.terminate(2000);
+  }
+  std::vector<DumpLine> lines() const { return Candump(path_).lines(); }
+
+ private:
+  static drivers::CanFrame frame_7ff(std::initializer_list<std::uint8_t> data) {
+    drivers::CanFrame f;
+    f.id = 0x7FF;
+    for (std::uint8_t b : data) f.data[f.len++] = b;
+    return f;
+  }
+  bool has(const char* frame) const {
+    return read_file(path_).find(std::string(interface_name()) + " " + frame) != std::string::npos;
+  }
+  std::string path_;
+  Process process_;
+};
 
 std::string fmt_or_dash(std::optional<double> v, const char* format) {
   if (!v) return "-";
@@ -261,10 +317,17 @@ class VcanFaults : public ::testing::Test {
              const std::string& safety_extra = "", bool free_run = false,
              const std::string& extra_yaml = "") {
     dir_ = work_dir("faults_" + name);
-    sim_log_ = dir_ + "/crane-sim.log";
-    daemon_log_ = dir_ + "/antiswayd.log";
-    trace_path_ = dir_ + "/plant-trace.csv";
-    dump_ = std::make_unique<Candump>(dir_ + "/candump.log");
+    // The processes write into tmpfs, copied into the work directory at the end: in the VM the
+    // build tree is the host's over 9p, where every line is a round trip through QEMU; candump
+    // writing its thousands of lines per second there fell seconds behind the bus (its end
+    // marker never came), and the daemon's log stamps lagged by as much.
+    run_dir_ = "/dev/shm/antisway-vcan-faults-" + std::to_string(getpid()) + "-" + name;
+    std::filesystem::remove_all(run_dir_);
+    std::filesystem::create_directories(run_dir_);
+    sim_log_ = run_dir_ + "/crane-sim.log";
+    daemon_log_ = run_dir_ + "/antiswayd.log";
+    trace_path_ = run_dir_ + "/plant-trace.csv";
+    dump_ = std::make_unique<BigBufferCandump>(run_dir_ + "/candump.log");
     dump_->start();
     std::vector<std::string> sim_argv = {
         crane_sim_path(),        "--interface", interface_name(), "--scenario",
@@ -285,8 +348,16 @@ class VcanFaults : public ::testing::Test {
   void TearDown() override {
     sim_.terminate(10'000);
     daemon_.terminate(30'000);
-    if (dump_) dump_->stop();
+    if (dump_) dump_->stop();  // no-op if finish() stopped it
     ::unlink(socket_path().c_str());
+    if (!run_dir_.empty()) {
+      std::error_code ec;
+      for (const auto& f : std::filesystem::directory_iterator(run_dir_, ec)) {
+        std::filesystem::copy_file(f.path(), dir_ + "/" + f.path().filename().string(),
+                                   std::filesystem::copy_options::overwrite_existing, ec);
+      }
+      std::filesystem::remove_all(run_dir_, ec);
+    }
   }
 
   std::optional<std::string> status_json() {
@@ -342,6 +413,9 @@ class VcanFaults : public ::testing::Test {
         180'000))
         << "never ready: " << read_file(daemon_log_);
     ASSERT_EQ(cansend("203#01"), 0);
+    ASSERT_TRUE(wait_until([&] { return state() == "operating"; }, 60'000))
+        << "the daemon did not take the button (state " << state()
+        << "): " << read_file(daemon_log_);
   }
   void release() { ASSERT_EQ(cansend("203#00"), 0); }
 
@@ -377,8 +451,10 @@ class VcanFaults : public ::testing::Test {
     const std::size_t press = press_row();
     EXPECT_LE(trace_[press].t, kFaultAtS - 2.0) << "pressed too late to cruise before the fault";
     ASSERT_LT(row, trace_.size());
-    EXPECT_GT(trace_[row].v, 0.8) << "not cruising at t=" << trace_[row].t;
-    EXPECT_LT(trace_[row].v, 1.2);
+    // About 1 m/s: the mpc-pid cruise wobbles by up to 0.25 m/s in the loaded VM, where MPC plans
+    // come late (the drive rows' zv-pid cruise holds 1.000 m/s).
+    EXPECT_GT(trace_[row].v, 0.6) << "not cruising at t=" << trace_[row].t;
+    EXPECT_LT(trace_[row].v, 1.3);
   }
 
   // candump frames after `after_us`.
@@ -420,8 +496,10 @@ class VcanFaults : public ::testing::Test {
     return (static_cast<double>(*at) - static_cast<double>(injection_us)) / 1000.0;
   }
 
-  std::string dir_, sim_log_, daemon_log_, trace_path_, log_;
-  std::unique_ptr<Candump> dump_;
+  std::string dump_path() const { return dir_ + "/candump.log"; }
+
+  std::string dir_, run_dir_, sim_log_, daemon_log_, trace_path_, log_;
+  std::unique_ptr<BigBufferCandump> dump_;
   Process sim_, daemon_;
   std::vector<SimRow> trace_;
   std::vector<DumpLine> frames_;
@@ -589,7 +667,7 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
   ASSERT_NO_FATAL_FAILURE(finish());
 
   const DumpLine* emcy = first_frame(0, [](const DumpLine& d) { return d.id == "081"; });
-  ASSERT_NE(emcy, nullptr);
+  ASSERT_NE(emcy, nullptr) << "no EMCY in " << dump_path();
   // EMCY: code 0x2310 little endian, error register generic | current = 0x03.
   EXPECT_EQ(emcy->data, "1023030000000000");
   const std::optional<double> reaction = reaction_ms(emcy->time_us, {"EMCY from the drive"});
@@ -642,6 +720,7 @@ struct InclinometerCase {
   // The release: this long (crane time) after the fault. A frozen reading is detected only
   // while the cart's velocity changes (daemon/core/inclinometer_watch.hpp): the release at once.
   double release_after_s;
+  const char* cause;  // what the daemon's log must name as the reason
 };
 
 class VcanInclinometerFaults : public VcanFaults {
@@ -688,26 +767,39 @@ class VcanInclinometerFaults : public VcanFaults {
     }
     ASSERT_NE(injection, nullptr);
     const std::vector<std::string> needles = c.controlled_stop
-                                                 ? std::vector<std::string>{"-> stopping"}
+                                                 ? std::vector<std::string>{"operating -> stopping"}
                                                  : std::vector<std::string>{"degraded"};
     const std::optional<double> reaction = reaction_ms(injection->time_us, needles, false);
+    // The first such reaction names this fault, not another one (e.g. a stall of the VM taken
+    // for a silent sensor before the injection).
+    {
+      std::istringstream lines(log_);
+      std::string first;
+      for (std::string l; std::getline(lines, l);) {
+        if (lower(l).find(needles[0]) != std::string::npos) {
+          first = l;
+          break;
+        }
+      }
+      EXPECT_NE(first.find(c.cause), std::string::npos) << "first reaction: " << first;
+    }
 
     double stop_m = 0.0;
     if (c.controlled_stop) {
       // The daemon stops the cart by itself, from the detection on (the release comes later).
       stop_m = end.x - trace_[inject].x;
-      // Limit: detection within the staleness time (0.5 s, at most as long in crane time), a ramp
+      // Limit: detection within the staleness time (1 s, at most as long in crane time), a ramp
       // of at least 1 m/s^2 shaped against sway (ZV: + half a sway period), 0.3 m for the velocity
       // loop's lag and friction.
       const double limit_m = v0 * (kInclinometerStaleS + v0 / (2 * 1.0) + kHalfPeriodS) + 0.3;
       EXPECT_LT(stop_m, limit_m);
-      EXPECT_NE(log_.find("-> stopping"), std::string::npos) << log_;
+      EXPECT_NE(log_.find("operating -> stopping"), std::string::npos) << log_;
       // ... and the drive disabled at the end.
       EXPECT_NE(end.state, "operation enabled");
       EXPECT_LT(trace_[rel].v, 0.9 * v0) << "no stop before the operator released the button";
     } else {
       // The operator kept driving after the fault, then stopped by releasing the button.
-      EXPECT_GT(trace_[rel].v, 0.8) << "the cart did not keep operating after the fault";
+      EXPECT_GT(trace_[rel].v, 0.6) << "the cart did not keep operating after the fault";
       stop_m = end.x - trace_[rel].x;
       const double v_rel = trace_[rel].v;
       // Limit: the degraded reference ramps down at safety.degraded_acceleration_mps2 (1.5
@@ -732,28 +824,31 @@ class VcanInclinometerFaults : public VcanFaults {
     std::printf("  status at the end: %s\n", json_end.c_str());
     EXPECT_LT(sway_rad, sway_limit);
     ASSERT_TRUE(reaction) << "no reaction in the log";
-    // Staleness 0.5 s (silent), unchanged 0.5 s while decelerating (frozen), at once (range);
-    // VM margin 1.5 s.
+    // Staleness 1 s (silent), unchanged 0.5 s while decelerating (frozen), at once (range); VM
+    // margin 1.5 s.
     EXPECT_LE(*reaction, kInclinometerStaleS * 1000 + 1500);
   }
 };
 
 TEST_F(VcanInclinometerFaults, SilentDefaultDegradedZvOpenLoop) {
-  run_case({"inclinometer silent, zv_open_loop (vcan)", "inclinometer-silent", false, 1.5});
+  // Released 2 s after the fault: the staleness (1 s of wall clock) is detected by then.
+  run_case(
+      {"inclinometer silent, zv_open_loop (vcan)", "inclinometer-silent", false, 2.0, "stale"});
 }
 
 TEST_F(VcanInclinometerFaults, FrozenDefaultDegradedZvOpenLoop) {
-  run_case({"inclinometer frozen, zv_open_loop (vcan)", "inclinometer-frozen", false, 0.1});
+  run_case(
+      {"inclinometer frozen, zv_open_loop (vcan)", "inclinometer-frozen", false, 0.1, "frozen"});
 }
 
 TEST_F(VcanInclinometerFaults, OutOfRangeDefaultDegradedZvOpenLoop) {
-  run_case(
-      {"inclinometer out of range, zv_open_loop (vcan)", "inclinometer-out-of-range", false, 1.5});
+  run_case({"inclinometer out of range, zv_open_loop (vcan)", "inclinometer-out-of-range", false,
+            1.5, "out of range"});
 }
 
 TEST_F(VcanInclinometerFaults, OutOfRangeControlledStop) {
   run_case({"inclinometer out of range, controlled_stop (vcan)", "inclinometer-out-of-range", true,
-            1.5});
+            1.5, "out of range"});
 }
 
 }  // namespace
