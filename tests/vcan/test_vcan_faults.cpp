@@ -661,7 +661,7 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
   const int reset_status =
       run({antiswayctl_path(), "--socket", socket_path(), "fault-reset"}, reset_log);
   EXPECT_EQ(reset_status, 0) << read_file(reset_log);
-  const bool ready = wait_until([&] { return state() == "ready"; }, 120'000);
+  const bool ready = wait_until([&] { return state() == "ready"; }, 30'000);
   const std::uint64_t ready_ticks = ticks();
   if (ready) wait_ticks(ready_ticks + 500, 60'000);  // the re-enabled drive holds the cart
   ASSERT_NO_FATAL_FAILURE(finish());
@@ -717,8 +717,10 @@ struct InclinometerCase {
   const char* row;
   const char* scenario;
   bool controlled_stop;
-  // The release: this long (crane time) after the fault. A frozen reading is detected only
-  // while the cart's velocity changes (daemon/core/inclinometer_watch.hpp): the release at once.
+  // The release: this long (crane time) after the fault; < 0: the scenario's button timeline
+  // presses and releases (inclinometer-frozen.yaml: a frozen reading is detected only while the
+  // cart's velocity changes, daemon/core/inclinometer_watch.hpp, so the release follows the
+  // freeze by 0.3 s, at a repeatable instant).
   double release_after_s;
   const char* cause;  // what the daemon's log must name as the reason
 };
@@ -729,11 +731,23 @@ class VcanInclinometerFaults : public VcanFaults {
     ASSERT_NO_FATAL_FAILURE(
         start(std::string("inclinometer_") + c.scenario + (c.controlled_stop ? "_stop" : "_zv"),
               c.scenario, c.controlled_stop ? "  on_inclinometer_fault: controlled_stop\n" : ""));
-    ASSERT_NO_FATAL_FAILURE(press_forward());
-    const auto release_ticks = static_cast<std::uint64_t>((kFaultAtS + c.release_after_s) * 1000);
-    ASSERT_TRUE(wait_ticks(release_ticks)) << read_file(daemon_log_);
-    const std::string json_before_release = status_json().value_or("");
-    ASSERT_NO_FATAL_FAILURE(release());
+    const bool timeline = c.release_after_s < 0;
+    std::uint64_t release_ticks = 0;
+    std::string json_before_release;
+    if (timeline) {
+      ASSERT_TRUE(wait_until([&] { return state() == "operating"; }, 180'000))
+          << "the daemon did not take the timeline's button: " << read_file(daemon_log_);
+      release_ticks = static_cast<std::uint64_t>(kFaultAtS * 1000) + 300;
+      // Degraded once the deceleration shows the frozen value: the status then says so.
+      ASSERT_TRUE(wait_ticks(release_ticks + 1000)) << read_file(daemon_log_);
+      json_before_release = status_json().value_or("");
+    } else {
+      ASSERT_NO_FATAL_FAILURE(press_forward());
+      release_ticks = static_cast<std::uint64_t>((kFaultAtS + c.release_after_s) * 1000);
+      ASSERT_TRUE(wait_ticks(release_ticks)) << read_file(daemon_log_);
+      json_before_release = status_json().value_or("");
+      ASSERT_NO_FATAL_FAILURE(release());
+    }
     // The stop (ZV-shaped: ramp + half a sway period, about 2 s) and a second to measure the sway.
     ASSERT_TRUE(wait_ticks(release_ticks + 5000)) << read_file(daemon_log_);
     const std::string json_end = status_json().value_or("");
@@ -838,7 +852,7 @@ TEST_F(VcanInclinometerFaults, SilentDefaultDegradedZvOpenLoop) {
 
 TEST_F(VcanInclinometerFaults, FrozenDefaultDegradedZvOpenLoop) {
   run_case(
-      {"inclinometer frozen, zv_open_loop (vcan)", "inclinometer-frozen", false, 0.1, "frozen"});
+      {"inclinometer frozen, zv_open_loop (vcan)", "inclinometer-frozen", false, -1.0, "frozen"});
 }
 
 TEST_F(VcanInclinometerFaults, OutOfRangeDefaultDegradedZvOpenLoop) {
