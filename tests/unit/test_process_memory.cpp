@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "daemon/rt/process_memory.hpp"
+#include "tests/common/sanitizer.hpp"
 
 namespace antisway::rt {
 namespace {
@@ -33,6 +34,7 @@ std::int64_t minor_faults_of_touching_fresh_pages() {
 }
 
 TEST(ProcessMemory, FirstTouchOfEachFreshPageIsOneMinorFaultOfTheTouchingThread) {
+  if (ANTISWAY_UNDER_SANITIZER) GTEST_SKIP() << "sanitizer build: its shadow memory faults too";
   const std::int64_t growth = minor_faults_of_touching_fresh_pages();
   ASSERT_GE(growth, 0) << "mmap failed";
   // Exactly one per page, plus at most a few for whatever else the thread touched in between.
@@ -41,6 +43,7 @@ TEST(ProcessMemory, FirstTouchOfEachFreshPageIsOneMinorFaultOfTheTouchingThread)
 }
 
 TEST(ProcessMemory, ThreadCountsExcludeOtherThreadsButTheProcessCountIncludesThem) {
+  if (ANTISWAY_UNDER_SANITIZER) GTEST_SKIP() << "sanitizer build: its shadow memory faults too";
   const std::int64_t mine_before = thread_page_faults().minor;
   const std::int64_t process_before = process_page_faults().minor;
   std::int64_t other_growth = -1;

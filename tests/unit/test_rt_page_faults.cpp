@@ -14,17 +14,7 @@
 
 #include "daemon/rt/process_memory.hpp"
 #include "daemon/rt/rt_thread.hpp"
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define ANTISWAY_UNDER_SANITIZER 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define ANTISWAY_UNDER_SANITIZER 1
-#endif
-#endif
-#ifndef ANTISWAY_UNDER_SANITIZER
-#define ANTISWAY_UNDER_SANITIZER 0
-#endif
+#include "tests/common/sanitizer.hpp"
 
 namespace antisway::rt {
 namespace {
