@@ -110,9 +110,10 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 }
 
 // config/sim/daemon-sim.yaml with the wall-clock limits set for the VM: heartbeat consumers both
-// ways 2 s (producers 100 ms), the inclinometer stale after 1 s, the buttons after 2 s. With
-// five builds sharing the host's two cores the whole TCG VM was seen to stall for over a second
-// (heartbeats lost both ways at once, then recovered), which tripped 1 s consumers;
+// ways `heartbeat_timeout_ms` (2 s where the row measures them, else 5 s; producers 100 ms), the
+// inclinometer stale after 1 s, the buttons after 2 s. With five builds sharing the host's two
+// cores the whole TCG VM was seen to stall for over a second (heartbeats lost both ways at once,
+// then recovered), which tripped 1 s consumers, and once for over 2 s;
 // overruns never fault (as in test_vcan_daemon.cpp), MPC plans may be up to 100 periods (2.4 s)
 // late before the daemon calls them unusable. And the drive in CSV (mode velocity): the velocity
 // loop then runs in the drive, i.e. in crane-sim's process, right at each physics step. With the
@@ -121,15 +122,15 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 // force saturated at +-1000 N in the loaded VM: a test of the VM, not of the fault reactions.
 // `safety_extra`: more safety keys. `extra_yaml`: more sections.
 std::string daemon_config(const std::string& dir, const std::string& safety_extra,
-                          const std::string& extra_yaml) {
+                          const std::string& extra_yaml, int heartbeat_timeout_ms) {
   const std::string path = dir + "/daemon-vcan-faults.yaml";
   std::string text = read_file(source_dir() + "/config/sim/daemon-sim.yaml");
   text = replace_once(text, "master_heartbeat_timeout_ms: 250",
-                      "master_heartbeat_timeout_ms: " + std::to_string(kMasterHeartbeatTimeoutMs));
+                      "master_heartbeat_timeout_ms: " + std::to_string(heartbeat_timeout_ms));
   text = replace_once(text, "master_heartbeat_ms: 100",
                       "master_heartbeat_ms: " + std::to_string(kMasterHeartbeatPeriodMs));
   text = std::regex_replace(text, std::regex(" heartbeat_timeout_ms: 250"),
-                            " heartbeat_timeout_ms: " + std::to_string(kDriveHeartbeatTimeoutMs));
+                            " heartbeat_timeout_ms: " + std::to_string(heartbeat_timeout_ms));
   text = replace_once(text, "stale_after_s: 0.02",
                       "stale_after_s: " + std::to_string(kInclinometerStaleS));
   text = replace_once(text, "stale_after_s: 0.1", "stale_after_s: 2.0");
@@ -315,7 +316,7 @@ class VcanFaults : public ::testing::Test {
   // `extra_yaml`: more top-level sections of the daemon's configuration.
   void start(const std::string& name, const std::string& scenario,
              const std::string& safety_extra = "", bool free_run = false,
-             const std::string& extra_yaml = "") {
+             const std::string& extra_yaml = "", int heartbeat_timeout_ms = 5000) {
     dir_ = work_dir("faults_" + name);
     // The processes write into tmpfs, copied into the work directory at the end: in the VM the
     // build tree is the host's over 9p, where every line is a round trip through QEMU; candump
@@ -340,7 +341,8 @@ class VcanFaults : public ::testing::Test {
     ASSERT_TRUE(
         wait_until([&] { return read_file(sim_log_).find(" on ") != std::string::npos; }, 60'000))
         << read_file(sim_log_);
-    daemon_ = Process({antiswayd_path(), "--config", daemon_config(dir_, safety_extra, extra_yaml),
+    daemon_ = Process({antiswayd_path(), "--config",
+                       daemon_config(dir_, safety_extra, extra_yaml, heartbeat_timeout_ms),
                        "--control-socket", socket_path()},
                       daemon_log_);
   }
@@ -508,8 +510,8 @@ class VcanFaults : public ::testing::Test {
 // 1. The drive's cable is cut while cruising: the daemon's heartbeat consumer reports "drive
 // heartbeat lost" (fault), and the drive, hearing no master heartbeat either, stops by itself.
 TEST_F(VcanFaults, DriveHeartbeatLostFaultsAndTheDriveStopsByItself) {
-  ASSERT_NO_FATAL_FAILURE(
-      start("drive_disconnected", "drive-disconnected", "", /*free_run=*/true, kZvPidController));
+  ASSERT_NO_FATAL_FAILURE(start("drive_disconnected", "drive-disconnected", "", /*free_run=*/true,
+                                kZvPidController, kDriveHeartbeatTimeoutMs));
   ASSERT_NO_FATAL_FAILURE(press_forward());
   ASSERT_TRUE(wait_log("drive heartbeat lost", 240'000)) << read_file(daemon_log_);
   const auto s = status();
@@ -568,7 +570,8 @@ TEST_F(VcanFaults, DriveHeartbeatLostFaultsAndTheDriveStopsByItself) {
 // 4. SIGKILL of the daemon while cruising: no controlled stop is possible; the drive's consumer of
 // the master heartbeat (0x1016 as commissioned: 1 s) faults it (EMCY 0x8130) and the cart coasts.
 TEST_F(VcanFaults, SigkillOfTheDaemonTheDriveStopsOnTheLostMasterHeartbeat) {
-  ASSERT_NO_FATAL_FAILURE(start("sigkill", "no-fault", "", /*free_run=*/true, kZvPidController));
+  ASSERT_NO_FATAL_FAILURE(start("sigkill", "no-fault", "", /*free_run=*/true, kZvPidController,
+                                kMasterHeartbeatTimeoutMs));
   ASSERT_NO_FATAL_FAILURE(press_forward());
   ASSERT_TRUE(wait_ticks(4000)) << read_file(daemon_log_);
   daemon_.signal(SIGKILL);
@@ -750,6 +753,18 @@ class VcanInclinometerFaults : public VcanFaults {
     }
     // The stop (ZV-shaped: ramp + half a sway period, about 2 s) and a second to measure the sway.
     ASSERT_TRUE(wait_ticks(release_ticks + 5000)) << read_file(daemon_log_);
+    if (c.controlled_stop) {
+      // The drive is disabled once cart and sway are at rest (sway amplitude below
+      // safety.at_rest_sway_deg, 2 deg, which rope damping alone may take long to reach), else
+      // by the quick stop after safety.stop_max_duration_s (10 s of crane time).
+      const std::uint64_t t = ticks();
+      wait_until(
+          [&] {
+            const auto st = status();
+            return st && (st->supervisor_state.view() == "stopped" || st->loop.ticks > t + 12'000);
+          },
+          180'000);
+    }
     const std::string json_end = status_json().value_or("");
     ASSERT_NO_FATAL_FAILURE(finish());
 
