@@ -842,16 +842,29 @@ class VcanInclinometerFaults : public VcanFaults {
           << "status while degraded: " << json_before_release;
       EXPECT_EQ(end.state, "operation enabled") << "degraded, not stopped: the drive stays on";
     }
-    // Residual sway: the ZV-shaped stop leaves at most a quarter of what an instant stop would
-    // (0.25 * v omega / g: 3.7 deg from 1 m/s). The frozen reading misleads the sway feedback for
-    // the 0.5 s before its detection during the deceleration, so there only: not worse than an
-    // instant stop.
-    const double sway_limit = kind == "inclinometer-frozen" ? abrupt_rad : 0.25 * abrupt_rad;
+    // Residual sway: an open-loop stop cannot see, so cannot remove, the sway there was when the
+    // inclinometer failed (the amplitude over the 0.5 s before; the mpc-pid cruise in the loaded
+    // VM, on late MPC plans, is not always settled); the ZV-shaped stop adds at most a quarter of
+    // what an instant stop would (0.25 * v omega / g: 3.7 deg from 1 m/s). The frozen reading
+    // misleads the sway feedback for the 0.5 s before its detection during the deceleration, so
+    // there only: not worse than an instant stop.
+    double sway_before_rad = 0.0;
+    for (std::size_t i = row_at(trace_, kFaultAtS - 0.5); i <= inject; ++i) {
+      sway_before_rad = std::max(sway_before_rad, trace_[i].sway_rad());
+    }
+    const double sway_limit =
+        kind == "inclinometer-frozen" ? abrupt_rad : sway_before_rad + 0.25 * abrupt_rad;
     print_fault_row(c.row, reaction, stop_m, sway_rad * kRadToDeg);
-    std::printf("  fault at t=%.3f s at %.3f m/s, release at t=%.3f s at %.3f m/s\n",
-                trace_[inject].t, v0, trace_[rel].t, trace_[rel].v);
+    std::printf(
+        "  fault at t=%.3f s at %.3f m/s (sway %.2f deg), release at t=%.3f s at %.3f m/s\n",
+        trace_[inject].t, v0, sway_before_rad * kRadToDeg, trace_[rel].t, trace_[rel].v);
     std::printf("  status at the end: %s\n", json_end.c_str());
     EXPECT_LT(sway_rad, sway_limit);
+    // The reaction never drives faster than limits.cart_velocity_max_mps (1.2 m/s), plus the
+    // drive's velocity loop overshoot (1.5 %) and the cruise wobble seen before faults (0.05).
+    double v_max = 0.0;
+    for (std::size_t i = inject; i < trace_.size(); ++i) v_max = std::max(v_max, trace_[i].v);
+    EXPECT_LT(v_max, 1.27) << "faster than the velocity limit after the fault";
     ASSERT_TRUE(reaction) << "no reaction in the log";
     // Staleness 1 s (silent), unchanged 0.5 s while decelerating (frozen), at once (range); VM
     // margin 1.5 s.
