@@ -657,10 +657,12 @@ int run(const Options& opt) {
     }
     if ((state == SupervisorState::kStopped || state == SupervisorState::kFault) &&
         state != waiting_in && !stop_requested) {
+      // The cause is in the supervisor's line just before: the reason published with the state
+      // may still be the previous one at this point.
       spdlog::error(
-          "{}: {}; the drive is stopped and disabled. Waiting for `antiswayctl fault-reset` "
-          "once the cause is gone, or for SIGTERM",
-          as::core::to_string(state), threads.loop_public().reason);
+          "{}: the drive is stopped and disabled. Waiting for `antiswayctl fault-reset` once the "
+          "cause is gone, or for SIGTERM",
+          as::core::to_string(state));
     }
     waiting_in = state;
     if (state == SupervisorState::kFault && (stop_requested || opt.simulate)) {

@@ -30,7 +30,7 @@ struct SafetyConfig {
   // motion on the ZV-shaped open-loop reference, degraded) or "controlled_stop".
   bool inclinometer_fault_stops = false;
   double degraded_acceleration_mps2 = 1.5;   // ramp of the open-loop fallback's reference
-  double inclinometer_frozen_after_s = 0.5;  // unchanged this long while the cart accelerates
+  double inclinometer_frozen_after_s = 0.2;  // unchanged this long while the cart accelerates
   double inclinometer_frozen_velocity_change_mps = 0.1;
   double fault_quick_stop_timeout_s = 5.0;  // fault with the drive enabled: quick stop this long
   double bus_recovery_first_s = 0.1;        // bus-off: first recovery attempt, then doubling

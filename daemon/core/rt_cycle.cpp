@@ -100,10 +100,16 @@ void RtCycle::on_heartbeat_event(const co::HeartbeatEvent& e, std::int64_t now_n
        e.node, e.state ? static_cast<double>(*e.state) : -1.0);
   if (!supervisor_.commissioned()) return;
   const bool is_drive = e.node == drive_.node();
+  // Leaving operational counts only after the node was seen operational since commissioning
+  // (a heartbeat sent before the NMT start still says pre-operational).
+  bool& was_operational = operational_seen_[e.node & 0x7F];
+  const bool now_operational = e.state && *e.state == co::NmtState::kOperational;
   const bool lost = e.kind == co::HeartbeatEventKind::kTimeout;
   const bool rebooted = e.kind == co::HeartbeatEventKind::kBootUp;
   const bool left_operational = e.kind == co::HeartbeatEventKind::kStateChanged && e.state &&
-                                *e.state != co::NmtState::kOperational;
+                                *e.state != co::NmtState::kOperational && was_operational;
+  if (rebooted) was_operational = false;
+  if (now_operational) was_operational = true;
   const bool is_io = !external_buttons_ && e.node == config_.inputs.node;
   if (is_drive && e.kind == co::HeartbeatEventKind::kRecovered) drive_heartbeat_lost_ = false;
   if (is_io && e.kind == co::HeartbeatEventKind::kRecovered) io_lost_ = false;  // then re-arm

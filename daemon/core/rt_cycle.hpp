@@ -28,6 +28,7 @@
 // goes to the caller's EventSink. The scheme is reset by its owner before the loop starts (the
 // MPC side of it may be running on another thread, so the loop never resets it).
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <vector>
@@ -217,6 +218,7 @@ class RtCycle {
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> fault_reset_requested_{false};
   bool io_lost_ = false;
+  std::array<bool, 128> operational_seen_{};  // per node id: operational since commissioning
   bool drive_heartbeat_lost_ = false;
   bool drive_rebooted_ = false;
   const char* fallback_pending_ = nullptr;  // engage the fallback on the next scheme tick

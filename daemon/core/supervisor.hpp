@@ -61,7 +61,10 @@ struct SupervisorConfig {
   unsigned max_nonfinite_ticks_in_stop = 10;  // consecutive, then quick stop
   double plan_expired_quick_stop_s = 0.5;     // plans missing this long while stopping
   double fault_quick_stop_timeout_s = 5.0;    // fault with the drive enabled: quick stop this long
-  drivers::cia402::EnableSequencer::Options enable;
+  // Fault resets: bit 7 held 100 cycles (0.1 s at 1 kHz) per attempt, so that a drive (or a bus)
+  // that answers late is not declared faulty after a few milliseconds.
+  drivers::cia402::EnableSequencer::Options enable{
+      .max_fault_resets = 3, .fault_reset_low_cycles = 1, .fault_reset_high_cycles = 100};
 };
 
 // What the loop knows each tick.
