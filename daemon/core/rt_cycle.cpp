@@ -111,7 +111,6 @@ void RtCycle::on_heartbeat_event(const co::HeartbeatEvent& e, std::int64_t now_n
   if (rebooted) was_operational = false;
   if (now_operational) was_operational = true;
   const bool is_io = !external_buttons_ && e.node == config_.inputs.node;
-  if (is_drive && e.kind == co::HeartbeatEventKind::kRecovered) drive_heartbeat_lost_ = false;
   if (is_io && e.kind == co::HeartbeatEventKind::kRecovered) io_lost_ = false;  // then re-arm
   if (!lost && !rebooted && !left_operational) return;
   if (left_operational && *e.state == co::NmtState::kPreOperational) {
@@ -121,7 +120,6 @@ void RtCycle::on_heartbeat_event(const co::HeartbeatEvent& e, std::int64_t now_n
     send(co::nmt_command_frame(co::NmtCommand::kStart, e.node), now_ns);
   }
   if (is_drive) {
-    if (lost) drive_heartbeat_lost_ = true;
     if (rebooted) drive_rebooted_ = true;
     supervisor_.fault(now_ns, lost       ? "drive heartbeat lost"
                               : rebooted ? "drive rebooted (boot-up message)"
@@ -166,11 +164,11 @@ drivers::ButtonState RtCycle::read_buttons(std::uint64_t now) {
       external_buttons_ ? *external_buttons_ : static_cast<drivers::OperatorInputs&>(inputs_);
   drivers::ButtonState b = source.update(now);
   const drivers::InputHealth health = source.health();
-  if (io_lost_ || health != drivers::InputHealth::kOk) {
+  if (io_lost_) return {};  // lose_buttons() ran when the module's heartbeat said so
+  if (health != drivers::InputHealth::kOk) {
     // No data yet at start-up is not a loss; anything after the buttons were armed is.
-    if (buttons_armed_ || io_lost_) {
-      lose_buttons(now_ns, io_lost_ ? (h_.buttons_reason[0] ? h_.buttons_reason : "I/O module lost")
-                           : health == drivers::InputHealth::kStale
+    if (buttons_armed_) {
+      lose_buttons(now_ns, health == drivers::InputHealth::kStale
                                ? "button inputs stale (no PDO or sample in time)"
                            : health == drivers::InputHealth::kReadError
                                ? "button inputs read error"
@@ -178,7 +176,7 @@ drivers::ButtonState RtCycle::read_buttons(std::uint64_t now) {
     }
     return {};
   }
-  if (source.both_pressed() || (b.forward && b.backward)) {
+  if (source.both_pressed()) {  // update() reads both as neither
     ++counters_.both_buttons_ticks;
     if (!both_pressed_) {
       push(EventKind::kButtonsLost, now_ns, "both buttons pressed at once: read as released");
@@ -241,7 +239,7 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
   const drivers::DriveFeedback& fb = drive_.feedback();
   const bool status_fresh =
       fb.have_status && now_ns - static_cast<std::int64_t>(fb.status_time_ns) < kFreshStatusNs;
-  if (drive_heartbeat_lost_) {
+  if (heartbeats_.status(drive_.node()).timed_out) {
     refused = "the drive's heartbeat is still missing";
   } else if (!status_fresh) {
     refused = "no fresh statusword from the drive (its PDOs are missing)";

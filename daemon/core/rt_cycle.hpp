@@ -219,7 +219,6 @@ class RtCycle {
   std::atomic<bool> fault_reset_requested_{false};
   bool io_lost_ = false;
   std::array<bool, 128> operational_seen_{};  // per node id: operational since commissioning
-  bool drive_heartbeat_lost_ = false;
   bool drive_rebooted_ = false;
   const char* fallback_pending_ = nullptr;  // engage the fallback on the next scheme tick
   bool restart_scheme_ = false;             // after a fault reset

@@ -279,7 +279,9 @@ TEST(FaultReactions, FaultWithTheDriveEnabledQuickStopsThenDisables) {
   const StopFigures s = stop_figures(r, kInjectS);
   EXPECT_TRUE(s.at_rest);
   EXPECT_LT(s.distance_m, 0.6);
-  print_row("fault with the drive still enabled (quick stop)", 0.001, s);
+  // Reaction: the first RPDO1 after the injection that carries the quick stop.
+  print_row("fault with the drive still enabled (quick stop)",
+            controlwords.front().first - kInjectS, s);
 }
 
 // ---- inclinometer ---------------------------------------------------------------------------
@@ -516,11 +518,20 @@ TEST(FaultReactions, FullTransmitQueueSendsTheCycleNextTickInOrder) {
   for (const Sent& f : sent) ids.push_back(f.id);
   const std::vector<std::uint32_t> burst = {0x201, 0x080, 0x201, 0x080, 0x201, 0x080, 0x201, 0x080};
   EXPECT_NE(std::search(ids.begin(), ids.end(), burst.begin(), burst.end()), ids.end());
-  EXPECT_TRUE(event_of(r, EventKind::kSendRetried).has_value());
+  // In daemon time: crane-sim's clock stands still while no SYNC reaches it.
+  std::optional<std::int64_t> full_ns, resent_ns;
+  for (const core::CoreEvent& e : r.events) {
+    if (!full_ns && e.kind == EventKind::kSendFailed) full_ns = e.time_ns;
+    if (!resent_ns && e.kind == EventKind::kSendRetried) resent_ns = e.time_ns;
+  }
+  ASSERT_TRUE(full_ns && resent_ns);
+  EXPECT_EQ(*resent_ns - *full_ns, 3'000'000);  // the tick after the third full one
   EXPECT_FALSE(entered(r, SupervisorState::kStopping).has_value());
   EXPECT_FALSE(entered(r, SupervisorState::kFault).has_value());
   const StopFigures s = stop_figures(r, kReleaseS);
-  print_row("transmit queue full (ENOBUFS, 3 ticks)", 0.001, s);
+  // Reaction: from the first full tick to the tick that sent the kept frames.
+  print_row("transmit queue full (ENOBUFS, 3 ticks)",
+            static_cast<double>(*resent_ns - *full_ns) * 1e-9, s);
 }
 
 // ---- MPC ------------------------------------------------------------------------------------

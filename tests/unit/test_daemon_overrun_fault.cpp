@@ -117,6 +117,8 @@ TEST(DaemonOverrunFault, SporadicLateTicksAreOnlyCounted) {
   loop.run(2000);
   EXPECT_GE(loop.threads->loop_public().overruns, 15u);
   if (loop.supervisor.state() == SupervisorState::kFault) {
+    // The run ends at the fault, so a watch that tripped early would show few overruns here.
+    ASSERT_GE(loop.threads->loop_public().overruns, 20u);
     // Only a machine that delays the loop by itself (a sanitizer build on a loaded host) gets
     // here; the reason says so, and the injected ones alone could not have done it.
     EXPECT_STREQ(loop.supervisor.last_reason(), "too many loop overruns");
