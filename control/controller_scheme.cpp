@@ -18,14 +18,6 @@ double clamp_force(double f, const Limits& l) {
   return std::clamp(f, l.force_min_n, l.force_max_n);
 }
 
-// Coulomb friction compensation in the direction the loop is asked to move, linear inside the band
-// so that a reference near zero does not chatter between +F and -F.
-double friction_feedforward(const SchemeConfig& c, double v_ref) {
-  if (c.friction_feedforward_n <= 0.0) return 0.0;
-  const double band = std::max(c.friction_feedforward_band_mps, 1e-6);
-  return c.friction_feedforward_n * std::clamp(v_ref / band, -1.0, 1.0);
-}
-
 class MpcScheme final : public ControllerScheme {
  public:
   explicit MpcScheme(const SchemeConfig& c) : mpc_(c.mpc) {}
@@ -102,6 +94,12 @@ class PidScheme final : public ControllerScheme {
 };
 
 }  // namespace
+
+double friction_feedforward(const SchemeConfig& c, double v_ref) {
+  if (c.friction_feedforward_n <= 0.0) return 0.0;
+  const double band = std::max(c.friction_feedforward_band_mps, 1e-6);
+  return c.friction_feedforward_n * std::clamp(v_ref / band, -1.0, 1.0);
+}
 
 std::unique_ptr<ControllerScheme> make_scheme(const SchemeConfig& c) {
   if (c.kind == SchemeKind::kMpc || c.kind == SchemeKind::kMpcPid) {

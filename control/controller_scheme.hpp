@@ -66,6 +66,11 @@ class ControllerScheme {
   virtual void reset_loop(const State& x) { reset(x); }
 };
 
+// Coulomb friction compensation in the direction the velocity loop is asked to move, linear
+// inside +-friction_feedforward_band_mps so that a reference near zero does not chatter between
+// +F and -F (every scheme with a velocity loop adds it).
+double friction_feedforward(const SchemeConfig& config, double v_ref);
+
 // Throws std::invalid_argument with the reason when the configuration is inconsistent.
 std::unique_ptr<ControllerScheme> make_scheme(const SchemeConfig& config);
 

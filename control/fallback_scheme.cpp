@@ -51,12 +51,6 @@ FallbackScheme::FallbackScheme(const SchemeConfig& scheme, const FallbackConfig&
 
 // The same Coulomb compensation as the other PID schemes (controller_scheme.cpp): linear inside
 // the band so that a reference near zero does not chatter between +F and -F.
-double FallbackScheme::friction_feedforward(double v_ref) const {
-  if (config_.friction_feedforward_n <= 0.0) return 0.0;
-  const double band = std::max(config_.friction_feedforward_band_mps, 1e-6);
-  return config_.friction_feedforward_n * std::clamp(v_ref / band, -1.0, 1.0);
-}
-
 SolveStatus FallbackScheme::plan(const State&, double, MpcPlan& out) {
   out = MpcPlan{};
   return SolveStatus::kNotSolved;
@@ -68,7 +62,7 @@ TickOutput FallbackScheme::tick(const State& x, double w, const MpcPlan&, int) {
       std::clamp(finite_or(w, 0.0), l.cart_velocity_min_mps, l.cart_velocity_max_mps);
   limited_mps_ += std::clamp(target - limited_mps_, -max_step_mps_, max_step_mps_);
   const double v_ref = shaper_.update(limited_mps_);
-  const double ff = friction_feedforward(v_ref);
+  const double ff = control::friction_feedforward(config_, v_ref);
   if (prime_pid_) {
     // Primed with this tick's own reference and measurement, so the update below reproduces the
     // engage force exactly. Without a usable measurement the priming waits for the next tick.

@@ -55,8 +55,6 @@ class FallbackScheme final : public ControllerScheme {
   double limited_reference_mps() const { return limited_mps_; }
 
  private:
-  double friction_feedforward(double v_ref) const;
-
   SchemeConfig config_;
   FallbackConfig fallback_;
   double max_step_mps_;  // acceleration_mps2 * PID period
