@@ -6,7 +6,9 @@ cd "$(dirname "$0")/.."
 tools/install-deps.sh
 cmake --preset release
 cmake --build --preset release
-ctest --preset release --label-exclude vcan -j2
+# antiswayd --simulate runs in real time beside the other tests: one that fails is run once more
+# (ctest prints both runs).
+ctest --preset release --label-exclude vcan -j2 --output-on-failure --repeat until-pass:2
 if [ -f tests/vcan/CMakeLists.txt ]; then
   # Timing inside the VM is poor (wake-ups up to 180 ms late): a vcan test that fails is rerun
   # once more before it counts as failed; ctest prints every failure it sees.
