@@ -271,6 +271,12 @@ void print_loop_statistics(const as::app::DaemonThreads& threads) {
               static_cast<unsigned long long>(loop.overruns),
               threads.realtime_scheduling() ? "on" : "off (best-effort)");
   std::printf("wake-up latency: %s\n", threads.wakeup_latency().summary().c_str());
+  std::printf(
+      "first second:    max wake-up latency %.3f ms, %llu overruns (set-up before the "
+      "first deadline %.1f ms)\n",
+      static_cast<double>(threads.first_second_max_latency_ns()) * 1e-6,
+      static_cast<unsigned long long>(threads.first_second_overruns()),
+      static_cast<double>(threads.setup_ns()) * 1e-6);
   std::printf("tick compute:    %s\n", threads.tick_compute().summary().c_str());
   const as::ctl::MemoryStatistics memory = threads.memory_statistics();
   std::printf(
@@ -305,7 +311,11 @@ int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
         ",\"overruns\":" + std::to_string(loop.overruns) +
         ",\"realtime_scheduling\":" + (threads.realtime_scheduling() ? "true" : "false") +
         ",\"period_ns\":" +
-        std::to_string(std::llround(config.controller.scheme.pid.period_s * 1e9));
+        std::to_string(std::llround(config.controller.scheme.pid.period_s * 1e9)) +
+        ",\"setup_ns\":" + std::to_string(threads.setup_ns()) +
+        ",\"first_second_max_latency_ns\":" +
+        std::to_string(threads.first_second_max_latency_ns()) +
+        ",\"first_second_overruns\":" + std::to_string(threads.first_second_overruns());
     auto histogram = [&json](const char* name, const as::rt::HistogramSnapshot& h) {
       char head[256];
       std::snprintf(head, sizeof head,
@@ -586,6 +596,11 @@ int run(const Options& opt) {
   }
 
   threads.start();
+  spdlog::info(
+      "loop: set-up (memory locking, stack pre-fault, scheduling) took {:.1f} ms; first deadline "
+      "in {:.0f} ms",
+      static_cast<double>(threads.setup_ns()) * 1e-6,
+      static_cast<double>(threads.origin_ns() - monotonic_ns()) * 1e-6);
   if (!threads.rt_warning().empty()) {
     spdlog::warn("real-time settings not fully permitted, running best-effort: {}",
                  threads.rt_warning());

@@ -50,14 +50,23 @@ DaemonThreads::~DaemonThreads() {
 }
 
 void DaemonThreads::start() {
-  // The grid's origin leaves the threads time to apply their settings and pre-fault.
-  origin_ns_ = rt::monotonic_tick_clock().now_ns() + 50'000'000;
+  const std::int64_t setup_from_ns = rt::monotonic_tick_clock().now_ns();
   log_thread_ = std::thread([this] { log_loop(); });
   mpc_thread_ = std::thread([this] { mpc_loop(); });
   rt_thread_ = std::thread([this] { rt_loop(); });
+  // The grid's origin is taken only once both threads are set up: memory locking faults in every
+  // mapped page of the process (in the test VM, over 9p, that took 0.6 s) and must not eat into
+  // the first periods, nor may the devices' heartbeat consumers, armed by the loop's first master
+  // heartbeat, see a gap right after it.
   while (setups_done_.load(std::memory_order_acquire) < 2) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
+  const std::int64_t now_ns = rt::monotonic_tick_clock().now_ns();
+  setup_ns_ = now_ns - setup_from_ns;
+  origin_ns_.store(now_ns + std::max<std::int64_t>(kStartMarginNs, 2 * settings_.period_ns),
+                   std::memory_order_relaxed);
+  go_.store(true, std::memory_order_release);
+  go_.notify_all();
   realtime_ = loop_report_.realtime_scheduling;
   // One line for both threads: the loop's warnings, and the MPC thread's where they differ.
   std::string w = loop_report_.one_line();
@@ -68,6 +77,10 @@ void DaemonThreads::start() {
     }
   }
   rt_warning_ = w;
+}
+
+void DaemonThreads::wait_for_go() noexcept {
+  while (!go_.load(std::memory_order_acquire)) go_.wait(false, std::memory_order_acquire);
 }
 
 void DaemonThreads::join() {
@@ -95,20 +108,32 @@ ctl::MemoryStatistics DaemonThreads::memory_statistics() const {
 void DaemonThreads::rt_loop() {
   loop_report_ = rt::apply_rt_settings(settings_.loop);
   setups_done_.fetch_add(1, std::memory_order_release);
+  wait_for_go();
+  const std::int64_t origin_ns = origin_ns_.load(std::memory_order_relaxed);
 
   rt::TickClock& clock = rt::monotonic_tick_clock();
   rt::PeriodicTimer timer(settings_.period_ns, clock, rt::OverrunPolicy::kSkipMissed);
-  timer.start_at(origin_ns_);
+  timer.start_at(origin_ns);
   core::OverrunWatch overrun_watch(settings_.overrun_fault_count, settings_.overrun_window_s);
   std::uint64_t overruns = 0;
   const double rope = settings_.rope_length_m;
   const double period_s = static_cast<double>(settings_.period_ns) * 1e-9;
   std::uint64_t loop_ticks = 0;  // wait() calls since this loop started
+  const auto first_second_ticks =
+      static_cast<std::uint64_t>(std::max<std::int64_t>(1, 1'000'000'000 / settings_.period_ns));
+  std::int64_t first_second_max_ns = 0;
+  std::uint64_t first_second_overruns = 0;
   std::int64_t settled_minor_faults = -1;
 
   while (!quit_.load(std::memory_order_relaxed)) {
     const rt::Tick t = timer.wait();
     wakeup_.record(t.latency_ns);
+    if (loop_ticks < first_second_ticks) {
+      first_second_max_ns = std::max(first_second_max_ns, t.latency_ns);
+      if (t.overrun()) ++first_second_overruns;
+      first_second_max_latency_ns_.store(first_second_max_ns, std::memory_order_relaxed);
+      first_second_overruns_.store(first_second_overruns, std::memory_order_relaxed);
+    }
     if (t.overrun()) {
       cycle_.note_overrun(t.woke_ns, t.missed_periods, t.latency_ns);
       if (overrun_watch.note(t.woke_ns)) {
@@ -185,10 +210,11 @@ void DaemonThreads::rt_loop() {
 void DaemonThreads::mpc_loop() {
   mpc_report_ = rt::apply_rt_settings(settings_.mpc);
   setups_done_.fetch_add(1, std::memory_order_release);
+  wait_for_go();
 
   rt::TickClock& clock = rt::monotonic_tick_clock();
   rt::PeriodicTimer timer(settings_.period_ns, clock, rt::OverrunPolicy::kSkipMissed);
-  timer.start_at(origin_ns_ + settings_.mpc_offset_ns);
+  timer.start_at(origin_ns_.load(std::memory_order_relaxed) + settings_.mpc_offset_ns);
   const auto period = static_cast<std::uint64_t>(std::max(1, settings_.mpc_period_ticks));
   bool solved_once = false;
   std::uint64_t next_due_tick = 0;
@@ -236,7 +262,7 @@ void DaemonThreads::mpc_loop() {
 
 void DaemonThreads::drain_events() {
   events_.drain([this](const core::CoreEvent& e) {
-    const EventLine line = describe_event(e, origin_ns_);
+    const EventLine line = describe_event(e, origin_ns_.load(std::memory_order_relaxed));
     switch (line.severity) {
       case EventSeverity::kDebug:
         spdlog::debug("{}", line.text);
@@ -255,6 +281,7 @@ void DaemonThreads::drain_events() {
 }
 
 void DaemonThreads::log_loop() {
+  wait_for_go();  // nothing to log before the loop runs; the origin is known from then on
   std::uint64_t dropped_reported = 0;
   for (;;) {
     const bool last = rt_done_.load(std::memory_order_acquire);

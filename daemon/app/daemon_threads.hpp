@@ -85,6 +85,9 @@ class DaemonThreads {
  public:
   // Ticks after which the loop counts as settled for the page-fault count.
   static constexpr std::uint64_t kSettleTicks = 1000;
+  // The first deadline comes this long after the set-up is done: the start-up lines are logged,
+  // the control socket answers.
+  static constexpr std::int64_t kStartMarginNs = 20'000'000;
 
   DaemonThreads(const ThreadSettings& settings, core::RtCycle& cycle, core::Supervisor& supervisor,
                 control::StateEstimator& estimator, core::MpcStage& stage,
@@ -95,7 +98,9 @@ class DaemonThreads {
   DaemonThreads& operator=(const DaemonThreads&) = delete;
 
   // Starts the logger, the MPC thread and the RT loop; returns once both have applied their
-  // real-time settings. The warnings of that set-up are in rt_warning() (empty when all worked).
+  // real-time settings (memory locked, stacks pre-faulted) and the loop's first deadline is set,
+  // kStartMarginNs (or two periods) after that. The warnings of that set-up are in rt_warning()
+  // (empty when all worked); setup_ns() is how long it took.
   void start();
   // The RT loop ends at its next tick, then the MPC and logging threads (after a last drain).
   void request_quit() noexcept { quit_.store(true, std::memory_order_relaxed); }
@@ -119,7 +124,16 @@ class DaemonThreads {
   ctl::MemoryStatistics memory_statistics() const;
   const std::string& rt_warning() const { return rt_warning_; }
   bool realtime_scheduling() const { return realtime_; }
-  std::int64_t origin_ns() const { return origin_ns_; }
+  std::int64_t origin_ns() const { return origin_ns_.load(std::memory_order_relaxed); }
+  std::int64_t setup_ns() const { return setup_ns_; }
+  // The largest wake-up latency of the loop's first second (of ticks), and how many of those
+  // ticks were late by a period or more; exact once the first second has passed.
+  std::int64_t first_second_max_latency_ns() const noexcept {
+    return first_second_max_latency_ns_.load(std::memory_order_relaxed);
+  }
+  std::uint64_t first_second_overruns() const noexcept {
+    return first_second_overruns_.load(std::memory_order_relaxed);
+  }
   // After join(): the wall time of every MPC solve in microseconds (at most max_solve_times).
   const std::vector<double>& solve_times_us() const { return solve_times_us_; }
 
@@ -128,6 +142,7 @@ class DaemonThreads {
   void mpc_loop();
   void log_loop();
   void drain_events();
+  void wait_for_go() noexcept;
 
   ThreadSettings settings_;
   core::RtCycle& cycle_;
@@ -148,7 +163,11 @@ class DaemonThreads {
   rt::RtSetupReport loop_report_, mpc_report_;
   std::string rt_warning_;
   bool realtime_ = false;
-  std::int64_t origin_ns_ = 0;  // the grid's first deadline
+  std::atomic<bool> go_{false};             // set once origin_ns_ is
+  std::atomic<std::int64_t> origin_ns_{0};  // the grid's first deadline
+  std::int64_t setup_ns_ = 0;
+  std::atomic<std::int64_t> first_second_max_latency_ns_{0};
+  std::atomic<std::uint64_t> first_second_overruns_{0};
 
   std::atomic<std::uint8_t> state_{0};
   std::atomic<std::uint64_t> ticks_{0};

@@ -213,6 +213,7 @@ void read_drive(Section& s, DriveCanConfig& d) {
                        : drivers::cia402::Mode::kCyclicSynchronousTorque;
   }
   s.boolean("clear_halt_before_mode_change", d.clear_halt_before_mode_change);
+  s.boolean("write_cycle_period", d.write_cycle_period);
   read_pdo_cob_id(s, "tpdo1_cob_id", d.tpdo1_cob_id, co::tpdo_cob_id(1, before),
                   co::tpdo_cob_id(1, after));
   read_pdo_cob_id(s, "tpdo2_cob_id", d.tpdo2_cob_id, co::tpdo_cob_id(2, before),

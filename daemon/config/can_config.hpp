@@ -53,6 +53,9 @@ struct DriveCanConfig {
   // true: rated torque read from 0x6076 at commissioning (scaling.rated_torque_mnm unused).
   bool rated_torque_from_device = true;
   bool clear_halt_before_mode_change = true;
+  // true: commissioning writes can.sync_period_s to the drive's 0x1006 (communication cycle
+  // period, us), which a cyclic synchronous mode needs to know the cycle it is commanded in.
+  bool write_cycle_period = true;
   std::uint32_t tpdo1_cob_id = 0x181;  // statusword + velocity actual
   std::uint32_t tpdo2_cob_id = 0x281;  // position actual + torque actual
   std::uint32_t rpdo1_cob_id = 0x201;  // controlword + target torque / velocity (+ offset)

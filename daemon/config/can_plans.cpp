@@ -14,6 +14,7 @@ namespace {
 
 constexpr std::uint16_t kRatedTorqueIndex = 0x6076;      // u32, mNm
 constexpr std::uint16_t kSlopeResolutionIndex = 0x6000;  // u16, 0.001 deg
+constexpr std::uint16_t kCyclePeriodIndex = 0x1006;      // u32, us (CiA 301)
 
 std::uint64_t ns_from_s(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e9)); }
 
@@ -61,6 +62,11 @@ drivers::NodeCommissioning drive_commissioning(const CanConfig& c) {
   drivers::NodeCommissioning p = node_plan("drive", d.node, c);
   if (d.rated_torque_from_device) p.reads.push_back({kRatedTorqueIndex, 0, 4, "the rated torque"});
   p.pdos = drivers::cia402_pdos(drive_without_torque(c));
+  if (d.write_cycle_period) {
+    p.writes.push_back({kCyclePeriodIndex, 0,
+                        static_cast<std::uint32_t>(std::llround(c.sync_period_s * 1e6)), 4,
+                        "communication cycle period (can.sync_period_s)"});
+  }
   p.mode_of_operation = static_cast<std::int8_t>(d.mode);
   p.mode_change.clear_halt_before_mode_change = d.clear_halt_before_mode_change;
   return p;

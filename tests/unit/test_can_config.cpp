@@ -13,10 +13,9 @@
 #include <vector>
 
 #include "daemon/config/can_bus_load.hpp"
-#include "daemon/config/controller_config.hpp"
 #include "daemon/config/can_config.hpp"
-#include "daemon/config/controller_config.hpp"
 #include "daemon/config/can_plans.hpp"
+#include "daemon/config/controller_config.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "drivers/devices/drive_scaling.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
@@ -388,6 +387,21 @@ TEST(CanPlans, DrivePlanInVelocityModeWithGivenTorque) {
   expect_pdo(p.pdos[2], PdoDirection::kRpdo, 1, 0x201, {0x60400010, 0x60FF0020, 0x60B20010});
   EXPECT_EQ(p.mode_of_operation, 9);
   EXPECT_FALSE(p.mode_change.clear_halt_before_mode_change);
+}
+
+TEST(CanPlans, DrivePlanWritesTheSyncPeriodAsCommunicationCyclePeriod) {
+  CanConfig c;
+  ASSERT_TRUE(load("can:\n  sync_period_s: 0.005\n", c).empty());
+  const NodeCommissioning p = drive_commissioning(c);
+  // CiA 301 0x1006:00, UNSIGNED32 in microseconds: 5 ms = 5000 = 0x1388.
+  ASSERT_EQ(p.writes.size(), 1u);
+  EXPECT_EQ(p.writes[0].index, 0x1006);
+  EXPECT_EQ(p.writes[0].subindex, 0);
+  EXPECT_EQ(p.writes[0].size, 4);
+  EXPECT_EQ(p.writes[0].value, 5000u);
+  CanConfig off;
+  ASSERT_TRUE(load("drive:\n  write_cycle_period: false\n", off).empty());
+  EXPECT_TRUE(drive_commissioning(off).writes.empty());
 }
 
 TEST(CanPlans, InclinometerAndIoModulePlans) {

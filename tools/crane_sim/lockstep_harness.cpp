@@ -49,7 +49,8 @@ scenario::MetricWindows lockstep_windows(const SimScenario& sim, double referenc
 
 double LockstepResult::sim_time_at(std::int64_t ns) const {
   if (sim_time_per_tick.empty() || ns < tick0_ns) return 0.0;
-  const auto k = static_cast<std::size_t>((ns - tick0_ns) / kMs);
+  const auto k =
+      static_cast<std::size_t>((ns - tick0_ns) / std::max<std::int64_t>(1, tick_period_ns));
   return sim_time_per_tick[std::min(k, sim_time_per_tick.size() - 1)];
 }
 
@@ -61,6 +62,8 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
         "lockstep needs crane-sim's period, the SYNC period and the PID period to be equal");
   }
 
+  const std::int64_t period_ns = std::llround(o.controller.scheme.pid.period_s * 1e9);
+  result.tick_period_ns = period_ns;
   drivers::InprocBus bus;
   auto daemon_ep = bus.attach("daemon", 1 << 14);
   auto sim_ep = bus.attach("crane-sim", 1 << 14);
@@ -127,12 +130,12 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   const long steps = std::lround(o.duration_s / o.sim.period_s);
   result.trace.reserve(static_cast<std::size_t>(steps));
   bool stop_sent = false;
-  result.tick0_ns = now_ns + kMs;
+  result.tick0_ns = now_ns + period_ns;
   result.sim_time_per_tick.reserve(static_cast<std::size_t>(steps) + 1000);
   const auto max_ticks = static_cast<std::uint64_t>(steps) +
-                         static_cast<std::uint64_t>(std::llround(o.max_loop_s / 1e-3));
+                         static_cast<std::uint64_t>(std::llround(o.max_loop_s / o.sim.period_s));
   while (static_cast<long>(sim.counters().steps) < steps && hooks.tick < max_ticks) {
-    now_ns += kMs;
+    now_ns += period_ns;
     const double t = sim.time_s();
     const sim::PlantState truth = sim.plant_state();
     const double payload_vel = sim.plant().payload_velocity_mps();

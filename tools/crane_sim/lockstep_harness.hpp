@@ -12,9 +12,9 @@
 // depend on the simulator or the scenario tools (antisway_scenario depends on it). Of the
 // scenario tools it uses only the TraceRow and MetricWindows structs.
 //
-// Time: the daemon's clock is simulated (1 ms per tick), crane-sim's physics time is the number
-// of SYNCs it has seen; trace rows carry crane-sim's time, the true plant state before the step
-// and the force the daemon commanded for it, like crane-scenario's trace.
+// Time: the daemon's clock is simulated (one PID period per tick), crane-sim's physics time is the
+// number of SYNCs it has seen; trace rows carry crane-sim's time, the true plant state before the
+// step and the force the daemon commanded for it, like crane-scenario's trace.
 
 #include <cstdint>
 #include <functional>
@@ -89,9 +89,10 @@ struct LockstepResult {
   std::uint16_t final_statusword = 0;  // the drive's statusword as the daemon last saw it
   core::RtCycleCounters counters;
   core::CycleHealth health;
-  // crane-sim's time at each loop tick: tick k ran at daemon time tick0_ns + k ms.
+  // crane-sim's time at each loop tick: tick k ran at daemon time tick0_ns + k tick periods.
   std::vector<double> sim_time_per_tick;
   std::int64_t tick0_ns = 0;
+  std::int64_t tick_period_ns = 1'000'000;  // the PID (= SYNC) period
   // crane-sim's time when the loop ran at daemon time `ns` (an event's time_ns).
   double sim_time_at(std::int64_t ns) const;
   std::uint64_t mpc_solves = 0, mpc_failures = 0;

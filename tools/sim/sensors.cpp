@@ -104,4 +104,12 @@ void CraneSensors::reset() {
   theta_.reset();
 }
 
+SensorParams at_sample_period(SensorParams p, double from_period_s, double to_period_s) {
+  for (SensorChannelParams* c : {&p.cart_position, &p.cart_velocity, &p.theta}) {
+    c->delay_samples = static_cast<int>(
+        std::lround(static_cast<double>(c->delay_samples) * from_period_s / to_period_s));
+  }
+  return p;
+}
+
 }  // namespace antisway::sim

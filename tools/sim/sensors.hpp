@@ -26,6 +26,10 @@ struct SensorParams {
   std::uint64_t seed = 1;
 };
 
+// `p` sampled every `to_period_s` instead of every `from_period_s` (one sample per control cycle):
+// each channel's delay keeps its length in seconds, rounded to whole samples.
+SensorParams at_sample_period(SensorParams p, double from_period_s, double to_period_s);
+
 // Small, fast, portable generator (xoshiro256**) with Box-Muller: the same numbers on every
 // platform and standard library, unlike std::normal_distribution.
 class GaussianNoise {
