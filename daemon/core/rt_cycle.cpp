@@ -317,7 +317,10 @@ void RtCycle::dispatch(const drivers::CanFrame& frame, std::int64_t now_ns) {
   }
   switch (drive_.on_frame(frame, now)) {
     case drivers::DriveFrameStatus::kTpdo1:
+      drive_velocity_fresh_ = true;
+      return;
     case drivers::DriveFrameStatus::kTpdo2:
+      drive_force_fresh_ = true;
       return;
     case drivers::DriveFrameStatus::kMalformed:
       ++counters_.malformed_frames;
@@ -379,10 +382,21 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
     estimate_started_ = true;
   } else {
     // The torque actual of the last TPDO2 is the force the drive applied over the period that
-    // just ended (also when it limited, ramped or coasted).
-    estimator_.predict(fb.force_n);
-    estimator_.correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
+    // just ended (also when it limited, ramped or coasted); without a new one, the force the
+    // loop commanded for it.
+    estimator_.predict(drive_force_fresh_ ? fb.force_n : last_force_n_);
+    // A tick without the drive's new TPDO1 (late or lost on the bus) predicts only: its
+    // velocity and position are a period old, and taking them for the present state again
+    // would delay the loop's feedback by a period (in the test VM, where the simulated drive
+    // sometimes answers a SYNC only after the next tick, that alone tripled the overshoot).
+    if (drive_velocity_fresh_) {
+      estimator_.correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
+    } else {
+      ++counters_.stale_feedback_ticks;
+    }
   }
+  drive_velocity_fresh_ = false;
+  drive_force_fresh_ = false;
   control::State x = estimator_.state();
   if (!x.allFinite()) {
     ++counters_.estimator_resets;

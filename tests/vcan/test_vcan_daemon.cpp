@@ -20,10 +20,12 @@
 #include <string>
 #include <vector>
 
-#include "tests/common/near.hpp"
 #include "control/controller_scheme.hpp"
+#include "daemon/config/cycle_period.hpp"
 #include "daemon/ctl/control_client.hpp"
 #include "daemon/ctl/status.hpp"
+#include "tests/common/near.hpp"
+#include "tests/vcan/vcan_cycle.hpp"
 #include "tests/vcan/vcan_harness.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
@@ -58,7 +60,7 @@ std::string daemon_config(const std::string& dir) {
   text = std::regex_replace(text, std::regex("stale_after_s: [0-9.]+"), "stale_after_s: 2.0");
   text = std::regex_replace(text, std::regex("heartbeat_timeout_ms: [0-9]+"),
                             "heartbeat_timeout_ms: 2000");
-  std::ofstream(path) << text
+  std::ofstream(path) << daemon_yaml_at_cycle(text)
                       << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
                       << "safety:\n  enable_timeout_s: 20.0\n";
   return path;
@@ -78,8 +80,10 @@ void start(Processes& r, const std::string& dir, const std::string& scenario,
            const std::vector<std::string>& daemon_args) {
   r.sim_log = dir + "/crane-sim.log";
   r.daemon_log = dir + "/antiswayd.log";
+  const std::string sim_path = dir + "/crane-sim-at-cycle.yaml";
+  std::ofstream(sim_path) << sim_yaml_at_cycle(read_file(scenario));
   r.sim = Process(
-      {crane_sim_path(), "--interface", interface_name(), "--scenario", scenario, "--lockstep"},
+      {crane_sim_path(), "--interface", interface_name(), "--scenario", sim_path, "--lockstep"},
       r.sim_log);
   ASSERT_TRUE(
       wait_until([&] { return read_file(r.sim_log).find(" on ") != std::string::npos; }, 60'000))
@@ -107,15 +111,22 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
 
   // The daemon's trace holds its state estimate (the true state is in crane-sim's process).
   const std::vector<scenario::TraceRow> trace = scenario::read_trace_csv(dir + "/out/trace.csv");
-  EXPECT_NEAR(static_cast<double>(trace.size()), 15000.0, 5.0);
+  const double cycle = cycle_s();
+  EXPECT_NEAR(static_cast<double>(trace.size()), static_cast<double>(ticks_for(15.0)), 5.0);
   const crane_sim::SimScenario sim =
       crane_sim::load_sim_scenario(source_dir() + "/config/sim/paper.yaml");
   const scenario::Metrics b =
       scenario::compute_metrics(trace, crane_sim::lockstep_windows(sim, 1.0, 15.0), {});
+  // The offline run at the same cycle (MPC period and inclinometer delay moved the same way).
+  scenario::ScenarioFile offline = scenario::paper_scenario();
+  const double base_cycle = offline.controller.scheme.pid.period_s;
+  offline.controller = config::at_cycle_period(offline.controller, cycle);
+  offline.scenario.sensors = sim::at_sample_period(offline.scenario.sensors, base_cycle, cycle);
   const scenario::Metrics a =
-      scenario::run_scenario(scenario::paper_scenario(),
-                             scenario::RunOptions{control::SchemeKind::kMpcPid, true})
+      scenario::run_scenario(offline, scenario::RunOptions{control::SchemeKind::kMpcPid, true})
           .metrics;
+  std::printf("cycle %.0f ms (MPC %.0f ms)\n", cycle * 1e3,
+              config::mpc_period_at_cycle(kBaseMpcPeriodS, cycle) * 1e3);
   std::printf("          %10s %10s\n", "daemon", "offline");
   std::printf("theta     %10.3f %10.3f deg\n", b.max_abs_theta_deg, a.max_abs_theta_deg);
   std::printf("residual  %10.3f %10.3f deg\n", b.residual_sway_deg, a.residual_sway_deg);
@@ -138,11 +149,16 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   EXPECT_PRED4(near, b.max_abs_theta_deg, a.max_abs_theta_deg, 0.2, 0.10);
   EXPECT_PRED4(near, b.residual_sway_deg, a.residual_sway_deg, 0.2, 0.15);
   EXPECT_PRED4(near, b.overshoot_pct, a.overshoot_pct, 1.5, 0.25);
-  // The rise time is the one metric the MPC thread's timing shows in: on the loaded 2-core
-  // machine, in the TCG VM, single solves were preempted for up to 90 ms (measured), and the
-  // loop then runs on shifted plans for those periods during the acceleration: 0.80 s instead of
-  // 0.745 s once. Allowed: 80 ms.
-  EXPECT_PRED4(near, b.rise_time_95_s, a.rise_time_95_s, 0.080, 0.0);
+  // The rise time is the one metric the MPC thread's timing shows in: the press reaches the MPC
+  // two debounce samples late and its first plan comes at the next MPC period boundary (up to a
+  // period after the offline run's, see test_cycle_periods); a plan the MPC thread delivers late
+  // (its wake-up latency plus the solve, in the VM) leaves the loop on the shifted plan for as
+  // long, which in lockstep lasts at most as long in crane time. Allowed: those, with the
+  // latency this run measured.
+  const double mpc_period = config::mpc_period_at_cycle(kBaseMpcPeriodS, cycle);
+  const double rise_slack = 2.0 * cycle + mpc_period + vm_slack_s(run_max_wakeup_s(log));
+  std::printf("rise time slack %.3f s\n", rise_slack);
+  EXPECT_PRED4(near, b.rise_time_95_s, a.rise_time_95_s, rise_slack, 0.0);
   EXPECT_PRED4(near, b.rms_vel_error_mps, a.rms_vel_error_mps, 0.015, 0.25);
   EXPECT_PRED4(near, b.disturbance_peak_dev_mps, a.disturbance_peak_dev_mps, 0.015, 0.15);
   EXPECT_PRED4(near, b.disturbance_residual_sway_deg, a.disturbance_residual_sway_deg, 0.2, 0.15);
@@ -170,14 +186,15 @@ TEST(VcanDaemon, SigtermWhileMovingStopsDisablesTheDriveInCandumpAndExitsZero) {
       [&] { return read_file(r.daemon_log).find("ready -> operating") != std::string::npos; },
       120'000))
       << read_file(r.daemon_log);
-  // The button is pressed at 1 s of crane time (= loop ticks, one SYNC each): SIGTERM once the
+  // The button is pressed at 1 s of crane time (loop ticks, one SYNC each): SIGTERM once the
   // loop has run 3 s, cruising at about 1 m/s. The loop's tick count comes from the control socket.
   ASSERT_TRUE(wait_until(
       [&] {
         try {
           const std::string reply =
               ctl::control_request(socket_path(), "status", std::chrono::milliseconds(2000));
-          return !ctl::is_error_reply(reply) && ctl::parse_status_json(reply).loop.ticks >= 3000;
+          return !ctl::is_error_reply(reply) &&
+                 ctl::parse_status_json(reply).loop.ticks >= ticks_for(3.0);
         } catch (const std::exception&) {
           return false;
         }

@@ -47,6 +47,7 @@
 
 #include "daemon/ctl/control_client.hpp"
 #include "daemon/ctl/status.hpp"
+#include "tests/vcan/vcan_cycle.hpp"
 #include "tests/vcan/vcan_harness.hpp"
 
 namespace antisway {
@@ -135,7 +136,8 @@ std::string daemon_config(const std::string& dir, const std::string& safety_extr
                       "stale_after_s: " + std::to_string(kInclinometerStaleS));
   text = replace_once(text, "stale_after_s: 0.1", "stale_after_s: 2.0");
   text = replace_once(text, "  mode: torque", "  mode: velocity");
-  std::ofstream(path) << text << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
+  std::ofstream(path) << daemon_yaml_at_cycle(text)
+                      << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
                       << "safety:\n  enable_timeout_s: 20.0\n  max_plan_age_periods: 100\n"
                       << safety_extra << extra_yaml;
   return path;
@@ -239,10 +241,10 @@ std::optional<std::uint64_t> log_time_of(const std::string& log, std::uint64_t a
 // (CSV) until its own consumer of the master heartbeat (0x1016) faults it, then coasts. The
 // daemon never asks for more than limits.cart_velocity_max_mps (1.2 m/s); the drive's velocity
 // loop (damping 0.8) overshoots a step by 1.5 %: at most 1.25 m/s, for at most the consumer time
-// (2 s of wall clock, so at most 2 s of crane time, see the file comment) plus 0.5 s for
-// crane-sim's own late wake-ups, then coasting from there.
-double held_velocity_stop_limit_m(double v0_mps) {
-  const double t_s = kMasterHeartbeatTimeoutMs / 1000.0 + 0.5;
+// (2 s of wall clock, so at most 2 s of crane time, see the file comment) plus the VM's slack
+// for crane-sim's own late wake-ups (vm_slack_s), then coasting from there.
+double held_velocity_stop_limit_m(double v0_mps, double slack_s) {
+  const double t_s = kMasterHeartbeatTimeoutMs / 1000.0 + slack_s;
   const double v_hold = std::max(v0_mps, 1.25);
   return v_hold * t_s + v_hold * v_hold / (2 * kCoastDecelMinMps2) + kSwayPositionSlackM;
 }
@@ -330,9 +332,11 @@ class VcanFaults : public ::testing::Test {
     trace_path_ = run_dir_ + "/plant-trace.csv";
     dump_ = std::make_unique<BigBufferCandump>(run_dir_ + "/candump.log");
     dump_->start();
-    std::vector<std::string> sim_argv = {
-        crane_sim_path(),        "--interface", interface_name(), "--scenario",
-        scenario_path(scenario), "--lockstep",  "--trace",        trace_path_};
+    const std::string sim_scenario = run_dir_ + "/crane-sim-at-cycle.yaml";
+    std::ofstream(sim_scenario) << sim_yaml_at_cycle(read_file(scenario_path(scenario)));
+    std::vector<std::string> sim_argv = {crane_sim_path(), "--interface", interface_name(),
+                                         "--scenario",     sim_scenario,  "--lockstep",
+                                         "--trace",        trace_path_};
     if (free_run) {
       sim_argv.push_back("--free-run-after-ms");
       sim_argv.push_back("200");
@@ -386,7 +390,7 @@ class VcanFaults : public ::testing::Test {
     const auto s = status();
     return s ? std::string(s->supervisor_state.view()) : std::string("?");
   }
-  // Waits until the loop has run `ticks` ticks (= SYNCs = crane-time milliseconds).
+  // Waits until the loop has run `ticks` ticks (= SYNCs = crane-time cycles: ticks_for()).
   bool wait_ticks(std::uint64_t ticks, int timeout_ms = 180'000) {
     return wait_until(
         [&] {
@@ -410,7 +414,7 @@ class VcanFaults : public ::testing::Test {
     ASSERT_TRUE(wait_until(
         [&] {
           const auto s = status();
-          return s && s->supervisor_state.view() == "ready" && s->loop.ticks >= 300;
+          return s && s->supervisor_state.view() == "ready" && s->loop.ticks >= ticks_for(0.3);
         },
         180'000))
         << "never ready: " << read_file(daemon_log_);
@@ -430,7 +434,10 @@ class VcanFaults : public ::testing::Test {
     trace_ = read_sim_trace(trace_path_);
     frames_ = dump_->lines();
     log_ = read_file(daemon_log_);
-    ASSERT_GT(trace_.size(), 1000u) << "no trace in " << trace_path_;
+    slack_s_ = vm_slack_s(run_max_wakeup_s(log_));
+    std::printf("  cycle %.0f ms, VM slack %.3f s (from the measured wake-up latency)\n",
+                cycle_s() * 1e3, slack_s_);
+    ASSERT_GT(trace_.size(), ticks_for(1.0)) << "no trace in " << trace_path_;
   }
 
   // The first row with the forward button pressed; asserts it came early enough for the cart to
@@ -501,6 +508,7 @@ class VcanFaults : public ::testing::Test {
   std::string dump_path() const { return dir_ + "/candump.log"; }
 
   std::string dir_, run_dir_, sim_log_, daemon_log_, trace_path_, log_;
+  double slack_s_ = 0.0;  // vm_slack_s of this run, set by finish()
   std::unique_ptr<BigBufferCandump> dump_;
   Process sim_, daemon_;
   std::vector<SimRow> trace_;
@@ -523,7 +531,7 @@ TEST_F(VcanFaults, DriveHeartbeatLostFaultsAndTheDriveStopsByItself) {
   // 3 s of crane time for the coasting cart to come to rest and a second of sway to measure;
   // without SYNCs (a daemon that stopped its loop) the plant runs free: wait on the wall clock.
   const std::uint64_t t = ticks();
-  wait_ticks(t + 3000, 60'000);
+  wait_ticks(t + ticks_for(3.0), 60'000);
   sleep_ms(1000);
   ASSERT_NO_FATAL_FAILURE(finish());
 
@@ -552,19 +560,20 @@ TEST_F(VcanFaults, DriveHeartbeatLostFaultsAndTheDriveStopsByItself) {
   EXPECT_LT(std::abs(end.v), 0.01) << "the cart has not stopped";
   const double v0 = trace_[inject].v;
   const double stop_m = end.x - trace_[inject].x;
-  const double limit_m = held_velocity_stop_limit_m(v0);
+  const double limit_m = held_velocity_stop_limit_m(v0, slack_s_);
   print_fault_row("drive heartbeat lost (vcan)", reaction, stop_m,
                   residual_sway_rad(trace_) * kRadToDeg);
   std::printf(
       "  cut at t=%.3f s at %.3f m/s; the drive faulted by itself %.3f s (crane time) later\n",
       trace_[inject].t, v0, trace_[drive_stop].t - trace_[inject].t);
-  EXPECT_LE(trace_[drive_stop].t - trace_[inject].t, kMasterHeartbeatTimeoutMs / 1000.0 + 0.5);
+  EXPECT_LE(trace_[drive_stop].t - trace_[inject].t, kMasterHeartbeatTimeoutMs / 1000.0 + slack_s_);
   EXPECT_LT(stop_m, limit_m);
   ASSERT_TRUE(reaction);
-  // The daemon's consumer fires 1 s after the drive's last heartbeat, which came at most one
-  // producer period (100 ms) before its last PDO; margin for the VM's late wake-ups: 1.5 s.
+  // The daemon's consumer fires its timeout after the drive's last heartbeat, which came at most
+  // one producer period (100 ms) before its last PDO; margin for the VM's late wake-ups: the
+  // slack derived from the latency this run measured.
   EXPECT_GE(*reaction, kDriveHeartbeatTimeoutMs - 2 * 100 - 100);
-  EXPECT_LE(*reaction, kDriveHeartbeatTimeoutMs + 1500);
+  EXPECT_LE(*reaction, kDriveHeartbeatTimeoutMs + 1000.0 * slack_s_);
 }
 
 // 4. SIGKILL of the daemon while cruising: no controlled stop is possible; the drive's consumer of
@@ -573,7 +582,7 @@ TEST_F(VcanFaults, SigkillOfTheDaemonTheDriveStopsOnTheLostMasterHeartbeat) {
   ASSERT_NO_FATAL_FAILURE(start("sigkill", "no-fault", "", /*free_run=*/true, kZvPidController,
                                 kMasterHeartbeatTimeoutMs));
   ASSERT_NO_FATAL_FAILURE(press_forward());
-  ASSERT_TRUE(wait_ticks(4000)) << read_file(daemon_log_);
+  ASSERT_TRUE(wait_ticks(ticks_for(4.0))) << read_file(daemon_log_);
   daemon_.signal(SIGKILL);
   EXPECT_EQ(daemon_.wait(10'000), 128 + SIGKILL);
   // The EMCY 0x8130 from the drive: "3081" (code, little endian), register 0x11.
@@ -622,16 +631,16 @@ TEST_F(VcanFaults, SigkillOfTheDaemonTheDriveStopsOnTheLostMasterHeartbeat) {
   EXPECT_LT(std::abs(end.v), 0.01);
   const double v0 = trace_[kill].v;
   const double stop_m = end.x - trace_[kill].x;
-  const double limit_m = held_velocity_stop_limit_m(v0);
+  const double limit_m = held_velocity_stop_limit_m(v0, slack_s_);
   print_fault_row("SIGKILL of antiswayd (vcan)", reaction, stop_m,
                   residual_sway_rad(trace_) * kRadToDeg);
   std::printf("  killed at t=%.3f s at %.3f m/s; the drive faulted %.3f s (crane time) later\n",
               trace_[kill].t, v0, trace_[drive_stop].t - trace_[kill].t);
   EXPECT_LT(stop_m, limit_m);
   // The consumer counts from the last heartbeat, at most one period (+ late wake-ups) before the
-  // kill; margin for the VM: 1 s.
+  // kill; margin for the VM: the slack from the measured latency (crane-sim's own wake-ups).
   EXPECT_GE(reaction, kMasterHeartbeatTimeoutMs - kMasterHeartbeatPeriodMs - 300);
-  EXPECT_LE(reaction, kMasterHeartbeatTimeoutMs + 1000);
+  EXPECT_LE(reaction, kMasterHeartbeatTimeoutMs + 1000.0 * slack_s_);
 }
 
 // 2. The drive reports EMCY 0x2310 and enters CiA 402 Fault (crane-sim: fault reaction "disable
@@ -644,7 +653,7 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
   ASSERT_TRUE(wait_until([&] { return state() == "fault"; }, 240'000)) << read_file(daemon_log_);
   const std::uint64_t fault_ticks = ticks();
   // Latched: 3 s of crane time later (the cart has coasted to rest) still in fault.
-  ASSERT_TRUE(wait_ticks(fault_ticks + 3000, 120'000));
+  ASSERT_TRUE(wait_ticks(fault_ticks + ticks_for(3.0), 120'000));
   EXPECT_EQ(state(), "fault");
   const std::string ctl_log = dir_ + "/antiswayctl-status.txt";
   EXPECT_EQ(run({antiswayctl_path(), "--socket", socket_path(), "status"}, ctl_log), 0);
@@ -658,7 +667,7 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
 
   // The operator lets go of the button first: a reset with the button held would drive on at once.
   ASSERT_NO_FATAL_FAILURE(release());
-  ASSERT_TRUE(wait_ticks(ticks() + 200, 60'000));
+  ASSERT_TRUE(wait_ticks(ticks() + ticks_for(0.2), 60'000));
   EXPECT_EQ(state(), "fault");
   const std::string reset_log = dir_ + "/antiswayctl-fault-reset.txt";
   const int reset_status =
@@ -666,7 +675,8 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
   EXPECT_EQ(reset_status, 0) << read_file(reset_log);
   const bool ready = wait_until([&] { return state() == "ready"; }, 30'000);
   const std::uint64_t ready_ticks = ticks();
-  if (ready) wait_ticks(ready_ticks + 500, 60'000);  // the re-enabled drive holds the cart
+  if (ready)
+    wait_ticks(ready_ticks + ticks_for(0.5), 60'000);  // the re-enabled drive holds the cart
   ASSERT_NO_FATAL_FAILURE(finish());
 
   const DumpLine* emcy = first_frame(0, [](const DumpLine& d) { return d.id == "081"; });
@@ -681,7 +691,7 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
   // or where the trace ends.
   std::size_t fault_row = inject;
   while (fault_row + 1 < trace_.size() && trace_[fault_row].state != "fault") ++fault_row;
-  EXPECT_LE(trace_[fault_row].t, kFaultAtS + 0.002);  // the drive faulted at once
+  EXPECT_LE(trace_[fault_row].t, kFaultAtS + 2.0 * cycle_s());  // the drive faulted at once
   std::size_t stop = fault_row;
   while (stop + 1 < trace_.size() && trace_[stop + 1].state == "fault") ++stop;
   EXPECT_LT(std::abs(trace_[stop].v), 0.01);
@@ -693,7 +703,7 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
                   trace_[stop].sway_rad() * kRadToDeg);
   EXPECT_LT(stop_m, limit_m);
   ASSERT_TRUE(reaction);
-  EXPECT_LE(*reaction, 1500.0);  // the EMCY is handled on the next tick; VM margin
+  EXPECT_LE(*reaction, 1000.0 * slack_s_);  // the EMCY is handled on the next tick; VM slack
 
   // The operator's fault reset, after the EMCY only: the CiA 402 fault-reset edge (controlword
   // bit 7) on 0x201, then the drive in Operation enabled again (statusword & 0x6F == 0x27 on
@@ -740,19 +750,19 @@ class VcanInclinometerFaults : public VcanFaults {
     if (timeline) {
       ASSERT_TRUE(wait_until([&] { return state() == "operating"; }, 180'000))
           << "the daemon did not take the timeline's button: " << read_file(daemon_log_);
-      release_ticks = static_cast<std::uint64_t>(kFaultAtS * 1000) + 300;
+      release_ticks = ticks_for(kFaultAtS + 0.3);
       // Degraded once the deceleration shows the frozen value: the status then says so.
-      ASSERT_TRUE(wait_ticks(release_ticks + 1000)) << read_file(daemon_log_);
+      ASSERT_TRUE(wait_ticks(release_ticks + ticks_for(1.0))) << read_file(daemon_log_);
       json_before_release = status_json().value_or("");
     } else {
       ASSERT_NO_FATAL_FAILURE(press_forward());
-      release_ticks = static_cast<std::uint64_t>((kFaultAtS + c.release_after_s) * 1000);
+      release_ticks = ticks_for(kFaultAtS + c.release_after_s);
       ASSERT_TRUE(wait_ticks(release_ticks)) << read_file(daemon_log_);
       json_before_release = status_json().value_or("");
       ASSERT_NO_FATAL_FAILURE(release());
     }
     // The stop (ZV-shaped: ramp + half a sway period, about 2 s) and a second to measure the sway.
-    ASSERT_TRUE(wait_ticks(release_ticks + 5000)) << read_file(daemon_log_);
+    ASSERT_TRUE(wait_ticks(release_ticks + ticks_for(5.0))) << read_file(daemon_log_);
     if (c.controlled_stop) {
       // The drive is disabled once cart and sway are at rest (sway amplitude below
       // safety.at_rest_sway_deg, 2 deg, which rope damping alone may take long to reach), else
@@ -761,7 +771,8 @@ class VcanInclinometerFaults : public VcanFaults {
       wait_until(
           [&] {
             const auto st = status();
-            return st && (st->supervisor_state.view() == "stopped" || st->loop.ticks > t + 12'000);
+            return st && (st->supervisor_state.view() == "stopped" ||
+                          st->loop.ticks > t + ticks_for(12.0));
           },
           180'000);
     }
@@ -866,9 +877,9 @@ class VcanInclinometerFaults : public VcanFaults {
     for (std::size_t i = inject; i < trace_.size(); ++i) v_max = std::max(v_max, trace_[i].v);
     EXPECT_LT(v_max, 1.27) << "faster than the velocity limit after the fault";
     ASSERT_TRUE(reaction) << "no reaction in the log";
-    // Staleness 1 s (silent), unchanged 0.5 s while decelerating (frozen), at once (range); VM
-    // margin 1.5 s.
-    EXPECT_LE(*reaction, kInclinometerStaleS * 1000 + 1500);
+    // Staleness 1 s (silent), unchanged 0.2 s while decelerating (frozen), at once (range); VM
+    // slack from the measured latency.
+    EXPECT_LE(*reaction, kInclinometerStaleS * 1000 + 1000.0 * slack_s_);
   }
 };
 

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "drivers/canopen/cob_id.hpp"
@@ -157,8 +159,24 @@ void CraneSim::record_trace(std::size_t reserve_rows) {
 void CraneSim::step(StepTrigger trigger) {
   const double dt = period_s();
   apply_faults();
-  const double force_n = drive_.compute_force_n(readings_, dt);
-  plant_.step(force_n, scenario_.disturbance_n(time_s_), dt);
+  // The drive's own loop at its own rate: the first sub-step on the sensor chain's reading (the
+  // one its PDOs report), the others on its encoder directly; the disturbance and the buttons
+  // change only at whole periods.
+  const double loop_s = scenario_.drive.loop_period_s;
+  const int substeps =
+      loop_s > 0.0 ? std::max(1, static_cast<int>(std::ceil(dt / loop_s - 1e-9))) : 1;
+  const double sub_dt = dt / substeps;
+  const double disturbance_n = scenario_.disturbance_n(time_s_);
+  double force_n = 0.0;
+  sim::SensorReadings drive_view = readings_;
+  for (int k = 0; k < substeps; ++k) {
+    if (k > 0) {
+      drive_view.cart_pos_m = plant_.state().cart_pos_m;
+      drive_view.cart_vel_mps = plant_.state().cart_vel_mps;
+    }
+    force_n = drive_.compute_force_n(drive_view, sub_dt);
+    plant_.step(force_n, disturbance_n, sub_dt);
+  }
   ++counters_.steps;
   time_s_ = static_cast<double>(counters_.steps) * dt;
   readings_ = sensors_.sample(plant_.state());

@@ -11,7 +11,8 @@ namespace antisway::crane_sim {
 
 namespace {
 
-[[maybe_unused]] constexpr std::uint16_t kCwSwitchOn = 0x0001;  // bit 0 of the 0x07 / 0x0F masks below
+[[maybe_unused]] constexpr std::uint16_t kCwSwitchOn =
+    0x0001;  // bit 0 of the 0x07 / 0x0F masks below
 constexpr std::uint16_t kCwEnableVoltage = 0x0002;
 constexpr std::uint16_t kCwQuickStop = 0x0004;  // active low
 constexpr std::uint16_t kCwFaultReset = 0x0080;

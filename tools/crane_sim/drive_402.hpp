@@ -69,6 +69,9 @@ struct DriveSettings {
   std::uint16_t max_torque_permille = 1000;
   double velocity_kp_n_per_mps = 3000.0;
   double velocity_ti_s = 0.05;
+  // The drive's own loop (velocity loop, ramps, torque) runs at this period or faster, whatever
+  // the SYNC period: a SYNC period of 10 ms is stepped as 10 sub-steps of 1 ms.
+  double loop_period_s = 0.001;
   double profile_deceleration_mps2 = 2.0;
   double quick_stop_deceleration_mps2 = 5.0;
   double velocity_window_mps = 0.01;

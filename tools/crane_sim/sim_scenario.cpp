@@ -128,6 +128,7 @@ void read_drive(Section sec, DriveSettings& d) {
   read_uint(sec, "max_torque_permille", d.max_torque_permille, 0, 65535);
   sec.number("velocity_kp_n_per_mps", d.velocity_kp_n_per_mps, Range::non_negative());
   sec.number("velocity_ti_s", d.velocity_ti_s, Range::positive());
+  sec.number("loop_period_s", d.loop_period_s, Range{0.0, 0.01, true, false});
   sec.number("profile_deceleration_mps2", d.profile_deceleration_mps2, Range::positive());
   sec.number("quick_stop_deceleration_mps2", d.quick_stop_deceleration_mps2, Range::positive());
   sec.number("velocity_window_mps", d.velocity_window_mps, Range::non_negative());

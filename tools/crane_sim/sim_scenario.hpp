@@ -16,6 +16,7 @@
 //   communication: heartbeat_producer_ms, master_node, master_heartbeat_timeout_ms,
 //                  tpdo_transmission_type, tpdo_event_timer_ms
 //   drive:         encoder_increments_per_rev, gear_motor_revs, gear_shaft_revs, wheel_radius_m,
+//                  loop_period_s (the drive's own loop: sub-steps of each SYNC period),
 //                  rated_torque_mnm, max_torque_permille, velocity_kp_n_per_mps, velocity_ti_s,
 //                  profile_deceleration_mps2, quick_stop_deceleration_mps2, velocity_window_mps,
 //                  initial_mode (0, 9, 10)
