@@ -30,6 +30,10 @@ foreach(level unit integration scenario)
   endforeach()
 endforeach()
 
+# tools/test_summary.py (the summary at the end of tools/test.sh) against real ctest output.
+add_test(NAME test_summary_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_summary_script.sh)
+set_tests_properties(test_summary_script PROPERTIES LABELS unit)
+
 # `cmake --build --preset tsan --target antisway_thread_tests` builds only what CI runs under TSan.
 add_custom_target(antisway_thread_tests DEPENDS ${ANTISWAY_THREAD_TESTS})
 if(TARGET antiswayd)

@@ -122,6 +122,8 @@ void DaemonThreads::rt_loop() {
   const auto first_second_ticks =
       static_cast<std::uint64_t>(std::max<std::int64_t>(1, 1'000'000'000 / settings_.period_ns));
   std::int64_t first_second_max_ns = 0;
+  core::SupervisorState published_state = supervisor_.state();
+  const char* published_reason = supervisor_.last_reason();
   std::uint64_t first_second_overruns = 0;
   std::int64_t settled_minor_faults = -1;
 
@@ -167,7 +169,12 @@ void DaemonThreads::rt_loop() {
     const std::uint64_t ticks = cycle_.counters().ticks;
     state_.store(static_cast<std::uint8_t>(supervisor_.state()), std::memory_order_release);
     ticks_.store(ticks, std::memory_order_relaxed);
-    if (ticks % kPublishEveryTicks == 0 || supervisor_.state() != out.state) {
+    // At once when the state or its reason changed (the status must never pair a new state with
+    // the previous reason), else every few ticks.
+    if (ticks % kPublishEveryTicks == 0 || supervisor_.state() != published_state ||
+        supervisor_.last_reason() != published_reason) {
+      published_state = supervisor_.state();
+      published_reason = supervisor_.last_reason();
       LoopPublic p;
       p.ticks = ticks;
       p.overruns = overruns;

@@ -8,11 +8,13 @@
 // becomes 24, 24, 25, 30 ms, the inclinometer delay stays 10 ms.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "daemon/config/cycle_period.hpp"
+#include "drivers/devices/cia402_state.hpp"
 #include "tests/common/near.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
 #include "tools/scenario/metrics.hpp"
@@ -102,6 +104,41 @@ TEST_P(CyclePeriod, PaperScenarioInLockstepMatchesTheOfflineRunAtTheSamePeriod) 
   EXPECT_PRED4(near, b.disturbance_residual_sway_deg, a.disturbance_residual_sway_deg, 0.05, 0.10);
   EXPECT_PRED4(near, b.stop_distance_m, a.stop_distance_m, 0.03, 0.05);
   EXPECT_PRED4(near, b.peak_force_n, a.peak_force_n, 5.0, 0.05);
+}
+
+// In velocity mode (CSV) the drive's own loop follows the MPC's velocity: at every cycle the load
+// reaches alpha and holds it, the cart never runs faster than limits.cart_velocity_max_mps
+// (1.2 m/s) plus the drive loop's overshoot of a velocity step (1.8 % measured; 2.5 % allowed), and
+// the sway is left as small as with the daemon's PID (test_daemon_lockstep's bounds for this mode).
+TEST_P(CyclePeriod, VelocityModeHoldsTheSpeedWithinTheLimitAtThisPeriod) {
+  const double cycle_s = GetParam() * 1e-3;
+  scenario::ScenarioFile f = scenario::paper_scenario();
+  const double base_s = f.controller.scheme.pid.period_s;
+  crane_sim::LockstepOptions o;
+  o.controller = config::at_cycle_period(f.controller, cycle_s);
+  o.scheme = control::SchemeKind::kMpcPid;
+  o.sim.period_s = cycle_s;
+  o.sim.sensors = sim::at_sample_period(o.sim.sensors, base_s, cycle_s);
+  o.can.sync_period_s = cycle_s;
+  o.can.drive.mode = drivers::cia402::Mode::kCyclicSynchronousVelocity;
+  const crane_sim::LockstepResult l = crane_sim::run_lockstep(o);
+  ASSERT_TRUE(l.commissioned);
+  const scenario::Metrics m = scenario::compute_metrics(
+      l.trace, crane_sim::lockstep_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
+  double v_max = 0.0, v_min_cruise = 10.0;
+  for (const scenario::TraceRow& row : l.trace) {
+    v_max = std::max(v_max, row.cart_vel);
+    if (row.t > 3.0 && row.t < 6.0) v_min_cruise = std::min(v_min_cruise, row.cart_vel);
+  }
+  std::printf(
+      "cycle %d ms, CSV: rise %.3f s, rms %.4f m/s, resid %.3f deg, cart speed max %.3f, "
+      "cruise min %.3f m/s\n",
+      GetParam(), m.rise_time_95_s, m.rms_vel_error_mps, m.residual_sway_deg, v_max, v_min_cruise);
+  EXPECT_LT(m.rise_time_95_s, 1.5);
+  EXPECT_LT(m.rms_vel_error_mps, 0.1);
+  EXPECT_LT(m.residual_sway_deg, 0.75 * 5.67);
+  EXPECT_LT(v_max, 1.2 * 1.025);
+  EXPECT_GT(v_min_cruise, 0.9);
 }
 
 INSTANTIATE_TEST_SUITE_P(Ms, CyclePeriod, ::testing::Values(1, 2, 5, 10),

@@ -161,7 +161,10 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   EXPECT_PRED4(near, b.rise_time_95_s, a.rise_time_95_s, rise_slack, 0.0);
   EXPECT_PRED4(near, b.rms_vel_error_mps, a.rms_vel_error_mps, 0.015, 0.25);
   EXPECT_PRED4(near, b.disturbance_peak_dev_mps, a.disturbance_peak_dev_mps, 0.015, 0.15);
-  EXPECT_PRED4(near, b.disturbance_residual_sway_deg, a.disturbance_residual_sway_deg, 0.2, 0.15);
+  // After the push the cart sticks (150 N of static friction) while the load swings, and rope
+  // damping alone decays that swing: its size depends on the very tick the cart sticks at, which
+  // the MPC thread's plan timing in the VM moves by a tick or two. Allowed: 0.5 deg.
+  EXPECT_PRED4(near, b.disturbance_residual_sway_deg, a.disturbance_residual_sway_deg, 0.5, 0.15);
   EXPECT_PRED4(near, b.stop_distance_m, a.stop_distance_m, 0.05, 0.10);
   EXPECT_PRED4(near, b.peak_force_n, a.peak_force_n, 5.0, 0.05);
 }

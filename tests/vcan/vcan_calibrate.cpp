@@ -1,9 +1,11 @@
 // vcan-calibrate: which control cycle does this machine (in the test VM: the emulated CPU)
 // sustain for the whole daemon? Runs antiswayd against crane-sim in lockstep on vcan0, the crane
 // at rest, for a few seconds of loop time at each of 1, 2, 5 and 10 ms (fastest first), and takes
-// the first cycle that held: at most 1 % of ticks a period or more late, and a 99th-percentile
-// wake-up latency of at most half a period (the loop then runs every tick on the frames of the
-// previous SYNC, the condition lockstep results need). Writes the choice and the measured
+// the first cycle that held: at most 0.5 % of ticks a period or more late, and a 99th-percentile
+// wake-up latency of at most a quarter period (the loop then runs nearly every tick on the frames
+// of the previous SYNC, the condition lockstep results need). candump records the bus meanwhile,
+// as in the tests; the margins are for what the tests add (their status polls, crane-sim's
+// trace). Writes the choice and the measured
 // latencies as KEY=VALUE lines (--out FILE) for tools/vcan/run-calibrated.sh, and a table on
 // stdout. When no cycle holds, the slowest is chosen and the table says so.
 //
@@ -34,8 +36,9 @@ struct Measurement {
   double p99_s = 0.0, p999_s = 0.0, max_s = 0.0;
   std::string failure;
   bool held() const {
-    return ran && ticks > 0 && static_cast<double>(overruns) <= 0.01 * static_cast<double>(ticks) &&
-           p99_s <= 0.5 * cycle_s;
+    return ran && ticks > 0 &&
+           static_cast<double>(overruns) <= 0.005 * static_cast<double>(ticks) &&
+           p99_s <= 0.25 * cycle_s;
   }
 };
 
@@ -76,6 +79,7 @@ Measurement measure(double cycle, double seconds, const std::string& work) {
   const std::string sim_log = run_dir + "/crane-sim.log";
   const std::string daemon_log = run_dir + "/antiswayd.log";
   try {
+    Process dump({"candump", "-L", interface_name()}, run_dir + "/candump.log");
     Process crane(
         {crane_sim_path(), "--interface", interface_name(), "--scenario", sim_path, "--lockstep"},
         sim_log);

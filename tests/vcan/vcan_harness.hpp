@@ -268,14 +268,18 @@ class Candump {
   Process process_;
 };
 
-// Polls `done` every millisecond, calling `tick` before each check, for at most timeout_ms.
+// Polls `done`, calling `tick` before each check, for at most timeout_ms: every millisecond with
+// a `tick` (it pumps a protocol), else every 10 ms (in the emulated VM a check that asks the
+// daemon for its status over the control socket costs the daemon's process a millisecond of CPU,
+// and polling every millisecond made its loop late).
 inline bool wait_until(const std::function<bool()>& done, int timeout_ms,
                        const std::function<void()>& tick = {}) {
+  const int poll_ms = tick ? 1 : 10;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   while (std::chrono::steady_clock::now() < give_up) {
     if (tick) tick();
     if (done()) return true;
-    sleep_ms(1);
+    sleep_ms(poll_ms);
   }
   if (tick) tick();
   return done();
