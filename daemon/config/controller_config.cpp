@@ -1,6 +1,8 @@
 #include "daemon/config/controller_config.hpp"
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 namespace antisway::config {
 
@@ -77,7 +79,41 @@ void read_estimator(Section s, control::EstimatorConfig& e) {
   s.finish();
 }
 
+// With tuning: auto these keys are the rule's: giving one as well is an error, not a silent override.
+void reject_tuned_keys(Section& root) {
+  const struct {
+    const char* section;
+    std::vector<std::string> keys;
+  } derived[] = {
+      {"pid", {"kp", "ti_s", "td_s", "derivative_filter_n"}},
+      {"mpc", {"prediction_horizon", "control_horizon", "weight_sway_rate", "weight_force"}},
+      {"estimator", {"force_noise_n", "force_drift_n_per_sqrt_s"}},
+  };
+  for (const auto& d : derived) {
+    Section s = root.child(d.section);
+    for (const std::string& k : d.keys) {
+      if (s.has(k)) s.error(k, "set by controller.tuning: auto (remove it, or use tuning: manual)");
+    }
+  }
+}
+
 }  // namespace
+
+void apply_auto_tuning(ControllerConfig& c) {
+  control::MpcConfig& mpc = c.scheme.mpc;
+  const control::AutoTuning t = control::auto_tune(control::AutoTuningInput{
+      mpc.model, mpc.limits, c.reference_speed_mps, c.scheme.pid.period_s, mpc.period_s});
+  c.scheme.pid.kp = t.kp;
+  c.scheme.pid.ti_s = t.ti_s;
+  c.scheme.pid.td_s = t.td_s;
+  c.scheme.pid.derivative_filter_n = t.derivative_filter_n;
+  mpc.prediction_horizon = t.prediction_horizon;
+  mpc.control_horizon = t.control_horizon;
+  mpc.weight_sway_rate = t.weight_sway_rate;
+  mpc.weight_force = t.weight_force;
+  c.estimator.force_noise_n = t.force_noise_n;
+  c.estimator.force_drift_n_per_sqrt_s = t.force_drift_n_per_sqrt_s;
+}
 
 void read_controller_config(Section& root, ControllerConfig& out) {
   control::MpcConfig& mpc = out.scheme.mpc;
@@ -106,9 +142,16 @@ void read_controller_config(Section& root, ControllerConfig& out) {
     }
     ctl.number("friction_feedforward_n", out.scheme.friction_feedforward_n, Range::non_negative());
     ctl.number("friction_feedforward_band_mps", out.scheme.friction_feedforward_band_mps, Range::positive());
+    int tuning = out.tuning == Tuning::kAuto ? 1 : 0;
+    if (ctl.choice("tuning", {"manual", "auto"}, tuning)) out.tuning = tuning == 1 ? Tuning::kAuto : Tuning::kManual;
     ctl.finish();
   }
   read_estimator(root.child("estimator"), out.estimator);
+
+  if (out.tuning == Tuning::kAuto) {
+    reject_tuned_keys(root);
+    if (root.log().empty()) apply_auto_tuning(out);
+  }
 
   // Derived and cross-checked values.
   out.scheme.pid.output_min = mpc.limits.force_min_n;

@@ -144,6 +144,59 @@ TEST(ControllerConfig, ValuesAreRead) {
   EXPECT_EQ(c.scheme.velocity_reference, antisway::control::VelocityReference::kPerSubstep);
 }
 
+TEST(ControllerConfig, TuningIsManualUnlessAuto) {
+  ControllerConfig c = antisway::config::paper_controller_config();
+  ASSERT_TRUE(load("pid:\n  kp: 1234\n", c).empty());
+  EXPECT_EQ(c.tuning, antisway::config::Tuning::kManual);
+  EXPECT_DOUBLE_EQ(c.scheme.pid.kp, 1234.0);
+  EXPECT_EQ(c.scheme.mpc.prediction_horizon, 30);
+}
+
+TEST(ControllerConfig, AutoTuningDerivesFromTheFilesModelLimitsAndSpeed) {
+  // A workshop crane: 1300 kg, 3 m rope, +-2 kN, alpha 0.5 m/s; the values by hand from the rule
+  // (control/auto_tuning.hpp): kp = 1300 * 37.5, N_P = ceil(3.4746 / 0.024) = 145, N_C = 29,
+  // lambda_1 = 9 / 225, lambda_u = 1.5 (0.5 / 2000)^2, force noise 5 % and drift 3 / sqrt(s) of 2 kN.
+  ControllerConfig c = antisway::config::paper_controller_config();
+  const auto issues = load(
+      "model:\n  cart_mass_kg: 300\n  payload_mass_kg: 1000\n  rope_length_m: 3\n"
+      "limits:\n  force_max_n: 2000\n  force_min_n: -2000\n  cart_velocity_max_mps: 0.6\n"
+      "  cart_velocity_min_mps: -0.6\nreference:\n  speed_mps: 0.5\ncontroller:\n  tuning: auto\n",
+      c);
+  ASSERT_TRUE(issues.empty()) << issues[0].to_string();
+  EXPECT_EQ(c.tuning, antisway::config::Tuning::kAuto);
+  EXPECT_NEAR(c.scheme.pid.kp, 48750.0, 1e-8);
+  EXPECT_NEAR(c.scheme.pid.ti_s, 10.0 / 37.5, 1e-12);
+  EXPECT_EQ(c.scheme.pid.td_s, 0.0);
+  EXPECT_EQ(c.scheme.mpc.prediction_horizon, 145);
+  EXPECT_EQ(c.scheme.mpc.control_horizon, 29);
+  EXPECT_NEAR(c.scheme.mpc.weight_sway_rate, 0.04, 1e-15);
+  EXPECT_NEAR(c.scheme.mpc.weight_force, 9.375e-8, 1e-20);
+  EXPECT_NEAR(c.estimator.force_noise_n, 100.0, 1e-12);
+  EXPECT_NEAR(c.estimator.force_drift_n_per_sqrt_s, 6000.0, 1e-9);
+  EXPECT_DOUBLE_EQ(c.scheme.pid.output_max, 2000.0);
+}
+
+TEST(ControllerConfig, AutoTuningRejectsTheKeysItSets) {
+  ControllerConfig c;
+  const auto issues = load(
+      "controller:\n  tuning: auto\npid:\n  kp: 100\nmpc:\n  weight_force: 1.0e-6\n"
+      "estimator:\n  force_noise_n: 10\n",
+      c);
+  ASSERT_EQ(issues.size(), 3u);
+  EXPECT_EQ(issues[0].key, "pid.kp");
+  EXPECT_EQ(issues[0].line, 4);
+  EXPECT_NE(issues[0].message.find("tuning: auto"), std::string::npos);
+  EXPECT_EQ(issues[1].key, "mpc.weight_force");
+  EXPECT_EQ(issues[2].key, "estimator.force_noise_n");
+}
+
+TEST(ControllerConfig, UnknownTuningIsNamed) {
+  ControllerConfig c;
+  const auto issues = load("controller:\n  tuning: automatic\n", c);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key, "controller.tuning");
+}
+
 TEST(ControllerConfig, SyntaxErrorHasALine) {
   const std::string path = write_temp("model:\n  cart_mass_kg: [1, 2\n");
   IssueLog log(path);

@@ -157,6 +157,19 @@ TEST(CraneSensors, ChannelNoiseStreamsAreIndependentAndSeeded) {
   EXPECT_NEAR(cross / kN, 0.0, 0.025);  // standard error 0.0045
 }
 
+TEST(SensorChannel, OffsetIsAddedBeforeQuantisationAndDelay) {
+  // A 0.5 deg mounting offset on a 0.01 deg inclinometer with one sample of delay: reading k is
+  // round((theta[k-1] + offset) / step) * step. theta = 0.3 deg reads 0.8 deg; 0.0123 deg + 0.5 deg
+  // reads 0.51 deg.
+  const double deg = std::numbers::pi / 180.0;
+  SensorChannel ch({0.0, 0.01 * deg, 1, 0.5 * deg}, 1, "theta");
+  EXPECT_NEAR(ch.sample(0.3 * deg), 0.8 * deg, 1e-12);  // the first reading fills the delay line
+  EXPECT_NEAR(ch.sample(0.0123 * deg), 0.8 * deg, 1e-12);
+  EXPECT_NEAR(ch.sample(0.0), 0.51 * deg, 1e-12);
+  EXPECT_NEAR(ch.sample(0.0), 0.5 * deg, 1e-12);
+  EXPECT_THROW(SensorChannel({0.0, 0.0, 0, INFINITY}, 1, "x"), std::invalid_argument);
+}
+
 TEST(SensorChannel, RejectsBadParameters) {
   EXPECT_THROW(SensorChannel({-1.0, 0.0, 0}, 1, "x"), std::invalid_argument);
   EXPECT_THROW(SensorChannel({0.0, -1e-3, 0}, 1, "x"), std::invalid_argument);

@@ -1,5 +1,5 @@
 // crane-scenario: runs the paper's section V scenario offline against the nonlinear crane and writes
-// the trace, the metrics and (with --plot) the figures.
+// the trace, the metrics and (with --plot) the figures; with --suite, the crane-family suite.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -9,6 +9,7 @@
 
 #include "daemon/config/config_error.hpp"
 #include "tools/scenario/scenario_runner.hpp"
+#include "tools/scenario/suite_command.hpp"
 
 #ifndef ANTISWAY_TOOLS_DIR
 #define ANTISWAY_TOOLS_DIR "tools"
@@ -22,11 +23,16 @@ namespace sc = antisway::scenario;
 void usage() {
   std::cerr << "usage: crane-scenario [--config FILE] (--scheme mpc-pid|mpc|zv-pid|pid | --all) --out DIR\n"
                "                      [--estimator] [--plot]\n"
+               "       crane-scenario --suite CASE_DIR --out DIR [--traces] [--no-plot]\n"
                "  --config FILE  scenario YAML (default: the paper's section V values)\n"
                "  --scheme NAME  controller scheme to run\n"
                "  --all          run all four schemes into DIR/<scheme>/ and write DIR/comparison.md\n"
                "  --estimator    the controller sees the Kalman estimate from simulated noisy sensors\n"
-               "  --plot         write PNG figures (DIR/ or DIR/plots/) with /usr/bin/python3\n";
+               "  --plot         write PNG figures (DIR/ or DIR/plots/) with /usr/bin/python3\n"
+               "  --suite DIR    every *.yaml case of DIR with every scheme (estimator, tuning: auto):\n"
+               "                 DIR/suite.md, suite.csv, worst_cases.png, traces/ of the worst cases\n"
+               "  --traces       with --suite: write the traces of every case, not only the worst\n"
+               "  --no-plot      with --suite: no figure\n";
 }
 
 int plot(const std::vector<std::string>& runs, const std::string& out) {
@@ -58,8 +64,8 @@ void run_one(const sc::ScenarioFile& f, SchemeKind kind, bool estimator, const s
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config, out, scheme_name;
-  bool all = false, estimator = false, want_plot = false;
+  std::string config, out, scheme_name, suite;
+  bool all = false, estimator = false, want_plot = false, all_traces = false, no_plot = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](std::string& v) {
@@ -75,8 +81,27 @@ int main(int argc, char** argv) {
     else if (a == "--all") all = true;
     else if (a == "--estimator") estimator = true;
     else if (a == "--plot") want_plot = true;
+    else if (a == "--suite") value(suite);
+    else if (a == "--traces") all_traces = true;
+    else if (a == "--no-plot") no_plot = true;
     else if (a == "--help" || a == "-h") { usage(); return 0; }
     else { std::cerr << "crane-scenario: unknown argument '" << a << "'\n"; usage(); return 2; }
+  }
+  if (!suite.empty()) {
+    if (out.empty() || all || !scheme_name.empty() || !config.empty() || estimator || want_plot) {
+      std::cerr << "crane-scenario: --suite takes only --out, --traces and --no-plot\n";
+      usage();
+      return 2;
+    }
+    try {
+      return sc::suite_command(suite, out, all_traces, !no_plot, ANTISWAY_TOOLS_DIR);
+    } catch (const antisway::config::ConfigError& e) {
+      std::cerr << "crane-scenario: invalid suite case:\n" << e.what() << "\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "crane-scenario: " << e.what() << "\n";
+      return 1;
+    }
   }
   if (out.empty() || (all == !scheme_name.empty())) {
     usage();

@@ -1,5 +1,6 @@
 #include "tools/scenario/scenario_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace antisway::scenario {
@@ -35,6 +36,12 @@ double ScenarioConfig::first_press_s() const {
 
 double ScenarioConfig::first_release_s() const {
   return buttons.empty() ? std::nan("") : buttons.front().release_s;
+}
+
+double ScenarioConfig::last_release_s() const {
+  double t = std::nan("");
+  for (const auto& b : buttons) t = std::isnan(t) ? b.release_s : std::max(t, b.release_s);
+  return t;
 }
 
 ScenarioFile paper_scenario() {
@@ -80,6 +87,7 @@ void read_channel(Section s, sim::SensorChannelParams& p) {
   s.number("noise_std", p.noise_std, Range::non_negative());
   s.number("resolution", p.resolution, Range::non_negative());
   s.integer("delay_samples", p.delay_samples, Range::closed(0, 10000));
+  s.number("offset", p.offset, Range::any());
   s.finish();
 }
 
@@ -130,6 +138,7 @@ ScenarioFile load_scenario_file(const std::string& path) {
   YAML::Node doc = config::parse_file(log);
   log.throw_if_any();
   Section root(log, doc, "");
+  root.text("description", f.description);
   config::read_controller_config(root, f.controller);
   read_plant(root.child("plant"), f.scenario.plant);
   read_scenario(root.child("scenario"), f.scenario);

@@ -38,10 +38,12 @@ struct ScenarioConfig {
   // The time of the first release (end of the first press), NaN without buttons.
   double first_release_s() const;
   double first_press_s() const;
+  double last_release_s() const;  // the latest release of any press, NaN without buttons
 };
 
 // A scenario file: the controller sections (see controller_config.hpp) plus plant, scenario, sensors.
 struct ScenarioFile {
+  std::string description;  // top-level `description`: what the case is and why (free text)
   config::ControllerConfig controller;
   ScenarioConfig scenario;
 };

@@ -61,6 +61,7 @@ SensorChannel::SensorChannel(const SensorChannelParams& p, std::uint64_t seed, c
   if (!(p.resolution >= 0.0) || !std::isfinite(p.resolution)) {
     throw std::invalid_argument(who + "resolution must be non-negative and finite");
   }
+  if (!std::isfinite(p.offset)) throw std::invalid_argument(who + "offset must be finite");
   if (p.delay_samples < 0 || p.delay_samples > 100000) {
     throw std::invalid_argument(who + "delay_samples must be in [0, 100000]");
   }
@@ -73,7 +74,7 @@ void SensorChannel::reset() {
 }
 
 double SensorChannel::sample(double true_value) {
-  double reading = true_value + p_.noise_std * noise_.next();
+  double reading = true_value + p_.offset + p_.noise_std * noise_.next();
   if (p_.resolution > 0.0) reading = p_.resolution * std::round(reading / p_.resolution);
   if (!primed_) {
     for (double& r : ring_) r = reading;

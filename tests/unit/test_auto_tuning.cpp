@@ -1,0 +1,116 @@
+// controller.tuning: auto against values computed by hand from the rule's formulas.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "control/auto_tuning.hpp"
+
+namespace antisway::control {
+namespace {
+
+AutoTuningInput paper_input() {
+  AutoTuningInput in;  // CraneParams and Limits default to Table I and (10)-(11)
+  in.reference_speed_mps = 1.0;
+  in.pid_period_s = 0.001;
+  in.mpc_period_s = 0.024;
+  return in;
+}
+
+TEST(AutoTuning, PaperCrane) {
+  const AutoTuning t = auto_tune(paper_input());
+  // wc = 0.0375 / 1 ms = 37.5 rad/s; kp = (38 + 10) kg * 37.5 rad/s = 1800 N/(m/s) (the paper's).
+  EXPECT_NEAR(t.kp, 1800.0, 1e-9);
+  EXPECT_NEAR(t.ti_s, 10.0 / 37.5, 1e-12);  // 0.2667 s (paper 0.2778)
+  EXPECT_EQ(t.td_s, 0.0);                   // a PI loop (paper: 5.6 ms; see AutoTuningRule::td_wc)
+  EXPECT_EQ(t.derivative_filter_n, 20.0);
+  // T_n = 2 pi sqrt(1.5 / 9.81) = 2.45692 s = 102.37 MPC periods -> 103; N_C = round(20.6) = 21.
+  EXPECT_EQ(t.prediction_horizon, 103);
+  EXPECT_EQ(t.control_horizon, 21);
+  // lambda_1 = 1.5^2 / 225 = 0.01 m^2; lambda_u = 1.5 (1 / 1000)^2 = 1.5e-6 (config/tuned.yaml's).
+  EXPECT_NEAR(t.weight_sway_rate, 0.01, 1e-15);
+  EXPECT_NEAR(t.weight_force, 1.5e-6, 1e-18);
+  EXPECT_NEAR(t.force_noise_n, 50.0, 1e-12);
+  EXPECT_NEAR(t.force_drift_n_per_sqrt_s, 3000.0, 1e-9);
+}
+
+TEST(AutoTuning, TenTimesTheMassesAndForcesScaleGainsAndForceTermsNotTheShape) {
+  AutoTuningInput in = paper_input();
+  in.model.cart_mass_kg *= 10.0;
+  in.model.payload_mass_kg *= 10.0;
+  in.model.cart_viscous_friction_ns_per_m *= 10.0;
+  in.limits.force_max_n *= 10.0;
+  in.limits.force_min_n *= 10.0;
+  const AutoTuning t = auto_tune(in);
+  EXPECT_NEAR(t.kp, 18000.0, 1e-8);
+  EXPECT_NEAR(t.ti_s, 10.0 / 37.5, 1e-12);
+  EXPECT_EQ(t.td_s, 0.0);
+  EXPECT_EQ(t.prediction_horizon, 103);
+  EXPECT_EQ(t.control_horizon, 21);
+  EXPECT_NEAR(t.weight_sway_rate, 0.01, 1e-15);
+  EXPECT_NEAR(t.weight_force, 1.5e-8, 1e-20);
+  // The dimensionless forms: lambda_u (F_max / alpha)^2 and lambda_1 / l^2 are unchanged.
+  EXPECT_NEAR(t.weight_force * 10000.0 * 10000.0, 1.5, 1e-12);
+  EXPECT_NEAR(t.weight_sway_rate / (1.5 * 1.5), 1.0 / 225.0, 1e-15);
+  EXPECT_NEAR(t.force_noise_n, 500.0, 1e-10);
+  EXPECT_NEAR(t.force_drift_n_per_sqrt_s, 30000.0, 1e-8);
+}
+
+TEST(AutoTuning, WorkshopCrane) {
+  AutoTuningInput in = paper_input();
+  in.model.cart_mass_kg = 300.0;
+  in.model.payload_mass_kg = 1000.0;
+  in.model.rope_length_m = 3.0;
+  in.limits = Limits{-2000.0, 2000.0, -0.6, 0.6};
+  in.reference_speed_mps = 0.5;
+  const AutoTuning t = auto_tune(in);
+  EXPECT_NEAR(t.kp, 1300.0 * 37.5, 1e-8);  // 48750 N/(m/s)
+  // T_n = 2 pi sqrt(3 / 9.81) = 3.47461 s = 144.78 periods -> 145; N_C = round(29.0) = 29.
+  EXPECT_EQ(t.prediction_horizon, 145);
+  EXPECT_EQ(t.control_horizon, 29);
+  EXPECT_NEAR(t.weight_sway_rate, 9.0 / 225.0, 1e-15);
+  EXPECT_NEAR(t.weight_force, 1.5 * 0.25 / 4.0e6, 1e-20);  // 9.375e-8
+  EXPECT_NEAR(t.force_noise_n, 100.0, 1e-12);
+}
+
+TEST(AutoTuning, LongRopeCapsTheControlHorizon) {
+  AutoTuningInput in = paper_input();
+  in.model.rope_length_m = 12.0;  // T_n = 6.94922 s = 289.55 periods
+  const AutoTuning t = auto_tune(in);
+  EXPECT_EQ(t.prediction_horizon, 290);
+  EXPECT_EQ(t.control_horizon, 32);  // round(58) capped at kMaxControlHorizon
+}
+
+TEST(AutoTuning, ExactWholePeriodsAreNotRoundedUp) {
+  AutoTuningInput in = paper_input();
+  const double period = 2.4;  // exactly 100 MPC periods
+  in.model.rope_length_m = in.model.gravity_mps2 * std::pow(period / (2.0 * std::numbers::pi), 2);
+  EXPECT_EQ(auto_tune(in).prediction_horizon, 100);
+}
+
+TEST(AutoTuning, AsymmetricForceLimitsUseTheSmallerMagnitude) {
+  AutoTuningInput in = paper_input();
+  in.limits.force_min_n = -500.0;
+  const AutoTuning t = auto_tune(in);
+  EXPECT_NEAR(t.weight_force, 1.5 / 250000.0, 1e-18);
+  EXPECT_NEAR(t.force_noise_n, 25.0, 1e-12);
+}
+
+TEST(AutoTuning, RejectsImpossibleInputs) {
+  AutoTuningInput in = paper_input();
+  in.model.payload_mass_kg = -1.0;
+  EXPECT_THROW(auto_tune(in), std::invalid_argument);
+  in = paper_input();
+  in.mpc_period_s = 0.0;
+  EXPECT_THROW(auto_tune(in), std::invalid_argument);
+  in = paper_input();
+  in.limits.force_min_n = 10.0;  // no braking force
+  EXPECT_THROW(auto_tune(in), std::invalid_argument);
+  in = paper_input();
+  in.model.rope_length_m = std::nan("");
+  EXPECT_THROW(auto_tune(in), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace antisway::control

@@ -1,0 +1,91 @@
+#include "tools/scenario/suite.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iterator>
+#include <stdexcept>
+
+namespace antisway::scenario {
+
+namespace {
+
+// The schemes every case runs. A new scheme: one more row.
+constexpr SuiteScheme kSchemes[] = {
+    {"mpc", control::SchemeKind::kMpc},
+    {"mpc-pid", control::SchemeKind::kMpcPid},
+    {"zv-pid", control::SchemeKind::kZvPid},
+    {"pid", control::SchemeKind::kPid},
+};
+
+}  // namespace
+
+std::span<const SuiteScheme> suite_schemes() { return kSchemes; }
+
+SuiteTimeline suite_timeline(const ScenarioFile& f) {
+  SuiteTimeline t;
+  const control::Limits& l = f.controller.scheme.mpc.limits;
+  t.speed_mps = f.controller.reference_speed_mps;
+  t.force_limit_n = std::min(l.force_max_n, -l.force_min_n);
+  t.rope_length_m = f.scenario.plant.crane.rope_length_m;
+  t.gravity_mps2 = f.scenario.plant.crane.gravity_mps2;
+  for (const auto& b : f.scenario.buttons) t.presses.push_back({b.press_s, b.release_s});
+  for (const auto& d : f.scenario.disturbances) t.push_starts_s.push_back(d.start_s);
+  return t;
+}
+
+std::vector<std::string> suite_case_paths(const std::string& dir) {
+  std::vector<std::string> paths;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".yaml") paths.push_back(e.path().string());
+  }
+  std::sort(paths.begin(), paths.end());
+  if (paths.empty()) throw std::runtime_error("no *.yaml case files in " + dir);
+  return paths;
+}
+
+SuiteCase load_suite_case(const std::string& path) {
+  SuiteCase c;
+  c.path = path;
+  c.name = std::filesystem::path(path).stem().string();
+  c.file = load_scenario_file(path);
+  if (c.file.controller.tuning != config::Tuning::kAuto) {
+    throw std::runtime_error(path +
+                             ": a suite case must say controller.tuning: auto (no per-case gains)");
+  }
+  if (c.file.scenario.buttons.empty()) {
+    throw std::runtime_error(path + ": a suite case needs at least one button press");
+  }
+  c.timeline = suite_timeline(c.file);
+  return c;
+}
+
+SuiteRun run_suite_case(const SuiteCase& c, const SuiteScheme& scheme) {
+  ScenarioFile f = c.file;
+  f.controller.scheme.kind = scheme.kind;
+  if (scheme.adjust != nullptr) scheme.adjust(f.controller);
+  SuiteRun r;
+  r.run = run_scenario(f, RunOptions{scheme.kind, /*use_estimator=*/true});
+  r.metrics = compute_suite_metrics(r.run.trace, c.timeline, r.run.solve_us, r.run.solve_failures);
+  return r;
+}
+
+SuiteResult run_suite(const std::string& dir, const SuiteObserver& observer) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SuiteResult result;
+  for (const SuiteScheme& s : suite_schemes()) result.schemes.emplace_back(s.name);
+  for (const std::string& path : suite_case_paths(dir)) {
+    SuiteCaseResult cr;
+    cr.c = load_suite_case(path);
+    for (const SuiteScheme& s : suite_schemes()) {
+      const SuiteRun run = run_suite_case(cr.c, s);
+      if (observer) observer(cr.c, s, run);
+      cr.per_scheme.push_back(run.metrics);
+    }
+    result.cases.push_back(std::move(cr));
+  }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace antisway::scenario

@@ -1,0 +1,155 @@
+#include "tools/scenario/suite_metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+namespace antisway::scenario {
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Half the peak-to-peak theta over the samples with from <= t <= to (0 when there are none).
+double half_peak_to_peak(const std::vector<TraceRow>& tr, double from, double to) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& r : tr) {
+    if (r.t >= from && r.t <= to) {
+      lo = std::min(lo, r.theta);
+      hi = std::max(hi, r.theta);
+    }
+  }
+  return hi >= lo ? 0.5 * (hi - lo) : 0.0;
+}
+
+}  // namespace
+
+double SuiteTimeline::last_release_s() const {
+  double t = kNaN;
+  for (const auto& p : presses) t = std::isnan(t) ? p.release_s : std::max(t, p.release_s);
+  return t;
+}
+
+double SuiteTimeline::first_press_s() const {
+  double t = kNaN;
+  for (const auto& p : presses) t = std::isnan(t) ? p.press_s : std::min(t, p.press_s);
+  return t;
+}
+
+double SuiteTimeline::pendulum_period_s() const {
+  return 2.0 * std::numbers::pi * std::sqrt(rope_length_m / gravity_mps2);
+}
+
+double SuiteTimeline::cut_s() const {
+  const double release = last_release_s();
+  double cut = std::numeric_limits<double>::infinity();
+  for (double s : push_starts_s) {
+    if (s > release) cut = std::min(cut, s);
+  }
+  return cut;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) throw std::invalid_argument("percentile of an empty sample");
+  std::sort(v.begin(), v.end());
+  const double rank = std::ceil(p / 100.0 * static_cast<double>(v.size()));
+  const std::size_t i =
+      static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(v.size())));
+  return v[i - 1];
+}
+
+SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteTimeline& tl,
+                                   const std::vector<double>& solve_us, int solves_not_optimal) {
+  if (tr.empty()) throw std::invalid_argument("compute_suite_metrics: empty trace");
+  SuiteMetrics m;
+  const double release = std::isnan(tl.last_release_s()) ? tr.front().t : tl.last_release_s();
+  const double first_press = std::isnan(tl.first_press_s()) ? tr.front().t : tl.first_press_s();
+  const double cut = tl.cut_s();
+  const double t_last = tr.back().t;
+
+  // Residual swing.
+  m.residual_from_s = release + tl.residual_delay_s;
+  m.residual_to_s = std::min({m.residual_from_s + tl.pendulum_period_s(), cut, t_last});
+  const double half_pp = half_peak_to_peak(tr, m.residual_from_s, m.residual_to_s);
+  m.residual_swing_deg = half_pp * kDeg;
+  m.residual_swing_mm = tl.rope_length_m * std::sin(half_pp) * 1000.0;
+
+  // Swing after the stop.
+  m.stopped_s = kNaN;
+  double rest_from = kNaN;
+  for (const auto& r : tr) {
+    if (r.t < release) continue;
+    if (r.t >= cut) break;
+    if (std::abs(r.cart_vel) >= tl.at_rest_mps) {
+      rest_from = kNaN;
+      continue;
+    }
+    if (std::isnan(rest_from)) rest_from = r.t;
+    if (r.t - rest_from >= tl.at_rest_hold_s - 1e-9) {
+      m.stopped_s = rest_from;
+      break;
+    }
+  }
+  m.swing_after_stop_mm = kNaN;
+  if (!std::isnan(m.stopped_s)) {
+    const double to = std::min({m.stopped_s + tl.pendulum_period_s(), cut, t_last});
+    m.swing_after_stop_mm =
+        tl.rope_length_m * std::sin(half_peak_to_peak(tr, m.stopped_s, to)) * 1000.0;
+  }
+
+  // Settling: the last sample after the release (before the cut) where the cart moves or the load
+  // swings; settled from the next sample on, if that lasts at_rest_hold_s.
+  double settled_from = release;
+  double end = release;
+  for (const auto& r : tr) {
+    if (r.t < release) continue;
+    if (r.t >= cut) break;
+    end = r.t;
+    const bool quiet = std::abs(r.cart_vel) < tl.at_rest_mps &&
+                       tl.rope_length_m * std::abs(std::sin(r.theta)) < tl.settled_swing_m;
+    if (!quiet)
+      settled_from = kNaN;
+    else if (std::isnan(settled_from))
+      settled_from = r.t;
+  }
+  m.settling_s = !std::isnan(settled_from) && end - settled_from >= tl.at_rest_hold_s - 1e-9
+                     ? settled_from - release
+                     : kNaN;
+
+  // Peak sway while driving, speed error while held, chatter.
+  double sq = 0.0;
+  long n_sq = 0;
+  double tv = 0.0;
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    const TraceRow& r = tr[k];
+    if (r.t >= first_press && r.t <= release) {
+      m.peak_sway_deg = std::max(m.peak_sway_deg, std::abs(r.theta) * kDeg);
+    }
+    const bool counted =
+        std::any_of(tl.presses.begin(), tl.presses.end(), [&](const HeldInterval& p) {
+          return r.t >= p.press_s + tl.skip_after_press_s && r.t < p.release_s;
+        });
+    if (counted) {
+      sq += (r.payload_vel - r.w) * (r.payload_vel - r.w);
+      ++n_sq;
+    }
+    if (k > 0) tv += std::abs(r.force - tr[k - 1].force);
+  }
+  m.rms_speed_error_pct =
+      n_sq > 0 ? 100.0 * std::sqrt(sq / static_cast<double>(n_sq)) / tl.speed_mps : kNaN;
+  const double duration = t_last - tr.front().t;
+  m.chatter_per_s = duration > 0.0 ? tv / duration / tl.force_limit_n : 0.0;
+
+  if (!solve_us.empty()) {
+    m.solve_us_median = percentile(solve_us, 50.0);
+    m.solve_us_p99 = percentile(solve_us, 99.0);
+    m.solve_us_max = *std::max_element(solve_us.begin(), solve_us.end());
+  }
+  m.solves_not_optimal = solves_not_optimal;
+  return m;
+}
+
+}  // namespace antisway::scenario
