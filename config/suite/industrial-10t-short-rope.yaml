@@ -45,7 +45,7 @@ sensors:
 
 scenario:
   seed: 1
-  duration_s: 18.0
+  duration_s: 20.0
   buttons:
     - {direction: forward, press_s: 1.0, release_s: 11.0}
   disturbances: []

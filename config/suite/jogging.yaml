@@ -46,7 +46,7 @@ sensors:
 
 scenario:
   seed: 1
-  duration_s: 16.0
+  duration_s: 18.0
   buttons:
     - {direction: forward, press_s: 1.0, release_s: 1.4}
     - {direction: forward, press_s: 2.2, release_s: 2.5}

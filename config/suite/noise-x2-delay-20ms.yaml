@@ -46,7 +46,7 @@ sensors:
 
 scenario:
   seed: 1
-  duration_s: 22.0
+  duration_s: 26.0
   buttons:
     - {direction: forward, press_s: 1.0, release_s: 13.0}
   disturbances: []

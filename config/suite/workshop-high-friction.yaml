@@ -47,7 +47,7 @@ sensors:
 
 scenario:
   seed: 1
-  duration_s: 16.0
+  duration_s: 18.0
   buttons:
     - {direction: forward, press_s: 1.0, release_s: 9.0}
   disturbances: []

@@ -113,6 +113,19 @@ TEST(SuiteMetrics, TheSwingAfterTheStopLeavesTheBrakingOut) {
   EXPECT_GT(m.residual_swing_deg, 0.099 * 180.0 / kPi);
 }
 
+TEST(SuiteMetrics, TheStopIsTheFinalRest) {
+  // Two moves after the release (as a ZV-shaped tap makes): the cart rests 4.5-5.5 s, moves again
+  // 5.5-6 s, and rests from 6 s on. The swing after the stop is measured from 6 s: [6, 8].
+  std::vector<TraceRow> tr = one_press_trace();
+  for (auto& r : tr) {
+    if (r.t >= 5.5 && r.t < 6.0) r.cart_vel = 0.2;
+  }
+  const SuiteMetrics m = compute_suite_metrics(tr, one_press_timeline(), {}, 0);
+  EXPECT_NEAR(m.stopped_s, 6.0, 1e-9);
+  // theta = 0.02 cos(pi (t - 5)): -0.02 at 6 s, +0.02 at 7 s.
+  EXPECT_NEAR(m.swing_after_stop_mm, kRope * std::sin(0.02) * 1000.0, 1e-6);
+}
+
 TEST(SuiteMetrics, ACreepingCartNeverSettles) {
   std::vector<TraceRow> tr = one_press_trace();
   for (auto& r : tr) {

@@ -34,7 +34,7 @@ int suite_command(const std::string& dir, const std::string& out, bool all_trace
 
   // The worst cases again (the runs are deterministic) for their traces and the figure.
   std::string worst_list;
-  for (std::size_t i : worst_cases(result, 4)) {
+  for (std::size_t i : worst_cases(result, 6)) {
     const SuiteCase& c = result.cases[i].c;
     worst_list += c.name + "\n";
     if (!all_traces) {

@@ -77,22 +77,21 @@ SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteT
   m.residual_swing_deg = half_pp * kDeg;
   m.residual_swing_mm = tl.rope_length_m * std::sin(half_pp) * 1000.0;
 
-  // Swing after the stop.
-  m.stopped_s = kNaN;
+  // Swing after the stop: from the start of the final rest (the cart below at_rest_mps from then
+  // until the cut or the end of the trace, at least at_rest_hold_s).
   double rest_from = kNaN;
+  double last_t = release;
   for (const auto& r : tr) {
     if (r.t < release) continue;
     if (r.t >= cut) break;
-    if (std::abs(r.cart_vel) >= tl.at_rest_mps) {
+    last_t = r.t;
+    if (std::abs(r.cart_vel) >= tl.at_rest_mps)
       rest_from = kNaN;
-      continue;
-    }
-    if (std::isnan(rest_from)) rest_from = r.t;
-    if (r.t - rest_from >= tl.at_rest_hold_s - 1e-9) {
-      m.stopped_s = rest_from;
-      break;
-    }
+    else if (std::isnan(rest_from))
+      rest_from = r.t;
   }
+  m.stopped_s =
+      !std::isnan(rest_from) && last_t - rest_from >= tl.at_rest_hold_s - 1e-9 ? rest_from : kNaN;
   m.swing_after_stop_mm = kNaN;
   if (!std::isnan(m.stopped_s)) {
     const double to = std::min({m.stopped_s + tl.pendulum_period_s(), cut, t_last});

@@ -43,13 +43,13 @@ struct SuiteMetrics {
   double residual_swing_deg = 0.0;
   double residual_swing_mm = 0.0;
   double residual_from_s = 0.0, residual_to_s = 0.0;  // the window used
-  // The same half peak-to-peak (mm) over one pendulum period from the moment the cart comes to rest
-  // after the last release (the start of the first stretch of |v| < at_rest_mps lasting
-  // at_rest_hold_s), cut likewise: what is left once the cart has stopped, free of the braking
-  // swing that the window above still holds when a stop takes longer than residual_delay_s (ZV:
-  // half a period). NaN when the cart never rests.
+  // The same half peak-to-peak (mm) over one pendulum period from the moment the cart has come to
+  // rest for good after the last release (the start of the final stretch of |v| < at_rest_mps,
+  // which lasts until cut_s() or the end of the trace and at least at_rest_hold_s), cut likewise:
+  // what is left once the cart has stopped, free of the braking swing that the window above still
+  // holds when a stop takes longer than residual_delay_s (ZV: half a period). NaN: never at rest.
   double swing_after_stop_mm = 0.0;
-  double stopped_s = 0.0;  // when the cart came to rest (NaN: never)
+  double stopped_s = 0.0;  // when the cart came to rest for good (NaN: never)
   // From the last release until the cart rests (|v| < at_rest_mps) and l |sin theta| <
   // settled_swing_m from then on, up to cut_s() or the end of the trace, for at least
   // at_rest_hold_s. NaN: never settled.

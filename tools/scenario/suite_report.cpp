@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
-#include <numeric>
 #include <optional>
 #include <stdexcept>
 
@@ -18,33 +17,37 @@ using Getter = std::function<std::optional<double>(const SuiteMetrics&)>;
 struct Column {
   const char* key;    // suite.csv
   const char* label;  // suite.md
-  Getter get;         // nullopt: not applicable (e.g. no MPC); NaN: "never" / undefined
+  Getter get;         // nullopt: not applicable (e.g. no MPC)
+  bool nan_is_never;  // NaN: "never", ranked last (settling); otherwise undefined, "–" and skipped
 };
 
 const std::vector<Column>& columns() {
   static const std::vector<Column> c = {
       {"residual_swing_mm", "residual swing [mm]",
-       [](const SuiteMetrics& m) { return m.residual_swing_mm; }},
+       [](const SuiteMetrics& m) { return m.residual_swing_mm; }, false},
       {"residual_swing_deg", "residual swing [deg]",
-       [](const SuiteMetrics& m) { return m.residual_swing_deg; }},
+       [](const SuiteMetrics& m) { return m.residual_swing_deg; }, false},
       {"swing_after_stop_mm", "swing after stop [mm]",
-       [](const SuiteMetrics& m) { return m.swing_after_stop_mm; }},
-      {"settling_s", "settling [s]", [](const SuiteMetrics& m) { return m.settling_s; }},
+       [](const SuiteMetrics& m) { return m.swing_after_stop_mm; }, true},
+      {"settling_s", "settling [s]", [](const SuiteMetrics& m) { return m.settling_s; }, true},
       {"peak_sway_deg", "peak sway driving [deg]",
-       [](const SuiteMetrics& m) { return m.peak_sway_deg; }},
+       [](const SuiteMetrics& m) { return m.peak_sway_deg; }, false},
       {"rms_speed_error_pct", "RMS speed error [% of alpha]",
-       [](const SuiteMetrics& m) { return m.rms_speed_error_pct; }},
+       [](const SuiteMetrics& m) { return m.rms_speed_error_pct; }, false},
       {"chatter_per_s", "force chatter [1/s]",
-       [](const SuiteMetrics& m) { return m.chatter_per_s; }},
+       [](const SuiteMetrics& m) { return m.chatter_per_s; }, false},
       {"solve_us_median", "MPC solve median [us]",
-       [](const SuiteMetrics& m) { return m.solve_us_median; }},
-      {"solve_us_p99", "MPC solve p99 [us]", [](const SuiteMetrics& m) { return m.solve_us_p99; }},
-      {"solve_us_max", "MPC solve max [us]", [](const SuiteMetrics& m) { return m.solve_us_max; }},
+       [](const SuiteMetrics& m) { return m.solve_us_median; }, false},
+      {"solve_us_p99", "MPC solve p99 [us]", [](const SuiteMetrics& m) { return m.solve_us_p99; },
+       false},
+      {"solve_us_max", "MPC solve max [us]", [](const SuiteMetrics& m) { return m.solve_us_max; },
+       false},
       {"solves_not_optimal", "MPC solves not optimal",
        [](const SuiteMetrics& m) -> std::optional<double> {
          if (!m.solve_us_median) return std::nullopt;
          return static_cast<double>(m.solves_not_optimal);
-       }},
+       },
+       false},
   };
   return c;
 }
@@ -55,10 +58,22 @@ std::string num(double v) {
   return b;
 }
 
-std::string cell(const std::optional<double>& v) {
-  if (!v) return "–";
+std::string cell(const Column& c, const std::optional<double>& v) {
+  if (!v || (std::isnan(*v) && !c.nan_is_never)) return "–";
   if (std::isnan(*v)) return "never";
   return num(*v);
+}
+
+// The values of a column that take part in the ranking: NaN as +inf where it means "never",
+// left out where it means "undefined".
+std::optional<double> ranked(const Column& c, const SuiteMetrics& m) {
+  const std::optional<double> v = c.get(m);
+  if (!v) return std::nullopt;
+  if (std::isnan(*v)) {
+    if (!c.nan_is_never) return std::nullopt;
+    return std::numeric_limits<double>::infinity();
+  }
+  return v;
 }
 
 std::string csv_field(const std::optional<double>& v) {
@@ -66,12 +81,6 @@ std::string csv_field(const std::optional<double>& v) {
   char b[64];
   std::snprintf(b, sizeof b, "%.6g", *v);
   return b;
-}
-
-// Lower is better for every metric; NaN ("never", undefined) ranks last.
-double rank_value(const std::optional<double>& v) {
-  if (!v || std::isnan(*v)) return std::numeric_limits<double>::infinity();
-  return *v;
 }
 
 std::string md_escape(std::string s) {
@@ -130,14 +139,14 @@ std::string suite_markdown(const SuiteResult& r) {
     bool any = false;
     for (std::size_t k = 0; k < ns; ++k) {
       std::vector<double> v;
-      std::optional<double> worst;
+      double worst = -std::numeric_limits<double>::infinity();
       std::string worst_case;
       for (const auto& cr : r.cases) {
-        const auto x = c.get(cr.per_scheme[k]);
+        const auto x = ranked(c, cr.per_scheme[k]);
         if (!x) continue;
-        v.push_back(rank_value(x));
-        if (!worst || rank_value(x) > rank_value(worst)) {
-          worst = x;
+        v.push_back(*x);
+        if (*x > worst) {
+          worst = *x;
           worst_case = cr.c.name;
         }
       }
@@ -149,8 +158,9 @@ std::string suite_markdown(const SuiteResult& r) {
       std::sort(v.begin(), v.end());
       const double med =
           v.size() % 2 == 1 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-      row += " " + (std::isinf(med) ? std::string("never") : num(med)) + " | " + cell(worst) +
-             " (" + worst_case + ") |";
+      auto text = [](double x) { return std::isinf(x) ? std::string("never") : num(x); };
+      row += " " + text(med) + " | " + text(worst) + (worst > 0.0 ? " (" + worst_case + ")" : "") +
+             " |";
     }
     if (any) s += row + "\n";
   }
@@ -167,14 +177,18 @@ std::string suite_markdown(const SuiteResult& r) {
     s += "| " + cr.c.name + " |";
     for (const Column& c : columns()) {
       double best = std::numeric_limits<double>::infinity();
-      for (const auto& m : cr.per_scheme) best = std::min(best, rank_value(c.get(m)));
-      std::size_t with_value = 0;
-      for (const auto& m : cr.per_scheme) with_value += c.get(m).has_value() ? 1 : 0;
+      std::size_t ranked_count = 0;
       for (const auto& m : cr.per_scheme) {
-        const auto v = c.get(m);
-        const std::string text = cell(v);
-        const bool is_best =
-            with_value > 1 && std::isfinite(best) && v && !std::isnan(*v) && num(*v) == num(best);
+        if (const auto x = ranked(c, m)) {
+          best = std::min(best, *x);
+          ++ranked_count;
+        }
+      }
+      for (const auto& m : cr.per_scheme) {
+        const auto x = ranked(c, m);
+        const std::string text = cell(c, c.get(m));
+        const bool is_best = ranked_count > 1 && std::isfinite(best) && x && std::isfinite(*x) &&
+                             num(*x) == num(best);
         s += " " + (is_best ? "**" + text + "**" : text) + " |";
       }
     }
@@ -193,26 +207,22 @@ std::vector<std::size_t> worst_cases(const SuiteResult& r, std::size_t count) {
   auto add = [&](std::size_t i) {
     if (out.size() < count && std::find(out.begin(), out.end(), i) == out.end()) out.push_back(i);
   };
-  auto swing = [&](std::size_t i, std::size_t k) {
-    return r.cases[i].per_scheme[k].residual_swing_mm;
+  // "Never at rest" ranks above every swing.
+  auto after_stop = [](const SuiteMetrics& m) {
+    return std::isnan(m.swing_after_stop_mm) ? std::numeric_limits<double>::infinity()
+                                             : m.swing_after_stop_mm;
   };
-  for (std::size_t k = 0; k < r.schemes.size(); ++k) {
-    std::size_t worst = 0;
-    for (std::size_t i = 1; i < r.cases.size(); ++i) {
-      if (swing(i, k) > swing(worst, k)) worst = i;
+  using Metric = std::function<double(const SuiteMetrics&)>;
+  const Metric by[] = {[](const SuiteMetrics& m) { return m.residual_swing_mm; }, after_stop};
+  for (const Metric& metric : by) {
+    for (std::size_t k = 0; k < r.schemes.size(); ++k) {
+      std::size_t worst = 0;
+      for (std::size_t i = 1; i < r.cases.size(); ++i) {
+        if (metric(r.cases[i].per_scheme[k]) > metric(r.cases[worst].per_scheme[k])) worst = i;
+      }
+      if (!r.cases.empty()) add(worst);
     }
-    if (!r.cases.empty()) add(worst);
   }
-  std::vector<std::size_t> order(r.cases.size());
-  std::iota(order.begin(), order.end(), 0);
-  auto max_swing = [&](std::size_t i) {
-    double m = 0.0;
-    for (std::size_t k = 0; k < r.schemes.size(); ++k) m = std::max(m, swing(i, k));
-    return m;
-  };
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return max_swing(a) > max_swing(b); });
-  for (std::size_t i : order) add(i);
   return out;
 }
 

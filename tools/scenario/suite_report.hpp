@@ -12,8 +12,9 @@ namespace antisway::scenario {
 std::string suite_csv(const SuiteResult& r);
 std::string suite_markdown(const SuiteResult& r);
 
-// The cases to plot: for each scheme its case of the largest residual swing (mm), then the cases
-// of the largest swing of any scheme, up to `count` distinct cases. Indices into r.cases.
+// The cases to plot: for each scheme its case of the largest residual swing (mm), then for each
+// scheme its case of the largest swing after the stop ("never at rest" first), up to `count`
+// distinct cases. Indices into r.cases.
 std::vector<std::size_t> worst_cases(const SuiteResult& r, std::size_t count);
 
 // Writes `text` to `path`; throws std::runtime_error naming the file.
