@@ -1,0 +1,163 @@
+// The crane-family suite (config/suite, every scheme, estimator, tuning: auto): structural truths
+// and loose sanity bounds that the existing schemes meet with margin. The numbers themselves are
+// the suite table's (README); these are the floors a change must not fall through unnoticed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tools/scenario/suite.hpp"
+
+namespace antisway::scenario {
+namespace {
+
+const std::string kSuiteDir = std::string(ANTISWAY_SOURCE_DIR) + "/config/suite";
+
+struct CaseRuns {
+  SuiteCase c;
+  std::map<std::string, SuiteRun> by_scheme;
+};
+
+// Runs the suite once for all tests (about 2 s in a release build).
+const std::vector<CaseRuns>& suite() {
+  static const std::vector<CaseRuns> runs = [] {
+    std::vector<CaseRuns> out;
+    for (const std::string& path : suite_case_paths(kSuiteDir)) {
+      CaseRuns cr;
+      cr.c = load_suite_case(path);
+      for (const SuiteScheme& s : suite_schemes())
+        cr.by_scheme.emplace(s.name, run_suite_case(cr.c, s));
+      out.push_back(std::move(cr));
+    }
+    return out;
+  }();
+  return runs;
+}
+
+const CaseRuns& find_case(const std::string& name) {
+  for (const auto& cr : suite()) {
+    if (cr.c.name == name) return cr;
+  }
+  throw std::runtime_error("no suite case " + name);
+}
+
+bool is_mpc(const std::string& scheme) { return scheme == "mpc" || scheme == "mpc-pid"; }
+
+TEST(CraneSuite, CasesAreReadStrictlyAndDescribed) {
+  ASSERT_GE(suite().size(), 15u);
+  ASSERT_LE(suite().size(), 25u);
+  for (const auto& cr : suite()) {
+    EXPECT_FALSE(cr.c.file.description.empty()) << cr.c.name;
+    EXPECT_EQ(cr.c.file.controller.tuning, config::Tuning::kAuto) << cr.c.name;
+    EXPECT_EQ(cr.by_scheme.size(), suite_schemes().size()) << cr.c.name;
+  }
+  // A file with hand-set gains (tuning: manual) is not a suite case.
+  EXPECT_THROW(load_suite_case(std::string(ANTISWAY_SOURCE_DIR) + "/config/paper.yaml"),
+               std::runtime_error);
+}
+
+TEST(CraneSuite, TheResidualWindowIsOnePeriodUnlessAPushCutsIt) {
+  for (const auto& cr : suite()) {
+    const SuiteTimeline& t = cr.c.timeline;
+    for (const auto& [scheme, run] : cr.by_scheme) {
+      const SuiteMetrics& m = run.metrics;
+      EXPECT_NEAR(m.residual_from_s, t.last_release_s() + 1.0, 1e-9) << cr.c.name;
+      if (cr.c.name == "paper-lab-crane") {
+        EXPECT_DOUBLE_EQ(m.residual_to_s, 9.0);  // the paper's 7-9 s, cut by the push at 9 s
+      } else {
+        EXPECT_NEAR(m.residual_to_s - m.residual_from_s, t.pendulum_period_s(), 1e-9) << cr.c.name;
+      }
+    }
+  }
+}
+
+TEST(CraneSuite, EverySchemeFinishesEveryCaseWithinTheLimits) {
+  for (const auto& cr : suite()) {
+    const control::Limits& lim = cr.c.file.controller.scheme.mpc.limits;
+    for (const auto& [scheme, run] : cr.by_scheme) {
+      const std::string who = cr.c.name + " / " + scheme;
+      const SuiteMetrics& m = run.metrics;
+      ASSERT_EQ(run.run.trace.size(),
+                static_cast<std::size_t>(std::lround(cr.c.file.scenario.duration_s / 0.001)))
+          << who;
+      EXPECT_TRUE(std::isfinite(m.residual_swing_mm)) << who;
+      EXPECT_LT(m.residual_swing_mm, 2500.0) << who;  // pid on the 12 m rope: 1.6 m
+      EXPECT_LT(m.peak_sway_deg, 20.0) << who;        // pid on the paper's crane: 14-15 deg
+      EXPECT_TRUE(std::isfinite(m.chatter_per_s)) << who;
+      EXPECT_LT(m.chatter_per_s, 100.0) << who;  // at most about 40 / s
+      EXPECT_LE(run.run.metrics.peak_force_n, std::max(lim.force_max_n, -lim.force_min_n) + 1e-9)
+          << who;
+      EXPECT_EQ(m.solve_us_median.has_value(), is_mpc(scheme)) << who;
+      if (is_mpc(scheme)) {
+        EXPECT_EQ(m.solves_not_optimal, 0) << who;
+      }
+    }
+  }
+}
+
+TEST(CraneSuite, PaperCaseWithThePapersGainsReproducesTheReadme) {
+  // config/paper.yaml (the paper's hand-set gains) through the estimator, measured by the suite's
+  // metric: its window is the README's 7-9 s, where mpc-pid leaves 2.94 deg (true state; the
+  // estimator changes it by less than 3 %).
+  const SuiteCase paper = [] {
+    SuiteCase c;
+    c.name = "paper";
+    c.file = load_scenario_file(std::string(ANTISWAY_SOURCE_DIR) + "/config/paper.yaml");
+    c.timeline = suite_timeline(c.file);
+    return c;
+  }();
+  const SuiteRun r = run_suite_case(paper, SuiteScheme{"mpc-pid", control::SchemeKind::kMpcPid});
+  EXPECT_DOUBLE_EQ(r.metrics.residual_from_s, 7.0);
+  EXPECT_DOUBLE_EQ(r.metrics.residual_to_s, 9.0);
+  EXPECT_NEAR(r.metrics.residual_swing_deg, 2.94, 0.05 * 2.94);
+  EXPECT_NEAR(r.metrics.residual_swing_deg, r.run.metrics.residual_sway_deg, 1e-9);
+}
+
+TEST(CraneSuite, PlainPidSwingsMoreThanTheZvShaperOnALongPress) {
+  for (const char* name :
+       {"paper-lab-crane", "workshop-1t-long-press", "industrial-10t-long-press"}) {
+    const CaseRuns& cr = find_case(name);
+    const double pid = cr.by_scheme.at("pid").metrics.peak_sway_deg;
+    const double zv = cr.by_scheme.at("zv-pid").metrics.peak_sway_deg;
+    EXPECT_GT(pid, 1.5 * zv) << name;  // about 2x
+  }
+  // After the stop, the unshaped stop leaves a swing the shaper does not (about 140 vs 3 mm).
+  const CaseRuns& w = find_case("workshop-1t-long-press");
+  EXPECT_GT(w.by_scheme.at("pid").metrics.swing_after_stop_mm,
+            10.0 * w.by_scheme.at("zv-pid").metrics.swing_after_stop_mm);
+}
+
+TEST(CraneSuite, AntiSwaySchemesLeaveLittleSwingOnceStopped) {
+  // Where the rope is as the controller was told, the ZV shaper's stop leaves at most about 27 mm
+  // (the paper's crane, stiction) and MPC-PID's at most about 22 mm, where the cart comes to rest.
+  for (const auto& cr : suite()) {
+    const bool rope_as_told = cr.c.file.scenario.plant.crane.rope_length_m ==
+                              cr.c.file.controller.scheme.mpc.model.rope_length_m;
+    const SuiteMetrics& zv = cr.by_scheme.at("zv-pid").metrics;
+    const SuiteMetrics& mp = cr.by_scheme.at("mpc-pid").metrics;
+    if (rope_as_told && !std::isnan(zv.swing_after_stop_mm)) {
+      EXPECT_LT(zv.swing_after_stop_mm, 45.0) << cr.c.name;
+    }
+    if (!std::isnan(mp.swing_after_stop_mm)) {
+      EXPECT_LT(mp.swing_after_stop_mm, 45.0) << cr.c.name;
+    }
+  }
+}
+
+TEST(CraneSuite, TheVelocityLoopsTrackAndPlainPidDoesNot) {
+  // RMS payload-speed error while held (first second skipped): MPC-PID at most about 14 % of alpha,
+  // plain PID at least about 59 % (the load swings around the cart's speed).
+  for (const auto& cr : suite()) {
+    const double mp = cr.by_scheme.at("mpc-pid").metrics.rms_speed_error_pct;
+    const double pid = cr.by_scheme.at("pid").metrics.rms_speed_error_pct;
+    if (std::isnan(mp)) continue;  // taps only
+    EXPECT_LT(mp, 25.0) << cr.c.name;
+    EXPECT_GT(pid, 40.0) << cr.c.name;
+  }
+}
+
+}  // namespace
+}  // namespace antisway::scenario
