@@ -4,7 +4,9 @@
 #     (crane-sim on the in-process CAN bus) through the paper's section V scenario: out/daemon/
 #     gets trace.csv, metrics.json and the plots;
 #  2. runs the same scenario offline for all four controller schemes and antiswayd's tuned MPC-PID
-#     (config/tuned.yaml): out/paper/ gets the comparison table and the paper's figures overlaid.
+#     (config/tuned.yaml): out/paper/ gets the comparison table and the paper's figures overlaid;
+#  3. runs the crane-family suite (config/suite: every case, every scheme, estimator, tuning: auto):
+#     out/suite/ gets suite.md, suite.csv, worst_cases.png and the worst cases' traces.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out}
@@ -24,8 +26,15 @@ runs=("$out/paper/mpc-pid" "$out/paper/mpc" "$out/paper/zv-pid" "$out/paper/pid"
 /usr/bin/python3 tools/plot_scenario.py --out "$out/paper/plots" "${runs[@]}"
 labels=(--label antiswayd --label mpc-pid --label mpc --label zv-pid --label pid --label mpc-pid-tuned)
 /usr/bin/python3 tools/metrics_table.py "${labels[@]}" "$out/daemon" "${runs[@]}" > "$out/comparison.md"
+echo "== crane-scenario --suite: every case of config/suite with every scheme"
+"$scenario" --suite config/suite --out "$out/suite"
+
 echo
 cat "$out/comparison.md"
 echo
+sed -n '/^## Summary over the cases/,/^## Per case/p' "$out/suite/suite.md" | sed '$d'
+echo
 echo "antiswayd (mpc-pid, real time, over the CAN stack): $out/daemon/{trace.csv,metrics.json,*.png}"
 echo "offline schemes: $out/paper/<scheme>/{trace.csv,metrics.json}, figures $out/paper/plots/*.png"
+echo "crane-family suite: $out/suite/{suite.md,suite.csv,worst_cases.png}" \
+  "(README's table: /usr/bin/python3 tools/suite_readme.py --suite $out/suite)"

@@ -22,6 +22,7 @@ void write_run_trace(const std::string& out, const SuiteCase& c, const SuiteSche
 int suite_command(const std::string& dir, const std::string& out, bool all_traces, bool plot,
                   const std::string& tools_dir) {
   std::filesystem::create_directories(out);
+  std::filesystem::remove_all(out + "/traces");  // no stale traces of an earlier run
   SuiteObserver observer = nullptr;
   if (all_traces) {
     observer = [&](const SuiteCase& c, const SuiteScheme& s, const SuiteRun& r) {
