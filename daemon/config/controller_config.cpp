@@ -79,7 +79,8 @@ void read_estimator(Section s, control::EstimatorConfig& e) {
   s.finish();
 }
 
-// With tuning: auto these keys are the rule's: giving one as well is an error, not a silent override.
+// With tuning: auto these keys are the rule's: giving one as well is an error, not a silent
+// override.
 void reject_tuned_keys(Section& root) {
   const struct {
     const char* section;
@@ -143,7 +144,8 @@ void read_controller_config(Section& root, ControllerConfig& out) {
     ctl.number("friction_feedforward_n", out.scheme.friction_feedforward_n, Range::non_negative());
     ctl.number("friction_feedforward_band_mps", out.scheme.friction_feedforward_band_mps, Range::positive());
     int tuning = out.tuning == Tuning::kAuto ? 1 : 0;
-    if (ctl.choice("tuning", {"manual", "auto"}, tuning)) out.tuning = tuning == 1 ? Tuning::kAuto : Tuning::kManual;
+    if (ctl.choice("tuning", {"manual", "auto"}, tuning))
+      out.tuning = tuning == 1 ? Tuning::kAuto : Tuning::kManual;
     ctl.finish();
   }
   read_estimator(root.child("estimator"), out.estimator);

@@ -155,7 +155,8 @@ TEST(ControllerConfig, TuningIsManualUnlessAuto) {
 TEST(ControllerConfig, AutoTuningDerivesFromTheFilesModelLimitsAndSpeed) {
   // A workshop crane: 1300 kg, 3 m rope, +-2 kN, alpha 0.5 m/s; the values by hand from the rule
   // (control/auto_tuning.hpp): kp = 1300 * 37.5, N_P = ceil(3.4746 / 0.024) = 145, N_C = 29,
-  // lambda_1 = 9 / 225, lambda_u = 1.5 (0.5 / 2000)^2, force noise 5 % and drift 3 / sqrt(s) of 2 kN.
+  // lambda_1 = 9 / 225, lambda_u = 1.5 (0.5 / 2000)^2, force noise 5 % and drift 3 / sqrt(s)
+  // of 2 kN.
   ControllerConfig c = antisway::config::paper_controller_config();
   const auto issues = load(
       "model:\n  cart_mass_kg: 300\n  payload_mass_kg: 1000\n  rope_length_m: 3\n"

@@ -1,7 +1,8 @@
 #pragma once
 // Simulated sensor chain: what the drive and the inclinometer report about the true plant state.
-// Each channel adds a constant offset and seeded Gaussian noise, quantises to its resolution (like the device's integer
-// object), then delays by a fixed number of samples. Deterministic for a given seed.
+// Each channel adds a constant offset and seeded Gaussian noise, quantises to its resolution (like
+// the device's integer object), then delays by a fixed number of samples. Deterministic for a given
+// seed.
 
 #include <cstdint>
 #include <vector>
@@ -22,8 +23,8 @@ constexpr double kDegToRad = 0.017453292519943295;
 struct SensorParams {
   SensorChannelParams cart_position{0.0, 1e-5, 0, 0.0};  // encoder: 10 um counts
   SensorChannelParams cart_velocity{1e-3, 0.0, 0, 0.0};  // drive's velocity estimate
-  SensorChannelParams theta{0.02 * kDegToRad, 0.01 * kDegToRad,
-                            10, 0.0};  // inclinometer, 10 ms at 1 kHz
+  SensorChannelParams theta{0.02 * kDegToRad, 0.01 * kDegToRad, 10,
+                            0.0};  // inclinometer, 10 ms at 1 kHz
   std::uint64_t seed = 1;
 };
 
