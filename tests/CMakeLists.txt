@@ -30,6 +30,11 @@ foreach(level unit integration scenario)
   endforeach()
 endforeach()
 
+# Compares the daemon's first second with this machine's own wake-up latency: nothing beside it.
+if(TEST test_daemon_start_on_time)
+  set_tests_properties(test_daemon_start_on_time PROPERTIES RUN_SERIAL TRUE)
+endif()
+
 # tools/test_summary.py (the summary at the end of tools/test.sh) against real ctest output.
 add_test(NAME test_summary_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_summary_script.sh)
 set_tests_properties(test_summary_script PROPERTIES LABELS unit)
