@@ -315,7 +315,8 @@ int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
         ",\"setup_ns\":" + std::to_string(threads.setup_ns()) +
         ",\"first_second_max_latency_ns\":" +
         std::to_string(threads.first_second_max_latency_ns()) +
-        ",\"first_second_overruns\":" + std::to_string(threads.first_second_overruns());
+        ",\"first_second_overruns\":" + std::to_string(threads.first_second_overruns()) +
+        ",\"later_max_latency_ns\":" + std::to_string(threads.later_max_latency_ns());
     auto histogram = [&json](const char* name, const as::rt::HistogramSnapshot& h) {
       char head[256];
       std::snprintf(head, sizeof head,

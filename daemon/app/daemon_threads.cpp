@@ -125,6 +125,7 @@ void DaemonThreads::rt_loop() {
   core::SupervisorState published_state = supervisor_.state();
   const char* published_reason = supervisor_.last_reason();
   std::uint64_t first_second_overruns = 0;
+  std::int64_t later_max_ns = 0;
   std::int64_t settled_minor_faults = -1;
 
   while (!quit_.load(std::memory_order_relaxed)) {
@@ -135,6 +136,9 @@ void DaemonThreads::rt_loop() {
       if (t.overrun()) ++first_second_overruns;
       first_second_max_latency_ns_.store(first_second_max_ns, std::memory_order_relaxed);
       first_second_overruns_.store(first_second_overruns, std::memory_order_relaxed);
+    } else if (t.latency_ns > later_max_ns) {
+      later_max_ns = t.latency_ns;
+      later_max_latency_ns_.store(later_max_ns, std::memory_order_relaxed);
     }
     if (t.overrun()) {
       cycle_.note_overrun(t.woke_ns, t.missed_periods, t.latency_ns);

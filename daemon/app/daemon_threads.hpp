@@ -134,6 +134,11 @@ class DaemonThreads {
   std::uint64_t first_second_overruns() const noexcept {
     return first_second_overruns_.load(std::memory_order_relaxed);
   }
+  // The largest wake-up latency of the ticks after the first second (the same run without its
+  // start: what the machine does under the daemon's load).
+  std::int64_t later_max_latency_ns() const noexcept {
+    return later_max_latency_ns_.load(std::memory_order_relaxed);
+  }
   // After join(): the wall time of every MPC solve in microseconds (at most max_solve_times).
   const std::vector<double>& solve_times_us() const { return solve_times_us_; }
 
@@ -168,6 +173,7 @@ class DaemonThreads {
   std::int64_t setup_ns_ = 0;
   std::atomic<std::int64_t> first_second_max_latency_ns_{0};
   std::atomic<std::uint64_t> first_second_overruns_{0};
+  std::atomic<std::int64_t> later_max_latency_ns_{0};
 
   std::atomic<std::uint8_t> state_{0};
   std::atomic<std::uint64_t> ticks_{0};

@@ -1,13 +1,14 @@
 // The loop starts on time: antiswayd --simulate (the production daemon's threads and memory
 // locking, crane-sim on the in-process bus) reports the worst wake-up latency of its first second
-// of ticks, and that must be no worse than this machine's own wake-up latency allows. Independent
-// truth: the test measures the machine's latency itself, with a plain periodic thread at the
-// daemon's priority and period (rt::PeriodicTimer on the absolute monotonic clock, as cyclictest
-// does), before and after the daemon's run. The daemon used to take its time grid's origin before
-// its threads had locked the process's memory: in the test VM the first tick came 0.67-1.1 s late.
-// Bound: 4x the larger of the two measured maxima, plus one period: a start-up cost (page faults,
-// first writes, the MPC's first solve) would show as a late tick of that size; the factor leaves
-// room for the machine's own stalls not hitting the reference runs.
+// of ticks, and that must be no worse than this machine's own wake-up latency allows. The
+// machine's latency: a plain periodic thread at the daemon's priority and period
+// (rt::PeriodicTimer on the absolute monotonic clock, as cyclictest does) for 2 s before and 2 s
+// after the daemon's run, and the daemon's own ticks after its first second (the same load
+// without the start; this machine's hypervisor stalls a thread by 1-16 ms a few times a minute,
+// which no start-up fix removes). The daemon used to take its time grid's origin before its
+// threads had locked the process's memory: in the test VM the first tick came 0.67-1.1 s late.
+// Bound: 4x the largest of those maxima, plus one period: a start-up cost (page faults, first
+// writes, the MPC's first solve) would show as a late tick of that size.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -56,26 +57,30 @@ TEST(DaemonStartOnTime, NoTickOfTheFirstSecondLaterThanTheMachinesOwnLatencyAllo
   const std::string dir = std::string(ANTISWAY_BINARY_DIR) + "/tests/work/start_on_time";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  const std::int64_t before_ns = machine_max_latency_ns(1.0);
-  Process daemon({std::string(ANTISWAY_BINARY_DIR) + "/daemon/antiswayd", "--config",
-                  std::string(ANTISWAY_SOURCE_DIR) + "/config/sim/daemon-sim.yaml", "--simulate",
-                  "--duration", "2", "--control-socket", dir + "/antiswayd.sock", "--out",
-                  dir + "/out"},
-                 dir + "/antiswayd.log");
+  const std::int64_t before_ns = machine_max_latency_ns(2.0);
+  Process daemon(
+      {std::string(ANTISWAY_BINARY_DIR) + "/daemon/antiswayd", "--config",
+       std::string(ANTISWAY_SOURCE_DIR) + "/config/sim/daemon-sim.yaml", "--simulate", "--duration",
+       "4", "--control-socket", dir + "/antiswayd.sock", "--out", dir + "/out"},
+      dir + "/antiswayd.log");
   ASSERT_EQ(daemon.wait(120'000), 0) << read_file(dir + "/antiswayd.log");
-  const std::int64_t after_ns = machine_max_latency_ns(1.0);
+  const std::int64_t after_ns = machine_max_latency_ns(2.0);
 
   const std::string stats = read_file(dir + "/out/loop_stats.json");
   const std::int64_t first_second_ns = json_int(stats, "first_second_max_latency_ns");
   const std::int64_t setup_ns = json_int(stats, "setup_ns");
   ASSERT_GE(first_second_ns, 0) << stats;
   ASSERT_GE(setup_ns, 0) << stats;
-  const std::int64_t machine_ns = std::max(before_ns, after_ns);
+  const std::int64_t later_ns = json_int(stats, "later_max_latency_ns");
+  ASSERT_GE(later_ns, 0) << stats;
+  const std::int64_t machine_ns = std::max({before_ns, after_ns, later_ns});
   const std::int64_t bound_ns = 4 * machine_ns + kPeriodNs;
-  std::printf("machine's max wake-up latency %.3f / %.3f ms (before / after); daemon's set-up "
-              "%.1f ms, first second's max %.3f ms, %lld overruns; bound %.3f ms\n",
-              before_ns * 1e-6, after_ns * 1e-6, setup_ns * 1e-6, first_second_ns * 1e-6,
-              static_cast<long long>(json_int(stats, "first_second_overruns")), bound_ns * 1e-6);
+  std::printf(
+      "machine's max wake-up latency %.3f / %.3f ms (before / after), the daemon's after "
+      "its first second %.3f ms; daemon's set-up %.1f ms, first second's max %.3f ms, "
+      "%lld overruns; bound %.3f ms\n",
+      before_ns * 1e-6, after_ns * 1e-6, later_ns * 1e-6, setup_ns * 1e-6, first_second_ns * 1e-6,
+      static_cast<long long>(json_int(stats, "first_second_overruns")), bound_ns * 1e-6);
   EXPECT_LE(first_second_ns, bound_ns);
 }
 
