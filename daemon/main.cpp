@@ -457,6 +457,17 @@ int run(const Options& opt) {
       print_config_error(path, e);
       return 2;
     }
+    if (!config.can.drive.write_cycle_period &&
+        std::abs(scenario.period_s - config.can.sync_period_s) > 1e-9) {
+      // crane-sim steps its physics by the drive's 0x1006, or else by the scenario's period: with
+      // neither at the SYNC period the plant would run slow or fast against the controller.
+      spdlog::error(
+          "--simulate: drive.write_cycle_period is false and {}'s timing.period_s = {} s differs "
+          "from can.sync_period_s = {} s: the simulated crane would step {} s per SYNC. Set "
+          "timing.period_s to the SYNC period or drive.write_cycle_period: true",
+          path, scenario.period_s, config.can.sync_period_s, scenario.period_s);
+      return 2;
+    }
     inproc = std::make_unique<as::drivers::InprocBus>();
     bus = inproc->attach("daemon", 1 << 14);
     sim_endpoint = inproc->attach("crane-sim", 1 << 14);

@@ -23,7 +23,8 @@ void read_crane(Section s, CraneParams& p) {
   s.number("cart_mass_kg", p.cart_mass_kg, Range::positive());
   s.number("payload_mass_kg", p.payload_mass_kg, Range::positive());
   s.number("rope_length_m", p.rope_length_m, Range::positive());
-  s.number("cart_viscous_friction_ns_per_m", p.cart_viscous_friction_ns_per_m, Range::non_negative());
+  s.number("cart_viscous_friction_ns_per_m", p.cart_viscous_friction_ns_per_m,
+           Range::non_negative());
   s.number("rope_damping_nms_per_rad", p.rope_damping_nms_per_rad, Range::non_negative());
   s.number("gravity_mps2", p.gravity_mps2, Range::positive());
   s.finish();
@@ -50,9 +51,9 @@ void read_mpc(Section s, control::MpcConfig& m) {
   }
   s.integer("max_iterations", m.max_iterations, Range::closed(1, 100000));
   if (m.control_horizon > m.prediction_horizon) {
-    s.error("control_horizon", "control horizon N_C = " + std::to_string(m.control_horizon) +
-                                   " exceeds the prediction horizon N_P = " +
-                                   std::to_string(m.prediction_horizon));
+    s.error("control_horizon",
+            "control horizon N_C = " + std::to_string(m.control_horizon) +
+                " exceeds the prediction horizon N_P = " + std::to_string(m.prediction_horizon));
   }
   s.finish();
 }
@@ -64,7 +65,8 @@ void read_pid(Section s, control::PidConfig& p) {
   s.number("td_s", p.td_s, Range::non_negative());
   s.number("derivative_filter_n", p.derivative_filter_n, Range::positive());
   int on = p.derivative_on_measurement ? 1 : 0;
-  if (s.choice("derivative_on", {"error", "measurement"}, on)) p.derivative_on_measurement = on == 1;
+  if (s.choice("derivative_on", {"error", "measurement"}, on))
+    p.derivative_on_measurement = on == 1;
   s.finish();
 }
 
@@ -138,11 +140,12 @@ void read_controller_config(Section& root, ControllerConfig& out) {
     }
     int vref = out.scheme.velocity_reference == control::VelocityReference::kPerPeriod ? 0 : 1;
     if (ctl.choice("velocity_reference", {"per-period", "per-substep"}, vref)) {
-      out.scheme.velocity_reference =
-          vref == 0 ? control::VelocityReference::kPerPeriod : control::VelocityReference::kPerSubstep;
+      out.scheme.velocity_reference = vref == 0 ? control::VelocityReference::kPerPeriod
+                                                : control::VelocityReference::kPerSubstep;
     }
     ctl.number("friction_feedforward_n", out.scheme.friction_feedforward_n, Range::non_negative());
-    ctl.number("friction_feedforward_band_mps", out.scheme.friction_feedforward_band_mps, Range::positive());
+    ctl.number("friction_feedforward_band_mps", out.scheme.friction_feedforward_band_mps,
+               Range::positive());
     int tuning = out.tuning == Tuning::kAuto ? 1 : 0;
     if (ctl.choice("tuning", {"manual", "auto"}, tuning))
       out.tuning = tuning == 1 ? Tuning::kAuto : Tuning::kManual;
@@ -170,6 +173,19 @@ void read_controller_config(Section& root, ControllerConfig& out) {
   } else if (std::round(ratio) > control::kMaxPlanSubsteps) {
     mpc_section.error("period_s", "the MPC period holds more than " +
                                       std::to_string(control::kMaxPlanSubsteps) + " PID periods");
+  }
+  // The velocity loop at its period: on the model's mass M the proportional part alone moves the
+  // discrete pole to 1 - kp T / M. At kp T / M >= 1 the loop overshoots every step, at 2 it is
+  // unstable: a cycle too long for these gains cannot work.
+  const double total_mass_kg = mpc.model.cart_mass_kg + mpc.model.payload_mass_kg;
+  const double pole_shift = out.scheme.pid.kp * out.scheme.pid.period_s / total_mass_kg;
+  if (total_mass_kg > 0.0 && pole_shift >= 1.0) {
+    root.child("pid").error(
+        "period_s", "pid.kp x pid.period_s / (model masses) = " + std::to_string(pole_shift) +
+                        " >= 1: at this period the velocity loop's discrete pole 1 - kp T / M = " +
+                        std::to_string(1.0 - pole_shift) +
+                        " is not in (0, 1) and the loop oscillates; shorten pid.period_s (and "
+                        "can.sync_period_s) or lower pid.kp");
   }
 }
 

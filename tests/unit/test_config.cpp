@@ -121,6 +121,19 @@ TEST(ControllerConfig, ImpossibleValuesAreAllReportedAtOnce) {
   EXPECT_DOUBLE_EQ(c.scheme.mpc.model.cart_mass_kg, 38.0);
 }
 
+TEST(ControllerConfig, ACycleTooLongForTheVelocityLoopGainsIsRefused) {
+  // Paper's gains and masses: kp T / M = 1800 x 0.030 / 48 = 1.125 >= 1 (the discrete pole of
+  // the velocity loop's proportional part at 1 - 1.125 = -0.125: it overshoots every step).
+  ControllerConfig c;
+  const auto issues = load("pid:\n  period_s: 0.030\nmpc:\n  period_s: 0.030\n", c);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key, "pid.period_s");
+  EXPECT_NE(issues[0].message.find("1.125"), std::string::npos) << issues[0].message;
+  // 20 ms: 1800 x 0.020 / 48 = 0.75, accepted.
+  ControllerConfig ok;
+  EXPECT_TRUE(load("pid:\n  period_s: 0.020\nmpc:\n  period_s: 0.040\n", ok).empty());
+}
+
 TEST(ControllerConfig, UnknownSchemeAndSolver) {
   ControllerConfig c;
   const auto issues = load("controller:\n  scheme: lqr\nmpc:\n  solver: qpoases\n", c);
