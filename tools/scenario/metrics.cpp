@@ -12,17 +12,6 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-double half_peak_to_peak(const std::vector<TraceRow>& tr, double from, double to) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (const auto& r : tr) {
-    if (r.t >= from && r.t <= to) {
-      lo = std::min(lo, r.theta);
-      hi = std::max(hi, r.theta);
-    }
-  }
-  return hi >= lo ? 0.5 * (hi - lo) : 0.0;
-}
-
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
@@ -32,7 +21,8 @@ double median(std::vector<double> v) {
 // Cart travel from the release until |v| has stayed below at_rest_mps for at_rest_hold_s; searched
 // before the disturbance so that its push is not counted. Without a rest, the travel until then.
 double stop_distance(const std::vector<TraceRow>& tr, const MetricWindows& w) {
-  const auto release = std::find_if(tr.begin(), tr.end(), [&](const TraceRow& r) { return r.t >= w.release_s; });
+  const auto release =
+      std::find_if(tr.begin(), tr.end(), [&](const TraceRow& r) { return r.t >= w.release_s; });
   if (release == tr.end()) return 0.0;
   double rest_start_t = NAN, rest_start_x = release->cart_pos;
   double last_x = release->cart_pos;
@@ -43,7 +33,8 @@ double stop_distance(const std::vector<TraceRow>& tr, const MetricWindows& w) {
         rest_start_t = it->t;
         rest_start_x = it->cart_pos;
       }
-      if (it->t - rest_start_t >= w.at_rest_hold_s) return std::abs(rest_start_x - release->cart_pos);
+      if (it->t - rest_start_t >= w.at_rest_hold_s)
+        return std::abs(rest_start_x - release->cart_pos);
     } else {
       rest_start_t = NAN;
     }
@@ -52,6 +43,17 @@ double stop_distance(const std::vector<TraceRow>& tr, const MetricWindows& w) {
 }
 
 }  // namespace
+
+double half_peak_to_peak_theta_rad(const std::vector<TraceRow>& tr, double from_s, double to_s) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& r : tr) {
+    if (r.t >= from_s && r.t <= to_s) {
+      lo = std::min(lo, r.theta);
+      hi = std::max(hi, r.theta);
+    }
+  }
+  return hi >= lo ? 0.5 * (hi - lo) : 0.0;
+}
 
 Metrics compute_metrics(const std::vector<TraceRow>& tr, const MetricWindows& w,
                         const std::vector<double>& solve_us) {
@@ -66,19 +68,22 @@ Metrics compute_metrics(const std::vector<TraceRow>& tr, const MetricWindows& w,
     m.peak_force_n = std::max(m.peak_force_n, std::abs(r.force));
     if (r.t >= w.press_s && r.t < w.release_s) {
       peak_vel = std::max(peak_vel, r.payload_vel);
-      if (std::isnan(m.rise_time_95_s) && r.payload_vel >= 0.95 * w.speed_mps) m.rise_time_95_s = r.t - w.press_s;
+      if (std::isnan(m.rise_time_95_s) && r.payload_vel >= 0.95 * w.speed_mps)
+        m.rise_time_95_s = r.t - w.press_s;
     }
     if (r.t >= w.tracking_from_s && r.t < w.tracking_to_s) {
       sq += (r.payload_vel - r.w) * (r.payload_vel - r.w);
       ++n_sq;
     }
-    if (r.t >= w.disturbance_s) m.disturbance_peak_dev_mps = std::max(m.disturbance_peak_dev_mps, std::abs(r.payload_vel));
+    if (r.t >= w.disturbance_s)
+      m.disturbance_peak_dev_mps = std::max(m.disturbance_peak_dev_mps, std::abs(r.payload_vel));
   }
   m.overshoot_pct = std::max(0.0, (peak_vel - w.speed_mps) / w.speed_mps * 100.0);
   m.rms_vel_error_mps = n_sq > 0 ? std::sqrt(sq / n_sq) : 0.0;
-  m.residual_sway_deg = half_peak_to_peak(tr, w.residual_from_s, w.residual_to_s) * kDeg;
+  m.residual_sway_deg = half_peak_to_peak_theta_rad(tr, w.residual_from_s, w.residual_to_s) * kDeg;
   m.disturbance_residual_sway_deg =
-      half_peak_to_peak(tr, w.disturbance_residual_from_s, w.disturbance_residual_to_s) * kDeg;
+      half_peak_to_peak_theta_rad(tr, w.disturbance_residual_from_s, w.disturbance_residual_to_s) *
+      kDeg;
   m.stop_distance_m = stop_distance(tr, w);
   if (!solve_us.empty()) {
     m.mpc_solve_us_median = median(solve_us);

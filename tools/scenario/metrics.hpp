@@ -10,29 +10,32 @@ namespace antisway::scenario {
 
 // The windows the metrics look at; the defaults are the paper's section V timeline.
 struct MetricWindows {
-  double speed_mps = 1.0;          // alpha
+  double speed_mps = 1.0;  // alpha
   double press_s = 1.0, release_s = 6.0;
   double tracking_from_s = 2.0, tracking_to_s = 6.0;
   double residual_from_s = 7.0, residual_to_s = 9.0;
   double disturbance_s = 9.0;
   double disturbance_residual_from_s = 12.0, disturbance_residual_to_s = 15.0;
-  double at_rest_mps = 0.01;       // the cart has stopped once |v| stays below this...
-  double at_rest_hold_s = 0.5;     // ...for this long
+  double at_rest_mps = 0.01;    // the cart has stopped once |v| stays below this...
+  double at_rest_hold_s = 0.5;  // ...for this long
 };
 
 struct Metrics {
   double max_abs_theta_deg = 0;
-  double residual_sway_deg = 0;          // half peak-to-peak theta over 7-9 s
-  double overshoot_pct = 0;              // payload velocity above alpha while pressed, % of alpha
-  double rise_time_95_s = 0;             // press to first payload velocity >= 0.95 alpha
-  double rms_vel_error_mps = 0;          // payload velocity error over 2-6 s
-  double disturbance_peak_dev_mps = 0;   // largest |payload velocity| after 9 s
+  double residual_sway_deg = 0;         // half peak-to-peak theta over 7-9 s
+  double overshoot_pct = 0;             // payload velocity above alpha while pressed, % of alpha
+  double rise_time_95_s = 0;            // press to first payload velocity >= 0.95 alpha
+  double rms_vel_error_mps = 0;         // payload velocity error over 2-6 s
+  double disturbance_peak_dev_mps = 0;  // largest |payload velocity| after 9 s
   double disturbance_residual_sway_deg = 0;  // half peak-to-peak theta over 12-15 s
-  double stop_distance_m = 0;            // cart travel from release until it rests
+  double stop_distance_m = 0;                // cart travel from release until it rests
   double peak_force_n = 0;
   std::optional<double> mpc_solve_us_median;  // absent for schemes without MPC
   std::optional<double> mpc_solve_us_max;
 };
+
+// Half the peak-to-peak theta [rad] over the rows with from_s <= t <= to_s (0 when there are none).
+double half_peak_to_peak_theta_rad(const std::vector<TraceRow>& trace, double from_s, double to_s);
 
 Metrics compute_metrics(const std::vector<TraceRow>& trace, const MetricWindows& windows,
                         const std::vector<double>& solve_times_us);

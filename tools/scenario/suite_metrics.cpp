@@ -6,24 +6,14 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "tools/scenario/metrics.hpp"
+
 namespace antisway::scenario {
 
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// Half the peak-to-peak theta over the samples with from <= t <= to (0 when there are none).
-double half_peak_to_peak(const std::vector<TraceRow>& tr, double from, double to) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (const auto& r : tr) {
-    if (r.t >= from && r.t <= to) {
-      lo = std::min(lo, r.theta);
-      hi = std::max(hi, r.theta);
-    }
-  }
-  return hi >= lo ? 0.5 * (hi - lo) : 0.0;
-}
 
 }  // namespace
 
@@ -73,7 +63,7 @@ SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteT
   // Residual swing.
   m.residual_from_s = release + tl.residual_delay_s;
   m.residual_to_s = std::min({m.residual_from_s + tl.pendulum_period_s(), cut, t_last});
-  const double half_pp = half_peak_to_peak(tr, m.residual_from_s, m.residual_to_s);
+  const double half_pp = half_peak_to_peak_theta_rad(tr, m.residual_from_s, m.residual_to_s);
   m.residual_swing_deg = half_pp * kDeg;
   m.residual_swing_mm = tl.rope_length_m * std::sin(half_pp) * 1000.0;
 
@@ -96,7 +86,7 @@ SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteT
   if (!std::isnan(m.stopped_s)) {
     const double to = std::min({m.stopped_s + tl.pendulum_period_s(), cut, t_last});
     m.swing_after_stop_mm =
-        tl.rope_length_m * std::sin(half_peak_to_peak(tr, m.stopped_s, to)) * 1000.0;
+        tl.rope_length_m * std::sin(half_peak_to_peak_theta_rad(tr, m.stopped_s, to)) * 1000.0;
   }
 
   // Settling: the last sample after the release (before the cut) where the cart moves or the load
