@@ -28,7 +28,21 @@ struct Runs {
   std::size_t trace_rows = 0;
   double last_row_t_s = 0.0;
   std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0, mpc_failures = 0;
+  double mpc_period_s = 0.0;  // the moved configuration's
 };
+
+// The daemon logic against crane-sim in lockstep with `controller` (already at the cycle),
+// crane-sim's sensors resampled from `base_s` and the SYNC at the cycle.
+crane_sim::LockstepOptions lockstep_at(const config::ControllerConfig& controller, double base_s,
+                                       double cycle_s) {
+  crane_sim::LockstepOptions o;
+  o.controller = controller;
+  o.scheme = control::SchemeKind::kMpcPid;
+  o.sim.period_s = cycle_s;  // as crane-sim's scenario would say; 0x1006 decides
+  o.sim.sensors = sim::at_sample_period(o.sim.sensors, base_s, cycle_s);
+  o.can.sync_period_s = cycle_s;
+  return o;
+}
 
 Runs run_at(double cycle_s) {
   scenario::ScenarioFile f = scenario::paper_scenario();
@@ -38,12 +52,8 @@ Runs run_at(double cycle_s) {
   Runs r;
   r.offline = scenario::run_scenario(f, {control::SchemeKind::kMpcPid, true}).metrics;
 
-  crane_sim::LockstepOptions o;
-  o.controller = f.controller;
-  o.scheme = control::SchemeKind::kMpcPid;
-  o.sim.period_s = cycle_s;  // as crane-sim's scenario would say; 0x1006 decides
-  o.sim.sensors = sim::at_sample_period(o.sim.sensors, base_s, cycle_s);
-  o.can.sync_period_s = cycle_s;
+  r.mpc_period_s = f.controller.scheme.mpc.period_s;
+  const crane_sim::LockstepOptions o = lockstep_at(f.controller, base_s, cycle_s);
   const crane_sim::LockstepResult l = crane_sim::run_lockstep(o);
   EXPECT_TRUE(l.commissioned);
   r.trace_rows = l.trace.size();
@@ -56,6 +66,14 @@ Runs run_at(double cycle_s) {
   return r;
 }
 
+void print_metrics(int cycle_ms, const char* run, const scenario::Metrics& m) {
+  std::printf(
+      "cycle %d ms: %-8s max|th| %.3f deg  resid %.3f deg  overshoot %.2f %%  rise %.3f s  "
+      "rms %.4f m/s  dist peak %.4f m/s  stop %.3f m  peak F %.0f N\n",
+      cycle_ms, run, m.max_abs_theta_deg, m.residual_sway_deg, m.overshoot_pct, m.rise_time_95_s,
+      m.rms_vel_error_mps, m.disturbance_peak_dev_mps, m.stop_distance_m, m.peak_force_n);
+}
+
 class CyclePeriod : public ::testing::TestWithParam<int> {};
 
 TEST_P(CyclePeriod, PaperScenarioInLockstepMatchesTheOfflineRunAtTheSamePeriod) {
@@ -63,18 +81,8 @@ TEST_P(CyclePeriod, PaperScenarioInLockstepMatchesTheOfflineRunAtTheSamePeriod) 
   const Runs r = run_at(cycle_s);
   const scenario::Metrics& a = r.offline;
   const scenario::Metrics& b = r.lockstep;
-  std::printf(
-      "cycle %d ms: %-8s max|th| %.3f deg  resid %.3f deg  overshoot %.2f %%  rise %.3f s  "
-      "rms %.4f m/s  dist peak %.4f m/s  stop %.3f m  peak F %.0f N\n",
-      GetParam(), "offline", a.max_abs_theta_deg, a.residual_sway_deg, a.overshoot_pct,
-      a.rise_time_95_s, a.rms_vel_error_mps, a.disturbance_peak_dev_mps, a.stop_distance_m,
-      a.peak_force_n);
-  std::printf(
-      "cycle %d ms: %-8s max|th| %.3f deg  resid %.3f deg  overshoot %.2f %%  rise %.3f s  "
-      "rms %.4f m/s  dist peak %.4f m/s  stop %.3f m  peak F %.0f N\n",
-      GetParam(), "lockstep", b.max_abs_theta_deg, b.residual_sway_deg, b.overshoot_pct,
-      b.rise_time_95_s, b.rms_vel_error_mps, b.disturbance_peak_dev_mps, b.stop_distance_m,
-      b.peak_force_n);
+  print_metrics(GetParam(), "offline", a);
+  print_metrics(GetParam(), "lockstep", b);
 
   // One trace row per SYNC, each one cycle of crane time: 15 s of it.
   EXPECT_EQ(r.trace_rows, static_cast<std::size_t>(std::lround(15.0 / cycle_s)));
@@ -97,7 +105,7 @@ TEST_P(CyclePeriod, PaperScenarioInLockstepMatchesTheOfflineRunAtTheSamePeriod) 
   EXPECT_PRED4(near, b.max_abs_theta_deg, a.max_abs_theta_deg, 0.05, 0.10);
   EXPECT_PRED4(near, b.residual_sway_deg, a.residual_sway_deg, 0.05, 0.10);
   EXPECT_PRED4(near, b.overshoot_pct, a.overshoot_pct, 0.5, 0.10);
-  const double mpc_period_s = config::mpc_period_at_cycle(0.024, cycle_s);
+  const double mpc_period_s = r.mpc_period_s;
   EXPECT_PRED4(near, b.rise_time_95_s, a.rise_time_95_s, 2.0 * cycle_s + mpc_period_s + 0.002, 0.0);
   EXPECT_PRED4(near, b.rms_vel_error_mps, a.rms_vel_error_mps, 0.005, 0.10);
   EXPECT_PRED4(near, b.disturbance_peak_dev_mps, a.disturbance_peak_dev_mps, 0.005, 0.10);
@@ -114,12 +122,8 @@ TEST_P(CyclePeriod, VelocityModeHoldsTheSpeedWithinTheLimitAtThisPeriod) {
   const double cycle_s = GetParam() * 1e-3;
   scenario::ScenarioFile f = scenario::paper_scenario();
   const double base_s = f.controller.scheme.pid.period_s;
-  crane_sim::LockstepOptions o;
-  o.controller = config::at_cycle_period(f.controller, cycle_s);
-  o.scheme = control::SchemeKind::kMpcPid;
-  o.sim.period_s = cycle_s;
-  o.sim.sensors = sim::at_sample_period(o.sim.sensors, base_s, cycle_s);
-  o.can.sync_period_s = cycle_s;
+  crane_sim::LockstepOptions o =
+      lockstep_at(config::at_cycle_period(f.controller, cycle_s), base_s, cycle_s);
   o.can.drive.mode = drivers::cia402::Mode::kCyclicSynchronousVelocity;
   const crane_sim::LockstepResult l = crane_sim::run_lockstep(o);
   ASSERT_TRUE(l.commissioned);
