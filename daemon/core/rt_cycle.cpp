@@ -320,7 +320,7 @@ void RtCycle::dispatch(const drivers::CanFrame& frame, std::int64_t now_ns) {
       drive_velocity_fresh_ = true;
       return;
     case drivers::DriveFrameStatus::kTpdo2:
-      drive_force_fresh_ = true;
+      drive_position_fresh_ = true;
       return;
     case drivers::DriveFrameStatus::kMalformed:
       ++counters_.malformed_frames;
@@ -384,19 +384,22 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
     // The torque actual of the last TPDO2 is the force the drive applied over the period that
     // just ended (also when it limited, ramped or coasted); without a new one, the force the
     // loop commanded for it.
-    estimator_.predict(drive_force_fresh_ ? fb.force_n : last_force_n_);
-    // A tick without the drive's new TPDO1 (late or lost on the bus) predicts only: its
-    // velocity and position are a period old, and taking them for the present state again
-    // would delay the loop's feedback by a period (in the test VM, where the simulated drive
-    // sometimes answers a SYNC only after the next tick, that alone tripled the overshoot).
-    if (drive_velocity_fresh_) {
+    estimator_.predict(drive_position_fresh_ ? fb.force_n : last_force_n_);
+    // A tick without both of the drive's new TPDOs (late or lost on the bus) predicts only.
+    // Velocity (TPDO1) and position (TPDO2) are corrected together, and a period-old one taken
+    // for the present state is worse than none: a position one period behind is v T off, which
+    // the filter (position noise of micrometres) reads as a real error and turns into a jump of
+    // the velocity estimate. In the loaded test VM, where the simulated drive's two TPDOs of one
+    // SYNC sometimes straddle the tick, that jump commanded -1000 N at a steady 1 m/s; a late
+    // TPDO1 alone tripled the overshoot.
+    if (drive_velocity_fresh_ && drive_position_fresh_) {
       estimator_.correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
     } else {
       ++counters_.stale_feedback_ticks;
     }
   }
   drive_velocity_fresh_ = false;
-  drive_force_fresh_ = false;
+  drive_position_fresh_ = false;
   control::State x = estimator_.state();
   if (!x.allFinite()) {
     ++counters_.estimator_resets;

@@ -100,7 +100,8 @@ struct RtCycleCounters {
   std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0;
   std::uint64_t emcys = 0;
   std::uint64_t estimator_resets = 0;
-  std::uint64_t stale_feedback_ticks = 0;  // ticks without a new TPDO1: the estimate predicted only
+  // Ticks without both new drive TPDOs (velocity, position): the estimate predicted only.
+  std::uint64_t stale_feedback_ticks = 0;
   std::uint64_t degraded_ticks = 0;
   std::uint64_t both_buttons_ticks = 0;
 };
@@ -232,7 +233,7 @@ class RtCycle {
   bool estimate_started_ = false;
   bool theta_fresh_ = false;           // a slope arrived since the last tick
   bool drive_velocity_fresh_ = false;  // the drive's TPDO1 arrived since the last tick
-  bool drive_force_fresh_ = false;     // its TPDO2
+  bool drive_position_fresh_ = false;  // its TPDO2 (position and the torque actual)
   bool last_plan_expired_ = false;
   PlanChoice last_plan_choice_ = PlanChoice::kNone;
   bool last_saturated_ = false;

@@ -3,6 +3,8 @@
 // and its RPDO1 follows the CiA 402 CST mapping (controlword u16 + target torque i16).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 
@@ -91,6 +93,78 @@ TEST(RtCycle, TickAllocatesNothingAndSendsRpdoThenSync) {
   // The forward button (bit 0 of 0x6000:01) gives the reference +alpha (6).
   EXPECT_DOUBLE_EQ(cycle.output().reference_mps, cc.reference_speed_mps);
   EXPECT_EQ(cycle.output().controlword, drivers::cia402::controlword::kEnableOperation);
+}
+
+// The drive's two TPDOs of one SYNC may straddle the tick (seen in the loaded test VM): TPDO1
+// (statusword, velocity) before it, TPDO2 (position, torque) after. The tick must not correct the
+// estimate with the period-old position of the TPDO2 before: at 1 m/s it is 1 mm behind, 300
+// times the position noise, and the filter would turn it into a jump of the velocity estimate.
+// The cart runs at a constant 1 m/s; one SYNC's TPDO2 comes late, together with the next one.
+TEST(RtCycle, DriveTpdosStraddlingTheTickLeaveTheEstimateSmooth) {
+  config::CanConfig can;
+  can.drive.rated_torque_from_device = false;
+  can.drive.scaling.rated_torque_mnm = 5000;
+  can.inclinometer.resolution_mdeg = 10;
+  const config::ControllerConfig cc = config::paper_controller_config();
+
+  drivers::InprocBus bus;
+  auto daemon = bus.attach("daemon");
+  auto nodes = bus.attach("nodes");
+  auto scheme = control::make_scheme(cc.scheme);
+  scheme->reset(control::State::Zero());
+  control::StateEstimator estimator(cc.estimator);
+  MpcStage stage(*scheme);
+  InlineMpc mpc(stage, 24);
+  rt::SpscQueue<CoreEvent, 256> queue;
+  QueueEventSink<rt::SpscQueue<CoreEvent, 256>> events(queue);
+  Supervisor supervisor({}, &events);
+  RtCycleConfig rc;
+  rc.drive = config::drive_config(can);
+  rc.inclinometer = config::inclinometer_config(can);
+  rc.inputs = config::cia401_inputs_config(can);
+  rc.plan.model = cc.scheme.mpc.model;
+  RtCycle cycle(rc, *daemon, *scheme, estimator, supervisor, mpc, mpc, events);
+
+  // 4096 counts per motor revolution, gear 10, wheel 0.05 m: 130379.7 counts per metre.
+  const double counts_per_m = 4096.0 * 10.0 / (2.0 * 3.14159265358979323846 * 0.05);
+  const double v_mps = 1.0;
+  auto le32 = [](std::int32_t v, std::size_t i) {
+    return static_cast<std::uint8_t>(static_cast<std::uint32_t>(v) >> (8 * i));
+  };
+  auto tpdo1 = [&] {
+    const auto vel = static_cast<std::int32_t>(std::lround(v_mps * counts_per_m));
+    return frame(0x181, {0x37, 0x16, le32(vel, 0), le32(vel, 1), le32(vel, 2), le32(vel, 3)});
+  };
+  // Torque actual 0: the force the drive applied (the filter's d takes up the friction).
+  auto tpdo2 = [&](int k) {
+    const auto pos = static_cast<std::int32_t>(std::lround(v_mps * 0.001 * k * counts_per_m));
+    return frame(0x281, {le32(pos, 0), le32(pos, 1), le32(pos, 2), le32(pos, 3), 0, 0});
+  };
+  constexpr int kLate = 3000;  // the SYNC whose TPDO2 comes after the tick
+  double worst_before = 0.0, worst_after = 0.0;
+  for (int k = 0; k < kLate + 200; ++k) {
+    nodes->send(tpdo1());
+    if (k == kLate + 1) nodes->send(tpdo2(k - 1));  // late, then the current one
+    if (k != kLate) nodes->send(tpdo2(k));
+    nodes->send(frame(0x182, {0, 0}));
+    nodes->send(frame(0x183, {0}));
+    cycle.tick((k + 1) * kMs);
+    drivers::CanFrame f;
+    while (nodes->receive(f)) {
+    }
+    CoreEvent e;
+    while (queue.pop(e)) {
+    }
+    const double error = std::abs(cycle.output().state_used[control::kCartVel] - v_mps);
+    if (k >= kLate - 500 && k < kLate) worst_before = std::max(worst_before, error);
+    if (k >= kLate) worst_after = std::max(worst_after, error);
+  }
+  // Converged at the steady speed (the encoder's quantisation leaves about 1e-5 m/s), and the
+  // straddling SYNC moves the estimate by less than 0.2 mm/s; taking the period-old position
+  // moved it by 1.6 mm/s (measured before the fix), and the error grows with the cycle.
+  EXPECT_LT(worst_before, 2e-4);
+  EXPECT_LT(worst_after, 2e-4) << "before the late TPDO2: " << worst_before;
+  EXPECT_EQ(cycle.counters().stale_feedback_ticks, 1u);
 }
 
 }  // namespace
