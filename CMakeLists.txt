@@ -17,6 +17,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
 
 add_library(antisway_warnings INTERFACE)
 # -Wno-restrict: GCC 12 reports false -Wrestrict on std::string concatenation at -O3 (GCC PR 105329).

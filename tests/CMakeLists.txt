@@ -39,10 +39,18 @@ endif()
 add_test(NAME test_summary_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_summary_script.sh)
 set_tests_properties(test_summary_script PROPERTIES LABELS unit)
 
+# The production daemon links no simulator and refers to no path of the source tree.
+if(TARGET antiswayd)
+  add_test(NAME test_daemon_binary COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_daemon_binary.sh
+    $<TARGET_FILE:antiswayd> ${PROJECT_SOURCE_DIR} ${CMAKE_BUILD_TYPE})
+  set_tests_properties(test_daemon_binary PROPERTIES LABELS unit)
+endif()
+
 # `cmake --build --preset tsan --target antisway_thread_tests` builds only what CI runs under TSan.
 add_custom_target(antisway_thread_tests DEPENDS ${ANTISWAY_THREAD_TESTS})
 if(TARGET antiswayd)
-  add_dependencies(antisway_thread_tests antiswayd)  # test_daemon_simulate runs it
+  # test_daemon_simulate runs both (antiswayd for --check-config and its refusal of --simulate).
+  add_dependencies(antisway_thread_tests antiswayd antiswayd-sim)
 endif()
 
 # Benchmarks: tests/bench/bench_<name>.cpp, built always, run by tools/run-benchmarks.sh.

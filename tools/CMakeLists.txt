@@ -12,6 +12,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/crane_sim/CMakeLists.txt)
   add_subdirectory(crane_sim)
 endif()
 
+# antiswayd-sim: the daemon's code on the in-process bus with crane-sim as the plant.
+add_subdirectory(antiswayd_sim)
+
 # antiswayctl: the daemon's command-line client (status, trace, fault-reset over its Unix socket).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/antiswayctl/CMakeLists.txt)
   add_subdirectory(antiswayctl)

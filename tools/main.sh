@@ -14,8 +14,8 @@ tools/install-deps.sh
 cmake --preset release
 cmake --build --preset release
 
-echo "== antiswayd --simulate: the daemon drives the simulated crane for 15 s in real time"
-build/release/daemon/antiswayd --config config/sim/daemon-sim.yaml --simulate --duration 15 \
+echo "== antiswayd-sim: the daemon's code drives the simulated crane for 15 s in real time"
+build/release/tools/antiswayd_sim/antiswayd-sim --config config/sim/daemon-sim.yaml --duration 15 \
   --control-socket "${TMPDIR:-/tmp}/antiswayd-main-$$.sock" --out "$out/daemon"
 
 echo "== crane-scenario: the four schemes and the tuned MPC-PID, offline"

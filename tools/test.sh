@@ -27,7 +27,7 @@ run_stage() {
   "$@" 2>&1 | tee "$log_dir/$name.log" || stage_status=$?
 }
 
-# antiswayd --simulate runs in real time beside the other tests: one that fails is run once more
+# antiswayd-sim runs in real time beside the other tests: one that fails is run once more
 # (ctest prints both runs).
 run_stage host ctest --preset release --label-exclude vcan -j2 --output-on-failure \
   --repeat until-pass:2

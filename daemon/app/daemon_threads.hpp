@@ -41,7 +41,7 @@ using SnapshotMailbox = rt::LatestMailbox<core::StateSnapshot>;
 using PlanMailbox = rt::LatestMailbox<core::PlanMessage>;
 
 // Runs on the RT thread after each tick, outside the compute-time measurement: antiswayd
-// --simulate steps the simulated crane there, in lockstep with the daemon's SYNCs.
+// antiswayd-sim steps the simulated crane there, in lockstep with the daemon's SYNCs.
 class TickObserver {
  public:
   virtual ~TickObserver() = default;

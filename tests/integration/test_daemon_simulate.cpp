@@ -1,4 +1,4 @@
-// antiswayd as a process: `--simulate` (crane-sim linked in on the in-process bus, stepped in
+// antiswayd-sim as a process (antiswayd's code with crane-sim on the in-process bus, stepped in
 // lockstep on the daemon's SYNCs, while the daemon runs in real time with its threads) through
 // the paper's scenario, compared with crane-scenario's offline run of the same scheme; SIGTERM
 // while the cart moves; `--check-config` on a broken file. Each simulated run takes real time
@@ -34,6 +34,9 @@ using vcan_test::read_file;
 constexpr double kRadToDeg = 57.29577951308232;
 
 std::string antiswayd() { return std::string(ANTISWAY_BINARY_DIR) + "/daemon/antiswayd"; }
+std::string antiswayd_sim() {
+  return std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayd_sim/antiswayd-sim";
+}
 std::string source(const std::string& rel) { return std::string(ANTISWAY_SOURCE_DIR) + "/" + rel; }
 
 std::string fresh_dir(const std::string& name) {
@@ -73,8 +76,8 @@ void require_binary() {
 TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   require_binary();
   const std::string dir = fresh_dir("paper");
-  Process daemon({antiswayd(), "--config", source("config/sim/daemon-sim.yaml"), "--simulate",
-                  "--duration", "15", "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
+  Process daemon({antiswayd_sim(), "--config", source("config/sim/daemon-sim.yaml"), "--duration",
+                  "15", "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
                  dir + "/antiswayd.log");
   // 15 s of scenario in real time, the controlled stop after it, the plots: generous.
   const int status = daemon.wait(180'000);
@@ -146,10 +149,9 @@ void signal_while_moving_stops_without_sway(int signal_number, const std::string
     ASSERT_NE(text.find("disturbances: []"), std::string::npos) << text;
     std::ofstream(scenario_path) << text;
   }
-  Process daemon(
-      {antiswayd(), "--config", source("config/sim/daemon-sim.yaml"), "--simulate", "--scenario",
-       scenario_path, "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
-      log_path);
+  Process daemon({antiswayd_sim(), "--config", source("config/sim/daemon-sim.yaml"), "--scenario",
+                  scenario_path, "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
+                 log_path);
   // The scenario presses the button at 1 s of crane time; the cart cruises at 1 m/s from ~2 s.
   ASSERT_TRUE(vcan_test::wait_until(
       [&] { return read_file(log_path).find("ready -> operating") != std::string::npos; }, 60'000))
@@ -248,6 +250,23 @@ TEST(DaemonCheckConfig, ValidFileDescribesWhatItImpliesAndExitsZero) {
   // l = 1.5 m: T = 2 pi sqrt(l / g) = 2.4569 s.
   EXPECT_NE(out.find("period 2.4569"), std::string::npos) << out;
   EXPECT_NE(out.find("bus load"), std::string::npos) << out;
+}
+
+// The production daemon has no simulator: --simulate is refused with the program that has it,
+// and a usage error exits 2 with the option named (CLI11).
+TEST(DaemonCommandLine, SimulateIsRefusedWithTheProgramThatHasIt) {
+  require_binary();
+  const std::string dir = fresh_dir("simulate_refused");
+  Process sim({antiswayd(), "--config", source("config/sim/daemon-sim.yaml"), "--simulate"},
+              dir + "/out.log");
+  EXPECT_EQ(sim.wait(30'000), 2);
+  EXPECT_NE(read_file(dir + "/out.log").find("antiswayd-sim"), std::string::npos)
+      << read_file(dir + "/out.log");
+  Process bad({antiswayd(), "--config", source("config/sim/daemon-sim.yaml"), "--duration", "-1"},
+              dir + "/bad.log");
+  EXPECT_EQ(bad.wait(30'000), 2);
+  EXPECT_NE(read_file(dir + "/bad.log").find("--duration"), std::string::npos)
+      << read_file(dir + "/bad.log");
 }
 
 }  // namespace

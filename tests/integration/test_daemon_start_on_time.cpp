@@ -1,4 +1,4 @@
-// The loop starts on time: antiswayd --simulate (the production daemon's threads and memory
+// The loop starts on time: antiswayd-sim (the production daemon's threads and memory
 // locking, crane-sim on the in-process bus) reports the worst wake-up latency of its first second
 // of ticks, and that must be no worse than this machine's own wake-up latency allows. The
 // machine's latency: a plain periodic thread at the daemon's priority and period
@@ -59,9 +59,9 @@ TEST(DaemonStartOnTime, NoTickOfTheFirstSecondLaterThanTheMachinesOwnLatencyAllo
   std::filesystem::create_directories(dir);
   const std::int64_t before_ns = machine_max_latency_ns(2.0);
   Process daemon(
-      {std::string(ANTISWAY_BINARY_DIR) + "/daemon/antiswayd", "--config",
-       std::string(ANTISWAY_SOURCE_DIR) + "/config/sim/daemon-sim.yaml", "--simulate", "--duration",
-       "4", "--control-socket", dir + "/antiswayd.sock", "--out", dir + "/out"},
+      {std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayd_sim/antiswayd-sim", "--config",
+       std::string(ANTISWAY_SOURCE_DIR) + "/config/sim/daemon-sim.yaml", "--duration", "4",
+       "--control-socket", dir + "/antiswayd.sock", "--out", dir + "/out"},
       dir + "/antiswayd.log");
   ASSERT_EQ(daemon.wait(120'000), 0) << read_file(dir + "/antiswayd.log");
   const std::int64_t after_ns = machine_max_latency_ns(2.0);

@@ -119,7 +119,7 @@ def section(run_dirs):
     out.append("## RT loop against cyclictest")
     out.append("")
     out.append(
-        "`tools/perf/rt_vs_cyclictest.sh` runs `antiswayd --simulate` (its real 1 kHz loop, lockstep"
+        "`tools/perf/rt_vs_cyclictest.sh` runs `antiswayd-sim` (antiswayd's real 1 kHz loop, lockstep"
     )
     out.append(
         "with the simulated crane) and `cyclictest` at the same time, at the same SCHED_FIFO priority,"

@@ -1,5 +1,5 @@
 #!/bin/bash
-# The daemon's RT loop against cyclictest (issue 5, "The RT loop"): antiswayd --simulate (its real
+# The daemon's RT loop against cyclictest (issue 5, "The RT loop"): antiswayd-sim (antiswayd's real
 # 1 kHz loop against the simulated crane) and cyclictest run at the same time, at the same
 # SCHED_FIFO priority, period and CPU, first idle, then with that CPU loaded by stress-ng --cpu 1;
 # prints both wake-up latency distributions side by side with the ratios daemon/cyclictest,
@@ -11,7 +11,7 @@
 #          [--out DIR] [--markdown FILE] [--phases "idle loaded alone"]
 #   --duration S     seconds of the daemon's scenario per phase (default 20; its controlled stop
 #                    adds a few seconds, which cyclictest covers too)
-#   --antiswayd PATH default build/release/daemon/antiswayd
+#   --antiswayd PATH default build/release/tools/antiswayd_sim/antiswayd-sim
 #   --config FILE    the daemon configuration (default config/sim/daemon-sim.yaml); the loop's
 #                    priority and CPU are its rt.loop_priority / rt.loop_cpu (or their defaults in
 #                    daemon/config/daemon_config.hpp), and cyclictest gets the same
@@ -23,7 +23,7 @@ set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 DURATION=20
-ANTISWAYD="$ROOT/build/release/daemon/antiswayd"
+ANTISWAYD="$ROOT/build/release/tools/antiswayd_sim/antiswayd-sim"
 CONFIG="$ROOT/config/sim/daemon-sim.yaml"
 OUT="$ROOT/out/perf/rt"
 MARKDOWN="$ROOT/docs/perf/rt_vs_cyclictest.md"
@@ -115,8 +115,8 @@ run_phase() {
     echo "STARTED=$(date -u +%Y-%m-%dT%H:%M:%SZ)"
   } > "$dir/run.env"
 
-  echo "rt_vs_cyclictest: $phase: antiswayd --simulate --duration $DURATION and cyclictest -p $PRIORITY ${AFFINITY[*]}" >&2
-  "$ANTISWAYD" --config "$CONFIG" --simulate --duration "$DURATION" \
+  echo "rt_vs_cyclictest: $phase: antiswayd-sim --duration $DURATION and cyclictest -p $PRIORITY ${AFFINITY[*]}" >&2
+  "$ANTISWAYD" --config "$CONFIG" --duration "$DURATION" \
     --control-socket "${TMPDIR:-/tmp}/antiswayd-rt-$$.sock" --out "$dir/daemon" \
     > "$dir/antiswayd.stdout" 2> "$dir/antiswayd.stderr" &
   DAEMON_PID=$!

@@ -1,0 +1,502 @@
+#include "daemon/app/daemon_run.hpp"
+
+#include <poll.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <sys/signalfd.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "control/state_estimator.hpp"
+#include "daemon/app/event_log.hpp"
+#include "daemon/app/trace_ring.hpp"
+#include "daemon/config/can_plans.hpp"
+#include "daemon/core/daemon_assembly.hpp"
+#include "daemon/core/mpc_stage.hpp"
+#include "daemon/ctl/control_server.hpp"
+#include "daemon/ctl/trace_csv.hpp"
+#include "daemon/systemd/notify.hpp"
+#include "drivers/devices/cia402_state.hpp"
+
+namespace antisway::app {
+namespace {
+
+using core::SupervisorState;
+
+std::int64_t monotonic_ns() { return rt::monotonic_tick_clock().now_ns(); }
+
+const char* bus_state_name(drivers::BusState s) {
+  switch (s) {
+    case drivers::BusState::kErrorActive:
+      return "error-active";
+    case drivers::BusState::kErrorWarning:
+      return "error-warning";
+    case drivers::BusState::kErrorPassive:
+      return "error-passive";
+    case drivers::BusState::kBusOff:
+      return "bus-off";
+    case drivers::BusState::kDown:
+      return "down";
+  }
+  return "unknown";
+}
+
+ctl::LatencyPercentiles percentiles(const rt::HistogramSnapshot& h) {
+  return {h.p50_ns(), h.p99_ns(), h.p999_ns(), h.max_ns()};
+}
+
+ctl::DaemonStatus make_status(const DaemonThreads& threads, const core::CycleHealth& health,
+                              const config::DaemonConfig& config, const std::string& interface_name,
+                              std::int64_t started_ns) {
+  ctl::DaemonStatus s;
+  const LoopPublic loop = threads.loop_public();
+  const MpcPublic mpc = threads.mpc_public();
+  s.supervisor_state.assign(core::to_string(threads.state()));
+  s.supervisor_reason.assign(loop.reason ? loop.reason : "");
+  if (threads.state() == SupervisorState::kFault) {
+    const bool emcy =
+        health.last_emcy_code != 0 && health.last_emcy_node == config.can.drive.node.node_id;
+    s.add_fault(emcy ? health.last_emcy_code : 0,
+                std::string(loop.reason ? loop.reason : "") +
+                    (emcy ? std::string(": ") + health.last_emcy_text : ""));
+  }
+  if (health.inclinometer_failed) {
+    s.add_fault(0, std::string("inclinometer: ") + health.inclinometer_reason);
+  }
+  if (health.buttons_lost) s.add_fault(0, std::string("buttons: ") + health.buttons_reason);
+  if (health.bus_state != drivers::BusState::kErrorActive && health.bus_reason[0]) {
+    s.add_fault(0, std::string("CAN bus: ") + health.bus_reason);
+  }
+  if (health.degraded) s.degraded.assign(health.degraded_reason);
+  s.last_fault_reset.assign(health.last_fault_reset);
+  s.bus.tx_retried = health.tx_retried;
+  s.bus.tx_dropped = health.tx_dropped;
+  s.bus.recovery_attempts = health.bus_recovery_attempts;
+  s.loop.ticks = loop.ticks;
+  s.loop.overruns = loop.overruns;
+  s.loop.wakeup_latency = percentiles(threads.wakeup_latency());
+  s.loop.tick_compute = percentiles(threads.tick_compute());
+  s.memory = threads.memory_statistics();
+  s.mpc.solver.assign(config.controller.scheme.mpc.solver == control::QpSolverKind::kIpopt
+                          ? "ipopt"
+                          : "active-set");
+  s.mpc.last_solve_ns = mpc.last_solve_ns;
+  s.mpc.last_status.assign(control::to_string(mpc.last_status));
+  s.mpc.solves = mpc.solves;
+  s.mpc.fallbacks = mpc.discarded;
+  s.bus.interface.assign(interface_name);
+  s.bus.state.assign(bus_state_name(loop.bus_state));
+  s.bus.tx_frames = loop.bus.tx_frames;
+  s.bus.rx_frames = loop.bus.rx_frames;
+  s.bus.tx_queue_full = loop.bus.tx_queue_full;
+  s.bus.error_frames = loop.bus.error_frames;
+  s.drive.present = true;
+  s.drive.node_id = config.can.drive.node.node_id;
+  s.drive.cia402_state.assign(
+      drivers::cia402::to_string(drivers::cia402::decode_state(loop.statusword)));
+  s.inclinometer.present = true;
+  s.inclinometer.node_id = config.can.inclinometer.node.node_id;
+  s.io.present = config.can.buttons.source == config::ButtonSource::kCan;
+  s.io.node_id = config.can.buttons.node.node_id;
+  s.scheme.assign(control::to_string(config.controller.scheme.kind));
+  s.uptime_s = static_cast<double>(monotonic_ns() - started_ns) * 1e-9;
+  return s;
+}
+
+void print_loop_statistics(const DaemonThreads& threads) {
+  const LoopPublic loop = threads.loop_public();
+  const MpcPublic mpc = threads.mpc_public();
+  std::printf("loop: %llu ticks, %llu overruns, real-time scheduling %s\n",
+              static_cast<unsigned long long>(loop.ticks),
+              static_cast<unsigned long long>(loop.overruns),
+              threads.realtime_scheduling() ? "on" : "off (best-effort)");
+  std::printf("wake-up latency: %s\n", threads.wakeup_latency().summary().c_str());
+  std::printf(
+      "first second:    max wake-up latency %.3f ms, %llu overruns (set-up before the "
+      "first deadline %.1f ms)\n",
+      static_cast<double>(threads.first_second_max_latency_ns()) * 1e-6,
+      static_cast<unsigned long long>(threads.first_second_overruns()),
+      static_cast<double>(threads.setup_ns()) * 1e-6);
+  std::printf("tick compute:    %s\n", threads.tick_compute().summary().c_str());
+  const ctl::MemoryStatistics memory = threads.memory_statistics();
+  std::printf(
+      "RT thread minor page faults since the loop settled: %s, process: %llu, RSS %.1f MiB "
+      "(locked %.1f MiB)\n",
+      memory.rt_thread_minor_faults_since_settle < 0
+          ? "- (the loop never settled)"
+          : std::to_string(memory.rt_thread_minor_faults_since_settle).c_str(),
+      static_cast<unsigned long long>(memory.process_minor_faults),
+      static_cast<double>(memory.rss_bytes) / (1024.0 * 1024.0),
+      static_cast<double>(memory.locked_bytes) / (1024.0 * 1024.0));
+  std::printf("mpc: %llu solves, %llu failed, %llu discarded (deadline), max %.3f ms\n",
+              static_cast<unsigned long long>(mpc.solves),
+              static_cast<unsigned long long>(mpc.failures),
+              static_cast<unsigned long long>(mpc.discarded), mpc.max_solve_ns * 1e-6);
+  std::fflush(stdout);
+}
+
+// `antiswayctl fault-reset`: the loop checks that the cause is gone and answers within a few
+// ticks; the answer is its text.
+ctl::FaultResetResult fault_reset(const DaemonThreads& threads, core::RtCycle& cycle) {
+  const SupervisorState state = threads.state();
+  if (state != SupervisorState::kFault && state != SupervisorState::kStopped) {
+    return {false, std::string("no fault to reset (state ") + core::to_string(state) + ")"};
+  }
+  const core::CycleHealth before = cycle.health();
+  cycle.request_fault_reset();
+  for (int i = 0; i < 500; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const core::CycleHealth h = cycle.health();
+    if (h.fault_resets_accepted != before.fault_resets_accepted) {
+      return {true, h.last_fault_reset};
+    }
+    if (h.fault_resets_refused != before.fault_resets_refused) {
+      return {false, h.last_fault_reset};
+    }
+  }
+  return {false, "the loop did not answer within 0.5 s"};
+}
+
+}  // namespace
+
+void write_loop_stats_json(const std::string& dir, const DaemonThreads& threads, double period_s) {
+  std::filesystem::create_directories(dir);
+  {
+    const LoopPublic loop = threads.loop_public();
+    const ctl::MemoryStatistics memory = threads.memory_statistics();
+    std::string json =
+        "{\"ticks\":" + std::to_string(loop.ticks) +
+        ",\"overruns\":" + std::to_string(loop.overruns) +
+        ",\"realtime_scheduling\":" + (threads.realtime_scheduling() ? "true" : "false") +
+        ",\"period_ns\":" + std::to_string(std::llround(period_s * 1e9)) +
+        ",\"setup_ns\":" + std::to_string(threads.setup_ns()) +
+        ",\"first_second_max_latency_ns\":" +
+        std::to_string(threads.first_second_max_latency_ns()) +
+        ",\"first_second_overruns\":" + std::to_string(threads.first_second_overruns()) +
+        ",\"later_max_latency_ns\":" + std::to_string(threads.later_max_latency_ns());
+    auto histogram = [&json](const char* name, const rt::HistogramSnapshot& h) {
+      char head[256];
+      std::snprintf(head, sizeof head,
+                    ",\"%s\":{\"count\":%llu,\"min\":%lld,\"p50\":%lld,\"p99\":%lld,"
+                    "\"p99_9\":%lld,\"max\":%lld,\"mean\":%.1f,\"bins\":[",
+                    name, static_cast<unsigned long long>(h.count()),
+                    static_cast<long long>(h.min_ns()), static_cast<long long>(h.p50_ns()),
+                    static_cast<long long>(h.p99_ns()), static_cast<long long>(h.p999_ns()),
+                    static_cast<long long>(h.max_ns()), h.mean_ns());
+      json += head;
+      bool first = true;
+      for (std::size_t b = 0; b < rt::HistogramSnapshot::kBuckets; ++b) {
+        if (h.bucket_count(b) == 0) continue;
+        const std::int64_t upper = b == rt::HistogramSnapshot::kOverflowBucket
+                                       ? -1
+                                       : rt::HistogramSnapshot::bucket_upper_ns(b);
+        json += (first ? "[" : ",[") + std::to_string(rt::HistogramSnapshot::bucket_lower_ns(b)) +
+                "," + std::to_string(upper) + "," + std::to_string(h.bucket_count(b)) + "]";
+        first = false;
+      }
+      json += "]}";
+    };
+    histogram("wakeup_latency_ns", threads.wakeup_latency());
+    histogram("tick_compute_ns", threads.tick_compute());
+    json += ",\"memory\":{\"rt_thread_minor_faults_since_settle\":" +
+            std::to_string(memory.rt_thread_minor_faults_since_settle) +
+            ",\"settle_ticks\":" + std::to_string(DaemonThreads::kSettleTicks) +
+            ",\"process_minor_faults\":" + std::to_string(memory.process_minor_faults) +
+            ",\"process_major_faults\":" + std::to_string(memory.process_major_faults) +
+            ",\"rss_bytes\":" + std::to_string(memory.rss_bytes) +
+            ",\"locked_bytes\":" + std::to_string(memory.locked_bytes) + "}}\n";
+    std::FILE* f = std::fopen((dir + "/loop_stats.json").c_str(), "w");
+    const bool written = f && std::fputs(json.c_str(), f) >= 0;
+    if (f && std::fclose(f) != 0 && written) {
+      throw std::runtime_error("writing " + dir + "/loop_stats.json failed");
+    }
+    if (!written) throw std::runtime_error("writing " + dir + "/loop_stats.json failed");
+  }
+}
+
+void write_estimate_trace(const std::string& dir, const TraceRing& ring,
+                          std::optional<double> duration_s) {
+  std::filesystem::create_directories(dir);
+  std::vector<ctl::TraceRow> rows;
+  for (const ctl::TraceRow& r : ring.newest(ring.capacity())) {
+    if (duration_s && r.t_s >= *duration_s - 1e-9) continue;
+    rows.push_back(r);
+  }
+  std::string csv = std::string(ctl::kTraceCsvHeader) + "\n";
+  ctl::append_trace_csv_rows(csv, rows);
+  const std::string path = dir + "/trace.csv";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  const bool written = f && std::fputs(csv.c_str(), f) >= 0;
+  if ((f && std::fclose(f) != 0) || !written) {
+    throw std::runtime_error("writing " + path + " failed");
+  }
+  spdlog::info("wrote {} ({} rows of the loop's state estimate)", path, rows.size());
+}
+
+int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
+               const RunOptions& options) {
+  spdlog::set_level(spdlog::level::from_str(config.logging.level));
+
+  // Signals go to the main thread's signalfd only: blocked before any other thread exists.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  const int signal_fd = signalfd(-1, &signals, SFD_NONBLOCK | SFD_CLOEXEC);
+  if (signal_fd < 0) {
+    spdlog::error("signalfd: {}", std::strerror(errno));
+    return 1;
+  }
+
+  systemd::Notifier notifier = systemd::Notifier::from_environment();
+  if (!notifier.error().empty()) spdlog::warn("sd_notify: {}", notifier.error());
+
+  EventQueue events;
+  core::QueueEventSink<EventQueue> event_sink(events);
+  core::SupervisorConfig supervisor_config;
+  core::apply_safety(config.safety, supervisor_config);
+  supervisor_config = core::make_supervisor_config(supervisor_config, config.controller);
+  core::Supervisor supervisor(supervisor_config, &event_sink);
+
+  // Commissioning, before any thread runs.
+  const std::int64_t started_ns = monotonic_ns();
+  if (options.plant) options.plant->power_on(started_ns);
+  supervisor.begin_commissioning(monotonic_ns());
+  notifier.status("commissioning");
+  drivers::CommissioningOptions commissioning = config::commissioning_options(config.can);
+  if (options.plant) {
+    commissioning.sdo.idle = [&] { options.plant->poll(monotonic_ns()); };
+  }
+  commissioning.sdo.other_frames = [](const drivers::CanFrame&) {};  // boot-ups, heartbeats
+  std::vector<drivers::CommissioningReport> reports;
+  bool commissioned = true;
+  for (const drivers::NodeCommissioning& plan : config::commissioning_plans(config.can)) {
+    reports.push_back(drivers::commission_node(bus, plan, commissioning));
+    if (!reports.back().ok) {
+      spdlog::error("commissioning: {}", reports.back().error);
+      commissioned = false;
+      break;
+    }
+    spdlog::info("commissioned {} (node {}, {} SDO transfers)", plan.name, plan.node,
+                 reports.back().sdo_transfers);
+  }
+  supervisor.commissioning_finished(
+      monotonic_ns(), commissioned,
+      commissioned ? "all nodes commissioned" : "SDO commissioning failed");
+  if (!commissioned) {
+    notifier.status("commissioning failed");
+    events.drain([](const core::CoreEvent& e) { spdlog::error("{}", describe_event(e, 0).text); });
+    return 1;
+  }
+
+  // The daemon's objects, as the lockstep harness builds them.
+  const config::ControllerConfig& controller = config.controller;
+  std::unique_ptr<control::ControllerScheme> scheme = control::make_scheme(controller.scheme);
+  scheme->reset(control::State::Zero());
+  control::StateEstimator estimator(controller.estimator);
+  core::MpcStage stage(*scheme);
+  SnapshotMailbox snapshot_box;
+  PlanMailbox plan_box;
+  core::MailboxSnapshotSink<SnapshotMailbox> snapshots(snapshot_box);
+  core::MailboxPlanSource<PlanMailbox> plans(plan_box);
+  core::RtCycleConfig cycle_config =
+      core::make_rt_cycle_config(config.can, controller, reports, core::StateSource::kKalman,
+                                 config.safety.max_plan_age_periods);
+  core::apply_safety(config.safety, cycle_config);
+  const std::unique_ptr<control::FallbackScheme> fallback =
+      core::make_fallback(controller, config.safety);
+  std::unique_ptr<drivers::GpioInputs> gpio;
+  if (config.can.buttons.source == config::ButtonSource::kGpio) {
+    gpio = std::make_unique<drivers::GpioInputs>(config::gpio_inputs_config(config.can));
+  }
+  core::RtCycle cycle(cycle_config, bus, *scheme, estimator, supervisor, snapshots, plans,
+                      event_sink, gpio.get());
+  cycle.set_fallback(fallback.get());
+
+  const double pid_period_s = controller.scheme.pid.period_s;
+  TraceRing trace(
+      static_cast<std::size_t>(std::max(2.0, std::ceil(config.trace.ring_seconds / pid_period_s))));
+  ThreadSettings ts;
+  ts.loop.lock_memory = config.rt.lock_memory;
+  ts.loop.fifo_priority = config.rt.loop_priority;
+  ts.loop.cpu = config.rt.loop_cpu;
+  ts.mpc.lock_memory = false;  // mlockall is process-wide: done once by the loop thread
+  ts.mpc.fifo_priority = config.rt.mpc_priority;
+  ts.mpc.cpu = config.rt.mpc_cpu;
+  ts.period_ns = static_cast<std::int64_t>(std::llround(pid_period_s * 1e9));
+  ts.mpc_period_ticks = cycle_config.plan.period_ticks;
+  if (controller.scheme.mpc.solver == control::QpSolverKind::kIpopt) {
+    ts.mpc_deadline_s = config.safety.ipopt_deadline_s;
+  }
+  // The simulated crane advances one period per SYNC, so late ticks cannot endanger it: overruns
+  // are counted and logged but do not fault the simulation.
+  ts.overrun_fault_count = options.plant ? 0 : config.rt.overrun_fault_count;
+  ts.overrun_window_s = config.rt.overrun_window_s;
+  ts.rope_length_m = controller.scheme.mpc.model.rope_length_m;
+  DaemonThreads threads(ts, cycle, supervisor, estimator, stage, snapshot_box, plan_box, events,
+                        bus, &trace, options.plant);
+
+  std::unique_ptr<ctl::ControlServer> server;
+  {
+    ctl::ControlServerOptions so;
+    so.socket_path = options.control_socket.empty() ? config.control.path : options.control_socket;
+    so.group = config.control.group;
+    so.max_trace_seconds = config.trace.ring_seconds;
+    ctl::ControlHandlers handlers;
+    handlers.status = [&] {
+      return make_status(threads, cycle.health(), config, options.interface_name, started_ns);
+    };
+    handlers.trace = [&](double seconds) {
+      return trace.newest(static_cast<std::size_t>(std::max(0.0, seconds / pid_period_s)));
+    };
+    handlers.fault_reset = [&] { return fault_reset(threads, cycle); };
+    try {
+      server = std::make_unique<ctl::ControlServer>(so, handlers);
+      for (const std::string& w : server->warnings()) spdlog::warn("control socket: {}", w);
+      spdlog::info("control socket {}", so.socket_path);
+    } catch (const std::exception& e) {
+      spdlog::warn("control socket not available (running without it): {}", e.what());
+    }
+  }
+
+  threads.start();
+  spdlog::info(
+      "loop: set-up (memory locking, stack pre-fault, scheduling) took {:.1f} ms; first deadline "
+      "in {:.0f} ms",
+      static_cast<double>(threads.setup_ns()) * 1e-6,
+      static_cast<double>(threads.origin_ns() - monotonic_ns()) * 1e-6);
+  if (!threads.rt_warning().empty()) {
+    spdlog::warn("real-time settings not fully permitted, running best-effort: {}",
+                 threads.rt_warning());
+  }
+
+  // The main thread: signals, the control socket, systemd, the run's end.
+  const std::optional<std::chrono::microseconds> ping = notifier.watchdog_ping_period();
+  std::int64_t last_ping_ns = monotonic_ns();
+  std::uint64_t ticks_at_last_ping = 0;
+  SupervisorState last_state = threads.state();
+  bool ready_sent = false, stop_requested = false;
+  SupervisorState waiting_in = SupervisorState::kStartUp;
+  std::int64_t stop_requested_ns = 0;
+  const double stop_limit_s = config.safety.stop_max_duration_s +
+                              supervisor_config.quick_stop_timeout_s +
+                              supervisor_config.disable_timeout_s + 5.0;
+  const std::uint64_t duration_ticks =
+      options.duration_s
+          ? static_cast<std::uint64_t>(std::llround(*options.duration_s / pid_period_s))
+          : 0;
+  int exit_code = 0;
+  auto request_stop = [&](const char* why) {
+    if (stop_requested) return;
+    stop_requested = true;
+    stop_requested_ns = monotonic_ns();
+    cycle.request_stop();
+    spdlog::info("{}: controlled stop", why);
+    notifier.stopping("controlled stop");
+  };
+  for (;;) {
+    if (server) {
+      server->serve_once(std::chrono::milliseconds(10));
+    } else {
+      pollfd pfd{signal_fd, POLLIN, 0};
+      poll(&pfd, 1, 10);
+    }
+    signalfd_siginfo info{};
+    while (read(signal_fd, &info, sizeof(info)) == static_cast<ssize_t>(sizeof(info))) {
+      request_stop(info.ssi_signo == SIGTERM ? "SIGTERM" : "SIGINT");
+    }
+    const SupervisorState state = threads.state();
+    if (state != last_state) {
+      const LoopPublic loop = threads.loop_public();
+      const std::string text =
+          std::string(core::to_string(state)) + ": " + (loop.reason ? loop.reason : "");
+      if (!ready_sent &&
+          (state == SupervisorState::kReady || state == SupervisorState::kOperating)) {
+        notifier.ready(text);
+        ready_sent = true;
+      } else {
+        notifier.status(text);
+      }
+      last_state = state;
+    }
+    const std::int64_t now = monotonic_ns();
+    if (ping && now - last_ping_ns >= ping->count() * 1000) {
+      // Only while the loop is alive: a stuck loop lets systemd's watchdog act.
+      const std::uint64_t ticks = threads.ticks();
+      if (ticks != ticks_at_last_ping) notifier.watchdog();
+      ticks_at_last_ping = ticks;
+      last_ping_ns = now;
+    }
+    if (duration_ticks > 0 && threads.ticks() >= duration_ticks) request_stop("--duration reached");
+    if (state == SupervisorState::kStopped && (stop_requested || options.plant)) {
+      // Stopped without being asked (a node's trouble requested the stop): not a clean exit.
+      if (!stop_requested) {
+        spdlog::error("stopped without a stop request: {}", threads.loop_public().reason);
+        exit_code = 1;
+      }
+      break;
+    }
+    if ((state == SupervisorState::kStopped || state == SupervisorState::kFault) &&
+        state != waiting_in && !stop_requested) {
+      // The cause is in the supervisor's line just before: the reason published with the state
+      // may still be the previous one at this point.
+      spdlog::error(
+          "{}: the drive is stopped and disabled. Waiting for `antiswayctl fault-reset` once the "
+          "cause is gone, or for SIGTERM",
+          core::to_string(state));
+    }
+    waiting_in = state;
+    if (state == SupervisorState::kFault && (stop_requested || options.plant)) {
+      exit_code = 1;
+      break;
+    }
+    if (options.plant && options.plant->failed()) {
+      spdlog::error("the simulated crane failed");
+      exit_code = 1;
+      break;
+    }
+    if (stop_requested && static_cast<double>(now - stop_requested_ns) * 1e-9 > stop_limit_s) {
+      spdlog::error("the stop did not complete within {:.0f} s (state {})", stop_limit_s,
+                    core::to_string(state));
+      exit_code = 1;
+      break;
+    }
+  }
+  // A few more ticks so the drive's answer to the last command is on the bus, then the end.
+  const std::uint64_t end_tick = threads.ticks() + 20;
+  while (threads.ticks() < end_tick) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  threads.request_quit();
+  threads.join();
+  server.reset();
+  close(signal_fd);
+
+  const LoopPublic loop = threads.loop_public();
+  spdlog::info("final state {} ({}), drive statusword 0x{:04X} ({})", core::to_string(loop.state),
+               loop.reason ? loop.reason : "", loop.statusword,
+               drivers::cia402::to_string(drivers::cia402::decode_state(loop.statusword)));
+  print_loop_statistics(threads);
+  if (options.after_run) {
+    try {
+      if (options.after_run(threads, trace) != 0) exit_code = 1;
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      exit_code = 1;
+    }
+  }
+  return exit_code;
+}
+
+}  // namespace antisway::app

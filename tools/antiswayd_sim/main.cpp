@@ -1,0 +1,187 @@
+// antiswayd-sim: antiswayd's own code driving the simulated crane in real time.
+//
+//   antiswayd-sim --config FILE [--scenario FILE] [--out DIR] [--duration S] [--control-socket P]
+//
+// The same run as antiswayd (daemon/app/daemon_run.hpp: commissioning, the loop and MPC threads,
+// the control socket, the supervision) on the in-process bus instead of SocketCAN. crane-sim is
+// stepped on the RT thread right after each tick, one physics period per SYNC the daemon sent
+// (lockstep), so a late tick delays the simulated crane with it instead of changing its physics.
+// With --out: DIR/trace.csv (the true plant state), DIR/metrics.json, DIR/loop_stats.json and the
+// plots of tools/plot_scenario.py.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "daemon/app/daemon_run.hpp"
+#include "daemon/app/run_command_line.hpp"
+#include "daemon/config/config_error.hpp"
+#include "daemon/config/daemon_config.hpp"
+#include "drivers/can/inproc_bus.hpp"
+#include "tools/crane_sim/crane_sim.hpp"
+#include "tools/crane_sim/lockstep_harness.hpp"
+#include "tools/crane_sim/sim_scenario.hpp"
+#include "tools/scenario/metrics.hpp"
+#include "tools/scenario/trace.hpp"
+
+namespace {
+
+namespace as = antisway;
+
+// A relative path that does not exist from here is looked up in the source tree (a development
+// tool: it runs from the build tree).
+std::string resolve(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (fs::exists(path) || fs::path(path).is_absolute()) return path;
+  const fs::path in_source = fs::path(ANTISWAY_SOURCE_DIR) / path;
+  return fs::exists(in_source) ? in_source.string() : path;
+}
+
+// crane-sim as the daemon's plant: one poll after each tick commits the RPDO, steps the physics
+// on the SYNC and sends the TPDOs that the next tick reads. Records crane-scenario's trace rows
+// (the true plant state before the step and the force the drive applied for it).
+class SimulatedCrane final : public as::app::SimulatedPlant {
+ public:
+  SimulatedCrane(as::crane_sim::CraneSim& sim, std::size_t max_rows) : sim_(sim) {
+    rows_.reserve(max_rows);
+  }
+  void power_on(std::int64_t now_ns) override { sim_.power_on(static_cast<std::uint64_t>(now_ns)); }
+  void poll(std::int64_t now_ns) override { sim_.poll(static_cast<std::uint64_t>(now_ns)); }
+  bool failed() const override { return failed_; }
+  void after_tick(std::int64_t now_ns, const as::core::RtCycle& cycle) noexcept override {
+    try {
+      const double t = sim_.time_s();
+      const as::sim::PlantState truth = sim_.plant_state();
+      const double payload_vel = sim_.plant().payload_velocity_mps();
+      const std::uint64_t syncs_before = sim_.counters().syncs;
+      sim_.poll(static_cast<std::uint64_t>(now_ns));
+      if (sim_.counters().syncs == syncs_before || rows_.size() == rows_.capacity()) return;
+      as::scenario::TraceRow row;
+      row.t = t;
+      row.w = cycle.output().reference_mps;
+      row.payload_vel = payload_vel;
+      row.cart_pos = truth.cart_pos_m;
+      row.cart_vel = truth.cart_vel_mps;
+      row.theta = truth.theta_rad;
+      row.theta_dot = truth.theta_dot_rad_s;
+      row.force = sim_.drive().last_force_n();
+      row.force_ff = cycle.output().force_ff_n;
+      row.disturbance = sim_.scenario().disturbance_n(t);
+      rows_.push_back(row);
+    } catch (...) {
+      failed_ = true;
+    }
+  }
+  const std::vector<as::scenario::TraceRow>& rows() const { return rows_; }
+
+ private:
+  as::crane_sim::CraneSim& sim_;
+  std::vector<as::scenario::TraceRow> rows_;
+  bool failed_ = false;
+};
+
+// DIR/trace.csv, DIR/metrics.json, DIR/loop_stats.json and the plots: the simulated crane's run.
+int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
+                  const std::vector<as::scenario::TraceRow>& rows, double duration_s,
+                  const as::crane_sim::SimScenario& sim, const as::config::DaemonConfig& config) {
+  as::app::write_loop_stats_json(dir, threads, config.controller.scheme.pid.period_s);
+  std::vector<as::scenario::TraceRow> trace;
+  for (const auto& r : rows) {
+    if (r.t < duration_s - 1e-9) trace.push_back(r);
+  }
+  as::scenario::write_trace_csv(dir + "/trace.csv", trace);
+  const as::scenario::MetricWindows w =
+      as::crane_sim::lockstep_windows(sim, config.controller.reference_speed_mps, duration_s);
+  const as::scenario::Metrics m = as::scenario::compute_metrics(trace, w, threads.solve_times_us());
+  as::scenario::write_metrics_json(dir + "/metrics.json", m);
+  spdlog::info("wrote {}/trace.csv ({} rows) and {}/metrics.json", dir, trace.size(), dir);
+  const std::string label(as::control::to_string(config.controller.scheme.kind));
+  const std::string cmd = "/usr/bin/python3 " ANTISWAY_SOURCE_DIR
+                          "/tools/plot_scenario.py --out '" +
+                          dir + "' --label '" + label + "' '" + dir + "'";
+  if (std::system(cmd.c_str()) != 0) {
+    spdlog::error("plotting failed: {}", cmd);
+    return 1;
+  }
+  spdlog::info("plots in {}", dir);
+  return 0;
+}
+
+int run(const as::app::RunCommandLine& opt, const std::string& scenario_path) {
+  as::config::DaemonConfig config;
+  try {
+    config = as::config::load_daemon_config(opt.config_path);
+  } catch (const as::config::ConfigError& e) {
+    as::app::print_config_error("antiswayd-sim", opt.config_path, e);
+    return 2;
+  }
+  spdlog::set_level(spdlog::level::from_str(config.logging.level));
+  const std::string path = resolve(scenario_path);
+  as::crane_sim::SimScenario scenario;
+  try {
+    scenario = as::crane_sim::load_sim_scenario(path);
+  } catch (const as::config::ConfigError& e) {
+    as::app::print_config_error("antiswayd-sim", path, e);
+    return 2;
+  }
+  if (!config.can.drive.write_cycle_period &&
+      std::abs(scenario.period_s - config.can.sync_period_s) > 1e-9) {
+    // crane-sim steps its physics by the drive's 0x1006, or else by the scenario's period: with
+    // neither at the SYNC period the plant would run slow or fast against the controller.
+    spdlog::error(
+        "drive.write_cycle_period is false and {}'s timing.period_s = {} s differs from "
+        "can.sync_period_s = {} s: the simulated crane would step {} s per SYNC. Set "
+        "timing.period_s to the SYNC period or drive.write_cycle_period: true",
+        path, scenario.period_s, config.can.sync_period_s, scenario.period_s);
+    return 2;
+  }
+  as::drivers::InprocBus inproc;
+  std::unique_ptr<as::drivers::InprocBus::Endpoint> bus = inproc.attach("daemon", 1 << 14);
+  std::unique_ptr<as::drivers::InprocBus::Endpoint> sim_endpoint =
+      inproc.attach("crane-sim", 1 << 14);
+  as::crane_sim::CraneSim sim(*sim_endpoint, scenario, as::crane_sim::Stepping::kLockstep);
+  spdlog::info("simulating the crane of {} on the in-process bus (lockstep on SYNC)", path);
+
+  const double pid_period_s = config.controller.scheme.pid.period_s;
+  const double run_s = opt.duration_s.value_or(0.0);
+  // Room for the run plus the controlled stop after it.
+  SimulatedCrane plant(sim, static_cast<std::size_t>(
+                                (run_s + config.safety.stop_max_duration_s + 10.0) / pid_period_s));
+  as::app::RunOptions run;
+  run.duration_s = opt.duration_s;
+  run.control_socket = opt.control_socket;
+  run.interface_name = "inproc";
+  run.plant = &plant;
+  if (!opt.out_dir.empty()) {
+    run.after_run = [&](const as::app::DaemonThreads& threads, const as::app::TraceRing&) {
+      const double ticks = static_cast<double>(threads.loop_public().ticks);
+      const double duration = run_s > 0.0 ? run_s : ticks * pid_period_s;
+      return write_outputs(opt.out_dir, threads, plant.rows(), duration, scenario, config);
+    };
+  }
+  return as::app::run_daemon(config, *bus, run);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  as::app::use_stderr_logger();
+  as::app::RunCommandLine opt;
+  std::string scenario_path = "config/sim/paper.yaml";
+  CLI::App app{
+      "antiswayd-sim: antiswayd's code driving the simulated crane (crane-sim) in real "
+      "time on the in-process bus",
+      "antiswayd-sim"};
+  app.set_version_flag("--version", "antiswayd-sim (antisway development tools)");
+  opt.add_to(app, "DIR/trace.csv, DIR/metrics.json, DIR/loop_stats.json and the plots");
+  app.add_option("--scenario", scenario_path, "crane-sim scenario")->capture_default_str();
+  if (const auto code = as::app::parse_command_line(app, argc, argv)) return *code;
+  opt.finish();
+  return as::app::run_guarded([&] { return run(opt, scenario_path); });
+}
