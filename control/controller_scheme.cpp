@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "control/antisway_scheme.hpp"
 #include "control/pendulum_mode.hpp"
 #include "control/zv_shaper.hpp"
 
@@ -102,7 +103,8 @@ double friction_feedforward(const SchemeConfig& c, double v_ref) {
 }
 
 std::unique_ptr<ControllerScheme> make_scheme(const SchemeConfig& c) {
-  if (c.kind == SchemeKind::kMpc || c.kind == SchemeKind::kMpcPid) {
+  if (c.kind == SchemeKind::kMpc || c.kind == SchemeKind::kMpcPid ||
+      c.kind == SchemeKind::kAntisway) {
     const double ratio = c.mpc.period_s / c.pid.period_s;
     if (std::abs(ratio - std::round(ratio)) > 1e-9 || ratio < 1.0) {
       throw std::invalid_argument("the MPC period must be a whole multiple of the PID period");
@@ -117,6 +119,8 @@ std::unique_ptr<ControllerScheme> make_scheme(const SchemeConfig& c) {
       return std::make_unique<PidScheme>(c, true);
     case SchemeKind::kPid:
       return std::make_unique<PidScheme>(c, false);
+    case SchemeKind::kAntisway:
+      return make_antisway_scheme(c);
   }
   throw std::invalid_argument("unknown controller scheme");
 }

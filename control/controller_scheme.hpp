@@ -3,6 +3,7 @@
 #include <memory>
 #include <string_view>
 
+#include "control/antisway_config.hpp"
 #include "control/crane_model.hpp"
 #include "control/mpc.hpp"
 #include "control/pid.hpp"
@@ -10,13 +11,14 @@
 namespace antisway::control {
 
 enum class SchemeKind {
-  kMpc,     // standard MPC: u_bar_1 straight to the drive as a force, held for the MPC period
-  kMpcPid,  // the paper: MPC-predicted cart velocity -> stiff PID, u_bar_1 as feedforward
-  kZvPid,   // ZV-shaped operator reference -> PID velocity loop (industrial open-loop anti-sway)
-  kPid,     // operator reference -> PID velocity loop, no anti-sway
+  kMpc,       // standard MPC: u_bar_1 straight to the drive as a force, held for the MPC period
+  kMpcPid,    // the paper: MPC-predicted cart velocity -> stiff PID, u_bar_1 as feedforward
+  kZvPid,     // ZV-shaped operator reference -> PID velocity loop (industrial open-loop anti-sway)
+  kPid,       // operator reference -> PID velocity loop, no anti-sway
+  kAntisway,  // MPC-PID + the unmodelled force cancelled, a swing-weighed stop, hold at rest
 };
 
-inline constexpr std::string_view kSchemeNames[] = {"mpc", "mpc-pid", "zv-pid", "pid"};
+inline constexpr std::string_view kSchemeNames[] = {"mpc", "mpc-pid", "zv-pid", "pid", "antisway"};
 std::string_view to_string(SchemeKind kind);
 bool scheme_from_string(std::string_view name, SchemeKind& kind);
 
@@ -35,6 +37,7 @@ struct SchemeConfig {
   // (0: none, as in the paper). The sign is smoothed over +-friction_feedforward_band_mps.
   double friction_feedforward_n = 0.0;
   double friction_feedforward_band_mps = 0.01;
+  AntiswayConfig antisway;  // used by kAntisway only
 };
 
 // What the 1 kHz part of a scheme produces each PID period.
@@ -64,6 +67,12 @@ class ControllerScheme {
   // The RT thread's part only (PID, shaper), from the measured state at rest, while the MPC
   // thread may be planning: used when the loop starts driving again after a fault reset.
   virtual void reset_loop(const State& x) { reset(x); }
+  // The estimator's unmodelled force on the cart (N, entering like the drive force). Only schemes
+  // that use it (antisway) keep it; the others ignore it, so their output does not change.
+  // Call the first on the thread that calls plan(), just before plan(), and the second on the
+  // thread that calls tick(), just before tick(): each side keeps its own copy, no sharing.
+  virtual void observe_disturbance_for_plan(double /*force_disturbance_n*/) {}
+  virtual void observe_disturbance_for_tick(double /*force_disturbance_n*/) {}
 };
 
 // Coulomb friction compensation in the direction the velocity loop is asked to move, linear

@@ -136,7 +136,7 @@ void read_controller_config(Section& root, ControllerConfig& out) {
     Section ctl = root.child("controller");
     std::string name;
     if (ctl.text("scheme", name) && !control::scheme_from_string(name, out.scheme.kind)) {
-      ctl.error("scheme", "'" + name + "' is not one of: mpc, mpc-pid, zv-pid, pid");
+      ctl.error("scheme", "'" + name + "' is not one of: mpc, mpc-pid, zv-pid, pid, antisway");
     }
     int vref = out.scheme.velocity_reference == control::VelocityReference::kPerPeriod ? 0 : 1;
     if (ctl.choice("velocity_reference", {"per-period", "per-substep"}, vref)) {

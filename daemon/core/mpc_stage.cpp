@@ -10,6 +10,7 @@ PlanMessage MpcStage::run(const StateSnapshot& snapshot) {
   if (!snapshot.estimate_valid || !scheme_.uses_mpc()) return m;
   const control::State x(snapshot.state[0], snapshot.state[1], snapshot.state[2],
                          snapshot.state[3]);
+  scheme_.observe_disturbance_for_plan(snapshot.force_disturbance_n);
   m.status = scheme_.plan(x, snapshot.reference_mps, m.plan);
   ++solves_;
   const bool solved = m.status == control::SolveStatus::kOptimal ||

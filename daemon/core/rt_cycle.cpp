@@ -554,6 +554,7 @@ void RtCycle::tick(std::int64_t now_ns) {
       out = fallback_->tick(x, w, kNoFallbackPlan, 0);
       ++counters_.degraded_ticks;
     } else {
+      scheme_.observe_disturbance_for_tick(estimator_.force_disturbance_n());
       out = scheme_.tick(x, w, *selected.plan, selected.substep);
     }
   }

@@ -1,5 +1,6 @@
-// crane-scenario: runs the paper's section V scenario offline against the nonlinear crane and writes
-// the trace, the metrics and (with --plot) the figures; with --suite, the crane-family suite.
+// crane-scenario: runs the paper's section V scenario offline against the nonlinear crane and
+// writes the trace, the metrics and (with --plot) the figures; with --suite, the crane-family
+// suite.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -21,18 +22,20 @@ using antisway::control::SchemeKind;
 namespace sc = antisway::scenario;
 
 void usage() {
-  std::cerr << "usage: crane-scenario [--config FILE] (--scheme mpc-pid|mpc|zv-pid|pid | --all) --out DIR\n"
-               "                      [--estimator] [--plot]\n"
-               "       crane-scenario --suite CASE_DIR --out DIR [--traces] [--no-plot]\n"
-               "  --config FILE  scenario YAML (default: the paper's section V values)\n"
-               "  --scheme NAME  controller scheme to run\n"
-               "  --all          run all four schemes into DIR/<scheme>/ and write DIR/comparison.md\n"
-               "  --estimator    the controller sees the Kalman estimate from simulated noisy sensors\n"
-               "  --plot         write PNG figures (DIR/ or DIR/plots/) with /usr/bin/python3\n"
-               "  --suite DIR    every *.yaml case of DIR with every scheme (estimator, tuning: auto):\n"
-               "                 DIR/suite.md, suite.csv, worst_cases.png, traces/ of the worst cases\n"
-               "  --traces       with --suite: write the traces of every case, not only the worst\n"
-               "  --no-plot      with --suite: no figure\n";
+  std::cerr
+      << "usage: crane-scenario [--config FILE] (--scheme mpc-pid|mpc|zv-pid|pid|antisway | --all) "
+         "--out DIR\n"
+         "                      [--estimator] [--plot]\n"
+         "       crane-scenario --suite CASE_DIR --out DIR [--traces] [--no-plot]\n"
+         "  --config FILE  scenario YAML (default: the paper's section V values)\n"
+         "  --scheme NAME  controller scheme to run\n"
+         "  --all          run all four schemes into DIR/<scheme>/ and write DIR/comparison.md\n"
+         "  --estimator    the controller sees the Kalman estimate from simulated noisy sensors\n"
+         "  --plot         write PNG figures (DIR/ or DIR/plots/) with /usr/bin/python3\n"
+         "  --suite DIR    every *.yaml case of DIR with every scheme (estimator, tuning: auto):\n"
+         "                 DIR/suite.md, suite.csv, worst_cases.png, traces/ of the worst cases\n"
+         "  --traces       with --suite: write the traces of every case, not only the worst\n"
+         "  --no-plot      with --suite: no figure\n";
 }
 
 int plot(const std::vector<std::string>& runs, const std::string& out) {
@@ -75,17 +78,32 @@ int main(int argc, char** argv) {
       }
       v = argv[++i];
     };
-    if (a == "--config") value(config);
-    else if (a == "--out") value(out);
-    else if (a == "--scheme") value(scheme_name);
-    else if (a == "--all") all = true;
-    else if (a == "--estimator") estimator = true;
-    else if (a == "--plot") want_plot = true;
-    else if (a == "--suite") value(suite);
-    else if (a == "--traces") all_traces = true;
-    else if (a == "--no-plot") no_plot = true;
-    else if (a == "--help" || a == "-h") { usage(); return 0; }
-    else { std::cerr << "crane-scenario: unknown argument '" << a << "'\n"; usage(); return 2; }
+    if (a == "--config")
+      value(config);
+    else if (a == "--out")
+      value(out);
+    else if (a == "--scheme")
+      value(scheme_name);
+    else if (a == "--all")
+      all = true;
+    else if (a == "--estimator")
+      estimator = true;
+    else if (a == "--plot")
+      want_plot = true;
+    else if (a == "--suite")
+      value(suite);
+    else if (a == "--traces")
+      all_traces = true;
+    else if (a == "--no-plot")
+      no_plot = true;
+    else if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    } else {
+      std::cerr << "crane-scenario: unknown argument '" << a << "'\n";
+      usage();
+      return 2;
+    }
   }
   if (!suite.empty()) {
     if (out.empty() || all || !scheme_name.empty() || !config.empty() || estimator || want_plot) {
@@ -108,21 +126,26 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const sc::ScenarioFile f = config.empty() ? sc::paper_scenario() : sc::load_scenario_file(config);
+    const sc::ScenarioFile f =
+        config.empty() ? sc::paper_scenario() : sc::load_scenario_file(config);
     if (all) {
       std::vector<std::string> runs;
-      for (SchemeKind k : {SchemeKind::kMpcPid, SchemeKind::kMpc, SchemeKind::kZvPid, SchemeKind::kPid}) {
+      for (SchemeKind k : {SchemeKind::kMpcPid, SchemeKind::kMpc, SchemeKind::kZvPid,
+                           SchemeKind::kPid, SchemeKind::kAntisway}) {
         const std::string dir = out + "/" + std::string(antisway::control::to_string(k));
         run_one(f, k, estimator, dir);
         runs.push_back(dir);
       }
-      if (table(runs, out + "/comparison.md") != 0) std::cerr << "crane-scenario: metrics table failed\n";
-      else std::cout << "comparison table: " << out << "/comparison.md\n";
+      if (table(runs, out + "/comparison.md") != 0)
+        std::cerr << "crane-scenario: metrics table failed\n";
+      else
+        std::cout << "comparison table: " << out << "/comparison.md\n";
       if (want_plot && plot(runs, out + "/plots") != 0) return 1;
     } else {
       SchemeKind kind;
       if (!antisway::control::scheme_from_string(scheme_name, kind)) {
-        std::cerr << "crane-scenario: unknown scheme '" << scheme_name << "' (mpc-pid, mpc, zv-pid, pid)\n";
+        std::cerr << "crane-scenario: unknown scheme '" << scheme_name
+                  << "' (mpc-pid, mpc, zv-pid, pid, antisway)\n";
         return 2;
       }
       run_one(f, kind, estimator, out);

@@ -58,11 +58,15 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
   scheme->reset(to_state(plant.state()));
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
-    const double w = control::operator_reference(f.scenario.forward_pressed(t), f.scenario.backward_pressed(t),
-                                                 f.controller.reference_speed_mps);
+    const double w =
+        control::operator_reference(f.scenario.forward_pressed(t), f.scenario.backward_pressed(t),
+                                    f.controller.reference_speed_mps);
     const control::State truth = to_state(plant.state());
     const control::State x = options.use_estimator ? estimator.state() : truth;
+    // The estimator's unmodelled force (none without the estimator): only antisway uses it.
+    const double d_hat = options.use_estimator ? estimator.force_disturbance_n() : 0.0;
     if (scheme->uses_mpc() && k % per_plan == 0) {
+      scheme->observe_disturbance_for_plan(d_hat);
       const auto t0 = std::chrono::steady_clock::now();
       const control::SolveStatus status = scheme->plan(x, w, plan);
       const auto t1 = std::chrono::steady_clock::now();
@@ -71,10 +75,11 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       if (status != control::SolveStatus::kOptimal) ++r.solve_failures;
       substep = 0;
     }
+    scheme->observe_disturbance_for_tick(d_hat);
     const control::TickOutput out = scheme->tick(x, w, plan, substep++);
     const double d = f.scenario.disturbance_n(t);
-    r.trace.push_back(TraceRow{t, w, plant.payload_velocity_mps(), truth[0], truth[1], truth[2], truth[3],
-                               out.force_n, out.force_ff_n, d});
+    r.trace.push_back(TraceRow{t, w, plant.payload_velocity_mps(), truth[0], truth[1], truth[2],
+                               truth[3], out.force_n, out.force_ff_n, d});
     plant.step(out.force_n, d, dt);
     if (options.use_estimator) {
       const sim::SensorReadings m = sensors.sample(plant.state());

@@ -12,10 +12,9 @@ namespace {
 
 // The schemes every case runs. A new scheme: one more row.
 constexpr SuiteScheme kSchemes[] = {
-    {"mpc", control::SchemeKind::kMpc},
-    {"mpc-pid", control::SchemeKind::kMpcPid},
-    {"zv-pid", control::SchemeKind::kZvPid},
-    {"pid", control::SchemeKind::kPid},
+    {"mpc", control::SchemeKind::kMpc},           {"mpc-pid", control::SchemeKind::kMpcPid},
+    {"zv-pid", control::SchemeKind::kZvPid},      {"pid", control::SchemeKind::kPid},
+    {"antisway", control::SchemeKind::kAntisway},
 };
 
 }  // namespace

@@ -1,0 +1,150 @@
+#include "control/antisway_scheme.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "control/pendulum_mode.hpp"
+
+namespace antisway::control {
+
+double disturbance_feedforward_n(double force_disturbance_n, double force_limit_n,
+                                 double share_max) {
+  if (!std::isfinite(force_disturbance_n)) return 0.0;
+  const double cap = std::max(0.0, share_max * force_limit_n);
+  return std::clamp(-force_disturbance_n, -cap, cap);
+}
+
+StopWeights stop_weights(const CraneParams& model, double swing_weight) {
+  const double l = model.rope_length_m;
+  const double wn = pendulum_mode(model).natural_frequency_rad_s;
+  return StopWeights{swing_weight * l * l, swing_weight * (l * wn) * (l * wn)};
+}
+
+double disturbance_filter_time_s(const SchemeConfig& c) {
+  if (c.antisway.disturbance_filter_s > 0.0) return c.antisway.disturbance_filter_s;
+  // The velocity loop's bandwidth: kp = M wc (auto tuning), so wc = kp / M.
+  const double total_mass_kg = c.mpc.model.cart_mass_kg + c.mpc.model.payload_mass_kg;
+  return total_mass_kg / c.pid.kp;
+}
+
+namespace {
+
+// First-order low-pass y += a (u - y) with a = T / (tau + T) (backward Euler, stable for any tau).
+double disturbance_filter_gain(const SchemeConfig& c) {
+  const double tau_s = disturbance_filter_time_s(c);
+  return c.pid.period_s / (tau_s + c.pid.period_s);
+}
+
+MpcConfig stopping_config(const SchemeConfig& c) {
+  MpcConfig m = c.mpc;
+  const StopWeights w = stop_weights(c.mpc.model, c.antisway.stop_swing_weight);
+  // Never weaker than the driving plan's own sway weights.
+  m.weight_sway_rate = std::max(m.weight_sway_rate, w.sway_rate);
+  m.weight_sway_angle = std::max(m.weight_sway_angle, w.sway_angle);
+  return m;
+}
+
+class AntiswayScheme final : public ControllerScheme {
+ public:
+  explicit AntiswayScheme(const SchemeConfig& c)
+      : config_(c),
+        drive_mpc_(c.mpc),
+        stop_mpc_(stopping_config(c)),
+        pid_(c.pid),
+        at_rest_(c.antisway.at_rest, c.pid.period_s),
+        natural_frequency_rad_s_(pendulum_mode(c.mpc.model).natural_frequency_rad_s),
+        force_limit_n_(std::min(c.mpc.limits.force_max_n, -c.mpc.limits.force_min_n)),
+        disturbance_filter_(disturbance_filter_gain(c)) {
+    if (!(c.antisway.disturbance_share_max >= 0.0 && c.antisway.disturbance_share_max <= 1.0) ||
+        !(c.antisway.stop_swing_weight >= 0.0)) {
+      throw std::invalid_argument(
+          "antisway: disturbance_share_max must be in [0, 1] and stop_swing_weight >= 0");
+    }
+  }
+  SchemeKind kind() const override { return SchemeKind::kAntisway; }
+  bool uses_mpc() const override { return true; }
+
+  void observe_disturbance_for_plan(double) override {}  // the plan is for the compensated crane
+  void observe_disturbance_for_tick(double force_disturbance_n) override {
+    if (std::isfinite(force_disturbance_n)) {
+      tick_disturbance_n_ += disturbance_filter_ * (force_disturbance_n - tick_disturbance_n_);
+    }
+  }
+
+  // The driving plan while a button is held, the stopping plan (swing weighed) once released;
+  // the stopping plan starts cold so that it does not inherit the driving plan's warm start.
+  SolveStatus plan(const State& x, double w, MpcPlan& out) override {
+    if (w != 0.0) {
+      stopping_ = false;
+      return drive_mpc_.step(x, w, out);
+    }
+    if (!stopping_) stop_mpc_.reset();
+    stopping_ = true;
+    return stop_mpc_.step(x, 0.0, out);
+  }
+
+  TickOutput tick(const State& x, double w, const MpcPlan& plan, int substep) override {
+    const double swing_m = swing_amplitude_m(config_.mpc.model.rope_length_m,
+                                             natural_frequency_rad_s_, x[kTheta], x[kThetaDot]);
+    const bool was_holding = at_rest_.holding();
+    const bool holding = at_rest_.update(w != 0.0, x[kCartVel], swing_m);
+    if (!holding) {
+      disturbance_ff_n_ = config_.antisway.compensate_disturbance
+                              ? disturbance_feedforward_n(tick_disturbance_n_, force_limit_n_,
+                                                          config_.antisway.disturbance_share_max)
+                              : 0.0;
+    }
+    if (holding) {
+      // At rest: the velocity loop holds v = 0 with the last cancelled force frozen. At standstill
+      // the friction is indeterminate and d follows whatever the drive applies, so tracking it
+      // would let the force (and the cart) creep.
+      if (!was_holding) pid_.reset(0.0, x[kCartVel], last_force_n_, disturbance_ff_n_);
+      last_force_n_ = pid_.update(0.0, x[kCartVel], disturbance_ff_n_);
+      return {last_force_n_, disturbance_ff_n_, 0.0};
+    }
+    double v_ref = plan.cart_velocity_next_mps;
+    if (config_.velocity_reference == VelocityReference::kPerSubstep && plan.substeps > 0) {
+      v_ref = plan.substep_cart_velocity_mps[std::clamp(substep, 0, plan.substeps - 1)];
+    }
+    const double ff = plan.force_n + friction_feedforward(config_, v_ref) + disturbance_ff_n_;
+    last_force_n_ = pid_.update(v_ref, x[kCartVel], ff);
+    return {last_force_n_, ff, v_ref};
+  }
+
+  void reset(const State& x) override {
+    drive_mpc_.reset();
+    stop_mpc_.reset();
+    stopping_ = false;
+    reset_loop(x);
+  }
+  void reset_loop(const State& x) override {
+    pid_.reset(x[kCartVel], x[kCartVel]);
+    at_rest_.reset();
+    tick_disturbance_n_ = 0.0;
+    disturbance_ff_n_ = 0.0;
+    last_force_n_ = 0.0;
+  }
+
+ private:
+  SchemeConfig config_;
+  Mpc drive_mpc_;
+  Mpc stop_mpc_;
+  bool stopping_ = false;  // MPC thread only
+  Pid pid_;                // RT thread only from here on
+  AtRestDetector at_rest_;
+  double natural_frequency_rad_s_;
+  double force_limit_n_;
+  double disturbance_filter_;        // low-pass gain per PID period
+  double tick_disturbance_n_ = 0.0;  // the low-passed estimate
+  double disturbance_ff_n_ = 0.0;
+  double last_force_n_ = 0.0;
+};
+
+}  // namespace
+
+std::unique_ptr<ControllerScheme> make_antisway_scheme(const SchemeConfig& config) {
+  return std::make_unique<AntiswayScheme>(config);
+}
+
+}  // namespace antisway::control
