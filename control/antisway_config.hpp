@@ -16,8 +16,24 @@ struct AntiswayConfig {
   double disturbance_filter_s = 0.0;
   // While stopping (operator reference 0) the plan weighs the load's swing energy, written as the
   // payload speed it makes at the bottom of the swing (l theta_dot and l wn theta), this many
-  // times a payload-speed error: lambda_1 = q l^2, lambda_theta = q (l wn)^2.
-  double stop_swing_weight = 100.0;
+  // times a payload-speed error: lambda_1 = q l^2, lambda_theta = q (l wn)^2. q = 1: swing and
+  // speed are one energy. Larger q (3, 10, 100 were tried in the suite) looked better on the
+  // residual swing only because the plan then avoids any swing by letting the cart coast: from 3
+  // on some cases, from 10 on nearly all, the cart never comes to rest after the release.
+  double stop_swing_weight = 1.0;
+  // The stopping plan's terminal penalty (OcpSettings::terminal_weight): at stop_terminal_share of
+  // the prediction horizon, with stop_terminal_weight times N_P, i.e. the end state counts as much
+  // as that many stages of the running cost.
+  double stop_terminal_share = 1.0;
+  double stop_terminal_weight = 1.0;
+  // Release-triggered stop: for stop_time_periods pendulum periods after the release the terminal
+  // penalty (timed_stop_weight N_P) sits at the release + that time (a shrinking horizon);
+  // 0: none (the default). In the suite 0.3 took the median residual swing from 44 to 11 mm but
+  // the 10 t crane's 8 and 12 m ropes from 143-172 to about 300 mm (a stop faster than its drive
+  // can make swing-free), and the result moved non-monotonically with the value (0.15-0.5), so
+  // no value is defended here; it is left for commissioning.
+  double stop_time_periods = 0.0;
+  double timed_stop_weight = 10.0;
   AtRestConfig at_rest;
 };
 

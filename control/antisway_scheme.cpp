@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "control/pendulum_mode.hpp"
 
@@ -42,7 +44,27 @@ MpcConfig stopping_config(const SchemeConfig& c) {
   // Never weaker than the driving plan's own sway weights.
   m.weight_sway_rate = std::max(m.weight_sway_rate, w.sway_rate);
   m.weight_sway_angle = std::max(m.weight_sway_angle, w.sway_angle);
+  m.terminal_step = std::clamp(
+      static_cast<int>(std::lround(c.antisway.stop_terminal_share * m.prediction_horizon)), 1,
+      m.prediction_horizon);
+  m.terminal_weight = c.antisway.stop_terminal_weight * m.prediction_horizon;
   return m;
+}
+
+// One stopping plan per terminal step 1..K, K = the stop time in MPC periods (none if 0).
+std::vector<std::unique_ptr<Mpc>> timed_stop_plans(const SchemeConfig& c) {
+  std::vector<std::unique_ptr<Mpc>> plans;
+  const double tn_s = 2.0 * std::numbers::pi / pendulum_mode(c.mpc.model).natural_frequency_rad_s;
+  const int steps =
+      static_cast<int>(std::ceil(c.antisway.stop_time_periods * tn_s / c.mpc.period_s));
+  const MpcConfig base = stopping_config(c);
+  for (int k = 1; k <= std::min(steps, base.prediction_horizon); ++k) {
+    MpcConfig m = base;
+    m.terminal_step = k;
+    m.terminal_weight = c.antisway.timed_stop_weight * m.prediction_horizon;
+    plans.push_back(std::make_unique<Mpc>(m));
+  }
+  return plans;
 }
 
 class AntiswayScheme final : public ControllerScheme {
@@ -51,15 +73,19 @@ class AntiswayScheme final : public ControllerScheme {
       : config_(c),
         drive_mpc_(c.mpc),
         stop_mpc_(stopping_config(c)),
+        timed_stop_(timed_stop_plans(c)),
         pid_(c.pid),
         at_rest_(c.antisway.at_rest, c.pid.period_s),
         natural_frequency_rad_s_(pendulum_mode(c.mpc.model).natural_frequency_rad_s),
         force_limit_n_(std::min(c.mpc.limits.force_max_n, -c.mpc.limits.force_min_n)),
         disturbance_filter_(disturbance_filter_gain(c)) {
     if (!(c.antisway.disturbance_share_max >= 0.0 && c.antisway.disturbance_share_max <= 1.0) ||
-        !(c.antisway.stop_swing_weight >= 0.0)) {
+        !(c.antisway.stop_swing_weight >= 0.0) || !(c.antisway.stop_terminal_share > 0.0) ||
+        !(c.antisway.stop_terminal_share <= 1.0) || !(c.antisway.stop_terminal_weight >= 0.0) ||
+        !(c.antisway.stop_time_periods >= 0.0) || !(c.antisway.timed_stop_weight >= 0.0)) {
       throw std::invalid_argument(
-          "antisway: disturbance_share_max must be in [0, 1] and stop_swing_weight >= 0");
+          "antisway: disturbance_share_max must be in [0, 1], stop_terminal_share in (0, 1], the "
+          "weights and stop_time_periods >= 0");
     }
   }
   SchemeKind kind() const override { return SchemeKind::kAntisway; }
@@ -79,8 +105,20 @@ class AntiswayScheme final : public ControllerScheme {
       stopping_ = false;
       return drive_mpc_.step(x, w, out);
     }
-    if (!stopping_) stop_mpc_.reset();
+    if (!stopping_) {
+      stop_mpc_.reset();
+      plans_since_release_ = 0;
+    }
     stopping_ = true;
+    // Release-triggered stop: the plan whose terminal step falls at the stop time after the
+    // release (shrinking horizon), then the stopping plan with its terminal at N_P.
+    const int remaining = static_cast<int>(timed_stop_.size()) - plans_since_release_;
+    ++plans_since_release_;
+    if (remaining >= 1) {
+      Mpc& m = *timed_stop_[static_cast<std::size_t>(remaining - 1)];
+      if (remaining == static_cast<int>(timed_stop_.size())) m.reset();
+      return m.step(x, 0.0, out);
+    }
     return stop_mpc_.step(x, 0.0, out);
   }
 
@@ -130,8 +168,10 @@ class AntiswayScheme final : public ControllerScheme {
   SchemeConfig config_;
   Mpc drive_mpc_;
   Mpc stop_mpc_;
-  bool stopping_ = false;  // MPC thread only
-  Pid pid_;                // RT thread only from here on
+  std::vector<std::unique_ptr<Mpc>> timed_stop_;  // element k: terminal at step k + 1
+  bool stopping_ = false;                         // MPC thread only
+  int plans_since_release_ = 0;
+  Pid pid_;  // RT thread only from here on
   AtRestDetector at_rest_;
   double natural_frequency_rad_s_;
   double force_limit_n_;

@@ -8,6 +8,7 @@
 #include "control/active_set_qp_solver.hpp"
 #include "control/ipopt_qp_solver.hpp"
 #include "control/mpc_condenser.hpp"
+#include "control/pendulum_mode.hpp"
 
 namespace antisway::control {
 namespace {
@@ -33,8 +34,15 @@ const MpcConfig& validated(const MpcConfig& c) {
 }
 
 OcpSettings ocp_settings(const MpcConfig& c) {
-  return OcpSettings{c.prediction_horizon, c.control_horizon, c.weight_sway_rate, c.weight_force,
-                     c.weight_sway_angle};
+  OcpSettings o{c.prediction_horizon, c.control_horizon, c.weight_sway_rate, c.weight_force,
+                c.weight_sway_angle};
+  if (c.terminal_weight > 0.0) {
+    o.terminal_step = c.terminal_step;
+    o.terminal_weight = c.terminal_weight;
+    o.rope_length_m = c.model.rope_length_m;
+    o.natural_frequency_rad_s = pendulum_mode(c.model).natural_frequency_rad_s;
+  }
+  return o;
 }
 
 }  // namespace

@@ -1,10 +1,9 @@
 #pragma once
 // CONTRACT (written before the implementation; the implementer may extend, not break, it).
 
+#include <Eigen/Dense>
 #include <array>
 #include <memory>
-
-#include <Eigen/Dense>
 
 #include "control/crane_model.hpp"
 #include "control/crane_params.hpp"
@@ -20,26 +19,30 @@ enum class QpSolverKind { kIpopt, kActiveSet };
 struct MpcConfig {
   CraneParams model;
   Limits limits;
-  double period_s = 0.024;       // T_S_MPC
-  int prediction_horizon = 30;   // N_P
-  int control_horizon = 5;       // N_C
+  double period_s = 0.024;           // T_S_MPC
+  int prediction_horizon = 30;       // N_P
+  int control_horizon = 5;           // N_C
   double weight_sway_rate = 5.0e-4;  // lambda_1
   double weight_sway_angle = 0.0;    // beyond the paper: weight on theta^2 (0 = cost (7))
   double weight_force = 3.0e-6;      // lambda_u
+  // OcpSettings' terminal penalty (0 = none, the paper); l and wn come from `model`.
+  int terminal_step = 0;
+  double terminal_weight = 0.0;
   QpSolverKind solver = QpSolverKind::kActiveSet;
-  int max_iterations = 100;      // iteration cap of the chosen solver
-  double substep_period_s = 0.001;  // PID period: the plan gives the predicted cart velocity per sub-step
+  int max_iterations = 100;  // iteration cap of the chosen solver
+  double substep_period_s =
+      0.001;  // PID period: the plan gives the predicted cart velocity per sub-step
 };
 
 // What one MPC solve produces. Trivially copyable so it can go through a lock-free mailbox.
 struct MpcPlan {
   SolveStatus status = SolveStatus::kNotSolved;
   int iterations = 0;
-  double force_n = 0.0;               // u_bar_1
+  double force_n = 0.0;                 // u_bar_1
   double cart_velocity_next_mps = 0.0;  // model-predicted cart velocity at k+1 under u_bar_1
   int control_horizon = 0;
   std::array<double, kMaxControlHorizon> forces_n{};  // the whole optimal sequence U_bar
-  int substeps = 0;                                    // period_s / substep_period_s
+  int substeps = 0;                                   // period_s / substep_period_s
   // Predicted cart velocity at the end of each sub-step j = 1..substeps under u_bar_1
   // (element substeps-1 equals cart_velocity_next_mps).
   std::array<double, kMaxPlanSubsteps> substep_cart_velocity_mps{};

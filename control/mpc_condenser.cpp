@@ -45,6 +45,18 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
   Eigen::Matrix4d phi = Eigen::Matrix4d::Identity();
   Eigen::Matrix<double, 4, Eigen::Dynamic> gamma =
       Eigen::Matrix<double, 4, Eigen::Dynamic>::Zero(4, nc);
+  const bool terminal = ocp.terminal_weight > 0.0;
+  require(!terminal || (ocp.terminal_step >= 1 && ocp.terminal_step <= np),
+          "terminal_step must be in [1, prediction_horizon]");
+  require(std::isfinite(ocp.terminal_weight) && ocp.terminal_weight >= 0.0,
+          "terminal_weight must be finite and >= 0");
+  // Terminal rows: cart velocity, l theta_dot, l wn theta at the terminal step.
+  Eigen::Matrix<double, 3, 4> terminal_rows = Eigen::Matrix<double, 3, 4>::Zero();
+  terminal_rows(0, kCartVel) = 1.0;
+  terminal_rows(1, kThetaDot) = ocp.rope_length_m;
+  terminal_rows(2, kTheta) = ocp.rope_length_m * ocp.natural_frequency_rad_s;
+  Eigen::MatrixXd st_term = Eigen::MatrixXd::Zero(3, nc);
+  Eigen::Matrix<double, 3, 4> pt_term = Eigen::Matrix<double, 3, 4>::Zero();
   for (int i = 1; i <= np; ++i) {
     gamma = model.Ad * gamma;
     gamma.col(std::min(i - 1, nc - 1)) += model.Bd;
@@ -57,6 +69,10 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
     pt.row(i - 1) = thd * phi;
     pv.row(i - 1) = xd * phi;
     pa.row(i - 1) = th * phi;
+    if (terminal && i == ocp.terminal_step) {
+      st_term = terminal_rows * gamma;
+      pt_term = terminal_rows * phi;
+    }
   }
 
   // Cost (7) in U [N]:  U'(Sy'Sy + l1 St'St + lu I)U + 2U'(Sy'Py x - Sy'1 w + l1 St'Pt x) + const,
@@ -68,6 +84,7 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
   Eigen::MatrixXd h_n =
       2.0 * (sy.transpose() * sy + l1 * st.transpose() * st + la * sa.transpose() * sa);
   h_n.diagonal().array() += 2.0 * ocp.weight_force;
+  if (terminal) h_n += 2.0 * ocp.terminal_weight * st_term.transpose() * st_term;
   const Eigen::MatrixXd h_z = s * s * h_n;
   cost_scale_ = h_z.diagonal().maxCoeff();
   require(std::isfinite(cost_scale_) && cost_scale_ > 0.0, "condensed Hessian is degenerate");
@@ -79,6 +96,9 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
   structure_.ub = Eigen::VectorXd::Constant(nc, limits.force_max_n / s);
   g_from_state_ = (2.0 * s / cost_scale_) *
                   (sy.transpose() * py + l1 * st.transpose() * pt + la * sa.transpose() * pa);
+  if (terminal) {
+    g_from_state_ += (2.0 * s / cost_scale_) * ocp.terminal_weight * st_term.transpose() * pt_term;
+  }
   g_from_reference_ = (-2.0 * s / cost_scale_) * sy.transpose() * Eigen::VectorXd::Ones(np);
   velocity_from_state_ = pv;
   velocity_min_mps_ = limits.cart_velocity_min_mps;

@@ -16,7 +16,14 @@ struct OcpSettings {
   double weight_force = 3.0e-6;      // lambda_u
   // Beyond the paper (0 = cost (7) exactly): a weight on the sway angle itself, so that the plan
   // brings the load to hang still rather than only slowing its swing.
-  double weight_sway_angle = 0.0;    // lambda_theta, on theta(k+i)^2 [1/rad^2 in (m/s)^2 units]
+  double weight_sway_angle = 0.0;  // lambda_theta, on theta(k+i)^2 [1/rad^2 in (m/s)^2 units]
+  // Beyond the paper (0 = none): a penalty at prediction step terminal_step (1..N_P) on the cart
+  // velocity and the load's swing written as payload speeds (l theta_dot, l wn theta), so that
+  // the plan brings cart and load to rest by then: terminal_weight (v^2 + (l th')^2 + (l wn th)^2).
+  int terminal_step = 0;
+  double terminal_weight = 0.0;
+  double rope_length_m = 0.0;            // l for the terminal rows
+  double natural_frequency_rad_s = 0.0;  // wn for the terminal rows
 };
 
 // Condenses the OCP (7)-(9) into the dense QP

@@ -44,7 +44,9 @@ const CaseRuns& find_case(const std::string& name) {
   throw std::runtime_error("no suite case " + name);
 }
 
-bool is_mpc(const std::string& scheme) { return scheme == "mpc" || scheme == "mpc-pid"; }
+bool is_mpc(const std::string& scheme) {
+  return scheme == "mpc" || scheme == "mpc-pid" || scheme == "antisway";
+}
 
 TEST(CraneSuite, CasesAreReadStrictlyAndDescribed) {
   ASSERT_GE(suite().size(), 15u);
@@ -157,6 +159,26 @@ TEST(CraneSuite, TheVelocityLoopsTrackAndPlainPidDoesNot) {
     EXPECT_LT(mp, 25.0) << cr.c.name;
     EXPECT_GT(pid, 40.0) << cr.c.name;
   }
+}
+
+TEST(CraneSuite, AntiswayLeavesLessSwingThanTheZvShaper) {
+  // antisway leaves at most about 164 mm of residual swing (the 10 t crane's 12 m rope; zv-pid
+  // 277 mm) and less than the ZV shaper on 23 of the 24 cases: on workshop-1t-short-rope about
+  // 12 mm against 3.4 mm (the ZV stop is shorter than a second there). It tracks like MPC-PID (at
+  // most about 14 % of alpha) and its force chatter stays within about 1.5x the ZV shaper's.
+  int better = 0;
+  for (const auto& cr : suite()) {
+    const SuiteMetrics& as = cr.by_scheme.at("antisway").metrics;
+    const SuiteMetrics& zv = cr.by_scheme.at("zv-pid").metrics;
+    EXPECT_LT(as.residual_swing_mm, 250.0) << cr.c.name;
+    EXPECT_LT(as.residual_swing_mm, zv.residual_swing_mm + 20.0) << cr.c.name;
+    better += as.residual_swing_mm < zv.residual_swing_mm;
+    EXPECT_LT(as.chatter_per_s, 2.5 * zv.chatter_per_s) << cr.c.name;
+    if (!std::isnan(as.rms_speed_error_pct)) {
+      EXPECT_LT(as.rms_speed_error_pct, 20.0) << cr.c.name;
+    }
+  }
+  EXPECT_GE(better, 21);
 }
 
 }  // namespace

@@ -157,6 +157,13 @@ TEST(ControllerConfig, ValuesAreRead) {
   EXPECT_EQ(c.scheme.velocity_reference, antisway::control::VelocityReference::kPerSubstep);
 }
 
+TEST(ControllerConfig, AntiswayIsAScheme) {
+  ControllerConfig c;
+  const auto issues = load("controller:\n  scheme: antisway\n", c);
+  ASSERT_TRUE(issues.empty()) << issues[0].to_string();
+  EXPECT_EQ(c.scheme.kind, antisway::control::SchemeKind::kAntisway);
+}
+
 TEST(ControllerConfig, TuningIsManualUnlessAuto) {
   ControllerConfig c = antisway::config::paper_controller_config();
   ASSERT_TRUE(load("pid:\n  kp: 1234\n", c).empty());

@@ -150,6 +150,41 @@ TEST_P(MpcBothSolvers, SwayAngleWeightEqualsClosedForm) {
   EXPECT_GT((forces(plan) + q0.H.llt().solve(q0.g)).lpNorm<Eigen::Infinity>(), 1.0);
 }
 
+TEST_P(MpcBothSolvers, TerminalPenaltyEqualsClosedForm) {
+  // Terminal penalty W (v^2 + (l th')^2 + (l wn th)^2) at step k, added by hand to cost (7):
+  // H += 2W (Sv_k'Sv_k + l^2 St_k'St_k + (l wn)^2 Sa_k'Sa_k), g likewise with the free response.
+  MpcConfig c = paper_config(GetParam());
+  c.limits = Limits{-kInf, kInf, -kInf, kInf};
+  c.prediction_horizon = 60;
+  c.control_horizon = 8;
+  c.terminal_step = 40;
+  c.terminal_weight = 25.0;
+  Mpc mpc(c);
+  const State x(0.0, 0.8, -0.05, 0.1);
+  MpcPlan plan;
+  ASSERT_EQ(mpc.step(x, 0.0, plan), SolveStatus::kOptimal);
+  MpcConfig c0 = c;
+  c0.terminal_weight = 0.0;
+  NewtonQp q = newton_qp(c0, x, 0.0);
+  const Prediction p = predict(c0, x);
+  const int k = c.terminal_step - 1;
+  const double l = c.model.rope_length_m;
+  const double lw = l * std::sqrt(c.model.gravity_mps2 / l);  // l wn, wn = sqrt(g / l)
+  const double w = c.terminal_weight;
+  q.H += 2.0 * w *
+         (p.Sv.row(k).transpose() * p.Sv.row(k) + l * l * p.St.row(k).transpose() * p.St.row(k) +
+          lw * lw * p.Sa.row(k).transpose() * p.Sa.row(k));
+  q.g +=
+      2.0 * w *
+      (p.Sv.row(k).transpose() * p.cart_vel[k] + l * l * p.St.row(k).transpose() * p.sway_rate[k] +
+       lw * lw * p.Sa.row(k).transpose() * p.sway[k]);
+  const VectorXd expected = -q.H.llt().solve(q.g);
+  EXPECT_LE((forces(plan) - expected).lpNorm<Eigen::Infinity>(),
+            1e-6 * std::max(1.0, expected.lpNorm<Eigen::Infinity>()));
+  const NewtonQp without = newton_qp(c0, x, 0.0);
+  EXPECT_GT((forces(plan) + without.H.llt().solve(without.g)).lpNorm<Eigen::Infinity>(), 1.0);
+}
+
 TEST_P(MpcBothSolvers, SmallReferenceWithPaperLimitsIsUnconstrained) {
   const MpcConfig c = paper_config(GetParam());
   Mpc mpc(c);

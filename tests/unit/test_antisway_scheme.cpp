@@ -1,0 +1,208 @@
+// The antisway scheme's pieces against hand-computed values: the disturbance feedforward, the
+// at-rest rule, the stopping weights and the filter, and what the scheme does with them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "control/antisway_scheme.hpp"
+#include "control/at_rest.hpp"
+#include "control/controller_scheme.hpp"
+
+namespace {
+
+using namespace antisway::control;
+
+SchemeConfig paper(SchemeKind kind) {
+  SchemeConfig c;
+  c.kind = kind;
+  c.pid.output_min = c.mpc.limits.force_min_n;
+  c.pid.output_max = c.mpc.limits.force_max_n;
+  return c;
+}
+
+MpcPlan fake_plan() {
+  MpcPlan p;
+  p.status = SolveStatus::kOptimal;
+  p.force_n = 120.0;
+  p.cart_velocity_next_mps = 0.24;
+  p.substeps = 24;
+  for (int j = 0; j < 24; ++j) p.substep_cart_velocity_mps[j] = 0.01 * (j + 1);
+  return p;
+}
+
+TEST(DisturbanceFeedforward, CancelsTheEstimatedForceWithinTheCap) {
+  // Friction of 150 N against a forward motion is estimated as d = -150 N: the drive adds +150 N.
+  EXPECT_DOUBLE_EQ(disturbance_feedforward_n(-150.0, 1000.0, 0.5), 150.0);
+  EXPECT_DOUBLE_EQ(disturbance_feedforward_n(200.0, 1000.0, 0.5), -200.0);
+  // Capped at 0.5 x 1000 N.
+  EXPECT_DOUBLE_EQ(disturbance_feedforward_n(800.0, 1000.0, 0.5), -500.0);
+  EXPECT_DOUBLE_EQ(disturbance_feedforward_n(-800.0, 1000.0, 0.5), 500.0);
+  EXPECT_DOUBLE_EQ(disturbance_feedforward_n(std::nan(""), 1000.0, 0.5), 0.0);
+  EXPECT_DOUBLE_EQ(disturbance_feedforward_n(-150.0, 1000.0, 0.0), 0.0);
+}
+
+TEST(AtRest, SwingAmplitudeIsTheFreePendulumsLargestDisplacement) {
+  // l = 2 m, wn = 2 rad/s, theta = 0.03 rad, theta_dot = 0.08 rad/s:
+  // 2 sqrt(0.03^2 + 0.04^2) = 2 * 0.05 = 0.1 m.
+  EXPECT_NEAR(swing_amplitude_m(2.0, 2.0, 0.03, 0.08), 0.1, 1e-12);
+  EXPECT_NEAR(swing_amplitude_m(2.0, 2.0, -0.03, -0.08), 0.1, 1e-12);
+}
+
+TEST(AtRest, HoldsAfterTheCartAndTheLoadWereStillLongEnough) {
+  AtRestConfig c;  // 1 cm/s, 5 mm, 0.25 s, release at 10 mm
+  AtRestDetector d(c, 0.001);
+  for (int k = 1; k < 250; ++k) ASSERT_FALSE(d.update(false, 0.002, 0.001)) << k;
+  EXPECT_TRUE(d.update(false, 0.002, 0.001));  // the 250th still millisecond
+  // Holding: a swing of 8 mm (under 2 x 5 mm) keeps it, 11 mm ends it.
+  EXPECT_TRUE(d.update(false, 0.0, 0.008));
+  EXPECT_FALSE(d.update(false, 0.0, 0.011));
+  // A button resets the timer; so does one period that is not still.
+  for (int k = 0; k < 200; ++k) d.update(false, 0.0, 0.001);
+  EXPECT_FALSE(d.update(true, 0.0, 0.001));
+  for (int k = 0; k < 200; ++k) d.update(false, 0.0, 0.001);
+  EXPECT_FALSE(d.update(false, 0.02, 0.001));  // cart at 2 cm/s
+  for (int k = 1; k < 250; ++k) ASSERT_FALSE(d.update(false, 0.0, 0.001));
+  EXPECT_TRUE(d.update(false, 0.0, 0.001));
+}
+
+TEST(AtRest, RejectsImpossibleThresholds) {
+  AtRestConfig c;
+  c.swing_m = 0.0;
+  EXPECT_THROW(AtRestDetector(c, 0.001), std::invalid_argument);
+  c = AtRestConfig{};
+  c.release_swing_factor = 0.5;
+  EXPECT_THROW(AtRestDetector(c, 0.001), std::invalid_argument);
+}
+
+TEST(AntiswayWeights, StopWeighsTheSwingEnergyAsAPayloadSpeed) {
+  // The paper's model: l = 1.5 m, wn = sqrt(g / l): lambda_1 = q l^2, lambda_theta = q g l.
+  const CraneParams m;
+  const StopWeights w = stop_weights(m, 100.0);
+  EXPECT_NEAR(w.sway_rate, 100.0 * 1.5 * 1.5, 1e-9);    // 225
+  EXPECT_NEAR(w.sway_angle, 100.0 * 9.81 * 1.5, 1e-9);  // 1471.5
+}
+
+TEST(AntiswayFilter, TimeConstantIsTheVelocityLoopsOwn) {
+  SchemeConfig c = paper(SchemeKind::kAntisway);  // kp = 1800, M = 38 + 10 kg
+  EXPECT_NEAR(disturbance_filter_time_s(c), 48.0 / 1800.0, 1e-15);
+  c.antisway.disturbance_filter_s = 0.05;
+  EXPECT_DOUBLE_EQ(disturbance_filter_time_s(c), 0.05);
+}
+
+TEST(AntiswayScheme, IsSelectableByName) {
+  SchemeKind k;
+  ASSERT_TRUE(scheme_from_string("antisway", k));
+  EXPECT_EQ(k, SchemeKind::kAntisway);
+  EXPECT_EQ(to_string(SchemeKind::kAntisway), "antisway");
+  auto s = make_scheme(paper(SchemeKind::kAntisway));
+  EXPECT_EQ(s->kind(), SchemeKind::kAntisway);
+  EXPECT_TRUE(s->uses_mpc());
+}
+
+TEST(AntiswayScheme, AddsTheFilteredDisturbanceAsFeedforward) {
+  auto with_d = make_scheme(paper(SchemeKind::kAntisway));
+  auto without = make_scheme(paper(SchemeKind::kAntisway));
+  with_d->reset(State::Zero());
+  without->reset(State::Zero());
+  // 2 s of a constant d = -150 N: the 26.7 ms filter has settled (exp(-75) ~ 0).
+  for (int k = 0; k < 2000; ++k) with_d->observe_disturbance_for_tick(-150.0);
+  const MpcPlan p = fake_plan();
+  const State x(0.0, 0.2, 0.0, 0.0);
+  const TickOutput a = with_d->tick(x, 1.0, p, 0);
+  const TickOutput b = without->tick(x, 1.0, p, 0);
+  EXPECT_NEAR(a.force_ff_n - b.force_ff_n, 150.0, 1e-9);
+  EXPECT_NEAR(a.force_n - b.force_n, 150.0, 1e-9);
+  EXPECT_DOUBLE_EQ(b.force_ff_n, 120.0);  // the plan's u_bar_1 alone
+}
+
+TEST(AntiswayScheme, FirstFilterStepIsHandComputed) {
+  auto s = make_scheme(paper(SchemeKind::kAntisway));
+  auto ref = make_scheme(paper(SchemeKind::kAntisway));
+  s->reset(State::Zero());
+  ref->reset(State::Zero());
+  s->observe_disturbance_for_tick(-150.0);
+  // a = T / (tau + T) = 0.001 / (0.0266667 + 0.001) = 0.036145...
+  const double a = 0.001 / (48.0 / 1800.0 + 0.001);
+  const TickOutput o = s->tick(State::Zero(), 1.0, fake_plan(), 0);
+  const TickOutput r = ref->tick(State::Zero(), 1.0, fake_plan(), 0);
+  EXPECT_NEAR(o.force_ff_n - r.force_ff_n, 150.0 * a, 1e-9);
+}
+
+TEST(AntiswayScheme, HoldsAtRestWithTheCancelledForceFrozen) {
+  auto s = make_scheme(paper(SchemeKind::kAntisway));
+  s->reset(State::Zero());
+  const MpcPlan p = fake_plan();  // a plan that would drive: holding ignores it
+  for (int k = 0; k < 2000; ++k) s->observe_disturbance_for_tick(-100.0);
+  TickOutput o;
+  for (int k = 0; k < 250; ++k) o = s->tick(State::Zero(), 0.0, p, 0);
+  EXPECT_DOUBLE_EQ(o.cart_velocity_reference_mps, 0.0);
+  EXPECT_NEAR(o.force_ff_n, 100.0, 1e-6);
+  // The estimate wanders at standstill: the held force does not follow it.
+  for (int k = 0; k < 2000; ++k) s->observe_disturbance_for_tick(+300.0);
+  const TickOutput held = s->tick(State::Zero(), 0.0, p, 0);
+  EXPECT_NEAR(held.force_ff_n, 100.0, 1e-6);
+  EXPECT_NEAR(held.force_n, o.force_n, 1e-9);  // v = 0 tracked: the held force stays
+  // A press resumes driving on the plan with the new estimate.
+  const TickOutput driving = s->tick(State::Zero(), 1.0, p, 0);
+  EXPECT_NEAR(driving.force_ff_n, 120.0 - 300.0, 1e-6);
+}
+
+TEST(AntiswayScheme, OtherSchemesIgnoreTheDisturbance) {
+  for (SchemeKind k :
+       {SchemeKind::kMpc, SchemeKind::kMpcPid, SchemeKind::kZvPid, SchemeKind::kPid}) {
+    auto a = make_scheme(paper(k));
+    auto b = make_scheme(paper(k));
+    a->reset(State::Zero());
+    b->reset(State::Zero());
+    a->observe_disturbance_for_tick(-500.0);
+    a->observe_disturbance_for_plan(-500.0);
+    const TickOutput oa = a->tick(State(0, 0.1, 0.01, 0), 1.0, fake_plan(), 3);
+    const TickOutput ob = b->tick(State(0, 0.1, 0.01, 0), 1.0, fake_plan(), 3);
+    EXPECT_EQ(oa.force_n, ob.force_n) << to_string(k);
+  }
+}
+
+TEST(AntiswayScheme, StoppingPlanBrakesTheSwingHarderThanMpcPid) {
+  // From cruising with the load swung back, the stopping plan (w = 0) weighs the swing; MPC-PID's
+  // plan only the payload speed: the first forces differ, the driving plans (w != 0) do not.
+  auto as = make_scheme(paper(SchemeKind::kAntisway));
+  auto mp = make_scheme(paper(SchemeKind::kMpcPid));
+  as->reset(State::Zero());
+  mp->reset(State::Zero());
+  const State x(0.0, 1.0, -0.05, 0.0);
+  MpcPlan pa, pm;
+  ASSERT_EQ(as->plan(x, 1.0, pa), SolveStatus::kOptimal);
+  ASSERT_EQ(mp->plan(x, 1.0, pm), SolveStatus::kOptimal);
+  EXPECT_DOUBLE_EQ(pa.force_n, pm.force_n);
+  ASSERT_EQ(as->plan(x, 0.0, pa), SolveStatus::kOptimal);
+  ASSERT_EQ(mp->plan(x, 0.0, pm), SolveStatus::kOptimal);
+  EXPECT_GT(std::abs(pa.force_n - pm.force_n), 1.0);
+}
+
+TEST(AntiswayScheme, TimedStopChangesOnlyTheStoppingPlans) {
+  SchemeConfig timed_config = paper(SchemeKind::kAntisway);
+  timed_config.antisway.stop_time_periods = 0.3;  // 0.3 x 2.46 s = 0.74 s: 31 MPC periods
+  auto timed = make_scheme(timed_config);
+  auto plain = make_scheme(paper(SchemeKind::kAntisway));
+  timed->reset(State::Zero());
+  plain->reset(State::Zero());
+  const State x(0.0, 1.0, -0.05, 0.0);
+  MpcPlan pt, pp;
+  ASSERT_EQ(timed->plan(x, 1.0, pt), SolveStatus::kOptimal);
+  ASSERT_EQ(plain->plan(x, 1.0, pp), SolveStatus::kOptimal);
+  EXPECT_DOUBLE_EQ(pt.force_n, pp.force_n);
+  ASSERT_EQ(timed->plan(x, 0.0, pt), SolveStatus::kOptimal);
+  ASSERT_EQ(plain->plan(x, 0.0, pp), SolveStatus::kOptimal);
+  EXPECT_GT(std::abs(pt.force_n - pp.force_n), 1.0);
+}
+
+TEST(AntiswayScheme, RejectsImpossibleSettings) {
+  SchemeConfig c = paper(SchemeKind::kAntisway);
+  c.antisway.disturbance_share_max = 1.5;
+  EXPECT_THROW(make_scheme(c), std::invalid_argument);
+  c = paper(SchemeKind::kAntisway);
+  c.antisway.stop_terminal_share = 0.0;
+  EXPECT_THROW(make_scheme(c), std::invalid_argument);
+}
+
+}  // namespace
