@@ -34,6 +34,10 @@ struct AntiswayConfig {
   // no value is defended here; it is left for commissioning.
   double stop_time_periods = 0.0;
   double timed_stop_weight = 10.0;
+  // The velocity loop's gains (controller.tuning: auto sets them from AutoTuningRule's physical
+  // bandwidth); kp <= 0: the scheme's PidConfig as given.
+  double pid_kp = 0.0;
+  double pid_ti_s = 0.0;
   AtRestConfig at_rest;
 };
 

@@ -23,11 +23,21 @@ StopWeights stop_weights(const CraneParams& model, double swing_weight) {
   return StopWeights{swing_weight * l * l, swing_weight * (l * wn) * (l * wn)};
 }
 
+PidConfig antisway_pid(const SchemeConfig& c) {
+  PidConfig p = c.pid;
+  if (c.antisway.pid_kp > 0.0) {
+    p.kp = c.antisway.pid_kp;
+    p.ti_s = c.antisway.pid_ti_s;
+    p.td_s = 0.0;  // a PI loop, as the auto rule's other loops
+  }
+  return p;
+}
+
 double disturbance_filter_time_s(const SchemeConfig& c) {
   if (c.antisway.disturbance_filter_s > 0.0) return c.antisway.disturbance_filter_s;
   // The velocity loop's bandwidth: kp = M wc (auto tuning), so wc = kp / M.
   const double total_mass_kg = c.mpc.model.cart_mass_kg + c.mpc.model.payload_mass_kg;
-  return total_mass_kg / c.pid.kp;
+  return total_mass_kg / antisway_pid(c).kp;
 }
 
 namespace {
@@ -74,7 +84,7 @@ class AntiswayScheme final : public ControllerScheme {
         drive_mpc_(c.mpc),
         stop_mpc_(stopping_config(c)),
         timed_stop_(timed_stop_plans(c)),
-        pid_(c.pid),
+        pid_(antisway_pid(c)),
         at_rest_(c.antisway.at_rest, c.pid.period_s),
         natural_frequency_rad_s_(pendulum_mode(c.mpc.model).natural_frequency_rad_s),
         force_limit_n_(std::min(c.mpc.limits.force_max_n, -c.mpc.limits.force_min_n)),

@@ -12,6 +12,10 @@ namespace antisway::control {
 double disturbance_feedforward_n(double force_disturbance_n, double force_limit_n,
                                  double share_max);
 
+// The velocity loop's settings: SchemeConfig::pid, with kp and ti from AntiswayConfig when its
+// pid_kp > 0 (set by controller.tuning: auto), as a PI loop.
+PidConfig antisway_pid(const SchemeConfig& config);
+
 // The time constant of the low-pass on the estimated unmodelled force before it is cancelled:
 // AntiswayConfig::disturbance_filter_s, or when that is <= 0 the velocity loop's own time constant
 // 1 / wc = M / kp (M = m_C + m_p of the model): the estimate's noise above the loop's bandwidth

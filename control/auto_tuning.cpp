@@ -34,6 +34,12 @@ AutoTuning auto_tune(const AutoTuningInput& in, const AutoTuningRule& rule) {
 
   AutoTuning t;
   const double wc = rule.bandwidth_periods / t_pid;
+  const double wn = std::sqrt(g / l);
+  t.antisway_bandwidth_rad_s = std::min({rule.bandwidth_pendulum_ratio * wn,
+                                         f_max / (total_mass * rule.saturation_speed_share * alpha),
+                                         rule.sampling_share * 2.0 * std::numbers::pi / t_pid});
+  t.antisway_kp = total_mass * t.antisway_bandwidth_rad_s;
+  t.antisway_ti_s = rule.ti_wc / t.antisway_bandwidth_rad_s;
   t.kp = total_mass * wc;
   t.ti_s = rule.ti_wc / wc;
   t.td_s = rule.td_wc / wc;

@@ -110,6 +110,8 @@ void apply_auto_tuning(ControllerConfig& c) {
   c.scheme.pid.ti_s = t.ti_s;
   c.scheme.pid.td_s = t.td_s;
   c.scheme.pid.derivative_filter_n = t.derivative_filter_n;
+  c.scheme.antisway.pid_kp = t.antisway_kp;
+  c.scheme.antisway.pid_ti_s = t.antisway_ti_s;
   mpc.prediction_horizon = t.prediction_horizon;
   mpc.control_horizon = t.control_horizon;
   mpc.weight_sway_rate = t.weight_sway_rate;

@@ -165,7 +165,7 @@ TEST(CraneSuite, AntiswayLeavesLessSwingThanTheZvShaper) {
   // antisway leaves at most about 164 mm of residual swing (the 10 t crane's 12 m rope; zv-pid
   // 277 mm) and less than the ZV shaper on 23 of the 24 cases: on workshop-1t-short-rope about
   // 12 mm against 3.4 mm (the ZV stop is shorter than a second there). It tracks like MPC-PID (at
-  // most about 14 % of alpha) and its force chatter stays within about 1.5x the ZV shaper's.
+  // most about 14 % of alpha) with about the ZV shaper's force chatter or less (at most 1.07x).
   int better = 0;
   for (const auto& cr : suite()) {
     const SuiteMetrics& as = cr.by_scheme.at("antisway").metrics;

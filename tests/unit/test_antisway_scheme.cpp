@@ -85,6 +85,12 @@ TEST(AntiswayWeights, StopWeighsTheSwingEnergyAsAPayloadSpeed) {
 TEST(AntiswayFilter, TimeConstantIsTheVelocityLoopsOwn) {
   SchemeConfig c = paper(SchemeKind::kAntisway);  // kp = 1800, M = 38 + 10 kg
   EXPECT_NEAR(disturbance_filter_time_s(c), 48.0 / 1800.0, 1e-15);
+  c.antisway.pid_kp = 1227.524;  // auto tuning's (test_auto_tuning): tau = 48 / 1227.524 s
+  c.antisway.pid_ti_s = 0.391;
+  EXPECT_NEAR(disturbance_filter_time_s(c), 48.0 / 1227.524, 1e-15);
+  EXPECT_DOUBLE_EQ(antisway_pid(c).kp, 1227.524);
+  EXPECT_DOUBLE_EQ(antisway_pid(c).ti_s, 0.391);
+  EXPECT_DOUBLE_EQ(antisway_pid(c).td_s, 0.0);
   c.antisway.disturbance_filter_s = 0.05;
   EXPECT_DOUBLE_EQ(disturbance_filter_time_s(c), 0.05);
 }

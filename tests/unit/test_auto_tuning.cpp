@@ -23,7 +23,13 @@ TEST(AutoTuning, PaperCrane) {
   // wc = 0.0375 / 1 ms = 37.5 rad/s; kp = (38 + 10) kg * 37.5 rad/s = 1800 N/(m/s) (the paper's).
   EXPECT_NEAR(t.kp, 1800.0, 1e-9);
   EXPECT_NEAR(t.ti_s, 10.0 / 37.5, 1e-12);  // 0.2667 s (paper 0.2778)
-  EXPECT_EQ(t.td_s, 0.0);                   // a PI loop (paper: 5.6 ms; see AutoTuningRule::td_wc)
+  // antisway: wc = min(10 sqrt(9.81 / 1.5), 1000 / (48 * 0.1 * 1), 0.05 * 2 pi / 1 ms)
+  //    = min(25.5734, 208.33, 314.16) = 25.5734 rad/s (the sway mode binds);
+  // kp = 48 kg * 25.5734 rad/s = 1227.52 N/(m/s); ti = 10 / wc = 0.39103 s.
+  EXPECT_NEAR(t.antisway_bandwidth_rad_s, 25.5734, 1e-4);
+  EXPECT_NEAR(t.antisway_kp, 1227.524, 1e-3);
+  EXPECT_NEAR(t.antisway_ti_s, 0.391031, 1e-6);
+  EXPECT_EQ(t.td_s, 0.0);  // a PI loop (paper: 5.6 ms; see AutoTuningRule::td_wc)
   EXPECT_EQ(t.derivative_filter_n, 20.0);
   // T_n = 2 pi sqrt(1.5 / 9.81) = 2.45692 s = 102.37 MPC periods -> 103; N_C = round(20.6) = 21.
   EXPECT_EQ(t.prediction_horizon, 103);
@@ -45,6 +51,8 @@ TEST(AutoTuning, TenTimesTheMassesAndForcesScaleGainsAndForceTermsNotTheShape) {
   const AutoTuning t = auto_tune(in);
   EXPECT_NEAR(t.kp, 18000.0, 1e-8);
   EXPECT_NEAR(t.ti_s, 10.0 / 37.5, 1e-12);
+  EXPECT_NEAR(t.antisway_kp, 12275.24, 1e-2);  // 10 x the paper crane's: wc is unchanged
+  EXPECT_NEAR(t.antisway_ti_s, 0.391031, 1e-6);
   EXPECT_EQ(t.td_s, 0.0);
   EXPECT_EQ(t.prediction_horizon, 103);
   EXPECT_EQ(t.control_horizon, 21);
@@ -66,6 +74,9 @@ TEST(AutoTuning, WorkshopCrane) {
   in.reference_speed_mps = 0.5;
   const AutoTuning t = auto_tune(in);
   EXPECT_NEAR(t.kp, 1300.0 * 37.5, 1e-8);  // 48750 N/(m/s)
+  // antisway: wc = min(10 sqrt(9.81 / 3), 2000 / (1300 * 0.1 * 0.5), 314.16)
+  //    = min(18.0831, 30.769, 314.16) = 18.0831 rad/s; kp = 1300 kg * 18.0831 = 23508.1 N/(m/s).
+  EXPECT_NEAR(t.antisway_kp, 23508.1, 0.1);
   // T_n = 2 pi sqrt(3 / 9.81) = 3.47461 s = 144.78 periods -> 145; N_C = round(29.0) = 29.
   EXPECT_EQ(t.prediction_horizon, 145);
   EXPECT_EQ(t.control_horizon, 29);
@@ -80,6 +91,21 @@ TEST(AutoTuning, LongRopeCapsTheControlHorizon) {
   const AutoTuning t = auto_tune(in);
   EXPECT_EQ(t.prediction_horizon, 290);
   EXPECT_EQ(t.control_horizon, 32);  // round(58) capped at kMaxControlHorizon
+}
+
+TEST(AutoTuning, AWeakDriveOrASlowLoopBoundTheAntiswayBandwidth) {
+  // 10 t crane, 3 m rope: wc = min(18.0831, 20000 / (12500 * 0.1 * 1) = 16, 314.16) = 16 rad/s.
+  AutoTuningInput in = paper_input();
+  in.model.cart_mass_kg = 2500.0;
+  in.model.payload_mass_kg = 10000.0;
+  in.model.rope_length_m = 3.0;
+  in.limits = Limits{-20000.0, 20000.0, -1.2, 1.2};
+  EXPECT_NEAR(auto_tune(in).antisway_kp, 12500.0 * 16.0, 1e-6);
+  // The paper's crane with a 100 ms PID period: wc = 0.05 * 2 pi / 0.1 s = 3.14159 rad/s.
+  in = paper_input();
+  in.pid_period_s = 0.1;
+  in.mpc_period_s = 0.1;
+  EXPECT_NEAR(auto_tune(in).antisway_kp, 48.0 * std::numbers::pi, 1e-9);  // 150.80 N/(m/s)
 }
 
 TEST(AutoTuning, ExactWholePeriodsAreNotRoundedUp) {
