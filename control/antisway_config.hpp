@@ -38,6 +38,14 @@ struct AntiswayConfig {
   // bandwidth); kp <= 0: the scheme's PidConfig as given.
   double pid_kp = 0.0;
   double pid_ti_s = 0.0;
+  // Subtract the inclinometer's slow bias (ThetaBiasEstimator: a mounting offset or a constant
+  // push, judged over one pendulum period from the pendulum's equation of motion) from theta
+  // before the plan, the velocity loop and the at-rest rule see it: a load at rest hangs at its
+  // own mean angle, and a cart must not chase a constant reading after the release.
+  bool estimate_theta_bias = true;
+  // The largest bias accepted (a mounting tolerance; 2 deg): a larger mean reading is not trusted
+  // as a bias and only this much is removed.
+  double theta_bias_max_rad = 0.035;
   AtRestConfig at_rest;
 };
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "control/pendulum_mode.hpp"
+#include "control/theta_bias.hpp"
 
 namespace antisway::control {
 
@@ -77,6 +78,10 @@ std::vector<std::unique_ptr<Mpc>> timed_stop_plans(const SchemeConfig& c) {
   return plans;
 }
 
+double pendulum_period_s(const SchemeConfig& c) {
+  return 2.0 * std::numbers::pi / pendulum_mode(c.mpc.model).natural_frequency_rad_s;
+}
+
 class AntiswayScheme final : public ControllerScheme {
  public:
   explicit AntiswayScheme(const SchemeConfig& c)
@@ -88,7 +93,11 @@ class AntiswayScheme final : public ControllerScheme {
         at_rest_(c.antisway.at_rest, c.pid.period_s),
         natural_frequency_rad_s_(pendulum_mode(c.mpc.model).natural_frequency_rad_s),
         force_limit_n_(std::min(c.mpc.limits.force_max_n, -c.mpc.limits.force_min_n)),
-        disturbance_filter_(disturbance_filter_gain(c)) {
+        disturbance_filter_(disturbance_filter_gain(c)),
+        bias_plan_(c.mpc.model, c.mpc.period_s, pendulum_period_s(c),
+                   c.antisway.theta_bias_max_rad),
+        bias_tick_(c.mpc.model, c.pid.period_s, pendulum_period_s(c),
+                   c.antisway.theta_bias_max_rad) {
     if (!(c.antisway.disturbance_share_max >= 0.0 && c.antisway.disturbance_share_max <= 1.0) ||
         !(c.antisway.stop_swing_weight >= 0.0) || !(c.antisway.stop_terminal_share > 0.0) ||
         !(c.antisway.stop_terminal_share <= 1.0) || !(c.antisway.stop_terminal_weight >= 0.0) ||
@@ -103,6 +112,13 @@ class AntiswayScheme final : public ControllerScheme {
 
   void observe_disturbance_for_plan(double) override {}  // the plan is for the compensated crane
   void observe_disturbance_for_tick(double force_disturbance_n) override {
+    // The estimator believes the load pulls the cart with mp g theta; a bias b in theta makes it
+    // balance a pull of mp g b that is not there with d. The plan and the loop see theta - b, so
+    // the unmodelled force for them is d + mp g b.
+    if (config_.antisway.estimate_theta_bias) {
+      force_disturbance_n += config_.mpc.model.payload_mass_kg * config_.mpc.model.gravity_mps2 *
+                             bias_tick_.bias_rad();
+    }
     if (std::isfinite(force_disturbance_n)) {
       tick_disturbance_n_ += disturbance_filter_ * (force_disturbance_n - tick_disturbance_n_);
     }
@@ -110,7 +126,8 @@ class AntiswayScheme final : public ControllerScheme {
 
   // The driving plan while a button is held, the stopping plan (swing weighed) once released;
   // the stopping plan starts cold so that it does not inherit the driving plan's warm start.
-  SolveStatus plan(const State& x, double w, MpcPlan& out) override {
+  SolveStatus plan(const State& x_measured, double w, MpcPlan& out) override {
+    const State x = without_bias(x_measured, bias_plan_);
     if (w != 0.0) {
       stopping_ = false;
       return drive_mpc_.step(x, w, out);
@@ -132,7 +149,8 @@ class AntiswayScheme final : public ControllerScheme {
     return stop_mpc_.step(x, 0.0, out);
   }
 
-  TickOutput tick(const State& x, double w, const MpcPlan& plan, int substep) override {
+  TickOutput tick(const State& x_measured, double w, const MpcPlan& plan, int substep) override {
+    const State x = without_bias(x_measured, bias_tick_);
     const double swing_m = swing_amplitude_m(config_.mpc.model.rope_length_m,
                                              natural_frequency_rad_s_, x[kTheta], x[kThetaDot]);
     const bool was_holding = at_rest_.holding();
@@ -164,17 +182,29 @@ class AntiswayScheme final : public ControllerScheme {
     drive_mpc_.reset();
     stop_mpc_.reset();
     stopping_ = false;
+    bias_plan_.reset();
     reset_loop(x);
   }
   void reset_loop(const State& x) override {
     pid_.reset(x[kCartVel], x[kCartVel]);
     at_rest_.reset();
+    bias_tick_.reset();
     tick_disturbance_n_ = 0.0;
     disturbance_ff_n_ = 0.0;
     last_force_n_ = 0.0;
   }
 
  private:
+  // The state with the estimated inclinometer bias taken out of theta (this thread's estimate,
+  // updated with this sample first).
+  State without_bias(const State& x, ThetaBiasEstimator& bias) const {
+    if (!config_.antisway.estimate_theta_bias) return x;
+    State y = x;
+    y[kTheta] -= bias.update(x[kCartVel], x[kTheta], x[kThetaDot]);
+    y[kThetaDot] -= bias.rate_bias_rad_s();
+    return y;
+  }
+
   SchemeConfig config_;
   Mpc drive_mpc_;
   Mpc stop_mpc_;
@@ -189,6 +219,8 @@ class AntiswayScheme final : public ControllerScheme {
   double tick_disturbance_n_ = 0.0;  // the low-passed estimate
   double disturbance_ff_n_ = 0.0;
   double last_force_n_ = 0.0;
+  ThetaBiasEstimator bias_plan_;  // MPC thread
+  ThetaBiasEstimator bias_tick_;  // RT thread
 };
 
 }  // namespace

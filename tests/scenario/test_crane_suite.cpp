@@ -181,5 +181,16 @@ TEST(CraneSuite, AntiswayLeavesLessSwingThanTheZvShaper) {
   EXPECT_GE(better, 21);
 }
 
+TEST(CraneSuite, AntiswayComesToRestOnEveryCase) {
+  // A cart must not creep after the release: antisway settles on every case, among them the
+  // inclinometer mounted 0.5 deg off (before the bias estimate it crept at about 8.5 cm/s for
+  // good).
+  for (const auto& cr : suite()) {
+    const SuiteMetrics& as = cr.by_scheme.at("antisway").metrics;
+    EXPECT_FALSE(std::isnan(as.settling_s)) << cr.c.name;
+    EXPECT_FALSE(std::isnan(as.stopped_s)) << cr.c.name;
+  }
+}
+
 }  // namespace
 }  // namespace antisway::scenario

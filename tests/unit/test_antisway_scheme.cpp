@@ -1,12 +1,15 @@
 // The antisway scheme's pieces against hand-computed values: the disturbance feedforward, the
-// at-rest rule, the stopping weights and the filter, and what the scheme does with them.
+// at-rest rule, the stopping weights and the filter, the inclinometer-bias estimate against
+// closed-form pendulum motions, and what the scheme does with them.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "control/antisway_scheme.hpp"
 #include "control/at_rest.hpp"
 #include "control/controller_scheme.hpp"
+#include "control/theta_bias.hpp"
 
 namespace {
 
@@ -209,6 +212,93 @@ TEST(AntiswayScheme, RejectsImpossibleSettings) {
   c = paper(SchemeKind::kAntisway);
   c.antisway.stop_terminal_share = 0.0;
   EXPECT_THROW(make_scheme(c), std::invalid_argument);
+}
+
+// A pendulum with wn = pi rad/s (T = 2 s) on a cart that is not accelerated: l = g / pi^2, no
+// rope damping, so l th'' + g th = -x'' holds with the cart's acceleration alone.
+CraneParams two_second_pendulum() {
+  CraneParams p;
+  p.gravity_mps2 = 9.81;
+  p.rope_length_m = 9.81 / (std::numbers::pi * std::numbers::pi);
+  p.rope_damping_nms_per_rad = 0.0;
+  return p;
+}
+
+TEST(ThetaBias, ClosedFormWindow) {
+  // T = 2 s, dv = 0.3924 m/s: <th_true> = -0.3924 / (9.81 * 2) = -0.02 rad; a mean reading of
+  // 0.01 rad then holds a bias of 0.03 rad.
+  const CraneParams p = two_second_pendulum();
+  EXPECT_NEAR(theta_bias_from_window(p, 2.0, 0.01, 0.3924, 0.0, 0.0), 0.03, 1e-12);
+  // A change of swing rate counts with l: l dth' = 0.3924 m/s is the same as dv.
+  EXPECT_NEAR(theta_bias_from_window(p, 2.0, 0.01, 0.0, 0.3924 / p.rope_length_m, 0.0), 0.03,
+              1e-12);
+  // Rope damping: Cp / (mp l) dth, mp = 1 kg: Cp = l, dth = 0.3924 rad gives the same again.
+  CraneParams damped = p;
+  damped.payload_mass_kg = 1.0;
+  damped.rope_damping_nms_per_rad = p.rope_length_m;
+  EXPECT_NEAR(theta_bias_from_window(damped, 2.0, 0.01, 0.0, 0.0, 0.3924), 0.03, 1e-12);
+}
+
+TEST(ThetaBias, FreeSwingAboutAnOffsetIsTheOffset) {
+  // th = b + A sin(pi t), th' = A pi cos(pi t) + c (an estimator's rate bias c), cart at rest:
+  // after one window the estimate is b and the rate bias c, whatever the swing's phase.
+  const CraneParams p = two_second_pendulum();
+  const double b = 0.0087, a = 0.02, c = -0.0035, dt = 0.001;
+  ThetaBiasEstimator e(p, dt, 2.0, 0.035);
+  for (int k = 1; k <= 1999; ++k) {
+    const double t = k * dt + 0.3;
+    e.update(0.0, b + a * std::sin(std::numbers::pi * t),
+             a * std::numbers::pi * std::cos(std::numbers::pi * t) + c);
+    ASSERT_EQ(e.bias_rad(), 0.0) << k;  // no full window yet
+  }
+  for (int k = 2000; k <= 5000; ++k) {
+    const double t = k * dt + 0.3;
+    e.update(0.0, b + a * std::sin(std::numbers::pi * t),
+             a * std::numbers::pi * std::cos(std::numbers::pi * t) + c);
+    if (k > 2000) {
+      ASSERT_NEAR(e.bias_rad(), b, 1e-6) << k;
+      ASSERT_NEAR(e.rate_bias_rad_s(), c, 1e-5) << k;
+    }
+  }
+  // Limited to the mounting tolerance.
+  ThetaBiasEstimator small(p, dt, 2.0, 0.005);
+  for (int k = 0; k < 2100; ++k) small.update(0.0, b, 0.0);
+  EXPECT_DOUBLE_EQ(small.bias_rad(), 0.005);
+}
+
+TEST(ThetaBias, BrakingCartWithTheLoadAtItsSteadyAngle) {
+  // The cart brakes at a = 0.5 m/s^2: the load hangs steadily at a / g forward; the reading adds
+  // b. The mean reading is b + a / g, but dv = -a T says the true mean is a / g: the estimate is b.
+  const CraneParams p = two_second_pendulum();
+  const double a = 0.5, b = -0.004, dt = 0.001;
+  ThetaBiasEstimator e(p, dt, 2.0, 0.035);
+  for (int k = 0; k < 3000; ++k) e.update(2.0 - a * k * dt, b + a / p.gravity_mps2, 0.0);
+  EXPECT_NEAR(e.bias_rad(), b, 1e-9);
+}
+
+TEST(ThetaBias, AntiswayDoesNotPlanAgainstAConstantReading) {
+  // The paper crane at rest, the inclinometer reading 0.5 deg. Without the estimate the stopping
+  // plan drives the cart to "catch" a load it believes is displaced; with it, once a pendulum
+  // period (2.46 s, 103 MPC periods) has been seen, the plan is the one for a load at rest: 0 N.
+  SchemeConfig c;
+  c.kind = SchemeKind::kAntisway;
+  c.pid.output_min = c.mpc.limits.force_min_n;
+  c.pid.output_max = c.mpc.limits.force_max_n;
+  SchemeConfig off = c;
+  off.antisway.estimate_theta_bias = false;
+  auto with = make_scheme(c);
+  auto without = make_scheme(off);
+  with->reset(State::Zero());
+  without->reset(State::Zero());
+  const State x(0.0, 0.0, 0.5 * std::numbers::pi / 180.0, 0.0);
+  MpcPlan pw, po;
+  for (int k = 0; k < 150; ++k) {
+    ASSERT_EQ(with->plan(x, 0.0, pw), SolveStatus::kOptimal);
+    ASSERT_EQ(without->plan(x, 0.0, po), SolveStatus::kOptimal);
+  }
+  EXPECT_GT(std::abs(po.force_n), 1.0);
+  EXPECT_NEAR(pw.force_n, 0.0, 1e-6);
+  EXPECT_NEAR(pw.cart_velocity_next_mps, 0.0, 1e-9);
 }
 
 }  // namespace
