@@ -43,9 +43,10 @@ struct AntiswayConfig {
   // before the plan, the velocity loop and the at-rest rule see it: a load at rest hangs at its
   // own mean angle, and a cart must not chase a constant reading after the release.
   bool estimate_theta_bias = true;
-  // The largest bias accepted (a mounting tolerance; 2 deg): a larger mean reading is not trusted
-  // as a bias and only this much is removed.
-  double theta_bias_max_rad = 0.035;
+  // The largest bias accepted while the load swings or the cart brakes (a mounting tolerance;
+  // 2 deg); once the load has hung quietly about its mean for a pendulum period the whole mean
+  // is taken (ThetaBiasEstimator).
+  double theta_bias_max_rad = 0.1;
   AtRestConfig at_rest;
 };
 

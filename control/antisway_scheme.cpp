@@ -82,6 +82,12 @@ double pendulum_period_s(const SchemeConfig& c) {
   return 2.0 * std::numbers::pi / pendulum_mode(c.mpc.model).natural_frequency_rad_s;
 }
 
+// The swing about its own mean under which the load counts as hanging quietly: the at-rest rule's
+// release threshold (a swing the hold tolerates).
+double quiet_swing_m(const SchemeConfig& c) {
+  return c.antisway.at_rest.swing_m * c.antisway.at_rest.release_swing_factor;
+}
+
 class AntiswayScheme final : public ControllerScheme {
  public:
   explicit AntiswayScheme(const SchemeConfig& c)
@@ -94,10 +100,10 @@ class AntiswayScheme final : public ControllerScheme {
         natural_frequency_rad_s_(pendulum_mode(c.mpc.model).natural_frequency_rad_s),
         force_limit_n_(std::min(c.mpc.limits.force_max_n, -c.mpc.limits.force_min_n)),
         disturbance_filter_(disturbance_filter_gain(c)),
-        bias_plan_(c.mpc.model, c.mpc.period_s, pendulum_period_s(c),
-                   c.antisway.theta_bias_max_rad),
-        bias_tick_(c.mpc.model, c.pid.period_s, pendulum_period_s(c),
-                   c.antisway.theta_bias_max_rad) {
+        bias_plan_(c.mpc.model, c.mpc.period_s, pendulum_period_s(c), c.antisway.theta_bias_max_rad,
+                   quiet_swing_m(c)),
+        bias_tick_(c.mpc.model, c.pid.period_s, pendulum_period_s(c), c.antisway.theta_bias_max_rad,
+                   quiet_swing_m(c)) {
     if (!(c.antisway.disturbance_share_max >= 0.0 && c.antisway.disturbance_share_max <= 1.0) ||
         !(c.antisway.stop_swing_weight >= 0.0) || !(c.antisway.stop_terminal_share > 0.0) ||
         !(c.antisway.stop_terminal_share <= 1.0) || !(c.antisway.stop_terminal_weight >= 0.0) ||
@@ -153,8 +159,15 @@ class AntiswayScheme final : public ControllerScheme {
     const State x = without_bias(x_measured, bias_tick_);
     const double swing_m = swing_amplitude_m(config_.mpc.model.rope_length_m,
                                              natural_frequency_rad_s_, x[kTheta], x[kThetaDot]);
-    const bool was_holding = at_rest_.holding();
-    const bool holding = at_rest_.update(w != 0.0, x[kCartVel], swing_m);
+    const bool was_holding = holding_;
+    // After a start, until the operator's first press, the cart stays where it is while the
+    // inclinometer's bias is unknown (one pendulum period): a constant reading cannot be told from
+    // a swing before that, and the drive must not move on its own to "damp" it.
+    if (w != 0.0) pressed_since_reset_ = true;
+    const bool start_hold =
+        config_.antisway.estimate_theta_bias && !pressed_since_reset_ && !bias_tick_.ready();
+    const bool holding = at_rest_.update(w != 0.0, x[kCartVel], swing_m) || start_hold;
+    holding_ = holding;
     if (!holding) {
       disturbance_ff_n_ = config_.antisway.compensate_disturbance
                               ? disturbance_feedforward_n(tick_disturbance_n_, force_limit_n_,
@@ -189,6 +202,8 @@ class AntiswayScheme final : public ControllerScheme {
     pid_.reset(x[kCartVel], x[kCartVel]);
     at_rest_.reset();
     bias_tick_.reset();
+    pressed_since_reset_ = false;
+    holding_ = false;
     tick_disturbance_n_ = 0.0;
     disturbance_ff_n_ = 0.0;
     last_force_n_ = 0.0;
@@ -221,6 +236,8 @@ class AntiswayScheme final : public ControllerScheme {
   double last_force_n_ = 0.0;
   ThetaBiasEstimator bias_plan_;  // MPC thread
   ThetaBiasEstimator bias_tick_;  // RT thread
+  bool pressed_since_reset_ = false;
+  bool holding_ = false;
 };
 
 }  // namespace

@@ -20,9 +20,14 @@ double theta_bias_from_window(const CraneParams& m, double window_s, double mean
 }
 
 ThetaBiasEstimator::ThetaBiasEstimator(const CraneParams& model, double period_s, double window_s,
-                                       double max_rad)
-    : model_(model), window_s_(window_s), max_rad_(max_rad) {
-  if (!(period_s > 0.0) || !(window_s >= period_s) || !(max_rad >= 0.0)) {
+                                       double max_rad, double quiet_swing_m)
+    : model_(model),
+      window_s_(window_s),
+      max_rad_(max_rad),
+      quiet_swing_m_(quiet_swing_m),
+      period_s_(period_s) {
+  if (!(period_s > 0.0) || !(window_s >= period_s) || !(max_rad >= 0.0) ||
+      !std::isfinite(quiet_swing_m)) {
     throw std::invalid_argument(
         "theta bias: period > 0, window >= period and the bias limit >= 0 are required");
   }
@@ -56,10 +61,21 @@ double ThetaBiasEstimator::update(double v, double th, double thd) {
   if (!filled_) return bias_rad_;
   const double b = theta_bias_from_window(model_, window_s_, sum_theta_ / n_, v - v_old,
                                           thd - thd_old, th - th_old);
-  bias_rad_ = std::clamp(b, -max_rad_, max_rad_);
-  const double max_rate = max_rad_ * 2.0 * std::numbers::pi / window_s_;
-  rate_bias_rad_s_ =
-      std::clamp(sum_theta_dot_ / n_ - (th - th_old) / window_s_, -max_rate, max_rate);
+  const double mean_th = sum_theta_ / n_;
+  const double wn = 2.0 * std::numbers::pi / window_s_;
+  const double rate_bias = sum_theta_dot_ / n_ - (th - th_old) / window_s_;
+  const double about_mean_m =
+      model_.rope_length_m * std::hypot(th - mean_th, (thd - sum_theta_dot_ / n_) / wn);
+  quiet_for_s_ =
+      (quiet_swing_m_ > 0.0 && about_mean_m < quiet_swing_m_) ? quiet_for_s_ + period_s_ : 0.0;
+  if (quiet()) {
+    bias_rad_ = b;
+    rate_bias_rad_s_ = rate_bias;
+  } else {
+    bias_rad_ = std::clamp(b, -max_rad_, max_rad_);
+    const double max_rate = max_rad_ * wn;
+    rate_bias_rad_s_ = std::clamp(rate_bias, -max_rate, max_rate);
+  }
   return bias_rad_;
 }
 
@@ -73,6 +89,7 @@ void ThetaBiasEstimator::reset() {
   sum_theta_dot_ = 0.0;
   bias_rad_ = 0.0;
   rate_bias_rad_s_ = 0.0;
+  quiet_for_s_ = 0.0;
 }
 
 }  // namespace antisway::control

@@ -15,11 +15,18 @@ namespace antisway::control {
 // bias b leaves dth and dth' unchanged, so b = <th_meas> - <th_true>. Over one pendulum period the
 // swing itself averages out and the estimate holds while the cart drives, brakes or stands still.
 // No model constant is fitted: l, g, mp, Cp from the model, T its pendulum period. The estimate is
-// limited to +-max_rad (a mounting tolerance) and is 0 until the first full window.
+// limited to +-max_rad and is 0 until the first full window. (An estimate from a shorter window
+// after a start was tried: it followed the Kalman filter's own start transient, which does not
+// obey the pendulum's balance, and moved the cart more at the start than no estimate.)
 // The swing rate's estimate gets the same treatment by kinematics alone: the mean of the true
 // th' over the window is dth / T, so its bias is <th'_est> - dth / T (an estimator that is fed a
 // biased angle it cannot reconcile with its model keeps a constant th' error; limited to
 // +-max_rad wn with wn = 2 pi / T).
+// The limit guards the estimate while the load swings or the cart brakes, where a model error
+// could make it wrong. Once the load has hung quietly about its own mean for a whole window (its
+// swing about the window's means, l sqrt((th - <th>)^2 + ((th' - <th'>) / wn)^2), below
+// quiet_swing_m all along), that mean is where the load hangs, whatever its size: then the
+// estimate is used unlimited, so that no part of a large offset is left to drive the cart.
 double theta_bias_from_window(const CraneParams& model, double window_s, double mean_theta_rad,
                               double delta_cart_velocity_mps, double delta_theta_dot_rad_s,
                               double delta_theta_rad);
@@ -28,18 +35,24 @@ class ThetaBiasEstimator {
  public:
   // period_s: the update period; window_s: the averaging window (one pendulum period). Allocates
   // its ring buffers here only. Throws std::invalid_argument on non-positive periods.
-  ThetaBiasEstimator(const CraneParams& model, double period_s, double window_s, double max_rad);
+  // quiet_swing_m <= 0: always limited.
+  ThetaBiasEstimator(const CraneParams& model, double period_s, double window_s, double max_rad,
+                     double quiet_swing_m = 0.0);
   // One sample of the (estimated) cart velocity, angle and swing rate; returns bias_rad().
   double update(double cart_velocity_mps, double theta_rad, double theta_dot_rad_s);
   double bias_rad() const { return bias_rad_; }
   double rate_bias_rad_s() const { return rate_bias_rad_s_; }
   bool ready() const { return filled_; }
+  bool quiet() const { return quiet_for_s_ >= window_s_; }
   void reset();
 
  private:
   CraneParams model_;
   double window_s_;
   double max_rad_;
+  double quiet_swing_m_;
+  double period_s_;
+  double quiet_for_s_ = 0.0;
   int n_;
   std::vector<double> v_, th_, thd_;  // the last n_ samples
   int head_ = 0;

@@ -137,8 +137,25 @@ TEST(AntiswayScheme, FirstFilterStepIsHandComputed) {
   EXPECT_NEAR(o.force_ff_n - r.force_ff_n, 150.0 * a, 1e-9);
 }
 
-TEST(AntiswayScheme, HoldsAtRestWithTheCancelledForceFrozen) {
+TEST(AntiswayScheme, HoldsAfterAStartUntilThePressWhileTheBiasIsUnknown) {
+  // After a start the cart is held (v = 0 whatever the plan) until the first press or until one
+  // pendulum period (2.46 s on the paper crane) has given the inclinometer's bias.
   auto s = make_scheme(paper(SchemeKind::kAntisway));
+  s->reset(State::Zero());
+  const MpcPlan p = fake_plan();
+  const State swung(0.0, 0.0, 0.05, 0.0);  // a reading the plan would act on
+  for (int k = 0; k < 2000; ++k) {
+    ASSERT_DOUBLE_EQ(s->tick(swung, 0.0, p, 0).cart_velocity_reference_mps, 0.0) << k;
+  }
+  EXPECT_GT(s->tick(swung, 1.0, p, 0).cart_velocity_reference_mps, 0.0);  // the press drives
+  // Released again: the plan is followed (the load reads 0.05 rad: not at rest).
+  EXPECT_GT(s->tick(swung, 0.0, p, 0).cart_velocity_reference_mps, 0.0);
+}
+
+TEST(AntiswayScheme, HoldsAtRestWithTheCancelledForceFrozen) {
+  SchemeConfig c = paper(SchemeKind::kAntisway);
+  c.antisway.estimate_theta_bias = false;  // no start hold: the at-rest rule alone
+  auto s = make_scheme(c);
   s->reset(State::Zero());
   const MpcPlan p = fake_plan();  // a plan that would drive: holding ignores it
   for (int k = 0; k < 2000; ++k) s->observe_disturbance_for_tick(-100.0);
