@@ -21,11 +21,7 @@ double theta_bias_from_window(const CraneParams& m, double window_s, double mean
 
 ThetaBiasEstimator::ThetaBiasEstimator(const CraneParams& model, double period_s, double window_s,
                                        double max_rad, double quiet_swing_m)
-    : model_(model),
-      window_s_(window_s),
-      max_rad_(max_rad),
-      quiet_swing_m_(quiet_swing_m),
-      period_s_(period_s) {
+    : model_(model), window_s_(window_s), max_rad_(max_rad), quiet_swing_m_(quiet_swing_m) {
   if (!(period_s > 0.0) || !(window_s >= period_s) || !(max_rad >= 0.0) ||
       !std::isfinite(quiet_swing_m)) {
     throw std::invalid_argument(
@@ -66,8 +62,9 @@ double ThetaBiasEstimator::update(double v, double th, double thd) {
   const double rate_bias = sum_theta_dot_ / n_ - (th - th_old) / window_s_;
   const double about_mean_m =
       model_.rope_length_m * std::hypot(th - mean_th, (thd - sum_theta_dot_ / n_) / wn);
-  quiet_for_s_ =
-      (quiet_swing_m_ > 0.0 && about_mean_m < quiet_swing_m_) ? quiet_for_s_ + period_s_ : 0.0;
+  quiet_samples_ = (quiet_swing_m_ > 0.0 && about_mean_m < quiet_swing_m_)
+                       ? std::min(quiet_samples_ + 1, n_)
+                       : 0;
   if (quiet()) {
     bias_rad_ = b;
     rate_bias_rad_s_ = rate_bias;
@@ -89,7 +86,7 @@ void ThetaBiasEstimator::reset() {
   sum_theta_dot_ = 0.0;
   bias_rad_ = 0.0;
   rate_bias_rad_s_ = 0.0;
-  quiet_for_s_ = 0.0;
+  quiet_samples_ = 0;
 }
 
 }  // namespace antisway::control

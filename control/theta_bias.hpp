@@ -43,7 +43,7 @@ class ThetaBiasEstimator {
   double bias_rad() const { return bias_rad_; }
   double rate_bias_rad_s() const { return rate_bias_rad_s_; }
   bool ready() const { return filled_; }
-  bool quiet() const { return quiet_for_s_ >= window_s_; }
+  bool quiet() const { return quiet_samples_ >= n_; }
   void reset();
 
  private:
@@ -51,8 +51,7 @@ class ThetaBiasEstimator {
   double window_s_;
   double max_rad_;
   double quiet_swing_m_;
-  double period_s_;
-  double quiet_for_s_ = 0.0;
+  int quiet_samples_ = 0;  // consecutive quiet samples
   int n_;
   std::vector<double> v_, th_, thd_;  // the last n_ samples
   int head_ = 0;

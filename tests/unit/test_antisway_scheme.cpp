@@ -281,6 +281,18 @@ TEST(ThetaBias, FreeSwingAboutAnOffsetIsTheOffset) {
   ThetaBiasEstimator small(p, dt, 2.0, 0.005);
   for (int k = 0; k < 2100; ++k) small.update(0.0, b, 0.0);
   EXPECT_DOUBLE_EQ(small.bias_rad(), 0.005);
+  // Unless the load has hung quietly about its mean (here: exactly at it) for a whole window
+  // (2 s after the first full one): then that mean is the bias, whatever its size.
+  ThetaBiasEstimator quiet(p, dt, 2.0, 0.005, 0.01);
+  for (int k = 1; k <= 3999; ++k) {
+    quiet.update(0.0, b, 0.0);
+    if (k > 2000) {
+      ASSERT_DOUBLE_EQ(quiet.bias_rad(), 0.005) << k;
+    }
+  }
+  quiet.update(0.0, b, 0.0);
+  EXPECT_TRUE(quiet.quiet());
+  EXPECT_NEAR(quiet.bias_rad(), b, 1e-12);
 }
 
 TEST(ThetaBias, BrakingCartWithTheLoadAtItsSteadyAngle) {
