@@ -18,6 +18,10 @@ struct Limits {
   double force_max_n = 1000.0;
   double cart_velocity_min_mps = -1.2;
   double cart_velocity_max_mps = 1.2;
+  // Soft limit on the predicted sway angle |theta| (deg); 0 = none (the paper). When set, the
+  // MPC's sway rows and its velocity rows become soft (slack variables with a penalty), so that
+  // every solve stays feasible.
+  double sway_max_deg = 0.0;
 };
 
 // Indices into the state vector x = (cart position, cart velocity, sway angle, sway rate).

@@ -36,11 +36,12 @@ const MpcConfig& validated(const MpcConfig& c) {
 OcpSettings ocp_settings(const MpcConfig& c) {
   OcpSettings o{c.prediction_horizon, c.control_horizon, c.weight_sway_rate, c.weight_force,
                 c.weight_sway_angle};
+  // l and wn for the terminal rows and the soft sway rows' penalty (unused without either).
+  o.rope_length_m = c.model.rope_length_m;
+  o.natural_frequency_rad_s = pendulum_mode(c.model).natural_frequency_rad_s;
   if (c.terminal_weight > 0.0) {
     o.terminal_step = c.terminal_step;
     o.terminal_weight = c.terminal_weight;
-    o.rope_length_m = c.model.rope_length_m;
-    o.natural_frequency_rad_s = pendulum_mode(c.model).natural_frequency_rad_s;
   }
   return o;
 }
@@ -99,7 +100,7 @@ const MpcConfig& Mpc::config() const { return impl_->config; }
 
 SolveStatus Mpc::step(const State& x, double reference_mps, MpcPlan& plan) {
   Impl& s = *impl_;
-  const int nc = s.condenser.num_variables();
+  const int nc = s.condenser.num_moves();
   const Limits& limits = s.config.limits;
   plan = MpcPlan{};
   plan.control_horizon = nc;
@@ -113,6 +114,7 @@ SolveStatus Mpc::step(const State& x, double reference_mps, MpcPlan& plan) {
   // Warm start: the previous sequence shifted by one period, its last input held.
   if (s.have_warm_start) {
     for (int i = 0; i + 1 < nc; ++i) s.z[i] = s.z[i + 1];
+    s.z.tail(s.z.size() - nc).setZero();  // the slacks (soft rows) start from 0
   } else {
     s.z.setZero();
   }

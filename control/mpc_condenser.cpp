@@ -1,6 +1,8 @@
 #include "control/mpc_condenser.hpp"
 
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -89,17 +91,58 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
   cost_scale_ = h_z.diagonal().maxCoeff();
   require(std::isfinite(cost_scale_) && cost_scale_ > 0.0, "condensed Hessian is degenerate");
 
-  structure_.H = h_z / cost_scale_;
+  require(std::isfinite(limits.sway_max_deg) && limits.sway_max_deg >= 0.0,
+          "sway_max_deg must be finite and >= 0");
+  soft_ = limits.sway_max_deg > 0.0;
+  num_moves_ = nc;
+  const int nz = soft_ ? nc + 2 : nc;
+  structure_.H = Eigen::MatrixXd::Zero(nz, nz);
+  structure_.H.topLeftCorner(nc, nc) = h_z / cost_scale_;
   structure_.H = 0.5 * (structure_.H + structure_.H.transpose()).eval();  // exact symmetry
-  structure_.G = s * sv;
-  structure_.lb = Eigen::VectorXd::Constant(nc, limits.force_min_n / s);
-  structure_.ub = Eigen::VectorXd::Constant(nc, limits.force_max_n / s);
-  g_from_state_ = (2.0 * s / cost_scale_) *
-                  (sy.transpose() * py + l1 * st.transpose() * pt + la * sa.transpose() * pa);
-  if (terminal) {
-    g_from_state_ += (2.0 * s / cost_scale_) * ocp.terminal_weight * st_term.transpose() * pt_term;
+  structure_.lb = Eigen::VectorXd::Zero(nz);
+  structure_.ub = Eigen::VectorXd::Constant(nz, std::numeric_limits<double>::infinity());
+  structure_.lb.head(nc).setConstant(limits.force_min_n / s);
+  structure_.ub.head(nc).setConstant(limits.force_max_n / s);
+  g_const_ = Eigen::VectorXd::Zero(nz);
+  if (!soft_) {
+    structure_.G = s * sv;
+  } else {
+    // A violation of the velocity limit by s_v over the whole horizon costs as much as a
+    // payload-speed error of 10 s_v held for N_P steps (cost (7)'s own units, (m/s)^2), plus
+    // the same linear term (the penalty is exact for small violations); a sway violation
+    // s_theta is written as the payload speed l wn s_theta of that swing.
+    const double rho_v = 100.0 * np;
+    const double lwn = ocp.rope_length_m > 0.0 && ocp.natural_frequency_rad_s > 0.0
+                           ? ocp.rope_length_m * ocp.natural_frequency_rad_s
+                           : 1.0;
+    const double rho_t = rho_v * lwn * lwn;
+    structure_.H(nc, nc) = 2.0 * rho_v / cost_scale_;
+    structure_.H(nc + 1, nc + 1) = 2.0 * rho_t / cost_scale_;
+    g_const_[nc] = rho_v / cost_scale_;
+    g_const_[nc + 1] = rho_t / cost_scale_;
+    structure_.G = Eigen::MatrixXd::Zero(4 * np, nz);
+    structure_.G.block(0, 0, np, nc) = s * sv;
+    structure_.G.block(np, 0, np, nc) = s * sv;
+    structure_.G.block(2 * np, 0, np, nc) = s * sa;
+    structure_.G.block(3 * np, 0, np, nc) = s * sa;
+    structure_.G.block(0, nc, np, 1).setConstant(-1.0);
+    structure_.G.block(np, nc, np, 1).setConstant(1.0);
+    structure_.G.block(2 * np, nc + 1, np, 1).setConstant(-1.0);
+    structure_.G.block(3 * np, nc + 1, np, 1).setConstant(1.0);
+    sway_from_state_ = pa;
+    sway_max_rad_ = limits.sway_max_deg * std::numbers::pi / 180.0;
   }
-  g_from_reference_ = (-2.0 * s / cost_scale_) * sy.transpose() * Eigen::VectorXd::Ones(np);
+  g_from_state_ = Eigen::Matrix<double, Eigen::Dynamic, 4>::Zero(nz, 4);
+  g_from_state_.topRows(nc) =
+      (2.0 * s / cost_scale_) *
+      (sy.transpose() * py + l1 * st.transpose() * pt + la * sa.transpose() * pa);
+  if (terminal) {
+    g_from_state_.topRows(nc) +=
+        (2.0 * s / cost_scale_) * ocp.terminal_weight * st_term.transpose() * pt_term;
+  }
+  g_from_reference_ = Eigen::VectorXd::Zero(nz);
+  g_from_reference_.head(nc) =
+      (-2.0 * s / cost_scale_) * sy.transpose() * Eigen::VectorXd::Ones(np);
   velocity_from_state_ = pv;
   velocity_min_mps_ = limits.cart_velocity_min_mps;
   velocity_max_mps_ = limits.cart_velocity_max_mps;
@@ -109,9 +152,25 @@ void MpcCondenser::update(const State& x, double reference_mps, Eigen::VectorXd&
                           Eigen::VectorXd& lbA, Eigen::VectorXd& ubA) const {
   g.noalias() = g_from_state_ * x;
   g.noalias() += reference_mps * g_from_reference_;
-  ubA.noalias() = -velocity_from_state_ * x;  // -Pv x, shared by both bounds
-  lbA = ubA.array() + velocity_min_mps_;
-  ubA.array() += velocity_max_mps_;
+  if (!soft_) {
+    ubA.noalias() = -velocity_from_state_ * x;  // -Pv x, shared by both bounds
+    lbA = ubA.array() + velocity_min_mps_;
+    ubA.array() += velocity_max_mps_;
+    return;
+  }
+  g += g_const_;
+  const Eigen::Index np = velocity_from_state_.rows();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  ubA.segment(0, np).noalias() = -velocity_from_state_ * x;
+  lbA.segment(np, np) = ubA.segment(0, np).array() + velocity_min_mps_;
+  ubA.segment(0, np).array() += velocity_max_mps_;
+  lbA.segment(0, np).setConstant(-kInf);
+  ubA.segment(np, np).setConstant(kInf);
+  ubA.segment(2 * np, np).noalias() = -sway_from_state_ * x;
+  lbA.segment(3 * np, np) = ubA.segment(2 * np, np).array() - sway_max_rad_;
+  ubA.segment(2 * np, np).array() += sway_max_rad_;
+  lbA.segment(2 * np, np).setConstant(-kInf);
+  ubA.segment(3 * np, np).setConstant(kInf);
 }
 
 }  // namespace antisway::control

@@ -45,7 +45,11 @@ class MpcCondenser {
   MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp, const Limits& limits);
 
   const QpStructure& structure() const { return structure_; }
+  // Decision variables: the N_C force moves, then (with Limits::sway_max_deg > 0) two slacks,
+  // s_v (m/s) on the velocity rows and s_theta (rad) on the sway rows, both >= 0.
   int num_variables() const { return static_cast<int>(structure_.H.rows()); }
+  int num_moves() const { return num_moves_; }
+  bool soft() const { return soft_; }
   int num_general_constraints() const { return static_cast<int>(structure_.G.rows()); }
   double force_scale_n() const { return kForceScaleN; }
   // Multiply the QP cost by this to get cost (7) up to a constant.
@@ -64,6 +68,13 @@ class MpcCondenser {
   double velocity_min_mps_ = 0.0;
   double velocity_max_mps_ = 0.0;
   double cost_scale_ = 1.0;
+  int num_moves_ = 0;
+  bool soft_ = false;
+  // Soft rows (soft_): G = [s Sv -1 0; s Sv +1 0; s Sa 0 -1; s Sa 0 +1] with one-sided bounds
+  // (v <= v_max, v >= v_min, theta <= max, theta >= -max), and a constant gradient part.
+  Eigen::Matrix<double, Eigen::Dynamic, 4> sway_from_state_;  // Pa: free sway angle
+  double sway_max_rad_ = 0.0;
+  Eigen::VectorXd g_const_;
 };
 
 }  // namespace antisway::control

@@ -35,6 +35,7 @@ void read_limits(Section s, Limits& l) {
   s.number("force_min_n", l.force_min_n, {-INFINITY, 0.0, false, true});
   s.number("cart_velocity_max_mps", l.cart_velocity_max_mps, Range::positive());
   s.number("cart_velocity_min_mps", l.cart_velocity_min_mps, {-INFINITY, 0.0, false, true});
+  s.number("sway_max_deg", l.sway_max_deg, Range::closed(0.0, 45.0));
   s.finish();
 }
 

@@ -197,6 +197,15 @@ TEST(ControllerConfig, AutoTuningDerivesFromTheFilesModelLimitsAndSpeed) {
   EXPECT_DOUBLE_EQ(c.scheme.pid.output_max, 2000.0);
 }
 
+TEST(ControllerConfig, SwayLimitIsReadFromLimitsAndOffByDefault) {
+  ControllerConfig c = antisway::config::paper_controller_config();
+  EXPECT_EQ(c.scheme.mpc.limits.sway_max_deg, 0.0);
+  ASSERT_TRUE(load("limits:\n  sway_max_deg: 4.5\n", c).empty());
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.limits.sway_max_deg, 4.5);
+  ControllerConfig bad = antisway::config::paper_controller_config();
+  EXPECT_FALSE(load("limits:\n  sway_max_deg: -1\n", bad).empty());
+}
+
 TEST(ControllerConfig, AutoTuningRejectsTheKeysItSets) {
   ControllerConfig c;
   const auto issues = load(

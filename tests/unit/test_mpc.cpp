@@ -9,6 +9,7 @@
 
 #include "control/crane_model.hpp"
 #include "control/mpc.hpp"
+#include "control/mpc_condenser.hpp"
 #include "kkt_check.hpp"
 
 namespace antisway::control {
@@ -310,6 +311,71 @@ TEST_P(MpcBothSolvers, InfeasibleStateGivesStatusAndABoundedForce) {
   EXPECT_GE(plan.force_n, c.limits.force_min_n);
   EXPECT_LE(plan.force_n, c.limits.force_max_n);
   EXPECT_EQ(mpc.step(State::Zero(), 1.0, plan), SolveStatus::kOptimal);
+}
+
+// With the soft sway limit the velocity rows are soft too: the same state gives an optimal,
+// braking plan (the slack takes the part of the violation the force cannot remove).
+TEST_P(MpcBothSolvers, SoftLimitsKeepEverySolveFeasible) {
+  MpcConfig c = paper_config(GetParam());
+  c.limits.sway_max_deg = 3.0;
+  Mpc mpc(c);
+  MpcPlan plan;
+  EXPECT_EQ(mpc.step(State(0, 5.0, 0, 0), 0.0, plan), SolveStatus::kOptimal);
+  EXPECT_LT(plan.force_n, 0.0);
+  EXPECT_GE(plan.force_n, c.limits.force_min_n);
+  // A load swung 10 deg (beyond 3 deg) at rest: still optimal.
+  EXPECT_EQ(mpc.step(State(0, 0, 10.0 * M_PI / 180.0, 0), 0.0, plan), SolveStatus::kOptimal);
+  EXPECT_EQ(mpc.step(State::Zero(), 1.0, plan), SolveStatus::kOptimal);
+}
+
+// The soft rows against the model simulated step by step: rows 2 Np .. 4 Np - 1 of G times the
+// forces are the forced sway angle, the bounds theta_max minus the free sway angle; the two
+// slack columns are -1 / +1 on their row groups.
+TEST(MpcCondenser, SoftSwayRowsAreThePredictedSwayAngle) {
+  const MpcConfig c = paper_config(QpSolverKind::kActiveSet);
+  const DiscreteModel m = discretize_zoh(continuous_model(c.model), c.period_s);
+  OcpSettings o{c.prediction_horizon, c.control_horizon, c.weight_sway_rate, c.weight_force,
+                c.weight_sway_angle};
+  Limits limits = c.limits;
+  limits.sway_max_deg = 2.0;
+  const MpcCondenser soft(m, o, limits);
+  const int np = c.prediction_horizon, nc = c.control_horizon;
+  ASSERT_EQ(soft.num_variables(), nc + 2);
+  ASSERT_EQ(soft.num_moves(), nc);
+  ASSERT_EQ(soft.num_general_constraints(), 4 * np);
+  VectorXd u(nc);
+  for (int i = 0; i < nc; ++i) u[i] = 150.0 * (i + 1) - 400.0;
+  const State x0(0.1, 0.3, 0.02, -0.05);
+  VectorXd y, sr, cv, sway, y0, sr0, cv0, sway0;
+  simulate(m, x0, u, np, y, sr, cv, sway);
+  simulate(m, x0, VectorXd::Zero(1), np, y0, sr0, cv0, sway0);
+  VectorXd z = VectorXd::Zero(nc + 2);
+  z.head(nc) = u / soft.force_scale_n();
+  const VectorXd gz = soft.structure().G * z;
+  VectorXd g(nc + 2), lbA(4 * np), ubA(4 * np);
+  soft.update(x0, 0.0, g, lbA, ubA);
+  const double max_rad = 2.0 * M_PI / 180.0;
+  for (int i = 0; i < np; ++i) {
+    EXPECT_NEAR(gz[2 * np + i], sway[i] - sway0[i], 1e-9) << i;
+    EXPECT_NEAR(gz[3 * np + i], sway[i] - sway0[i], 1e-9) << i;
+    EXPECT_NEAR(gz[i], cv[i] - cv0[i], 1e-9) << i;
+    EXPECT_NEAR(ubA[2 * np + i], max_rad - sway0[i], 1e-9) << i;
+    EXPECT_NEAR(lbA[3 * np + i], -max_rad - sway0[i], 1e-9) << i;
+    EXPECT_NEAR(ubA[i], c.limits.cart_velocity_max_mps - cv0[i], 1e-9) << i;
+    EXPECT_NEAR(lbA[np + i], c.limits.cart_velocity_min_mps - cv0[i], 1e-9) << i;
+    EXPECT_EQ(lbA[i], -kInf);
+    EXPECT_EQ(ubA[3 * np + i], kInf);
+    EXPECT_EQ(soft.structure().G(i, nc), -1.0);
+    EXPECT_EQ(soft.structure().G(np + i, nc), 1.0);
+    EXPECT_EQ(soft.structure().G(2 * np + i, nc + 1), -1.0);
+    EXPECT_EQ(soft.structure().G(3 * np + i, nc + 1), 1.0);
+  }
+  EXPECT_EQ(soft.structure().lb[nc], 0.0);
+  EXPECT_EQ(soft.structure().lb[nc + 1], 0.0);
+  // Off (0): the paper's QP, unchanged.
+  const MpcCondenser hard(m, o, c.limits);
+  EXPECT_EQ(hard.num_variables(), nc);
+  EXPECT_EQ(hard.num_general_constraints(), np);
 }
 
 TEST_P(MpcBothSolvers, WarmStartAndResetGiveTheSameOptimum) {
