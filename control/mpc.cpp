@@ -60,7 +60,15 @@ struct Mpc::Impl {
       solver = std::make_unique<IpoptQpSolver>(
           qp, IpoptQpSolver::Options{.max_iterations = c.max_iterations});
     } else {
-      auto active_set = std::make_unique<ActiveSetQpSolver>(qp, c.max_iterations);
+      // The soft rows quadruple the general constraints (4 N_P) and many become active together
+      // on a long swing-limited press; an active-set method changes one constraint per
+      // iteration, so its cap must at least cover the variables and rows once (without the soft
+      // rows the configured cap, as before).
+      const int cap = condenser.soft()
+                          ? std::max(c.max_iterations, condenser.num_variables() +
+                                                           condenser.num_general_constraints())
+                          : c.max_iterations;
+      auto active_set = std::make_unique<ActiveSetQpSolver>(qp, cap);
       active_set_solver = active_set.get();
       solver = std::move(active_set);
     }
