@@ -8,6 +8,7 @@
 #include "control/active_set_qp_solver.hpp"
 #include "control/ipopt_qp_solver.hpp"
 #include "control/mpc_condenser.hpp"
+#include "control/pendulum_mode.hpp"
 
 namespace antisway::control {
 namespace {
@@ -33,8 +34,16 @@ const MpcConfig& validated(const MpcConfig& c) {
 }
 
 OcpSettings ocp_settings(const MpcConfig& c) {
-  return OcpSettings{c.prediction_horizon, c.control_horizon, c.weight_sway_rate, c.weight_force,
-                     c.weight_sway_angle};
+  OcpSettings o{c.prediction_horizon, c.control_horizon, c.weight_sway_rate, c.weight_force,
+                c.weight_sway_angle};
+  // l and wn for the terminal rows and the soft sway rows' penalty (unused without either).
+  o.rope_length_m = c.model.rope_length_m;
+  o.natural_frequency_rad_s = pendulum_mode(c.model).natural_frequency_rad_s;
+  if (c.terminal_weight > 0.0) {
+    o.terminal_step = c.terminal_step;
+    o.terminal_weight = c.terminal_weight;
+  }
+  return o;
 }
 
 }  // namespace
@@ -51,7 +60,15 @@ struct Mpc::Impl {
       solver = std::make_unique<IpoptQpSolver>(
           qp, IpoptQpSolver::Options{.max_iterations = c.max_iterations});
     } else {
-      auto active_set = std::make_unique<ActiveSetQpSolver>(qp, c.max_iterations);
+      // The soft rows quadruple the general constraints (4 N_P) and many become active together
+      // on a long swing-limited press; an active-set method changes one constraint per
+      // iteration, so its cap must at least cover the variables and rows once (without the soft
+      // rows the configured cap, as before).
+      const int cap = condenser.soft()
+                          ? std::max(c.max_iterations, condenser.num_variables() +
+                                                           condenser.num_general_constraints())
+                          : c.max_iterations;
+      auto active_set = std::make_unique<ActiveSetQpSolver>(qp, cap);
       active_set_solver = active_set.get();
       solver = std::move(active_set);
     }
@@ -91,7 +108,7 @@ const MpcConfig& Mpc::config() const { return impl_->config; }
 
 SolveStatus Mpc::step(const State& x, double reference_mps, MpcPlan& plan) {
   Impl& s = *impl_;
-  const int nc = s.condenser.num_variables();
+  const int nc = s.condenser.num_moves();
   const Limits& limits = s.config.limits;
   plan = MpcPlan{};
   plan.control_horizon = nc;
@@ -105,6 +122,7 @@ SolveStatus Mpc::step(const State& x, double reference_mps, MpcPlan& plan) {
   // Warm start: the previous sequence shifted by one period, its last input held.
   if (s.have_warm_start) {
     for (int i = 0; i + 1 < nc; ++i) s.z[i] = s.z[i + 1];
+    s.z.tail(s.z.size() - nc).setZero();  // the slacks (soft rows) start from 0
   } else {
     s.z.setZero();
   }

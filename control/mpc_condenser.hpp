@@ -16,7 +16,14 @@ struct OcpSettings {
   double weight_force = 3.0e-6;      // lambda_u
   // Beyond the paper (0 = cost (7) exactly): a weight on the sway angle itself, so that the plan
   // brings the load to hang still rather than only slowing its swing.
-  double weight_sway_angle = 0.0;    // lambda_theta, on theta(k+i)^2 [1/rad^2 in (m/s)^2 units]
+  double weight_sway_angle = 0.0;  // lambda_theta, on theta(k+i)^2 [1/rad^2 in (m/s)^2 units]
+  // Beyond the paper (0 = none): a penalty at prediction step terminal_step (1..N_P) on the cart
+  // velocity and the load's swing written as payload speeds (l theta_dot, l wn theta), so that
+  // the plan brings cart and load to rest by then: terminal_weight (v^2 + (l th')^2 + (l wn th)^2).
+  int terminal_step = 0;
+  double terminal_weight = 0.0;
+  double rope_length_m = 0.0;            // l for the terminal rows
+  double natural_frequency_rad_s = 0.0;  // wn for the terminal rows
 };
 
 // Condenses the OCP (7)-(9) into the dense QP
@@ -38,7 +45,11 @@ class MpcCondenser {
   MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp, const Limits& limits);
 
   const QpStructure& structure() const { return structure_; }
+  // Decision variables: the N_C force moves, then (with Limits::sway_max_deg > 0) two slacks,
+  // s_v (m/s) on the velocity rows and s_theta (rad) on the sway rows, both >= 0.
   int num_variables() const { return static_cast<int>(structure_.H.rows()); }
+  int num_moves() const { return num_moves_; }
+  bool soft() const { return soft_; }
   int num_general_constraints() const { return static_cast<int>(structure_.G.rows()); }
   double force_scale_n() const { return kForceScaleN; }
   // Multiply the QP cost by this to get cost (7) up to a constant.
@@ -57,6 +68,13 @@ class MpcCondenser {
   double velocity_min_mps_ = 0.0;
   double velocity_max_mps_ = 0.0;
   double cost_scale_ = 1.0;
+  int num_moves_ = 0;
+  bool soft_ = false;
+  // Soft rows (soft_): G = [s Sv -1 0; s Sv +1 0; s Sa 0 -1; s Sa 0 +1] with one-sided bounds
+  // (v <= v_max, v >= v_min, theta <= max, theta >= -max), and a constant gradient part.
+  Eigen::Matrix<double, Eigen::Dynamic, 4> sway_from_state_;  // Pa: free sway angle
+  double sway_max_rad_ = 0.0;
+  Eigen::VectorXd g_const_;
 };
 
 }  // namespace antisway::control

@@ -35,6 +35,7 @@ void read_limits(Section s, Limits& l) {
   s.number("force_min_n", l.force_min_n, {-INFINITY, 0.0, false, true});
   s.number("cart_velocity_max_mps", l.cart_velocity_max_mps, Range::positive());
   s.number("cart_velocity_min_mps", l.cart_velocity_min_mps, {-INFINITY, 0.0, false, true});
+  s.number("sway_max_deg", l.sway_max_deg, Range::closed(0.0, 45.0));
   s.finish();
 }
 
@@ -110,6 +111,8 @@ void apply_auto_tuning(ControllerConfig& c) {
   c.scheme.pid.ti_s = t.ti_s;
   c.scheme.pid.td_s = t.td_s;
   c.scheme.pid.derivative_filter_n = t.derivative_filter_n;
+  c.scheme.antisway.pid_kp = t.antisway_kp;
+  c.scheme.antisway.pid_ti_s = t.antisway_ti_s;
   mpc.prediction_horizon = t.prediction_horizon;
   mpc.control_horizon = t.control_horizon;
   mpc.weight_sway_rate = t.weight_sway_rate;
@@ -136,7 +139,7 @@ void read_controller_config(Section& root, ControllerConfig& out) {
     Section ctl = root.child("controller");
     std::string name;
     if (ctl.text("scheme", name) && !control::scheme_from_string(name, out.scheme.kind)) {
-      ctl.error("scheme", "'" + name + "' is not one of: mpc, mpc-pid, zv-pid, pid");
+      ctl.error("scheme", "'" + name + "' is not one of: mpc, mpc-pid, zv-pid, pid, antisway");
     }
     int vref = out.scheme.velocity_reference == control::VelocityReference::kPerPeriod ? 0 : 1;
     if (ctl.choice("velocity_reference", {"per-period", "per-substep"}, vref)) {

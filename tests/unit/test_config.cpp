@@ -157,6 +157,13 @@ TEST(ControllerConfig, ValuesAreRead) {
   EXPECT_EQ(c.scheme.velocity_reference, antisway::control::VelocityReference::kPerSubstep);
 }
 
+TEST(ControllerConfig, AntiswayIsAScheme) {
+  ControllerConfig c;
+  const auto issues = load("controller:\n  scheme: antisway\n", c);
+  ASSERT_TRUE(issues.empty()) << issues[0].to_string();
+  EXPECT_EQ(c.scheme.kind, antisway::control::SchemeKind::kAntisway);
+}
+
 TEST(ControllerConfig, TuningIsManualUnlessAuto) {
   ControllerConfig c = antisway::config::paper_controller_config();
   ASSERT_TRUE(load("pid:\n  kp: 1234\n", c).empty());
@@ -188,6 +195,15 @@ TEST(ControllerConfig, AutoTuningDerivesFromTheFilesModelLimitsAndSpeed) {
   EXPECT_NEAR(c.estimator.force_noise_n, 100.0, 1e-12);
   EXPECT_NEAR(c.estimator.force_drift_n_per_sqrt_s, 6000.0, 1e-9);
   EXPECT_DOUBLE_EQ(c.scheme.pid.output_max, 2000.0);
+}
+
+TEST(ControllerConfig, SwayLimitIsReadFromLimitsAndOffByDefault) {
+  ControllerConfig c = antisway::config::paper_controller_config();
+  EXPECT_EQ(c.scheme.mpc.limits.sway_max_deg, 0.0);
+  ASSERT_TRUE(load("limits:\n  sway_max_deg: 4.5\n", c).empty());
+  EXPECT_DOUBLE_EQ(c.scheme.mpc.limits.sway_max_deg, 4.5);
+  ControllerConfig bad = antisway::config::paper_controller_config();
+  EXPECT_FALSE(load("limits:\n  sway_max_deg: -1\n", bad).empty());
 }
 
 TEST(ControllerConfig, AutoTuningRejectsTheKeysItSets) {
