@@ -18,13 +18,13 @@ echo "== antiswayd-sim: the daemon's code drives the simulated crane for 15 s in
 build/release/tools/antiswayd_sim/antiswayd-sim --config config/sim/daemon-sim.yaml --duration 15 \
   --control-socket "${TMPDIR:-/tmp}/antiswayd-main-$$.sock" --out "$out/daemon"
 
-echo "== crane-scenario: the four schemes and the tuned MPC-PID, offline"
+echo "== crane-scenario: the five schemes and the tuned MPC-PID, offline"
 scenario=build/release/tools/crane-scenario
 "$scenario" --config config/paper.yaml --all --out "$out/paper" > "$out/paper.log"
 "$scenario" --config config/tuned.yaml --scheme mpc-pid --out "$out/paper/mpc-pid-tuned" >> "$out/paper.log"
-runs=("$out/paper/mpc-pid" "$out/paper/mpc" "$out/paper/zv-pid" "$out/paper/pid" "$out/paper/mpc-pid-tuned")
+runs=("$out/paper/mpc-pid" "$out/paper/mpc" "$out/paper/zv-pid" "$out/paper/pid" "$out/paper/antisway" "$out/paper/mpc-pid-tuned")
 /usr/bin/python3 tools/plot_scenario.py --out "$out/paper/plots" "${runs[@]}"
-labels=(--label antiswayd --label mpc-pid --label mpc --label zv-pid --label pid --label mpc-pid-tuned)
+labels=(--label antiswayd --label mpc-pid --label mpc --label zv-pid --label pid --label antisway --label mpc-pid-tuned)
 /usr/bin/python3 tools/metrics_table.py "${labels[@]}" "$out/daemon" "${runs[@]}" > "$out/comparison.md"
 echo "== crane-scenario --suite: every case of config/suite with every scheme"
 "$scenario" --suite config/suite --out "$out/suite"
