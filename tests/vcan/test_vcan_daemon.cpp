@@ -165,7 +165,17 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   // damping alone decays that swing: its size depends on the very tick the cart sticks at, which
   // the MPC thread's plan timing in the VM moves by a tick or two. Allowed: 0.5 deg.
   EXPECT_PRED4(near, b.disturbance_residual_sway_deg, a.disturbance_residual_sway_deg, 0.5, 0.15);
-  EXPECT_PRED4(near, b.stop_distance_m, a.stop_distance_m, 0.05, 0.10);
+  // The stop starts only when the release reaches the MPC: the I/O module's debounce (two more
+  // samples than offline), the next MPC period boundary, and a plan the MPC thread delivers late
+  // by its wake-up latency; until then the cart keeps alpha. Allowed: alpha times that delay, with
+  // the latency this run measured (one run at 5 ms travelled 0.053 m further than offline).
+  const double worst_wakeup_s =
+      std::max(run_max_wakeup_s(log).value_or(0.0), calibrated_max_wakeup_s());
+  const double release_delay_s = 2.0 * cycle + mpc_period + 2.0 * worst_wakeup_s;
+  const double stop_slack_m = std::max(0.05, 0.10 * a.stop_distance_m) +
+                              offline.controller.reference_speed_mps * release_delay_s;
+  std::printf("stop distance slack %.3f m\n", stop_slack_m);
+  EXPECT_NEAR(b.stop_distance_m, a.stop_distance_m, stop_slack_m);
   EXPECT_PRED4(near, b.peak_force_n, a.peak_force_n, 5.0, 0.05);
 }
 

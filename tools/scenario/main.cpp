@@ -29,7 +29,7 @@ void usage() {
          "       crane-scenario --suite CASE_DIR --out DIR [--traces] [--no-plot]\n"
          "  --config FILE  scenario YAML (default: the paper's section V values)\n"
          "  --scheme NAME  controller scheme to run\n"
-         "  --all          run all four schemes into DIR/<scheme>/ and write DIR/comparison.md\n"
+         "  --all          run all five schemes into DIR/<scheme>/ and write DIR/comparison.md\n"
          "  --estimator    the controller sees the Kalman estimate from simulated noisy sensors\n"
          "  --plot         write PNG figures (DIR/ or DIR/plots/) with /usr/bin/python3\n"
          "  --suite DIR    every *.yaml case of DIR with every scheme (estimator, tuning: auto):\n"
