@@ -35,32 +35,75 @@ drivers::CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t> by
   return f;
 }
 
+// RtCycle with the paper's controller on the in-process bus; the test plays the nodes on `nodes`.
+// crane-sim's scaling: rated torque 5000 mNm, slope resolution 0.01 deg.
+struct CycleRig {
+  static config::CanConfig can_config() {
+    config::CanConfig can;
+    can.drive.rated_torque_from_device = false;
+    can.drive.scaling.rated_torque_mnm = 5000;
+    can.inclinometer.resolution_mdeg = 10;
+    return can;
+  }
+  static RtCycleConfig cycle_config(const config::CanConfig& can,
+                                    const config::ControllerConfig& cc, int debounce_samples) {
+    RtCycleConfig rc;
+    rc.drive = config::drive_config(can);
+    rc.inclinometer = config::inclinometer_config(can);
+    rc.inputs = config::cia401_inputs_config(can);
+    if (debounce_samples > 0) rc.inputs.debounce_samples = debounce_samples;
+    rc.plan.model = cc.scheme.mpc.model;
+    return rc;
+  }
+  explicit CycleRig(int debounce_samples = 0)
+      : cc(config::paper_controller_config()),
+        daemon(bus.attach("daemon")),
+        nodes(bus.attach("nodes")),
+        scheme(make_reset_scheme(cc)),
+        estimator(cc.estimator),
+        stage(*scheme),
+        mpc(stage, 24),
+        events(queue),
+        supervisor({}, &events),
+        cycle(cycle_config(can_config(), cc, debounce_samples), *daemon, *scheme, estimator,
+              supervisor, mpc, mpc, events) {}
+  static std::unique_ptr<control::ControllerScheme> make_reset_scheme(
+      const config::ControllerConfig& c) {
+    auto s = control::make_scheme(c.scheme);
+    s->reset(control::State::Zero());
+    return s;
+  }
+  void drain() {
+    drivers::CanFrame f;
+    while (nodes->receive(f)) {
+    }
+    CoreEvent e;
+    while (queue.pop(e)) {
+    }
+  }
+
+  const config::ControllerConfig cc;
+  drivers::InprocBus bus;
+  std::unique_ptr<drivers::InprocBus::Endpoint> daemon;
+  std::unique_ptr<drivers::InprocBus::Endpoint> nodes;
+  std::unique_ptr<control::ControllerScheme> scheme;
+  control::StateEstimator estimator;
+  MpcStage stage;
+  InlineMpc mpc;
+  rt::SpscQueue<CoreEvent, 256> queue;
+  QueueEventSink<rt::SpscQueue<CoreEvent, 256>> events;
+  Supervisor supervisor;
+  RtCycle cycle;
+};
+
 TEST(RtCycle, TickAllocatesNothingAndSendsRpdoThenSync) {
   if (rt::alloc_counter::coverage() == rt::alloc_counter::Coverage::kNone) GTEST_SKIP();
-  config::CanConfig can;
-  can.drive.rated_torque_from_device = false;
-  can.drive.scaling.rated_torque_mnm = 5000;
-  can.inclinometer.resolution_mdeg = 10;
-  const config::ControllerConfig cc = config::paper_controller_config();
-
-  drivers::InprocBus bus;
-  auto daemon = bus.attach("daemon");
-  auto nodes = bus.attach("nodes");
-  auto scheme = control::make_scheme(cc.scheme);
-  scheme->reset(control::State::Zero());
-  control::StateEstimator estimator(cc.estimator);
-  MpcStage stage(*scheme);
-  InlineMpc mpc(stage, 24);
-  rt::SpscQueue<CoreEvent, 256> queue;
-  QueueEventSink<rt::SpscQueue<CoreEvent, 256>> events(queue);
-  Supervisor supervisor({}, &events);
-  RtCycleConfig rc;
-  rc.drive = config::drive_config(can);
-  rc.inclinometer = config::inclinometer_config(can);
-  rc.inputs = config::cia401_inputs_config(can);
-  rc.inputs.debounce_samples = 1;
-  rc.plan.model = cc.scheme.mpc.model;
-  RtCycle cycle(rc, *daemon, *scheme, estimator, supervisor, mpc, mpc, events);
+  CycleRig rig(1);
+  auto& nodes = rig.nodes;
+  auto& cycle = rig.cycle;
+  auto& supervisor = rig.supervisor;
+  auto& queue = rig.queue;
+  const config::ControllerConfig& cc = rig.cc;
   supervisor.begin_commissioning(0);
   supervisor.commissioning_finished(0, true, "ok");
 
@@ -101,29 +144,9 @@ TEST(RtCycle, TickAllocatesNothingAndSendsRpdoThenSync) {
 // times the position noise, and the filter would turn it into a jump of the velocity estimate.
 // The cart runs at a constant 1 m/s; one SYNC's TPDO2 comes late, together with the next one.
 TEST(RtCycle, DriveTpdosStraddlingTheTickLeaveTheEstimateSmooth) {
-  config::CanConfig can;
-  can.drive.rated_torque_from_device = false;
-  can.drive.scaling.rated_torque_mnm = 5000;
-  can.inclinometer.resolution_mdeg = 10;
-  const config::ControllerConfig cc = config::paper_controller_config();
-
-  drivers::InprocBus bus;
-  auto daemon = bus.attach("daemon");
-  auto nodes = bus.attach("nodes");
-  auto scheme = control::make_scheme(cc.scheme);
-  scheme->reset(control::State::Zero());
-  control::StateEstimator estimator(cc.estimator);
-  MpcStage stage(*scheme);
-  InlineMpc mpc(stage, 24);
-  rt::SpscQueue<CoreEvent, 256> queue;
-  QueueEventSink<rt::SpscQueue<CoreEvent, 256>> events(queue);
-  Supervisor supervisor({}, &events);
-  RtCycleConfig rc;
-  rc.drive = config::drive_config(can);
-  rc.inclinometer = config::inclinometer_config(can);
-  rc.inputs = config::cia401_inputs_config(can);
-  rc.plan.model = cc.scheme.mpc.model;
-  RtCycle cycle(rc, *daemon, *scheme, estimator, supervisor, mpc, mpc, events);
+  CycleRig rig;
+  auto& nodes = rig.nodes;
+  auto& cycle = rig.cycle;
 
   // 4096 counts per motor revolution, gear 10, wheel 0.05 m: 130379.7 counts per metre.
   const double counts_per_m = 4096.0 * 10.0 / (2.0 * 3.14159265358979323846 * 0.05);
@@ -149,12 +172,7 @@ TEST(RtCycle, DriveTpdosStraddlingTheTickLeaveTheEstimateSmooth) {
     nodes->send(frame(0x182, {0, 0}));
     nodes->send(frame(0x183, {0}));
     cycle.tick((k + 1) * kMs);
-    drivers::CanFrame f;
-    while (nodes->receive(f)) {
-    }
-    CoreEvent e;
-    while (queue.pop(e)) {
-    }
+    rig.drain();
     const double error = std::abs(cycle.output().state_used[control::kCartVel] - v_mps);
     if (k >= kLate - 500 && k < kLate) worst_before = std::max(worst_before, error);
     if (k >= kLate) worst_after = std::max(worst_after, error);
