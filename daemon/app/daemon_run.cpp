@@ -37,6 +37,14 @@ using core::SupervisorState;
 
 std::int64_t monotonic_ns() { return rt::monotonic_tick_clock().now_ns(); }
 
+// Throws std::runtime_error naming the file when it cannot be written completely.
+void write_text_file(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  const bool written = f && std::fputs(text.c_str(), f) >= 0;
+  const bool closed = f && std::fclose(f) == 0;
+  if (!written || !closed) throw std::runtime_error("writing " + path + " failed");
+}
+
 const char* bus_state_name(drivers::BusState s) {
   switch (s) {
     case drivers::BusState::kErrorActive:
@@ -217,12 +225,7 @@ void write_loop_stats_json(const std::string& dir, const DaemonThreads& threads,
             ",\"process_major_faults\":" + std::to_string(memory.process_major_faults) +
             ",\"rss_bytes\":" + std::to_string(memory.rss_bytes) +
             ",\"locked_bytes\":" + std::to_string(memory.locked_bytes) + "}}\n";
-    std::FILE* f = std::fopen((dir + "/loop_stats.json").c_str(), "w");
-    const bool written = f && std::fputs(json.c_str(), f) >= 0;
-    if (f && std::fclose(f) != 0 && written) {
-      throw std::runtime_error("writing " + dir + "/loop_stats.json failed");
-    }
-    if (!written) throw std::runtime_error("writing " + dir + "/loop_stats.json failed");
+    write_text_file(dir + "/loop_stats.json", json);
   }
 }
 
@@ -237,11 +240,7 @@ void write_estimate_trace(const std::string& dir, const TraceRing& ring,
   std::string csv = std::string(ctl::kTraceCsvHeader) + "\n";
   ctl::append_trace_csv_rows(csv, rows);
   const std::string path = dir + "/trace.csv";
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  const bool written = f && std::fputs(csv.c_str(), f) >= 0;
-  if ((f && std::fclose(f) != 0) || !written) {
-    throw std::runtime_error("writing " + path + " failed");
-  }
+  write_text_file(path, csv);
   spdlog::info("wrote {} ({} rows of the loop's state estimate)", path, rows.size());
 }
 

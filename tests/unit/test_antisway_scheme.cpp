@@ -10,27 +10,30 @@
 #include "control/at_rest.hpp"
 #include "control/controller_scheme.hpp"
 #include "control/theta_bias.hpp"
+#include "tests/common/scheme_fixtures.hpp"
 
 namespace {
 
 using namespace antisway::control;
 
-SchemeConfig paper(SchemeKind kind) {
-  SchemeConfig c;
-  c.kind = kind;
-  c.pid.output_min = c.mpc.limits.force_min_n;
-  c.pid.output_max = c.mpc.limits.force_max_n;
-  return c;
-}
+SchemeConfig paper(SchemeKind kind) { return antisway::test::paper_scheme(kind); }
+MpcPlan fake_plan() { return antisway::test::fake_plan(120.0); }
 
-MpcPlan fake_plan() {
-  MpcPlan p;
-  p.status = SolveStatus::kOptimal;
-  p.force_n = 120.0;
-  p.cart_velocity_next_mps = 0.24;
-  p.substeps = 24;
-  for (int j = 0; j < 24; ++j) p.substep_cart_velocity_mps[j] = 0.01 * (j + 1);
-  return p;
+// From cruising at 1 m/s with the load swung back by 0.05 rad: the two schemes' first forces
+// are the same while the button is held (w = 1) and differ by more than 1 N once it is released.
+void expect_same_driving_plan_other_stopping_plan(const SchemeConfig& a, const SchemeConfig& b) {
+  auto sa = make_scheme(a);
+  auto sb = make_scheme(b);
+  sa->reset(State::Zero());
+  sb->reset(State::Zero());
+  const State x(0.0, 1.0, -0.05, 0.0);
+  MpcPlan pa, pb;
+  ASSERT_EQ(sa->plan(x, 1.0, pa), SolveStatus::kOptimal);
+  ASSERT_EQ(sb->plan(x, 1.0, pb), SolveStatus::kOptimal);
+  EXPECT_DOUBLE_EQ(pa.force_n, pb.force_n);
+  ASSERT_EQ(sa->plan(x, 0.0, pa), SolveStatus::kOptimal);
+  ASSERT_EQ(sb->plan(x, 0.0, pb), SolveStatus::kOptimal);
+  EXPECT_GT(std::abs(pa.force_n - pb.force_n), 1.0);
 }
 
 TEST(DisturbanceFeedforward, CancelsTheEstimatedForceWithinTheCap) {
@@ -191,35 +194,14 @@ TEST(AntiswayScheme, OtherSchemesIgnoreTheDisturbance) {
 TEST(AntiswayScheme, StoppingPlanBrakesTheSwingHarderThanMpcPid) {
   // From cruising with the load swung back, the stopping plan (w = 0) weighs the swing; MPC-PID's
   // plan only the payload speed: the first forces differ, the driving plans (w != 0) do not.
-  auto as = make_scheme(paper(SchemeKind::kAntisway));
-  auto mp = make_scheme(paper(SchemeKind::kMpcPid));
-  as->reset(State::Zero());
-  mp->reset(State::Zero());
-  const State x(0.0, 1.0, -0.05, 0.0);
-  MpcPlan pa, pm;
-  ASSERT_EQ(as->plan(x, 1.0, pa), SolveStatus::kOptimal);
-  ASSERT_EQ(mp->plan(x, 1.0, pm), SolveStatus::kOptimal);
-  EXPECT_DOUBLE_EQ(pa.force_n, pm.force_n);
-  ASSERT_EQ(as->plan(x, 0.0, pa), SolveStatus::kOptimal);
-  ASSERT_EQ(mp->plan(x, 0.0, pm), SolveStatus::kOptimal);
-  EXPECT_GT(std::abs(pa.force_n - pm.force_n), 1.0);
+  expect_same_driving_plan_other_stopping_plan(paper(SchemeKind::kAntisway),
+                                               paper(SchemeKind::kMpcPid));
 }
 
 TEST(AntiswayScheme, TimedStopChangesOnlyTheStoppingPlans) {
   SchemeConfig timed_config = paper(SchemeKind::kAntisway);
   timed_config.antisway.stop_time_periods = 0.3;  // 0.3 x 2.46 s = 0.74 s: 31 MPC periods
-  auto timed = make_scheme(timed_config);
-  auto plain = make_scheme(paper(SchemeKind::kAntisway));
-  timed->reset(State::Zero());
-  plain->reset(State::Zero());
-  const State x(0.0, 1.0, -0.05, 0.0);
-  MpcPlan pt, pp;
-  ASSERT_EQ(timed->plan(x, 1.0, pt), SolveStatus::kOptimal);
-  ASSERT_EQ(plain->plan(x, 1.0, pp), SolveStatus::kOptimal);
-  EXPECT_DOUBLE_EQ(pt.force_n, pp.force_n);
-  ASSERT_EQ(timed->plan(x, 0.0, pt), SolveStatus::kOptimal);
-  ASSERT_EQ(plain->plan(x, 0.0, pp), SolveStatus::kOptimal);
-  EXPECT_GT(std::abs(pt.force_n - pp.force_n), 1.0);
+  expect_same_driving_plan_other_stopping_plan(timed_config, paper(SchemeKind::kAntisway));
 }
 
 TEST(AntiswayScheme, RejectsImpossibleSettings) {

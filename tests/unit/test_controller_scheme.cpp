@@ -5,28 +5,14 @@
 
 #include "control/controller_scheme.hpp"
 #include "control/operator_reference.hpp"
+#include "tests/common/scheme_fixtures.hpp"
 
 namespace {
 
 using namespace antisway::control;
 
-SchemeConfig paper(SchemeKind kind) {
-  SchemeConfig c;
-  c.kind = kind;
-  c.pid.output_min = c.mpc.limits.force_min_n;
-  c.pid.output_max = c.mpc.limits.force_max_n;
-  return c;
-}
-
-MpcPlan fake_plan() {
-  MpcPlan p;
-  p.status = SolveStatus::kOptimal;
-  p.force_n = 420.0;
-  p.cart_velocity_next_mps = 0.24;
-  p.substeps = 24;
-  for (int j = 0; j < 24; ++j) p.substep_cart_velocity_mps[j] = 0.01 * (j + 1);
-  return p;
-}
+SchemeConfig paper(SchemeKind kind) { return antisway::test::paper_scheme(kind); }
+MpcPlan fake_plan() { return antisway::test::fake_plan(420.0); }
 
 TEST(OperatorReference, EquationSix) {
   EXPECT_EQ(operator_reference(true, false, 1.0), 1.0);
@@ -36,7 +22,8 @@ TEST(OperatorReference, EquationSix) {
 }
 
 TEST(Schemes, NamesRoundTrip) {
-  for (SchemeKind k : {SchemeKind::kMpc, SchemeKind::kMpcPid, SchemeKind::kZvPid, SchemeKind::kPid}) {
+  for (SchemeKind k :
+       {SchemeKind::kMpc, SchemeKind::kMpcPid, SchemeKind::kZvPid, SchemeKind::kPid}) {
     SchemeKind back;
     ASSERT_TRUE(scheme_from_string(to_string(k), back));
     EXPECT_EQ(back, k);
@@ -129,7 +116,8 @@ TEST(Schemes, ZvPidShapesTheStepIntoTwoImpulses) {
   const double a1 = 1.0 / (1.0 + k);
   const int delay = static_cast<int>(std::lround(M_PI / (wn * std::sqrt(1 - zeta * zeta)) / 0.001));
   for (int j = 0; j < delay; ++j) {
-    ASSERT_NEAR(s->tick(State::Zero(), 1.0, MpcPlan{}, 0).cart_velocity_reference_mps, a1, 1e-12) << j;
+    ASSERT_NEAR(s->tick(State::Zero(), 1.0, MpcPlan{}, 0).cart_velocity_reference_mps, a1, 1e-12)
+        << j;
   }
   EXPECT_NEAR(s->tick(State::Zero(), 1.0, MpcPlan{}, 0).cart_velocity_reference_mps, 1.0, 1e-12);
 }
