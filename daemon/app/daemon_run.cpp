@@ -152,6 +152,9 @@ void print_loop_statistics(const DaemonThreads& threads) {
               static_cast<unsigned long long>(mpc.solves),
               static_cast<unsigned long long>(mpc.failures),
               static_cast<unsigned long long>(mpc.discarded), mpc.max_solve_ns * 1e-6);
+  std::printf("mpc plans:       %llu taken, %llu late (after the tick they were planned for)\n",
+              static_cast<unsigned long long>(loop.plans_taken),
+              static_cast<unsigned long long>(loop.late_plans_taken));
   std::fflush(stdout);
 }
 
@@ -306,7 +309,9 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
   std::unique_ptr<control::ControllerScheme> scheme = control::make_scheme(controller.scheme);
   scheme->reset(control::State::Zero());
   control::StateEstimator estimator(controller.estimator);
-  core::MpcStage stage(*scheme);
+  // The MPC thread's plan reaches the loop on the tick after its snapshot: planned for that tick.
+  core::MpcStage stage(
+      *scheme, core::PlanHandover{1, controller.scheme.mpc.model, controller.scheme.pid.period_s});
   SnapshotMailbox snapshot_box;
   PlanMailbox plan_box;
   core::MailboxSnapshotSink<SnapshotMailbox> snapshots(snapshot_box);

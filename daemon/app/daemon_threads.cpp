@@ -21,6 +21,8 @@ constexpr int kPublishEveryTicks = 10;
 // is a system call of about a microsecond: never on a tick that already does more).
 constexpr std::uint64_t kFaultSampleEveryTicks = 1000;
 constexpr std::uint64_t kFaultSamplePhase = kPublishEveryTicks / 2;
+// How often the MPC thread looks again for the snapshot of a tick still running.
+constexpr std::int64_t kSnapshotPollNs = 20'000;
 
 }  // namespace
 
@@ -192,6 +194,8 @@ void DaemonThreads::rt_loop() {
       p.shifted_plan_ticks = c.shifted_plan_ticks;
       p.expired_plan_ticks = c.expired_plan_ticks;
       p.emcys = c.emcys;
+      p.plans_taken = c.plans_taken;
+      p.late_plans_taken = c.late_plans_taken;
       loop_public_.write(p);
     }
     ++loop_ticks;
@@ -214,6 +218,8 @@ void DaemonThreads::rt_loop() {
   p.state = supervisor_.state();
   p.reason = supervisor_.last_reason();
   p.statusword = cycle_.drive().feedback().statusword;
+  p.plans_taken = cycle_.counters().plans_taken;
+  p.late_plans_taken = cycle_.counters().late_plans_taken;
   loop_public_.write(p);
   rt_done_.store(true, std::memory_order_release);
 }
@@ -235,7 +241,19 @@ void DaemonThreads::mpc_loop() {
   while (!rt_done_.load(std::memory_order_acquire)) {
     timer.wait();
     core::StateSnapshot s;
-    if (!snapshots_.read(s) || !s.estimate_valid) continue;
+    if (!snapshots_.read(s)) continue;
+    // The tick that starts the MPC period may still be running at the wake-up (a slow CPU, a
+    // late wake of the loop): wait for its snapshot rather than a whole PID period, which would
+    // hand the loop a plan two ticks after its snapshot instead of one.
+    if (solved_once && s.tick + 1 == next_due_tick) {
+      const std::int64_t give_up_ns =
+          clock.now_ns() + (settings_.period_ns - settings_.mpc_offset_ns) / 2;
+      while (s.tick + 1 == next_due_tick && clock.now_ns() < give_up_ns) {
+        clock.sleep_until_ns(clock.now_ns() + kSnapshotPollNs);
+        snapshots_.read(s);
+      }
+    }
+    if (!s.estimate_valid) continue;
     // Nothing to plan once the drive is off for good.
     if (s.supervisor == core::SupervisorState::kFault ||
         s.supervisor == core::SupervisorState::kStopped) {

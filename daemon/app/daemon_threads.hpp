@@ -72,6 +72,7 @@ struct LoopPublic {
   drivers::BusCounters bus;
   drivers::BusState bus_state = drivers::BusState::kErrorActive;
   std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0, emcys = 0;
+  std::uint64_t plans_taken = 0, late_plans_taken = 0;
 };
 
 struct MpcPublic {

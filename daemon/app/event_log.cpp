@@ -41,9 +41,8 @@ EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns) {
               fmt::format("t={:.3f} s MPC plan rejected ({}): {}", t,
                           control::to_string(static_cast<control::SolveStatus>(e.code)), reason)};
     case EventKind::kPlanShifted:
-      // One period is routine with threads: the plan solved from the snapshot that starts an
-      // MPC period reaches the loop a tick later, so that first tick runs on u_bar_2 of the
-      // previous plan, which is the same plan's continuation.
+      // A plan one period late is the previous plan's own continuation (u_bar_2), and happens
+      // now and then on a loaded machine; longer is worth a warning.
       return {e.value_a <= 1.0 ? EventSeverity::kDebug : EventSeverity::kWarning,
               fmt::format("t={:.3f} s running on the shifted plan ({:.0f} period(s)): {}", t,
                           e.value_a, reason)};

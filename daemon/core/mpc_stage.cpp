@@ -1,15 +1,35 @@
 #include "daemon/core/mpc_stage.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace antisway::core {
 
+MpcStage::MpcStage(control::ControllerScheme& scheme, const PlanHandover& handover)
+    : scheme_(scheme), handover_ticks_(handover.ticks) {
+  if (handover.ticks < 0) throw std::invalid_argument("PlanHandover.ticks < 0");
+  if (handover.ticks > 0) {
+    if (!(handover.pid_period_s > 0.0)) {
+      throw std::invalid_argument("PlanHandover.pid_period_s must be > 0");
+    }
+    tick_model_ =
+        control::discretize_zoh(control::continuous_model(handover.model), handover.pid_period_s);
+  }
+}
+
 PlanMessage MpcStage::run(const StateSnapshot& snapshot) {
   PlanMessage m;
-  m.snapshot_tick = snapshot.tick;
+  m.first_tick = snapshot.tick + static_cast<std::uint64_t>(handover_ticks_);
   if (!snapshot.estimate_valid || !scheme_.uses_mpc()) return m;
-  const control::State x(snapshot.state[0], snapshot.state[1], snapshot.state[2],
-                         snapshot.state[3]);
+  control::State x(snapshot.state[0], snapshot.state[1], snapshot.state[2], snapshot.state[3]);
+  // The force of the tick now running is not known yet; the one before it is the best guess
+  // (the feedforward is constant over an MPC period, the feedback changes little in a tick).
+  const double force_n = std::isfinite(snapshot.force_n) ? snapshot.force_n : 0.0;
+  const double disturbance_n =
+      std::isfinite(snapshot.force_disturbance_n) ? snapshot.force_disturbance_n : 0.0;
+  for (int i = 0; i < handover_ticks_; ++i) {
+    x = tick_model_.Ad * x + tick_model_.Bd * (force_n + disturbance_n);
+  }
   scheme_.observe_disturbance_for_plan(snapshot.force_disturbance_n);
   m.status = scheme_.plan(x, snapshot.reference_mps, m.plan);
   ++solves_;
@@ -18,7 +38,7 @@ PlanMessage MpcStage::run(const StateSnapshot& snapshot) {
   m.usable = solved && std::isfinite(m.plan.force_n);
   if (m.usable) {
     have_usable_ = true;
-    last_usable_tick_ = snapshot.tick;
+    last_usable_tick_ = m.first_tick;
     consecutive_failures_ = 0;
   } else {
     ++failures_;

@@ -50,7 +50,7 @@ PlanSelector::PlanSelector(const PlanSelectorConfig& config) : config_(config) {
 }
 
 bool PlanSelector::offer(const PlanMessage& message) {
-  const bool older = have_plan_ && message.snapshot_tick < current_.snapshot_tick;
+  const bool older = have_plan_ && message.first_tick < current_.first_tick;
   if (!message.usable || older || !finite_plan(message.plan)) {
     ++rejected_;
     return false;
@@ -93,7 +93,7 @@ SelectedPlan PlanSelector::select(std::uint64_t now_tick, const control::State& 
     s.choice = PlanChoice::kNone;
     return s;
   }
-  s.age_ticks = now_tick >= current_.snapshot_tick ? now_tick - current_.snapshot_tick : 0;
+  s.age_ticks = now_tick >= current_.first_tick ? now_tick - current_.first_tick : 0;
   const auto period = static_cast<std::uint64_t>(config_.period_ticks);
   const std::uint64_t shift = s.age_ticks / period;
   s.substep = static_cast<int>(s.age_ticks % period);

@@ -505,9 +505,14 @@ void RtCycle::tick(std::int64_t now_ns) {
   SelectedPlan selected;
   if (scheme_.uses_mpc()) {
     PlanMessage message;
-    if (plans_.take(message) && !plan_selector_.offer(message)) {
-      push(EventKind::kPlanRejected, now_ns, control::to_string(message.status),
-           static_cast<std::uint32_t>(message.status));
+    if (plans_.take(message)) {
+      if (plan_selector_.offer(message)) {
+        ++counters_.plans_taken;
+        counters_.late_plans_taken += tick_ > message.first_tick;
+      } else {
+        push(EventKind::kPlanRejected, now_ns, control::to_string(message.status),
+             static_cast<std::uint32_t>(message.status));
+      }
     }
     selected = plan_selector_.select(tick_, x);
     if (selected.choice != last_plan_choice_) {

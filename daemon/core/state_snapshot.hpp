@@ -35,7 +35,9 @@ static_assert(std::is_trivially_copyable_v<StateSnapshot>);
 
 struct PlanMessage {
   control::MpcPlan plan;
-  std::uint64_t snapshot_tick = 0;  // the snapshot the plan was computed from
+  // The tick the plan's first sub-step is for: the snapshot's, or the one after it when the
+  // stage plans for the tick the plan will reach (PlanHandover).
+  std::uint64_t first_tick = 0;
   control::SolveStatus status = control::SolveStatus::kNotSolved;
   bool usable = false;        // solved (optimal or iteration cap) with a finite force
   double solve_time_s = 0.0;  // filled by the caller that owns a clock (0 in lockstep)

@@ -29,7 +29,7 @@ StateSnapshot snapshot(std::uint64_t tick) {
 
 PlanMessage plan(std::uint64_t tick) {
   PlanMessage m;
-  m.snapshot_tick = tick;
+  m.first_tick = tick;
   m.plan.force_n = 123.0;
   m.usable = true;
   return m;
@@ -46,7 +46,7 @@ T make(std::uint64_t tick) {
 
 // A field that changes per write, so that no write can be folded away.
 std::uint64_t& counter(StateSnapshot& s) { return s.tick; }
-std::uint64_t& counter(PlanMessage& m) { return m.snapshot_tick; }
+std::uint64_t& counter(PlanMessage& m) { return m.first_tick; }
 
 template <typename T>
 void BM_MailboxWrite(benchmark::State& state) {

@@ -136,7 +136,7 @@ void BM_RtCycleTick(benchmark::State& state) {
     cycle.tick(now_ns += kMs);
     NodeFrames::drain(*nodes);
     if (snapshot_box.read(snap) && snap.tick % kPeriodTicks == 0) {
-      message.snapshot_tick = snap.tick;
+      message.first_tick = snap.tick;
       plan_box.write(message);
     }
   }
@@ -146,7 +146,7 @@ void BM_RtCycleTick(benchmark::State& state) {
     NodeFrames::drain(*nodes);
     // The MPC thread's part, minus the solve: answer every 24th snapshot with a plan.
     if (snapshot_box.read(snap) && snap.tick % kPeriodTicks == 0) {
-      message.snapshot_tick = snap.tick;
+      message.first_tick = snap.tick;
       plan_box.write(message);
     }
   }

@@ -16,6 +16,7 @@
 #include "daemon/config/cycle_period.hpp"
 #include "drivers/devices/cia402_state.hpp"
 #include "tests/common/near.hpp"
+#include "tests/common/paper_at_cycle.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
 #include "tools/scenario/metrics.hpp"
 #include "tools/scenario/scenario_runner.hpp"
@@ -45,10 +46,8 @@ crane_sim::LockstepOptions lockstep_at(const config::ControllerConfig& controlle
 }
 
 Runs run_at(double cycle_s) {
-  scenario::ScenarioFile f = scenario::paper_scenario();
-  const double base_s = f.controller.scheme.pid.period_s;
-  f.controller = config::at_cycle_period(f.controller, cycle_s);
-  f.scenario.sensors = sim::at_sample_period(f.scenario.sensors, base_s, cycle_s);
+  const double base_s = scenario::paper_scenario().controller.scheme.pid.period_s;
+  const scenario::ScenarioFile f = test::paper_scenario_at_cycle(cycle_s);
   Runs r;
   r.offline = scenario::run_scenario(f, {control::SchemeKind::kMpcPid, true}).metrics;
 

@@ -18,7 +18,10 @@
 #include <vector>
 
 #include "control/controller_scheme.hpp"
+#include "daemon/config/cycle_period.hpp"
 #include "tests/common/near.hpp"
+#include "tests/common/paper_at_cycle.hpp"
+#include "tests/vcan/vcan_cycle.hpp"    // the configured files moved to another cycle
 #include "tests/vcan/vcan_harness.hpp"  // Process, read_file, sleep_ms, wait_until
 #include "tools/scenario/metrics.hpp"
 #include "tools/scenario/scenario_config.hpp"
@@ -114,13 +117,13 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
 
   // Tolerances: test_daemon_lockstep's (device quantisation, the buttons' debounce, other noise
   // draws) widened for what the threads add. The physics itself cannot see real-time jitter (it
-  // advances one period per SYNC), but the MPC does: its plan reaches the loop at least one tick
-  // after the snapshot it was solved from (the lockstep harness solves inline, in the same tick),
-  // and on a loaded 2-core machine the MPC thread may be preempted for longer, so the loop runs
-  // more ticks on the shifted previous plan. That changes the force by a fraction of a period's
-  // worth of feedforward, so: angles within 0.15 deg or 10 %, overshoot within 1 point or 20 %,
-  // times within 10 ms, velocities within 10 mm/s or 15 %, the stop within 5 cm or 10 %, forces
-  // within 5 %.
+  // advances one period per SYNC), but the MPC does: its plan reaches the loop one tick after
+  // the snapshot it was solved from (the lockstep harness solves inline, in the same tick; the
+  // daemon plans from the state predicted for that tick), and on a loaded 2-core machine the MPC
+  // thread may be preempted for longer, so the loop runs ticks on the shifted previous plan. That
+  // changes the force by a fraction of a period's worth of feedforward, so: angles within 0.15 deg
+  // or 10 %, overshoot within 1 point or 20 %, times within 10 ms, velocities within 10 mm/s or 15
+  // %, the stop within 5 cm or 10 %, forces within 5 %.
   EXPECT_PRED4(near, b.at("max_abs_theta_deg"), a.max_abs_theta_deg, 0.15, 0.10);
   EXPECT_PRED4(near, b.at("residual_sway_deg"), a.residual_sway_deg, 0.15, 0.10);
   EXPECT_PRED4(near, b.at("overshoot_pct"), a.overshoot_pct, 1.0, 0.20);
@@ -133,6 +136,55 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   EXPECT_PRED4(near, b.at("peak_force_n"), a.peak_force_n, 5.0, 0.05);
   // The daemon's own MPC solve times are in the metrics (measured by its MPC thread).
   EXPECT_GT(b.count("mpc_solve_us_median"), 0u);
+}
+
+// At a 5 ms cycle the MPC thread's plan, which reaches the loop on the tick after its snapshot,
+// comes a fifth of the 25 ms MPC period late unless the MPC plans for the tick it will serve
+// (core::PlanHandover): planned from the one-tick-old state, the paper run overshot 6.76 %
+// against the offline 5.67 % at this cycle (5.56 % with the hand-over). The threaded daemon must
+// match the offline run (which plans and ticks from the same state) as closely as at 1 ms.
+TEST(DaemonSimulate, AtFiveMillisecondsTheThreadedPlanMatchesTheOfflineRun) {
+  require_binary();
+  const double cycle = 0.005;
+  const std::string dir = fresh_dir("paper_5ms");
+  const std::string daemon_path = dir + "/antiswayd.yaml";
+  const std::string sim_path = dir + "/crane-sim.yaml";
+  std::ofstream(daemon_path) << vcan_test::daemon_yaml_at_cycle(
+      read_file(source("config/sim/daemon-sim.yaml")), cycle);
+  std::ofstream(sim_path) << vcan_test::sim_yaml_at_cycle(
+      read_file(source("config/sim/paper.yaml")), cycle);
+  Process daemon({antiswayd_sim(), "--config", daemon_path, "--scenario", sim_path, "--duration",
+                  "15", "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
+                 dir + "/antiswayd.log");
+  const int status = daemon.wait(180'000);
+  const std::string log = read_file(dir + "/antiswayd.log");
+  ASSERT_EQ(status, 0) << log;
+  const std::vector<scenario::TraceRow> trace = scenario::read_trace_csv(dir + "/trace.csv");
+  EXPECT_NEAR(static_cast<double>(trace.size()), 15.0 / cycle, 2.0);
+  const std::map<std::string, double> b = read_metrics(dir + "/metrics.json");
+
+  const scenario::ScenarioFile offline = test::paper_scenario_at_cycle(cycle);
+  const scenario::Metrics a =
+      scenario::run_scenario(offline, scenario::RunOptions{control::SchemeKind::kMpcPid, true})
+          .metrics;
+  std::printf("%s", log.substr(log.find("loop: ")).c_str());
+  std::printf("             daemon  offline\n");
+  std::printf("overshoot %8.3f %8.3f %%\n", b.at("overshoot_pct"), a.overshoot_pct);
+  std::printf("theta     %8.3f %8.3f deg\n", b.at("max_abs_theta_deg"), a.max_abs_theta_deg);
+  std::printf("residual  %8.3f %8.3f deg\n", b.at("residual_sway_deg"), a.residual_sway_deg);
+  std::printf("stop      %8.3f %8.3f m\n", b.at("stop_distance_m"), a.stop_distance_m);
+
+  // As at 1 ms (PaperScenarioInRealTimeMatchesCraneScenario) for what the hand-over decides;
+  // a button edge reaches the MPC two debounce samples and up to an MPC period later than
+  // offline, and its first plan serves the tick after: the rise time moves by up to as much, the
+  // stop by alpha times that (plus a tick's rounding of the metrics' 95 % crossing).
+  const double edge_delay_s = 4.0 * cycle + config::mpc_period_at_cycle(0.024, cycle);
+  EXPECT_PRED4(near, b.at("overshoot_pct"), a.overshoot_pct, 1.0, 0.10);
+  EXPECT_PRED4(near, b.at("max_abs_theta_deg"), a.max_abs_theta_deg, 0.15, 0.10);
+  EXPECT_PRED4(near, b.at("residual_sway_deg"), a.residual_sway_deg, 0.15, 0.10);
+  EXPECT_PRED4(near, b.at("rise_time_95_s"), a.rise_time_95_s, edge_delay_s, 0.0);
+  EXPECT_PRED4(near, b.at("stop_distance_m"), a.stop_distance_m,
+               0.05 + offline.controller.reference_speed_mps * edge_delay_s, 0.10);
 }
 
 void signal_while_moving_stops_without_sway(int signal_number, const std::string& name) {

@@ -25,6 +25,7 @@
 #include "daemon/ctl/control_client.hpp"
 #include "daemon/ctl/status.hpp"
 #include "tests/common/near.hpp"
+#include "tests/common/paper_at_cycle.hpp"
 #include "tests/vcan/vcan_cycle.hpp"
 #include "tests/vcan/vcan_harness.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
@@ -118,10 +119,7 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   const scenario::Metrics b =
       scenario::compute_metrics(trace, crane_sim::lockstep_windows(sim, 1.0, 15.0), {});
   // The offline run at the same cycle (MPC period and inclinometer delay moved the same way).
-  scenario::ScenarioFile offline = scenario::paper_scenario();
-  const double base_cycle = offline.controller.scheme.pid.period_s;
-  offline.controller = config::at_cycle_period(offline.controller, cycle);
-  offline.scenario.sensors = sim::at_sample_period(offline.scenario.sensors, base_cycle, cycle);
+  const scenario::ScenarioFile offline = test::paper_scenario_at_cycle(cycle);
   const scenario::Metrics a =
       scenario::run_scenario(offline, scenario::RunOptions{control::SchemeKind::kMpcPid, true})
           .metrics;
@@ -150,13 +148,14 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   EXPECT_PRED4(near, b.residual_sway_deg, a.residual_sway_deg, 0.2, 0.15);
   EXPECT_PRED4(near, b.overshoot_pct, a.overshoot_pct, 1.5, 0.25);
   // The rise time is the one metric the MPC thread's timing shows in: the press reaches the MPC
-  // two debounce samples late and its first plan comes at the next MPC period boundary (up to a
-  // period after the offline run's, see test_cycle_periods); a plan the MPC thread delivers late
+  // two debounce samples late, its first plan comes at the next MPC period boundary (up to a
+  // period after the offline run's, see test_cycle_periods) and serves the tick after that
+  // boundary (the hand-over, core::PlanHandover); a plan the MPC thread delivers late
   // (its wake-up latency plus the solve, in the VM) leaves the loop on the shifted plan for as
   // long, which in lockstep lasts at most as long in crane time. Allowed: those, with the
   // latency this run measured.
   const double mpc_period = config::mpc_period_at_cycle(kBaseMpcPeriodS, cycle);
-  const double rise_slack = 2.0 * cycle + mpc_period + vm_slack_s(run_max_wakeup_s(log));
+  const double rise_slack = 3.0 * cycle + mpc_period + vm_slack_s(run_max_wakeup_s(log));
   std::printf("rise time slack %.3f s\n", rise_slack);
   EXPECT_PRED4(near, b.rise_time_95_s, a.rise_time_95_s, rise_slack, 0.0);
   EXPECT_PRED4(near, b.rms_vel_error_mps, a.rms_vel_error_mps, 0.015, 0.25);
@@ -166,12 +165,13 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   // the MPC thread's plan timing in the VM moves by a tick or two. Allowed: 0.5 deg.
   EXPECT_PRED4(near, b.disturbance_residual_sway_deg, a.disturbance_residual_sway_deg, 0.5, 0.15);
   // The stop starts only when the release reaches the MPC: the I/O module's debounce (two more
-  // samples than offline), the next MPC period boundary, and a plan the MPC thread delivers late
+  // samples than offline), the next MPC period boundary and the hand-over tick, and a plan the
+  // MPC thread delivers late
   // by its wake-up latency; until then the cart keeps alpha. Allowed: alpha times that delay, with
   // the latency this run measured (one run at 5 ms travelled 0.053 m further than offline).
   const double worst_wakeup_s =
       std::max(run_max_wakeup_s(log).value_or(0.0), calibrated_max_wakeup_s());
-  const double release_delay_s = 2.0 * cycle + mpc_period + 2.0 * worst_wakeup_s;
+  const double release_delay_s = 3.0 * cycle + mpc_period + 2.0 * worst_wakeup_s;
   const double stop_slack_m = std::max(0.05, 0.10 * a.stop_distance_m) +
                               offline.controller.reference_speed_mps * release_delay_s;
   std::printf("stop distance slack %.3f m\n", stop_slack_m);

@@ -3,11 +3,12 @@
 // at rest, for a few seconds of loop time at each of 1, 2, 5 and 10 ms (fastest first), and takes
 // the first cycle that held: at most 0.5 % of ticks a period or more late, and a 99th-percentile
 // wake-up latency of at most a quarter period (the loop then runs nearly every tick on the frames
-// of the previous SYNC, the condition lockstep results need). candump records the bus meanwhile,
-// as in the tests; the margins are for what the tests add (their status polls, crane-sim's
-// trace). Writes the choice and the measured
-// latencies as KEY=VALUE lines (--out FILE) for tools/vcan/run-calibrated.sh, and a table on
-// stdout. When no cycle holds, the slowest is chosen and the table says so.
+// of the previous SYNC, the condition lockstep results need), and at most 5 % of the MPC plans
+// late (after the tick they were planned for: the offline comparison assumes plans on time).
+// candump records the bus meanwhile, as in the tests; the margins are for what the tests add (their
+// status polls, crane-sim's trace). Writes the choice and the measured latencies as KEY=VALUE lines
+// (--out FILE) for tools/vcan/run-calibrated.sh, and a table on stdout. When no cycle holds, the
+// slowest is chosen and the table says so.
 //
 //   vcan-calibrate [--out FILE] [--seconds S] [--cycles-ms 1,2,5,10]
 
@@ -33,12 +34,14 @@ struct Measurement {
   double cycle_s = 0.0;
   bool ran = false;
   std::uint64_t ticks = 0, overruns = 0;
+  std::uint64_t plans = 0, late_plans = 0;
   double p99_s = 0.0, p999_s = 0.0, max_s = 0.0;
   std::string failure;
   bool held() const {
     return ran && ticks > 0 &&
            static_cast<double>(overruns) <= 0.005 * static_cast<double>(ticks) &&
-           p99_s <= 0.25 * cycle_s;
+           p99_s <= 0.25 * cycle_s && plans > 0 &&
+           static_cast<double>(late_plans) <= 0.05 * static_cast<double>(plans);
   }
 };
 
@@ -110,6 +113,10 @@ Measurement measure(double cycle, double seconds, const std::string& work) {
       r.ticks = ticks;
       r.overruns = overruns;
       r.ran = true;
+    } else if (unsigned long long taken = 0, late = 0;
+               std::sscanf(line.c_str(), "mpc plans: %llu taken, %llu late", &taken, &late) == 2) {
+      r.plans = taken;
+      r.late_plans = late;
     } else if (line.rfind("wake-up latency:", 0) == 0) {
       r.p99_s = us_field(line, "p99").value_or(1.0);
       r.p999_s = us_field(line, "p99.9").value_or(1.0);
@@ -148,15 +155,16 @@ int main(int argc, char** argv) {
 
   std::printf("vcan-calibrate: antiswayd + crane-sim on %s, %.1f s of loop time per cycle\n",
               interface_name(), seconds);
-  std::printf("  cycle    ticks  overruns  wake-up p99   p99.9      max     held\n");
+  std::printf("  cycle    ticks  overruns  wake-up p99   p99.9      max  late plans  held\n");
   std::optional<Measurement> chosen;
   Measurement last;
   for (double c : cycles) {
     last = measure(c, seconds, work);
-    std::printf("  %4.0f ms %7llu %9llu %9.3f ms %7.3f ms %8.3f ms  %s%s\n", c * 1e3,
+    std::printf("  %4.0f ms %7llu %9llu %9.3f ms %7.3f ms %8.3f ms %4llu/%-4llu  %s%s\n", c * 1e3,
                 static_cast<unsigned long long>(last.ticks),
                 static_cast<unsigned long long>(last.overruns), last.p99_s * 1e3, last.p999_s * 1e3,
-                last.max_s * 1e3, last.held() ? "yes" : "no",
+                last.max_s * 1e3, static_cast<unsigned long long>(last.late_plans),
+                static_cast<unsigned long long>(last.plans), last.held() ? "yes" : "no",
                 last.failure.empty() ? "" : (" (" + last.failure + ")").c_str());
     std::fflush(stdout);
     if (last.held()) {
