@@ -47,6 +47,12 @@ struct AntiswayConfig {
   // 2 deg); once the load has hung quietly about its mean for a pendulum period the whole mean
   // is taken (ThetaBiasEstimator).
   double theta_bias_max_rad = 0.1;
+  // Plan with the rope length found from the swing (RopeLengthEstimator, given to the scheme with
+  // observe_rope_length_for_plan) once it differs from the plan's model by more than
+  // rope_update_share: the MPC is condensed again for it (on the MPC thread). The velocity loop,
+  // the at-rest rule and the bias estimator keep the configured rope.
+  bool adapt_rope_length = true;
+  double rope_update_share = 0.05;
   AtRestConfig at_rest;
 };
 

@@ -92,9 +92,10 @@ class AntiswayScheme final : public ControllerScheme {
  public:
   explicit AntiswayScheme(const SchemeConfig& c)
       : config_(c),
-        drive_mpc_(c.mpc),
-        stop_mpc_(stopping_config(c)),
+        drive_mpc_(std::make_unique<Mpc>(c.mpc)),
+        stop_mpc_(std::make_unique<Mpc>(stopping_config(c))),
         timed_stop_(timed_stop_plans(c)),
+        plan_rope_m_(c.mpc.model.rope_length_m),
         pid_(antisway_pid(c)),
         at_rest_(c.antisway.at_rest, c.pid.period_s),
         natural_frequency_rad_s_(pendulum_mode(c.mpc.model).natural_frequency_rad_s),
@@ -107,16 +108,20 @@ class AntiswayScheme final : public ControllerScheme {
     if (!(c.antisway.disturbance_share_max >= 0.0 && c.antisway.disturbance_share_max <= 1.0) ||
         !(c.antisway.stop_swing_weight >= 0.0) || !(c.antisway.stop_terminal_share > 0.0) ||
         !(c.antisway.stop_terminal_share <= 1.0) || !(c.antisway.stop_terminal_weight >= 0.0) ||
-        !(c.antisway.stop_time_periods >= 0.0) || !(c.antisway.timed_stop_weight >= 0.0)) {
+        !(c.antisway.stop_time_periods >= 0.0) || !(c.antisway.timed_stop_weight >= 0.0) ||
+        !(c.antisway.rope_update_share > 0.0)) {
       throw std::invalid_argument(
           "antisway: disturbance_share_max must be in [0, 1], stop_terminal_share in (0, 1], the "
-          "weights and stop_time_periods >= 0");
+          "weights and stop_time_periods >= 0, rope_update_share > 0");
     }
   }
   SchemeKind kind() const override { return SchemeKind::kAntisway; }
   bool uses_mpc() const override { return true; }
 
   void observe_disturbance_for_plan(double) override {}  // the plan is for the compensated crane
+  void observe_rope_length_for_plan(double length_m) override {
+    if (std::isfinite(length_m) && length_m > 0.0) observed_rope_m_ = length_m;
+  }
   void observe_disturbance_for_tick(double force_disturbance_n) override {
     // The estimator believes the load pulls the cart with mp g theta; a bias b in theta makes it
     // balance a pull of mp g b that is not there with d. The plan and the loop see theta - b, so
@@ -133,13 +138,14 @@ class AntiswayScheme final : public ControllerScheme {
   // The driving plan while a button is held, the stopping plan (swing weighed) once released;
   // the stopping plan starts cold so that it does not inherit the driving plan's warm start.
   SolveStatus plan(const State& x_measured, double w, MpcPlan& out) override {
+    adapt_to_rope();
     const State x = without_bias(x_measured, bias_plan_);
     if (w != 0.0) {
       stopping_ = false;
-      return drive_mpc_.step(x, w, out);
+      return drive_mpc_->step(x, w, out);
     }
     if (!stopping_) {
-      stop_mpc_.reset();
+      stop_mpc_->reset();
       plans_since_release_ = 0;
     }
     stopping_ = true;
@@ -152,7 +158,7 @@ class AntiswayScheme final : public ControllerScheme {
       if (remaining == static_cast<int>(timed_stop_.size())) m.reset();
       return m.step(x, 0.0, out);
     }
-    return stop_mpc_.step(x, 0.0, out);
+    return stop_mpc_->step(x, 0.0, out);
   }
 
   TickOutput tick(const State& x_measured, double w, const MpcPlan& plan, int substep) override {
@@ -192,8 +198,8 @@ class AntiswayScheme final : public ControllerScheme {
   }
 
   void reset(const State& x) override {
-    drive_mpc_.reset();
-    stop_mpc_.reset();
+    drive_mpc_->reset();
+    stop_mpc_->reset();
     stopping_ = false;
     bias_plan_.reset();
     reset_loop(x);
@@ -210,6 +216,24 @@ class AntiswayScheme final : public ControllerScheme {
   }
 
  private:
+  // The plans condensed again for the observed rope once it has moved far enough from the one
+  // they were built for (MPC thread; condensing allocates, which this thread may).
+  void adapt_to_rope() {
+    if (!config_.antisway.adapt_rope_length || observed_rope_m_ <= 0.0) return;
+    if (std::abs(observed_rope_m_ - plan_rope_m_) <=
+        config_.antisway.rope_update_share * plan_rope_m_) {
+      return;
+    }
+    SchemeConfig c = config_;
+    c.mpc.model.rope_length_m = observed_rope_m_;
+    drive_mpc_ = std::make_unique<Mpc>(c.mpc);
+    stop_mpc_ = std::make_unique<Mpc>(stopping_config(c));
+    timed_stop_ = timed_stop_plans(c);
+    plan_rope_m_ = observed_rope_m_;
+    // A stop in progress continues on the new stopping plan from its cold start.
+    plans_since_release_ = static_cast<int>(timed_stop_.size());
+  }
+
   // The state with the estimated inclinometer bias taken out of theta (this thread's estimate,
   // updated with this sample first).
   State without_bias(const State& x, ThetaBiasEstimator& bias) const {
@@ -221,10 +245,12 @@ class AntiswayScheme final : public ControllerScheme {
   }
 
   SchemeConfig config_;
-  Mpc drive_mpc_;
-  Mpc stop_mpc_;
+  std::unique_ptr<Mpc> drive_mpc_;
+  std::unique_ptr<Mpc> stop_mpc_;
   std::vector<std::unique_ptr<Mpc>> timed_stop_;  // element k: terminal at step k + 1
-  bool stopping_ = false;                         // MPC thread only
+  double plan_rope_m_;            // the rope the plans above were condensed for (MPC thread)
+  double observed_rope_m_ = 0.0;  // the latest estimate given (MPC thread)
+  bool stopping_ = false;         // MPC thread only
   int plans_since_release_ = 0;
   Pid pid_;  // RT thread only from here on
   AtRestDetector at_rest_;

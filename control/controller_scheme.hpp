@@ -73,6 +73,9 @@ class ControllerScheme {
   // thread that calls tick(), just before tick(): each side keeps its own copy, no sharing.
   virtual void observe_disturbance_for_plan(double /*force_disturbance_n*/) {}
   virtual void observe_disturbance_for_tick(double /*force_disturbance_n*/) {}
+  // The rope length estimated from the swing (RopeLengthEstimator; the configured rope until it
+  // has one), on the thread that calls plan(), just before plan(). Only antisway uses it.
+  virtual void observe_rope_length_for_plan(double /*length_m*/) {}
 };
 
 // Coulomb friction compensation in the direction the velocity loop is asked to move, linear

@@ -119,6 +119,8 @@ ctl::DaemonStatus make_status(const DaemonThreads& threads, const core::CycleHea
   s.io.present = config.can.buttons.source == config::ButtonSource::kCan;
   s.io.node_id = config.can.buttons.node.node_id;
   s.scheme.assign(control::to_string(config.controller.scheme.kind));
+  s.rope.configured_m = health.rope_configured_m;
+  s.rope.estimated_m = health.rope_estimated_m;
   s.uptime_s = static_cast<double>(monotonic_ns() - started_ns) * 1e-9;
   return s;
 }

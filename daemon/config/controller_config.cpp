@@ -1,6 +1,8 @@
 #include "daemon/config/controller_config.hpp"
 
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -101,6 +103,36 @@ void reject_tuned_keys(Section& root) {
   }
 }
 
+// The antisway scheme's own settings (control/antisway_config.hpp; the other schemes ignore
+// them). Its velocity-loop gains come from controller.tuning: auto only.
+void read_antisway(Section s, control::AntiswayConfig& a) {
+  s.boolean("compensate_disturbance", a.compensate_disturbance);
+  s.number("disturbance_share_max", a.disturbance_share_max, Range::closed(0.0, 1.0));
+  s.number("disturbance_filter_s", a.disturbance_filter_s, Range::non_negative());
+  s.number("stop_swing_weight", a.stop_swing_weight, Range::non_negative());
+  s.number("stop_terminal_share", a.stop_terminal_share, Range{0.0, 1.0, true, false});
+  s.number("stop_terminal_weight", a.stop_terminal_weight, Range::non_negative());
+  s.number("stop_time_periods", a.stop_time_periods, Range::non_negative());
+  s.number("timed_stop_weight", a.timed_stop_weight, Range::non_negative());
+  s.boolean("estimate_theta_bias", a.estimate_theta_bias);
+  double bias_max_deg = a.theta_bias_max_rad * 180.0 / std::numbers::pi;
+  if (s.number("theta_bias_max_deg", bias_max_deg, Range::closed(0.0, 45.0))) {
+    a.theta_bias_max_rad = bias_max_deg * std::numbers::pi / 180.0;
+  }
+  s.boolean("adapt_rope_length", a.adapt_rope_length);
+  s.number("rope_update_share", a.rope_update_share, Range{0.0, 1.0, true, false});
+  {
+    Section r = s.child("at_rest");
+    r.number("cart_speed_mps", a.at_rest.cart_speed_mps, Range::positive());
+    r.number("swing_m", a.at_rest.swing_m, Range::positive());
+    r.number("hold_after_s", a.at_rest.hold_after_s, Range::non_negative());
+    r.number("release_swing_factor", a.at_rest.release_swing_factor,
+             Range{1.0, std::numeric_limits<double>::infinity(), false, false});
+    r.finish();
+  }
+  s.finish();
+}
+
 }  // namespace
 
 void apply_auto_tuning(ControllerConfig& c) {
@@ -155,6 +187,7 @@ void read_controller_config(Section& root, ControllerConfig& out) {
     ctl.finish();
   }
   read_estimator(root.child("estimator"), out.estimator);
+  read_antisway(root.child("antisway"), out.scheme.antisway);
 
   if (out.tuning == Tuning::kAuto) {
     reject_tuned_keys(root);

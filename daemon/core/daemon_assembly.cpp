@@ -36,6 +36,10 @@ RtCycleConfig make_rt_cycle_config(const config::CanConfig& can,
   c.plan.max_shift_periods = max_shift_periods;
   c.plan.model = s.mpc.model;
   c.plan.substep_period_s = s.pid.period_s;
+  c.rope.period_s = s.pid.period_s;
+  c.rope.gravity_mps2 = s.mpc.model.gravity_mps2;
+  c.rope.nominal_length_m = s.mpc.model.rope_length_m;
+  c.rope.theta_delay_samples = controller.estimator.theta_delay_steps;
   return c;
 }
 

@@ -64,11 +64,13 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
       master_heartbeat_(config.master_node, config.master_heartbeat_period_ns),
       plan_selector_(config.plan),
       inclinometer_watch_(config.inclinometer_watch),
+      rope_(config.rope),
       bus_watch_(config.bus_watch),
       tx_(config.tx_retry_capacity) {
   for (const HeartbeatWatchEntry& w : config.heartbeat_watches) {
     heartbeats_.watch(w.node, w.timeout_ns);
   }
+  h_.rope_configured_m = config.rope.nominal_length_m;
 }
 
 void RtCycle::set_fallback(control::FallbackScheme* fallback) {
@@ -283,6 +285,7 @@ void RtCycle::publish_health() {
   h_.tx_queued = tc.queued;
   h_.tx_retried = tc.retried_ok;
   h_.tx_dropped = tc.dropped;
+  h_.rope_estimated_m = rope_.has_estimate() ? rope_.length_m() : 0.0;
   health_.write(h_);
 }
 
@@ -376,6 +379,8 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
   // A failed inclinometer is not believed again before the operator's fault reset.
   const bool theta_usable = theta.ok() && !h_.inclinometer_failed && !inclinometer_watch_.frozen();
   const bool theta_new = sample && theta_usable;
+  // The measured angle, not the estimate: the filter's prediction assumes the configured rope.
+  if (theta_new) rope_.update(fb.velocity_mps, theta.angle_rad);
   if (!estimate_started_) {
     if (!fb.have_status || !fb.have_position || !theta.ok()) return control::State::Zero();
     estimator_.reset(control::State(fb.position_m, fb.velocity_mps, theta.angle_rad, 0.0));
@@ -492,6 +497,7 @@ void RtCycle::tick(std::int64_t now_ns) {
   snap.reference_mps = w;
   snap.force_n = last_force_n_;
   snap.force_disturbance_n = estimate_started_ ? estimator_.force_disturbance_n() : 0.0;
+  snap.rope_length_m = rope_.length_m();
   snap.measured_position_m = fb.position_m;
   snap.measured_velocity_mps = fb.velocity_mps;
   snap.measured_theta_rad = theta.angle_rad;

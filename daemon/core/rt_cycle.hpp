@@ -35,6 +35,7 @@
 
 #include "control/controller_scheme.hpp"
 #include "control/fallback_scheme.hpp"
+#include "control/rope_length_estimator.hpp"
 #include "control/state_estimator.hpp"
 #include "daemon/core/bus_watch.hpp"
 #include "daemon/core/core_events.hpp"
@@ -86,6 +87,8 @@ struct RtCycleConfig {
   InclinometerWatchConfig inclinometer_watch;
   BusWatchConfig bus_watch;
   std::size_t tx_retry_capacity = 32;  // frames kept after ENOBUFS for the next tick
+  // The rope length from the swing (measured angle and velocity), for the plan and the status.
+  control::RopeLengthEstimatorConfig rope;
 };
 
 struct RtCycleCounters {
@@ -126,6 +129,8 @@ struct CycleHealth {
   std::uint64_t tx_queued = 0, tx_retried = 0, tx_dropped = 0;
   std::uint64_t fault_resets_accepted = 0, fault_resets_refused = 0;
   const char* last_fault_reset = "";  // the answer to the last fault reset request
+  double rope_configured_m = 0.0;     // the controller's model
+  double rope_estimated_m = 0.0;      // RopeLengthEstimator's last estimate; 0: none yet
 };
 
 // What the last tick did.
@@ -213,6 +218,7 @@ class RtCycle {
   drivers::canopen::HeartbeatProducer master_heartbeat_;
   PlanSelector plan_selector_;
   InclinometerWatch inclinometer_watch_;
+  control::RopeLengthEstimator rope_;
   BusWatch bus_watch_;
   drivers::TxRetryQueue tx_;
   control::FallbackScheme* fallback_ = nullptr;

@@ -24,6 +24,7 @@ struct StateSnapshot {
   double reference_mps = 0.0;        // the operator reference (6) after the supervisor
   double force_n = 0.0;              // the force commanded on the previous tick
   double force_disturbance_n = 0.0;  // the estimator's unmodelled force
+  double rope_length_m = 0.0;        // from the swing (the configured rope until estimated)
   // Measurements of this tick.
   double measured_position_m = 0.0, measured_velocity_mps = 0.0, measured_theta_rad = 0.0;
   bool theta_ok = false;

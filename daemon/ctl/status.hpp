@@ -101,6 +101,13 @@ struct NodeStatus {
   ShortText cia402_state;  // drive only, e.g. "operation-enabled"; empty for other nodes
 };
 
+// The rope the controller was configured with and the one found from the swing
+// (core::RtCycle's RopeLengthEstimator); estimated_m 0: no estimate yet (the swing was too small).
+struct RopeStatus {
+  double configured_m = 0.0;
+  double estimated_m = 0.0;
+};
+
 struct DaemonStatus {
   static constexpr std::size_t kMaxFaults = 8;
   static constexpr int kJsonVersion = 1;
@@ -118,7 +125,8 @@ struct DaemonStatus {
   NodeStatus io;
   LongText degraded;          // why the open-loop fallback drives; empty: not degraded
   LongText last_fault_reset;  // the answer to the last `antiswayctl fault-reset`
-  ShortText scheme;           // "mpc-pid", "mpc", "zv-pid", "pid"
+  ShortText scheme;           // "mpc-pid", "mpc", "zv-pid", "pid", "antisway"
+  RopeStatus rope;
   double uptime_s = 0.0;
 
   // Appends a fault; returns false (and keeps the first kMaxFaults) when the list is full.

@@ -8,6 +8,7 @@
 //  "memory":{"rt_thread_minor_faults_since_settle":N (-1: not settled yet),
 //            "process_minor_faults":N,"process_major_faults":N,"rss_bytes":N,"locked_bytes":N},
 //  "mpc":{"solver":"active-set","last_solve_ns":N,"last_status":"optimal","solves":N,"fallbacks":N},
+//  "rope":{"configured_m":1.5,"estimated_m":1.832} (0: no estimate yet),
 //  "bus":{"interface":"can0","state":"error-active","tx_frames":N,"rx_frames":N,
 //         "tx_queue_full":N,"error_frames":N,"tx_retried":N,"tx_dropped":N,
 //         "recovery_attempts":N},
@@ -75,13 +76,16 @@ class ObjectWriter {
   void u64(std::string_view name, std::uint64_t value) { key(name) += std::to_string(value); }
   void i64(std::string_view name, std::int64_t value) { key(name) += std::to_string(value); }
   void boolean(std::string_view name, bool value) { key(name) += value ? "true" : "false"; }
-  void seconds(std::string_view name, double value) {
+  void seconds(std::string_view name, double value) { millis(name, value); }
+  void metres(std::string_view name, double value) { millis(name, value); }
+
+ private:
+  void millis(std::string_view name, double value) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.3f", value);
     key(name) += buf;
   }
 
- private:
   std::string& out_;
   bool first_ = true;
 };
@@ -196,6 +200,11 @@ std::string to_json(const DaemonStatus& s) {
       mpc.u64("fallbacks", s.mpc.fallbacks);
     }
     {
+      ObjectWriter rope(root.key("rope"));
+      rope.metres("configured_m", s.rope.configured_m);
+      rope.metres("estimated_m", s.rope.estimated_m);
+    }
+    {
       ObjectWriter bus(root.key("bus"));
       bus.text("interface", s.bus.interface.view());
       bus.text("state", s.bus.state.view());
@@ -265,6 +274,10 @@ DaemonStatus parse_status_json(std::string_view json) {
   read_text(s.mpc.last_status, mpc, "last_status", "mpc");
   s.mpc.solves = read_u64(mpc, "solves", "mpc");
   s.mpc.fallbacks = read_u64(mpc, "fallbacks", "mpc");
+
+  const JsonValue& rope = root.at("rope", "");
+  s.rope.configured_m = rope.at("configured_m", "rope").as_double("rope.configured_m");
+  s.rope.estimated_m = rope.at("estimated_m", "rope").as_double("rope.estimated_m");
 
   const JsonValue& bus = root.at("bus", "");
   read_text(s.bus.interface, bus, "interface", "bus");

@@ -81,6 +81,20 @@ std::string to_text(const DaemonStatus& s) {
   if (!s.supervisor_reason.empty()) out += " (" + std::string(s.supervisor_reason.view()) + ")";
   out += "\n";
   out += "scheme:   " + or_dash(s.scheme.view()) + ", up " + format_uptime(s.uptime_s) + "\n";
+  if (s.rope.configured_m > 0.0) {
+    char rope[160];
+    if (s.rope.estimated_m > 0.0) {
+      std::snprintf(rope, sizeof rope,
+                    "rope:     %.2f m configured, %.2f m from the swing (%+.0f %%)\n",
+                    s.rope.configured_m, s.rope.estimated_m,
+                    100.0 * (s.rope.estimated_m - s.rope.configured_m) / s.rope.configured_m);
+    } else {
+      std::snprintf(rope, sizeof rope,
+                    "rope:     %.2f m configured, not estimated yet (too little swing)\n",
+                    s.rope.configured_m);
+    }
+    out += rope;
+  }
   if (!s.degraded.empty()) {
     out += "DEGRADED: " + std::string(s.degraded.view()) +
            " (open-loop ZV-shaped reference, no sway feedback)\n";

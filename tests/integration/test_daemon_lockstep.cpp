@@ -140,6 +140,19 @@ TEST(DaemonLockstep, PaperScenarioMatchesCraneScenario) {
   EXPECT_PRED4(near, b.peak_force_n, a.peak_force_n, 5.0, 0.05);
 }
 
+// The loop estimates the rope from the inclinometer's readings and the drive's velocity
+// (RopeLengthEstimator) and reports it in its health (antiswayctl status): crane-sim's rope is
+// 1.8 m, the controller's model says 1.5 m. The paper's press swings the load by about 12 deg.
+TEST(DaemonLockstep, TheLoopFindsTheRopeFromTheSwing) {
+  crane_sim::LockstepOptions o = paper_options();
+  o.sim.plant.crane.rope_length_m = 1.8;
+  o.duration_s = 8.0;
+  const crane_sim::LockstepResult r = crane_sim::run_lockstep(o);
+  ASSERT_TRUE(r.commissioned);
+  EXPECT_EQ(r.health.rope_configured_m, 1.5);
+  EXPECT_NEAR(r.health.rope_estimated_m, 1.8, 0.02 * 1.8);
+}
+
 TEST(DaemonLockstep, StopRequestWhileMovingStopsWithoutSwayAndDisablesTheDrive) {
   RpdoLog log;
   crane_sim::LockstepOptions o = paper_options();

@@ -204,12 +204,54 @@ TEST(AntiswayScheme, TimedStopChangesOnlyTheStoppingPlans) {
   expect_same_driving_plan_other_stopping_plan(timed_config, paper(SchemeKind::kAntisway));
 }
 
+// The plans of a scheme told the rope by observe_rope_length_for_plan against those of a scheme
+// configured with that rope (the bias estimate, which keeps the configured rope, off in both):
+// the same forces once the observation is beyond rope_update_share, the configured rope's
+// before.
+MpcPlan first_plans(SchemeConfig c, double configured_m, double observed_m, double w) {
+  c.antisway.estimate_theta_bias = false;
+  c.mpc.model.rope_length_m = configured_m;
+  auto scheme = make_scheme(c);
+  scheme->reset(State::Zero());
+  if (observed_m > 0.0) scheme->observe_rope_length_for_plan(observed_m);
+  MpcPlan p;
+  EXPECT_EQ(scheme->plan(State(0.0, 1.0, -0.05, 0.0), w, p), SolveStatus::kOptimal);
+  return p;
+}
+
+TEST(AntiswayScheme, PlansWithTheObservedRopeOnceItDiffersEnough) {
+  const SchemeConfig c = paper(SchemeKind::kAntisway);
+  for (double w : {1.0, 0.0}) {
+    const MpcPlan told = first_plans(c, 1.5, 2.0, w);
+    const MpcPlan configured = first_plans(c, 2.0, 0.0, w);
+    const MpcPlan nominal = first_plans(c, 1.5, 0.0, w);
+    EXPECT_NEAR(told.force_n, configured.force_n, 1e-9) << "w = " << w;
+    EXPECT_GT(std::abs(told.force_n - nominal.force_n), 1.0) << "w = " << w;
+    // 3 % off is within rope_update_share (5 %): the configured rope's plan.
+    EXPECT_EQ(first_plans(c, 1.5, 1.545, w).force_n, nominal.force_n) << "w = " << w;
+  }
+  SchemeConfig fixed = c;
+  fixed.antisway.adapt_rope_length = false;
+  EXPECT_EQ(first_plans(fixed, 1.5, 2.0, 0.0).force_n, first_plans(c, 1.5, 0.0, 0.0).force_n);
+}
+
+TEST(AntiswayScheme, OtherSchemesIgnoreTheObservedRope) {
+  for (SchemeKind k : {SchemeKind::kMpcPid, SchemeKind::kMpc}) {
+    EXPECT_EQ(first_plans(paper(k), 1.5, 2.0, 1.0).force_n,
+              first_plans(paper(k), 1.5, 0.0, 1.0).force_n)
+        << to_string(k);
+  }
+}
+
 TEST(AntiswayScheme, RejectsImpossibleSettings) {
   SchemeConfig c = paper(SchemeKind::kAntisway);
   c.antisway.disturbance_share_max = 1.5;
   EXPECT_THROW(make_scheme(c), std::invalid_argument);
   c = paper(SchemeKind::kAntisway);
   c.antisway.stop_terminal_share = 0.0;
+  EXPECT_THROW(make_scheme(c), std::invalid_argument);
+  c = paper(SchemeKind::kAntisway);
+  c.antisway.rope_update_share = 0.0;
   EXPECT_THROW(make_scheme(c), std::invalid_argument);
 }
 

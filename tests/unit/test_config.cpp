@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <set>
 #include <string>
 
 #include "daemon/config/controller_config.hpp"
@@ -162,6 +163,41 @@ TEST(ControllerConfig, AntiswayIsAScheme) {
   const auto issues = load("controller:\n  scheme: antisway\n", c);
   ASSERT_TRUE(issues.empty()) << issues[0].to_string();
   EXPECT_EQ(c.scheme.kind, antisway::control::SchemeKind::kAntisway);
+}
+
+TEST(ControllerConfig, AntiswaySettingsAreReadInTheirUnits) {
+  ControllerConfig c;
+  const auto issues = load(
+      "antisway:\n  compensate_disturbance: false\n  disturbance_share_max: 0.3\n"
+      "  stop_swing_weight: 2\n  theta_bias_max_deg: 3\n  adapt_rope_length: false\n"
+      "  rope_update_share: 0.1\n  at_rest:\n    cart_speed_mps: 0.02\n    swing_m: 0.01\n"
+      "    hold_after_s: 0.5\n",
+      c);
+  ASSERT_TRUE(issues.empty()) << issues[0].to_string();
+  const antisway::control::AntiswayConfig& a = c.scheme.antisway;
+  EXPECT_FALSE(a.compensate_disturbance);
+  EXPECT_EQ(a.disturbance_share_max, 0.3);
+  EXPECT_EQ(a.stop_swing_weight, 2.0);
+  EXPECT_NEAR(a.theta_bias_max_rad, 3.0 * 3.14159265358979 / 180.0, 1e-12);  // 0.05236 rad
+  EXPECT_FALSE(a.adapt_rope_length);
+  EXPECT_EQ(a.rope_update_share, 0.1);
+  EXPECT_EQ(a.at_rest.cart_speed_mps, 0.02);
+  EXPECT_EQ(a.at_rest.swing_m, 0.01);
+  EXPECT_EQ(a.at_rest.hold_after_s, 0.5);
+  EXPECT_EQ(a.at_rest.release_swing_factor, 2.0);  // not given: the default
+}
+
+TEST(ControllerConfig, AntiswayWrongKeysAndValuesAreNamed) {
+  ControllerConfig c;
+  const auto issues = load(
+      "antisway:\n  disturbance_share_max: 1.5\n  at_rest:\n    swing_mm: 5\n"
+      "  rope_update_share: 0\n",
+      c);
+  std::set<std::string> keys;
+  for (const ConfigIssue& i : issues) keys.insert(i.key);
+  EXPECT_EQ(keys,
+            (std::set<std::string>{"antisway.disturbance_share_max", "antisway.at_rest.swing_mm",
+                                   "antisway.rope_update_share"}));
 }
 
 TEST(ControllerConfig, TuningIsManualUnlessAuto) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "control/operator_reference.hpp"
+#include "control/rope_length_estimator.hpp"
 #include "control/state_estimator.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
 #include "tools/sim/sensors.hpp"
@@ -50,6 +51,12 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
   sim::CraneSensors sensors(f.scenario.sensors);
   control::StateEstimator estimator(f.controller.estimator);
   estimator.reset(to_state(plant.state()));
+  control::RopeLengthEstimatorConfig rope_config;
+  rope_config.period_s = dt;
+  rope_config.gravity_mps2 = scheme_config.mpc.model.gravity_mps2;
+  rope_config.nominal_length_m = scheme_config.mpc.model.rope_length_m;
+  rope_config.theta_delay_samples = f.controller.estimator.theta_delay_steps;
+  control::RopeLengthEstimator rope(rope_config);
 
   RunResult r;
   r.trace.reserve(static_cast<std::size_t>(steps));
@@ -67,6 +74,7 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
     const double d_hat = options.use_estimator ? estimator.force_disturbance_n() : 0.0;
     if (scheme->uses_mpc() && k % per_plan == 0) {
       scheme->observe_disturbance_for_plan(d_hat);
+      if (options.use_estimator) scheme->observe_rope_length_for_plan(rope.length_m());
       const auto t0 = std::chrono::steady_clock::now();
       const control::SolveStatus status = scheme->plan(x, w, plan);
       const auto t1 = std::chrono::steady_clock::now();
@@ -85,8 +93,10 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       const sim::SensorReadings m = sensors.sample(plant.state());
       estimator.predict(out.force_n);
       estimator.correct(m.cart_pos_m, m.cart_vel_mps, m.theta_rad, true);
+      rope.update(m.cart_vel_mps, m.theta_rad);
     }
   }
+  if (rope.has_estimate()) r.rope_length_estimate_m = rope.length_m();
   r.metrics = compute_metrics(r.trace, windows_for(f), r.solve_us);
   return r;
 }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "control/controller_scheme.hpp"
@@ -18,8 +19,12 @@ struct RunResult {
   std::vector<TraceRow> trace;
   std::vector<double> solve_us;  // wall time of every MPC solve (tools may use clocks)
   std::vector<int> solve_iterations;
-  int solve_failures = 0;        // solves whose status was not optimal
+  int solve_failures = 0;  // solves whose status was not optimal
   Metrics metrics;
+  // With the estimator: the rope length control::RopeLengthEstimator found from the simulated
+  // sensors by the end of the run (the controller's model as the nominal rope); nullopt if the
+  // swing never sufficed. The scheme does not use it yet.
+  std::optional<double> rope_length_estimate_m;
 };
 
 // The metric windows implied by a scenario: alpha, first press and release, first disturbance.

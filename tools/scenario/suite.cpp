@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iterator>
 #include <stdexcept>
@@ -66,6 +67,11 @@ SuiteRun run_suite_case(const SuiteCase& c, const SuiteScheme& scheme) {
   SuiteRun r;
   r.run = run_scenario(f, RunOptions{scheme.kind, /*use_estimator=*/true});
   r.metrics = compute_suite_metrics(r.run.trace, c.timeline, r.run.solve_us, r.run.solve_failures);
+  if (r.run.rope_length_estimate_m) {
+    r.metrics.rope_estimate_error_pct =
+        100.0 * std::abs(*r.run.rope_length_estimate_m - c.timeline.rope_length_m) /
+        c.timeline.rope_length_m;
+  }
   return r;
 }
 

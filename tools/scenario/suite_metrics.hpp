@@ -2,6 +2,7 @@
 // The crane-family suite's metrics (README, "The crane-family suite"): each relative to the case's
 // own timeline (its presses, its last release, its pushes), never to fixed windows.
 
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -66,6 +67,9 @@ struct SuiteMetrics {
   // (iteration cap or other).
   std::optional<double> solve_us_median, solve_us_p99, solve_us_max;
   int solves_not_optimal = 0;
+  // |estimated - true rope| / true rope in % at the end of the run (RopeLengthEstimator on the
+  // simulated sensors); NaN when the swing never sufficed for an estimate.
+  double rope_estimate_error_pct = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Throws std::invalid_argument on an empty trace.

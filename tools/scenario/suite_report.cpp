@@ -48,6 +48,8 @@ const std::vector<Column>& columns() {
          return static_cast<double>(m.solves_not_optimal);
        },
        false},
+      {"rope_estimate_error_pct", "rope length estimate error [%]",
+       [](const SuiteMetrics& m) { return m.rope_estimate_error_pct; }, false},
   };
   return c;
 }
