@@ -154,7 +154,9 @@ void print_loop_statistics(const DaemonThreads& threads) {
               static_cast<unsigned long long>(mpc.solves),
               static_cast<unsigned long long>(mpc.failures),
               static_cast<unsigned long long>(mpc.discarded), mpc.max_solve_ns * 1e-6);
-  std::printf("mpc plans:       %llu taken, %llu late (after the tick they were planned for)\n",
+  std::printf("drive feedback:  %llu ticks without both TPDOs of their SYNC (predicted only)\n",
+              static_cast<unsigned long long>(loop.stale_feedback_ticks));
+  std::printf("mpc plans:       %llu taken, %llu late (two or more ticks after their snapshot)\n",
               static_cast<unsigned long long>(loop.plans_taken),
               static_cast<unsigned long long>(loop.late_plans_taken));
   std::fflush(stdout);
@@ -311,9 +313,13 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
   std::unique_ptr<control::ControllerScheme> scheme = control::make_scheme(controller.scheme);
   scheme->reset(control::State::Zero());
   control::StateEstimator estimator(controller.estimator);
-  // The MPC thread's plan reaches the loop on the tick after its snapshot: planned for that tick.
+  // The MPC thread's plan reaches the loop on the tick after its snapshot. Planning it for that
+  // tick (PlanHandover ticks = 1) matched the offline run better on an idle machine but made the
+  // mpc-pid cruise swing by up to 19 deg in the loaded test VM; the reason is not found yet, so
+  // the plan is for its snapshot's tick, and the offline comparisons model the hand-over instead
+  // (scenario::RunOptions::plan_handover_ticks).
   core::MpcStage stage(
-      *scheme, core::PlanHandover{1, controller.scheme.mpc.model, controller.scheme.pid.period_s});
+      *scheme, core::PlanHandover{0, controller.scheme.mpc.model, controller.scheme.pid.period_s});
   SnapshotMailbox snapshot_box;
   PlanMailbox plan_box;
   core::MailboxSnapshotSink<SnapshotMailbox> snapshots(snapshot_box);

@@ -21,8 +21,10 @@ constexpr int kPublishEveryTicks = 10;
 // is a system call of about a microsecond: never on a tick that already does more).
 constexpr std::uint64_t kFaultSampleEveryTicks = 1000;
 constexpr std::uint64_t kFaultSamplePhase = kPublishEveryTicks / 2;
-// How often the MPC thread looks again for the snapshot of a tick still running.
-constexpr std::int64_t kSnapshotPollNs = 20'000;
+// How often the MPC thread looks again for the snapshot of a tick still running: a twentieth of
+// the PID period (50 us at 1 ms), at most ten looks per MPC period. Finer polls gained nothing
+// and, on an emulated or loaded CPU, take time the loop's own CPU needs.
+constexpr std::int64_t kSnapshotPollsPerPeriod = 20;
 
 }  // namespace
 
@@ -196,6 +198,7 @@ void DaemonThreads::rt_loop() {
       p.emcys = c.emcys;
       p.plans_taken = c.plans_taken;
       p.late_plans_taken = c.late_plans_taken;
+      p.stale_feedback_ticks = c.stale_feedback_ticks;
       loop_public_.write(p);
     }
     ++loop_ticks;
@@ -220,6 +223,7 @@ void DaemonThreads::rt_loop() {
   p.statusword = cycle_.drive().feedback().statusword;
   p.plans_taken = cycle_.counters().plans_taken;
   p.late_plans_taken = cycle_.counters().late_plans_taken;
+  p.stale_feedback_ticks = cycle_.counters().stale_feedback_ticks;
   loop_public_.write(p);
   rt_done_.store(true, std::memory_order_release);
 }
@@ -249,7 +253,7 @@ void DaemonThreads::mpc_loop() {
       const std::int64_t give_up_ns =
           clock.now_ns() + (settings_.period_ns - settings_.mpc_offset_ns) / 2;
       while (s.tick + 1 == next_due_tick && clock.now_ns() < give_up_ns) {
-        clock.sleep_until_ns(clock.now_ns() + kSnapshotPollNs);
+        clock.sleep_until_ns(clock.now_ns() + settings_.period_ns / kSnapshotPollsPerPeriod);
         snapshots_.read(s);
       }
     }

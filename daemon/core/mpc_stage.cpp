@@ -22,13 +22,15 @@ PlanMessage MpcStage::run(const StateSnapshot& snapshot) {
   m.first_tick = snapshot.tick + static_cast<std::uint64_t>(handover_ticks_);
   if (!snapshot.estimate_valid || !scheme_.uses_mpc()) return m;
   control::State x(snapshot.state[0], snapshot.state[1], snapshot.state[2], snapshot.state[3]);
-  // The force of the tick now running is not known yet; the one before it is the best guess
-  // (the feedforward is constant over an MPC period, the feedback changes little in a tick).
-  const double force_n = std::isfinite(snapshot.force_n) ? snapshot.force_n : 0.0;
-  const double disturbance_n =
-      std::isfinite(snapshot.force_disturbance_n) ? snapshot.force_disturbance_n : 0.0;
+  // Over the tick now running the previous plan's force acts (its feedforward; the plan's force
+  // is constant over an MPC period, so the previous tick's is this one's): the MPC's own model
+  // carried one period on. Not the total force with the estimated unmodelled force: the plan is
+  // for the nominal model, and in a loaded VM, where the drive's frames sometimes straddle the
+  // tick, that estimate jumps by hundreds of newtons, which one tick ahead (0.13 m/s at 10 ms)
+  // made the cruise swing by up to 19 deg.
+  const double force_n = std::isfinite(snapshot.force_ff_n) ? snapshot.force_ff_n : 0.0;
   for (int i = 0; i < handover_ticks_; ++i) {
-    x = tick_model_.Ad * x + tick_model_.Bd * (force_n + disturbance_n);
+    x = tick_model_.Ad * x + tick_model_.Bd * force_n;
   }
   scheme_.observe_disturbance_for_plan(snapshot.force_disturbance_n);
   if (snapshot.rope_length_m > 0.0) scheme_.observe_rope_length_for_plan(snapshot.rope_length_m);

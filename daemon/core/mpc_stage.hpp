@@ -16,8 +16,8 @@ namespace antisway::core {
 // When a plan reaches the loop. Solved inline, the tick that took the snapshot runs it
 // (ticks = 0: the offline runner's order). Solved on the MPC thread, it arrives while the next
 // tick runs, so that tick is the first it can serve (ticks = 1): the stage then plans from the
-// state the model predicts for that tick (the snapshot's state, the force last commanded and
-// the estimated unmodelled force, one PID period ahead), not from a state one tick old.
+// state the MPC's own model predicts for that tick (the snapshot's state carried one PID period
+// on under the previous plan's force), not from a state one tick old.
 struct PlanHandover {
   int ticks = 0;
   control::CraneParams model;  // the MPC's model

@@ -101,7 +101,8 @@ struct RtCycleCounters {
   std::uint64_t nonfinite_caught = 0;
   std::uint64_t saturated_setpoints = 0;
   std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0;
-  // Plans taken, and those of them that reached the loop after the tick they were planned for.
+  // Plans taken, and those of them that reached the loop later than the tick after their first
+  // tick (one tick is the MPC thread's routine hand-over; inline plans come on their own tick).
   std::uint64_t plans_taken = 0, late_plans_taken = 0;
   std::uint64_t emcys = 0;
   std::uint64_t estimator_resets = 0;

@@ -23,6 +23,7 @@ struct StateSnapshot {
   std::array<double, 4> state{};
   double reference_mps = 0.0;        // the operator reference (6) after the supervisor
   double force_n = 0.0;              // the force commanded on the previous tick
+  double force_ff_n = 0.0;           // its MPC feedforward part (the plan's force)
   double force_disturbance_n = 0.0;  // the estimator's unmodelled force
   double rope_length_m = 0.0;        // from the swing (the configured rope until estimated)
   // Measurements of this tick.

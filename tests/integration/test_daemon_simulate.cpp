@@ -105,7 +105,7 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
 
   const std::map<std::string, double> b = read_metrics(dir + "/metrics.json");
   const scenario::RunResult offline = scenario::run_scenario(
-      scenario::paper_scenario(), scenario::RunOptions{control::SchemeKind::kMpcPid, true});
+      scenario::paper_scenario(), scenario::RunOptions{control::SchemeKind::kMpcPid, true, 1});
   const scenario::Metrics& a = offline.metrics;
   for (const auto& [key, value] : b) std::printf("daemon %-30s %g\n", key.c_str(), value);
   std::printf(
@@ -138,12 +138,12 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   EXPECT_GT(b.count("mpc_solve_us_median"), 0u);
 }
 
-// At a 5 ms cycle the MPC thread's plan, which reaches the loop on the tick after its snapshot,
-// comes a fifth of the 25 ms MPC period late unless the MPC plans for the tick it will serve
-// (core::PlanHandover): planned from the one-tick-old state, the paper run overshot 6.76 %
-// against the offline 5.67 % at this cycle (5.56 % with the hand-over). The threaded daemon must
-// match the offline run (which plans and ticks from the same state) as closely as at 1 ms.
-TEST(DaemonSimulate, AtFiveMillisecondsTheThreadedPlanMatchesTheOfflineRun) {
+// At a 5 ms cycle the MPC thread's one-tick hand-over (its plan serves from the tick after its
+// snapshot, the tick that starts the period runs on the previous plan) is a fifth of the 25 ms
+// MPC period: offline, the paper's order overshoots 5.67 % and the same run with the hand-over
+// 6.75 %; the threaded daemon 6.76 %. Against the offline run that hands over as it does, the
+// daemon must match as closely as at 1 ms.
+TEST(DaemonSimulate, AtFiveMillisecondsTheDaemonMatchesTheOfflineRunWithItsHandOver) {
   require_binary();
   const double cycle = 0.005;
   const std::string dir = fresh_dir("paper_5ms");
@@ -165,7 +165,7 @@ TEST(DaemonSimulate, AtFiveMillisecondsTheThreadedPlanMatchesTheOfflineRun) {
 
   const scenario::ScenarioFile offline = test::paper_scenario_at_cycle(cycle);
   const scenario::Metrics a =
-      scenario::run_scenario(offline, scenario::RunOptions{control::SchemeKind::kMpcPid, true})
+      scenario::run_scenario(offline, scenario::RunOptions{control::SchemeKind::kMpcPid, true, 1})
           .metrics;
   std::printf("%s", log.substr(log.find("loop: ")).c_str());
   std::printf("             daemon  offline\n");
@@ -176,8 +176,8 @@ TEST(DaemonSimulate, AtFiveMillisecondsTheThreadedPlanMatchesTheOfflineRun) {
 
   // As at 1 ms (PaperScenarioInRealTimeMatchesCraneScenario) for what the hand-over decides;
   // a button edge reaches the MPC two debounce samples and up to an MPC period later than
-  // offline, and its first plan serves the tick after: the rise time moves by up to as much, the
-  // stop by alpha times that (plus a tick's rounding of the metrics' 95 % crossing).
+  // offline: the rise time moves by up to as much, the stop by alpha times that (plus two ticks
+  // for the metrics' 95 % crossing and the hand-over's first tick).
   const double edge_delay_s = 4.0 * cycle + config::mpc_period_at_cycle(0.024, cycle);
   EXPECT_PRED4(near, b.at("overshoot_pct"), a.overshoot_pct, 1.0, 0.10);
   EXPECT_PRED4(near, b.at("max_abs_theta_deg"), a.max_abs_theta_deg, 0.15, 0.10);

@@ -37,13 +37,15 @@ class RecordingScheme final : public control::ControllerScheme {
 // The paper's model (Table I): m_C 38 kg, m_p 10 kg, l 1.5 m, C_C 20 Ns/m.
 PlanHandover next_tick() { return PlanHandover{1, control::CraneParams{}, 0.001}; }
 
-StateSnapshot snapshot(double v_mps, double force_n, double disturbance_n) {
+// The previous tick's force: `ff_n` of it the plan's feedforward, the rest the velocity loop's.
+StateSnapshot snapshot(double v_mps, double ff_n, double disturbance_n, double feedback_n = 0.0) {
   StateSnapshot s;
   s.tick = 240;
   s.estimate_valid = true;
   s.state = {2.0, v_mps, 0.0, 0.0};
   s.reference_mps = 1.0;
-  s.force_n = force_n;
+  s.force_n = ff_n + feedback_n;
+  s.force_ff_n = ff_n;
   s.force_disturbance_n = disturbance_n;
   return s;
 }
@@ -71,14 +73,17 @@ TEST(MpcStage, NextTickHandOverPlansFromTheStateOnePeriodAhead) {
   EXPECT_EQ(scheme.planned_reference_mps, 1.0);
 }
 
-TEST(MpcStage, TheEstimatedUnmodelledForceActsLikeTheDriveForce) {
-  RecordingScheme drive, disturbance;
-  MpcStage by_drive(drive, next_tick());
-  MpcStage by_disturbance(disturbance, next_tick());
-  by_drive.run(snapshot(0.0, 380.0, 0.0));
-  by_disturbance.run(snapshot(0.0, 0.0, 380.0));
-  EXPECT_NEAR(disturbance.planned_from[1], 0.010, 1e-5);
-  EXPECT_NEAR((disturbance.planned_from - drive.planned_from).norm(), 0.0, 1e-12);
+// The plan is for the nominal model: only the plan's own force carries the state on, not the
+// velocity loop's correction nor the estimated unmodelled force (which jumps when the drive's
+// frames straddle a tick).
+TEST(MpcStage, OnlyThePlansForceCarriesTheStateOn) {
+  RecordingScheme plain, corrected;
+  MpcStage a(plain, next_tick());
+  MpcStage b(corrected, next_tick());
+  a.run(snapshot(0.0, 380.0, 0.0));
+  b.run(snapshot(0.0, 380.0, 500.0, -200.0));
+  EXPECT_NEAR(corrected.planned_from[1], 0.010, 1e-5);
+  EXPECT_NEAR((corrected.planned_from - plain.planned_from).norm(), 0.0, 1e-12);
 }
 
 TEST(MpcStage, CruisingAgainstViscousFrictionTheCartMovesOnAtItsSpeed) {

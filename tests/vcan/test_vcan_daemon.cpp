@@ -118,10 +118,11 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
       crane_sim::load_sim_scenario(source_dir() + "/config/sim/paper.yaml");
   const scenario::Metrics b =
       scenario::compute_metrics(trace, crane_sim::lockstep_windows(sim, 1.0, 15.0), {});
-  // The offline run at the same cycle (MPC period and inclinometer delay moved the same way).
+  // The offline run at the same cycle (MPC period and inclinometer delay moved the same way),
+  // with the MPC thread's one-tick hand-over of each plan, as the daemon runs.
   const scenario::ScenarioFile offline = test::paper_scenario_at_cycle(cycle);
   const scenario::Metrics a =
-      scenario::run_scenario(offline, scenario::RunOptions{control::SchemeKind::kMpcPid, true})
+      scenario::run_scenario(offline, scenario::RunOptions{control::SchemeKind::kMpcPid, true, 1})
           .metrics;
   std::printf("cycle %.0f ms (MPC %.0f ms)\n", cycle * 1e3,
               config::mpc_period_at_cycle(kBaseMpcPeriodS, cycle) * 1e3);
@@ -149,8 +150,9 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   EXPECT_PRED4(near, b.overshoot_pct, a.overshoot_pct, 1.5, 0.25);
   // The rise time is the one metric the MPC thread's timing shows in: the press reaches the MPC
   // two debounce samples late, its first plan comes at the next MPC period boundary (up to a
-  // period after the offline run's, see test_cycle_periods) and serves the tick after that
-  // boundary (the hand-over, core::PlanHandover); a plan the MPC thread delivers late
+  // period after the offline run's, see test_cycle_periods), one tick after its snapshot (the
+  // offline run models that hand-over, RunOptions::plan_handover_ticks); a plan the MPC thread
+  // delivers late
   // (its wake-up latency plus the solve, in the VM) leaves the loop on the shifted plan for as
   // long, which in lockstep lasts at most as long in crane time. Allowed: those, with the
   // latency this run measured.
@@ -166,7 +168,7 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   EXPECT_PRED4(near, b.disturbance_residual_sway_deg, a.disturbance_residual_sway_deg, 0.5, 0.15);
   // The stop starts only when the release reaches the MPC: the I/O module's debounce (two more
   // samples than offline), the next MPC period boundary and the hand-over tick, and a plan the
-  // MPC thread delivers late
+  // MPC thread delivers later still
   // by its wake-up latency; until then the cart keeps alpha. Allowed: alpha times that delay, with
   // the latency this run measured (one run at 5 ms travelled 0.053 m further than offline).
   const double worst_wakeup_s =

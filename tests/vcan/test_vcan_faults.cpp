@@ -854,11 +854,11 @@ class VcanInclinometerFaults : public VcanFaults {
       EXPECT_EQ(end.state, "operation enabled") << "degraded, not stopped: the drive stays on";
     }
     // Residual sway: an open-loop stop cannot see, so cannot remove, the sway there was when the
-    // inclinometer failed (the amplitude over the 0.5 s before; the mpc-pid cruise in the loaded
-    // VM, on late MPC plans, is not always settled); the ZV-shaped stop adds at most a quarter of
-    // what an instant stop would (0.25 * v omega / g: 3.7 deg from 1 m/s). The frozen reading
-    // misleads the sway feedback for the 0.5 s before its detection during the deceleration, so
-    // there only: not worse than an instant stop.
+    // inclinometer failed (the amplitude over the 0.5 s before: 0.4-0.8 deg while cruising in the
+    // loaded VM, where a cruise need not have settled yet); the ZV-shaped stop adds at most a
+    // quarter of what an instant stop would (0.25 * v omega / g: 3.7 deg from 1 m/s). The frozen
+    // reading misleads the sway feedback for the 0.5 s before its detection during the
+    // deceleration, so there only: not worse than an instant stop.
     double sway_before_rad = 0.0;
     for (std::size_t i = row_at(trace_, kFaultAtS - 0.5); i <= inject; ++i) {
       sway_before_rad = std::max(sway_before_rad, trace_[i].sway_rad());

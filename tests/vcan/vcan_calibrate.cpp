@@ -4,7 +4,7 @@
 // the first cycle that held: at most 0.5 % of ticks a period or more late, and a 99th-percentile
 // wake-up latency of at most a quarter period (the loop then runs nearly every tick on the frames
 // of the previous SYNC, the condition lockstep results need), and at most 5 % of the MPC plans
-// late (after the tick they were planned for: the offline comparison assumes plans on time).
+// late (two or more ticks after their snapshot: the offline comparison assumes one).
 // candump records the bus meanwhile, as in the tests; the margins are for what the tests add (their
 // status polls, crane-sim's trace). Writes the choice and the measured latencies as KEY=VALUE lines
 // (--out FILE) for tools/vcan/run-calibrated.sh, and a table on stdout. When no cycle holds, the

@@ -196,13 +196,21 @@ class Candump {
     throw std::runtime_error("candump never saw the probe frame; log: " + read_file(path_));
   }
 
+  // On a loaded machine candump may lag seconds behind the bus: stop() waits up to 30 s for the
+  // end marker and throws if it never came (a recording cut short is not a test result).
   void stop() {
     drivers::SocketCanBus end(interface_name());
     end.send(frame_7ff({0x45, 0x4E, 0x44}));
-    for (int i = 0; i < 400 && !contains(std::string(interface_name()) + " " + kEnd); ++i) {
-      sleep_ms(10);
+    bool ended = false;
+    for (int i = 0; i < 3000 && !ended; ++i) {
+      ended = contains(std::string(interface_name()) + " " + kEnd);
+      if (!ended) sleep_ms(10);
     }
     process_.terminate(2000);
+    if (!ended) {
+      throw std::runtime_error("candump did not record the end marker within 30 s: " + path_ +
+                               " is incomplete");
+    }
   }
 
   // The recorded frames between the last probe and the end marker, in bus order.

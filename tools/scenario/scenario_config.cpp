@@ -71,7 +71,8 @@ void read_plant(Section s, sim::PlantParams& p) {
   s.number("cart_mass_kg", p.crane.cart_mass_kg, Range::positive());
   s.number("payload_mass_kg", p.crane.payload_mass_kg, Range::positive());
   s.number("rope_length_m", p.crane.rope_length_m, Range::positive());
-  s.number("cart_viscous_friction_ns_per_m", p.crane.cart_viscous_friction_ns_per_m, Range::non_negative());
+  s.number("cart_viscous_friction_ns_per_m", p.crane.cart_viscous_friction_ns_per_m,
+           Range::non_negative());
   s.number("rope_damping_nms_per_rad", p.crane.rope_damping_nms_per_rad, Range::non_negative());
   s.number("gravity_mps2", p.crane.gravity_mps2, Range::positive());
   s.number("coulomb_static_n", p.coulomb_static_n, Range::non_negative());

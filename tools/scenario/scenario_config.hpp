@@ -41,7 +41,8 @@ struct ScenarioConfig {
   double last_release_s() const;  // the latest release of any press, NaN without buttons
 };
 
-// A scenario file: the controller sections (see controller_config.hpp) plus plant, scenario, sensors.
+// A scenario file: the controller sections (see controller_config.hpp) plus plant, scenario,
+// sensors.
 struct ScenarioFile {
   std::string description;  // top-level `description`: what the case is and why (free text)
   config::ControllerConfig controller;
@@ -51,7 +52,8 @@ struct ScenarioFile {
 // The paper's section V: button 1-6 s, plant cart 49.4 kg, 10 Ns/m, Coulomb 150 N, +500 N from 9 s.
 ScenarioFile paper_scenario();
 
-// Loads a YAML scenario file (defaults: paper_scenario()). Throws config::ConfigError with every issue.
+// Loads a YAML scenario file (defaults: paper_scenario()). Throws config::ConfigError with every
+// issue.
 ScenarioFile load_scenario_file(const std::string& path);
 
 }  // namespace antisway::scenario

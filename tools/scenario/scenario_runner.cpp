@@ -1,8 +1,11 @@
 #include "tools/scenario/scenario_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
+#include "control/crane_model.hpp"
 #include "control/operator_reference.hpp"
 #include "control/rope_length_estimator.hpp"
 #include "control/state_estimator.hpp"
@@ -10,6 +13,32 @@
 #include "tools/sim/sensors.hpp"
 
 namespace antisway::scenario {
+
+namespace {
+
+// core::PlanSelector's plan for a tick one MPC period after the plan's own first tick.
+control::MpcPlan shifted_plan(const control::MpcPlan& base, const control::State& x,
+                              const control::DiscreteModel& substep_model) {
+  control::MpcPlan p = base;
+  const int horizon = std::max(base.control_horizon, 1);
+  for (int i = 0; i < control::kMaxControlHorizon; ++i) {
+    p.forces_n[static_cast<std::size_t>(i)] =
+        base.forces_n[static_cast<std::size_t>(std::min(i + 1, horizon - 1))];
+  }
+  p.force_n = p.forces_n[0];
+  control::State xs = x;
+  for (int j = 0; j < base.substeps; ++j) {
+    xs = substep_model.Ad * xs + substep_model.Bd * p.force_n;
+    p.substep_cart_velocity_mps[static_cast<std::size_t>(j)] = xs[control::kCartVel];
+  }
+  if (base.substeps > 0) {
+    p.cart_velocity_next_mps =
+        p.substep_cart_velocity_mps[static_cast<std::size_t>(base.substeps - 1)];
+  }
+  return p;
+}
+
+}  // namespace
 
 MetricWindows windows_for(const ScenarioFile& f) {
   MetricWindows w;
@@ -60,8 +89,13 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
 
   RunResult r;
   r.trace.reserve(static_cast<std::size_t>(steps));
-  control::MpcPlan plan;
+  control::MpcPlan plan, pending;
+  const control::DiscreteModel substep_model = control::discretize_zoh(
+      control::continuous_model(scheme_config.mpc.model), scheme_config.pid.period_s);
   int substep = 0;
+  if (options.plan_handover_ticks < 0 || options.plan_handover_ticks >= per_plan) {
+    throw std::invalid_argument("RunOptions.plan_handover_ticks must be in [0, MPC period)");
+  }
   scheme->reset(to_state(plant.state()));
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -76,12 +110,24 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       scheme->observe_disturbance_for_plan(d_hat);
       if (options.use_estimator) scheme->observe_rope_length_for_plan(rope.length_m());
       const auto t0 = std::chrono::steady_clock::now();
-      const control::SolveStatus status = scheme->plan(x, w, plan);
+      control::MpcPlan& target = options.plan_handover_ticks > 0 ? pending : plan;
+      const control::SolveStatus status = scheme->plan(x, w, target);
       const auto t1 = std::chrono::steady_clock::now();
       r.solve_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-      r.solve_iterations.push_back(plan.iterations);
+      r.solve_iterations.push_back(target.iterations);
       if (status != control::SolveStatus::kOptimal) ++r.solve_failures;
-      substep = 0;
+      if (options.plan_handover_ticks == 0) substep = 0;
+    }
+    if (options.plan_handover_ticks > 0 && scheme->uses_mpc()) {
+      if (k % per_plan == options.plan_handover_ticks) {
+        plan = pending;
+        substep = options.plan_handover_ticks;
+      } else if (k % per_plan == 0 && k > 0) {
+        // Until then the previous plan shifted by a period, as the daemon's plan selector builds
+        // it: its second force, the sub-step velocities predicted again from the state now.
+        plan = shifted_plan(plan, x, substep_model);
+        substep = 0;
+      }
     }
     scheme->observe_disturbance_for_tick(d_hat);
     const control::TickOutput out = scheme->tick(x, w, plan, substep++);

@@ -13,6 +13,11 @@ namespace antisway::scenario {
 struct RunOptions {
   control::SchemeKind scheme = control::SchemeKind::kMpcPid;
   bool use_estimator = false;  // controller sees the Kalman estimate from simulated sensors
+  // The daemon's MPC thread hands its plan to the loop one tick after the snapshot it solved
+  // (0: plan and first tick from the same state, the paper's order). With 1 the tick that starts
+  // an MPC period still runs on the previous plan and the new one serves from the next tick on,
+  // at its sub-step 1, as antiswayd's loop does: the offline run to compare a threaded daemon with.
+  int plan_handover_ticks = 0;
 };
 
 struct RunResult {

@@ -31,9 +31,9 @@ std::vector<TraceRow> read_trace_csv(const std::string& path) {
     TraceRow r;
     char c[9];
     std::istringstream s(line);
-    if (!(s >> r.t >> c[0] >> r.w >> c[1] >> r.payload_vel >> c[2] >> r.cart_pos >> c[3] >> r.cart_vel >>
-          c[4] >> r.theta >> c[5] >> r.theta_dot >> c[6] >> r.force >> c[7] >> r.force_ff >> c[8] >>
-          r.disturbance)) {
+    if (!(s >> r.t >> c[0] >> r.w >> c[1] >> r.payload_vel >> c[2] >> r.cart_pos >> c[3] >>
+          r.cart_vel >> c[4] >> r.theta >> c[5] >> r.theta_dot >> c[6] >> r.force >> c[7] >>
+          r.force_ff >> c[8] >> r.disturbance)) {
       throw std::runtime_error(path + ":" + std::to_string(n) + ": malformed trace row");
     }
     rows.push_back(r);
