@@ -21,10 +21,6 @@ constexpr int kPublishEveryTicks = 10;
 // is a system call of about a microsecond: never on a tick that already does more).
 constexpr std::uint64_t kFaultSampleEveryTicks = 1000;
 constexpr std::uint64_t kFaultSamplePhase = kPublishEveryTicks / 2;
-// How often the MPC thread looks again for the snapshot of a tick still running: a twentieth of
-// the PID period (50 us at 1 ms), at most ten looks per MPC period. Finer polls gained nothing
-// and, on an emulated or loaded CPU, take time the loop's own CPU needs.
-constexpr std::int64_t kSnapshotPollsPerPeriod = 20;
 
 }  // namespace
 
@@ -246,17 +242,6 @@ void DaemonThreads::mpc_loop() {
     timer.wait();
     core::StateSnapshot s;
     if (!snapshots_.read(s)) continue;
-    // The tick that starts the MPC period may still be running at the wake-up (a slow CPU, a
-    // late wake of the loop): wait for its snapshot rather than a whole PID period, which would
-    // hand the loop a plan two ticks after its snapshot instead of one.
-    if (solved_once && s.tick + 1 == next_due_tick) {
-      const std::int64_t give_up_ns =
-          clock.now_ns() + (settings_.period_ns - settings_.mpc_offset_ns) / 2;
-      while (s.tick + 1 == next_due_tick && clock.now_ns() < give_up_ns) {
-        clock.sleep_until_ns(clock.now_ns() + settings_.period_ns / kSnapshotPollsPerPeriod);
-        snapshots_.read(s);
-      }
-    }
     if (!s.estimate_valid) continue;
     // Nothing to plan once the drive is off for good.
     if (s.supervisor == core::SupervisorState::kFault ||
