@@ -313,13 +313,9 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
   std::unique_ptr<control::ControllerScheme> scheme = control::make_scheme(controller.scheme);
   scheme->reset(control::State::Zero());
   control::StateEstimator estimator(controller.estimator);
-  // The MPC thread's plan reaches the loop on the tick after its snapshot. Planning it for that
-  // tick (PlanHandover ticks = 1) matched the offline run better on an idle machine but made the
-  // mpc-pid cruise swing by up to 19 deg in the loaded test VM; the reason is not found yet, so
-  // the plan is for its snapshot's tick, and the offline comparisons model the hand-over instead
-  // (scenario::RunOptions::plan_handover_ticks).
-  core::MpcStage stage(
-      *scheme, core::PlanHandover{0, controller.scheme.mpc.model, controller.scheme.pid.period_s});
+  // The MPC thread's plan reaches the loop on the tick after its snapshot; the offline
+  // comparisons model that hand-over (scenario::RunOptions::plan_handover_ticks).
+  core::MpcStage stage(*scheme);
   SnapshotMailbox snapshot_box;
   PlanMailbox plan_box;
   core::MailboxSnapshotSink<SnapshotMailbox> snapshots(snapshot_box);

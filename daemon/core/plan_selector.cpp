@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "control/plan_shift.hpp"
+
 namespace antisway::core {
 
 const char* to_string(PlanChoice choice) {
@@ -63,26 +65,7 @@ bool PlanSelector::offer(const PlanMessage& message) {
 }
 
 void PlanSelector::build_shifted(int shift, int first_substep, const control::State& x) {
-  const control::MpcPlan& base = current_.plan;
-  shifted_ = base;
-  const int horizon = std::max(base.control_horizon, 1);
-  for (int i = 0; i < control::kMaxControlHorizon; ++i) {
-    const int from = std::min(i + shift, horizon - 1);
-    shifted_.forces_n[static_cast<std::size_t>(i)] = base.forces_n[static_cast<std::size_t>(from)];
-  }
-  shifted_.force_n = shifted_.forces_n[0];
-  // Sub-steps before first_substep have passed already; they keep the current velocity.
-  control::State xs = x;
-  for (int j = 0; j < base.substeps; ++j) {
-    if (j >= first_substep) {
-      xs = substep_model_.Ad * xs + substep_model_.Bd * shifted_.force_n;
-    }
-    shifted_.substep_cart_velocity_mps[static_cast<std::size_t>(j)] = xs[control::kCartVel];
-  }
-  if (base.substeps > 0) {
-    shifted_.cart_velocity_next_mps =
-        shifted_.substep_cart_velocity_mps[static_cast<std::size_t>(base.substeps - 1)];
-  }
+  shifted_ = control::shifted_plan(current_.plan, shift, first_substep, x, substep_model_);
   shifted_for_ = shift;
 }
 

@@ -496,7 +496,6 @@ void RtCycle::tick(std::int64_t now_ns) {
   for (int i = 0; i < 4; ++i) snap.state[static_cast<std::size_t>(i)] = x[i];
   snap.reference_mps = w;
   snap.force_n = last_force_n_;
-  snap.force_ff_n = output_.force_ff_n;  // still the previous tick's output
   snap.force_disturbance_n = estimate_started_ ? estimator_.force_disturbance_n() : 0.0;
   snap.rope_length_m = rope_.length_m();
   snap.measured_position_m = fb.position_m;

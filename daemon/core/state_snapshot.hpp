@@ -23,7 +23,6 @@ struct StateSnapshot {
   std::array<double, 4> state{};
   double reference_mps = 0.0;        // the operator reference (6) after the supervisor
   double force_n = 0.0;              // the force commanded on the previous tick
-  double force_ff_n = 0.0;           // its MPC feedforward part (the plan's force)
   double force_disturbance_n = 0.0;  // the estimator's unmodelled force
   double rope_length_m = 0.0;        // from the swing (the configured rope until estimated)
   // Measurements of this tick.
@@ -37,9 +36,7 @@ static_assert(std::is_trivially_copyable_v<StateSnapshot>);
 
 struct PlanMessage {
   control::MpcPlan plan;
-  // The tick the plan's first sub-step is for: the snapshot's, or the one after it when the
-  // stage plans for the tick the plan will reach (PlanHandover).
-  std::uint64_t first_tick = 0;
+  std::uint64_t first_tick = 0;  // the snapshot the plan was computed from: its first sub-step
   control::SolveStatus status = control::SolveStatus::kNotSolved;
   bool usable = false;        // solved (optimal or iteration cap) with a finite force
   double solve_time_s = 0.0;  // filled by the caller that owns a clock (0 in lockstep)

@@ -7,38 +7,13 @@
 
 #include "control/crane_model.hpp"
 #include "control/operator_reference.hpp"
+#include "control/plan_shift.hpp"
 #include "control/rope_length_estimator.hpp"
 #include "control/state_estimator.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
 #include "tools/sim/sensors.hpp"
 
 namespace antisway::scenario {
-
-namespace {
-
-// core::PlanSelector's plan for a tick one MPC period after the plan's own first tick.
-control::MpcPlan shifted_plan(const control::MpcPlan& base, const control::State& x,
-                              const control::DiscreteModel& substep_model) {
-  control::MpcPlan p = base;
-  const int horizon = std::max(base.control_horizon, 1);
-  for (int i = 0; i < control::kMaxControlHorizon; ++i) {
-    p.forces_n[static_cast<std::size_t>(i)] =
-        base.forces_n[static_cast<std::size_t>(std::min(i + 1, horizon - 1))];
-  }
-  p.force_n = p.forces_n[0];
-  control::State xs = x;
-  for (int j = 0; j < base.substeps; ++j) {
-    xs = substep_model.Ad * xs + substep_model.Bd * p.force_n;
-    p.substep_cart_velocity_mps[static_cast<std::size_t>(j)] = xs[control::kCartVel];
-  }
-  if (base.substeps > 0) {
-    p.cart_velocity_next_mps =
-        p.substep_cart_velocity_mps[static_cast<std::size_t>(base.substeps - 1)];
-  }
-  return p;
-}
-
-}  // namespace
 
 MetricWindows windows_for(const ScenarioFile& f) {
   MetricWindows w;
@@ -125,7 +100,7 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       } else if (k % per_plan == 0 && k > 0) {
         // Until then the previous plan shifted by a period, as the daemon's plan selector builds
         // it: its second force, the sub-step velocities predicted again from the state now.
-        plan = shifted_plan(plan, x, substep_model);
+        plan = control::shifted_plan(plan, 1, 0, x, substep_model);
         substep = 0;
       }
     }
