@@ -154,8 +154,12 @@ void print_loop_statistics(const DaemonThreads& threads) {
               static_cast<unsigned long long>(mpc.solves),
               static_cast<unsigned long long>(mpc.failures),
               static_cast<unsigned long long>(mpc.discarded), mpc.max_solve_ns * 1e-6);
-  std::printf("drive feedback:  %llu ticks without both TPDOs of their SYNC (predicted only)\n",
-              static_cast<unsigned long long>(loop.stale_feedback_ticks));
+  std::printf(
+      "drive feedback:  %llu ticks without both TPDOs of their SYNC (predicted only; on %llu an "
+      "earlier SYNC's answer or half a pair came), %llu recounts (a TPDO taken as lost)\n",
+      static_cast<unsigned long long>(loop.stale_feedback_ticks),
+      static_cast<unsigned long long>(loop.old_feedback_ticks),
+      static_cast<unsigned long long>(loop.feedback_recounts));
   std::printf("mpc plans:       %llu taken, %llu late (two or more ticks after their snapshot)\n",
               static_cast<unsigned long long>(loop.plans_taken),
               static_cast<unsigned long long>(loop.late_plans_taken));

@@ -195,6 +195,8 @@ void DaemonThreads::rt_loop() {
       p.plans_taken = c.plans_taken;
       p.late_plans_taken = c.late_plans_taken;
       p.stale_feedback_ticks = c.stale_feedback_ticks;
+      p.old_feedback_ticks = c.old_feedback_ticks;
+      p.feedback_recounts = c.feedback_recounts;
       loop_public_.write(p);
     }
     ++loop_ticks;
@@ -220,6 +222,8 @@ void DaemonThreads::rt_loop() {
   p.plans_taken = cycle_.counters().plans_taken;
   p.late_plans_taken = cycle_.counters().late_plans_taken;
   p.stale_feedback_ticks = cycle_.counters().stale_feedback_ticks;
+  p.old_feedback_ticks = cycle_.counters().old_feedback_ticks;
+  p.feedback_recounts = cycle_.counters().feedback_recounts;
   loop_public_.write(p);
   rt_done_.store(true, std::memory_order_release);
 }

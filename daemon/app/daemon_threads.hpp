@@ -73,7 +73,7 @@ struct LoopPublic {
   drivers::BusState bus_state = drivers::BusState::kErrorActive;
   std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0, emcys = 0;
   std::uint64_t plans_taken = 0, late_plans_taken = 0;
-  std::uint64_t stale_feedback_ticks = 0;
+  std::uint64_t stale_feedback_ticks = 0, old_feedback_ticks = 0, feedback_recounts = 0;
 };
 
 struct MpcPublic {

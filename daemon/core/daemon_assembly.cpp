@@ -1,5 +1,6 @@
 #include "daemon/core/daemon_assembly.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -40,6 +41,11 @@ RtCycleConfig make_rt_cycle_config(const config::CanConfig& can,
   c.rope.gravity_mps2 = s.mpc.model.gravity_mps2;
   c.rope.nominal_length_m = s.mpc.model.rope_length_m;
   c.rope.theta_delay_samples = controller.estimator.theta_delay_steps;
+  // 50 ms of answers one SYNC behind (at least two ticks) before the loop takes it for a lost
+  // frame: long against a late answer that catches up in a tick or two, short for the
+  // estimate's prediction alone (a few millimetres at the paper's accelerations).
+  c.feedback_forgive_ticks =
+      static_cast<std::uint64_t>(std::max(2L, std::lround(0.05 / s.pid.period_s)));
   return c;
 }
 

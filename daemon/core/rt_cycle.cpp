@@ -66,7 +66,8 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
       inclinometer_watch_(config.inclinometer_watch),
       rope_(config.rope),
       bus_watch_(config.bus_watch),
-      tx_(config.tx_retry_capacity) {
+      tx_(config.tx_retry_capacity),
+      sync_answers_(config.feedback_forgive_ticks) {
   for (const HeartbeatWatchEntry& w : config.heartbeat_watches) {
     heartbeats_.watch(w.node, w.timeout_ns);
   }
@@ -320,10 +321,12 @@ void RtCycle::dispatch(const drivers::CanFrame& frame, std::int64_t now_ns) {
   }
   switch (drive_.on_frame(frame, now)) {
     case drivers::DriveFrameStatus::kTpdo1:
-      drive_velocity_fresh_ = true;
+      sync_answers_.answer(SyncAnswers::Channel::kTpdo1);
+      drive_answered_ = true;
       return;
     case drivers::DriveFrameStatus::kTpdo2:
-      drive_position_fresh_ = true;
+      sync_answers_.answer(SyncAnswers::Channel::kTpdo2);
+      drive_answered_ = true;
       return;
     case drivers::DriveFrameStatus::kMalformed:
       ++counters_.malformed_frames;
@@ -381,30 +384,34 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
   const bool theta_new = sample && theta_usable;
   // The measured angle, not the estimate: the filter's prediction assumes the configured rope.
   if (theta_new) rope_.update(fb.velocity_mps, theta.angle_rad);
+  // Whether the newest TPDO1 and TPDO2 answer the last SYNC, once per tick.
+  const std::uint64_t recounts_before = sync_answers_.forgiven();
+  const bool drive_current = sync_answers_.current();
+  const bool drive_answered = drive_answered_;
+  drive_answered_ = false;
+  counters_.feedback_recounts += sync_answers_.forgiven() - recounts_before;
   if (!estimate_started_) {
     if (!fb.have_status || !fb.have_position || !theta.ok()) return control::State::Zero();
     estimator_.reset(control::State(fb.position_m, fb.velocity_mps, theta.angle_rad, 0.0));
     estimate_started_ = true;
   } else {
     // The torque actual of the last TPDO2 is the force the drive applied over the period that
-    // just ended (also when it limited, ramped or coasted); without a new one, the force the
-    // loop commanded for it.
-    estimator_.predict(drive_position_fresh_ ? fb.force_n : last_force_n_);
-    // A tick without both of the drive's new TPDOs (late or lost on the bus) predicts only.
-    // Velocity (TPDO1) and position (TPDO2) are corrected together, and a period-old one taken
-    // for the present state is worse than none: a position one period behind is v T off, which
-    // the filter (position noise of micrometres) reads as a real error and turns into a jump of
-    // the velocity estimate. In the loaded test VM, where the simulated drive's two TPDOs of one
-    // SYNC sometimes straddle the tick, that jump commanded -1000 N at a steady 1 m/s; a late
-    // TPDO1 alone tripled the overshoot.
-    if (drive_velocity_fresh_ && drive_position_fresh_) {
+    // just ended (also when it limited, ramped or coasted); without it, the force the loop
+    // commanded for that period.
+    estimator_.predict(drive_current ? fb.force_n : last_force_n_);
+    // A tick without both of the drive's TPDOs of the last SYNC predicts only: none new (late
+    // or lost on the bus), or only an earlier SYNC's. An answer a period old taken for the
+    // present is worse than none: its position is v T behind, which the filter (position noise
+    // of micrometres) reads as a real error and turns into a jump of the velocity estimate. In
+    // the loaded test VM, where the simulated drive's answers sometimes straddle two ticks, that
+    // jump made the PID command full force back and forth at a steady 1 m/s.
+    if (drive_current) {
       estimator_.correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
     } else {
       ++counters_.stale_feedback_ticks;
+      counters_.old_feedback_ticks += drive_answered;
     }
   }
-  drive_velocity_fresh_ = false;
-  drive_position_fresh_ = false;
   control::State x = estimator_.state();
   if (!x.allFinite()) {
     ++counters_.estimator_resets;
@@ -616,6 +623,7 @@ void RtCycle::tick(std::int64_t now_ns) {
     send(rpdo, now_ns);
     ++counters_.rpdo_sent;
     send(sync_.next_frame(), now_ns);
+    sync_answers_.sync_sent();
     ++counters_.syncs_sent;
     output_.sent_process_data = true;
   }

@@ -43,6 +43,7 @@
 #include "daemon/core/plan_selector.hpp"
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/supervisor.hpp"
+#include "daemon/core/sync_answers.hpp"
 #include "daemon/rt/seqlock.hpp"
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/tx_retry_queue.hpp"
@@ -89,6 +90,9 @@ struct RtCycleConfig {
   std::size_t tx_retry_capacity = 32;  // frames kept after ENOBUFS for the next tick
   // The rope length from the swing (measured angle and velocity), for the plan and the status.
   control::RopeLengthEstimatorConfig rope;
+  // Ticks of drive answers that keep arriving one SYNC behind before the loop takes it for a lost
+  // frame and counts from the present again (SyncAnswers).
+  std::uint64_t feedback_forgive_ticks = 5;
 };
 
 struct RtCycleCounters {
@@ -106,8 +110,14 @@ struct RtCycleCounters {
   std::uint64_t plans_taken = 0, late_plans_taken = 0;
   std::uint64_t emcys = 0;
   std::uint64_t estimator_resets = 0;
-  // Ticks without both new drive TPDOs (velocity, position): the estimate predicted only.
+  // Ticks without both drive TPDOs of the last SYNC (none new, or only an earlier SYNC's): the
+  // estimate predicted only.
   std::uint64_t stale_feedback_ticks = 0;
+  // Of those, the ticks on which answers came that could not be used: an earlier SYNC's, or one
+  // TPDO of the pair (a slow drive or machine, a lost frame).
+  std::uint64_t old_feedback_ticks = 0;
+  // Times the answer count started again from the present (a drive TPDO taken as lost).
+  std::uint64_t feedback_recounts = 0;
   std::uint64_t degraded_ticks = 0;
   std::uint64_t both_buttons_ticks = 0;
 };
@@ -240,9 +250,9 @@ class RtCycle {
   bool send_failing_ = false;
   std::uint64_t tick_ = 0;
   bool estimate_started_ = false;
-  bool theta_fresh_ = false;           // a slope arrived since the last tick
-  bool drive_velocity_fresh_ = false;  // the drive's TPDO1 arrived since the last tick
-  bool drive_position_fresh_ = false;  // its TPDO2 (position and the torque actual)
+  bool theta_fresh_ = false;     // a slope arrived since the last tick
+  bool drive_answered_ = false;  // a drive TPDO arrived since the last tick
+  SyncAnswers sync_answers_;
   bool last_plan_expired_ = false;
   PlanChoice last_plan_choice_ = PlanChoice::kNone;
   bool last_saturated_ = false;

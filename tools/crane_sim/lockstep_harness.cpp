@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "control/state_estimator.hpp"
 #include "daemon/config/can_plans.hpp"
@@ -26,6 +29,64 @@ core::RtCycleConfig rt_config(const LockstepOptions& o,
   core::apply_safety(o.safety, c);
   return c;
 }
+
+// The daemon's side of the bus with some of crane-sim's answers held back for one tick
+// (LockstepOptions::answers_in_time).
+class LateAnswerBus final : public drivers::CanBus {
+ public:
+  using Lose = std::function<bool(const drivers::CanFrame&)>;
+  LateAnswerBus(drivers::CanBus& bus, Lose lose) : bus_(bus), lose_(std::move(lose)) {}
+  drivers::SendResult send(const drivers::CanFrame& frame) override { return bus_.send(frame); }
+  bool receive(drivers::CanFrame& frame) override {
+    if (released_ < held_.size()) {
+      frame = held_[released_++];
+      return true;
+    }
+    return !holding_ && pull(frame);
+  }
+  drivers::BusState state() const override { return bus_.state(); }
+  drivers::BusCounters counters() const override { return bus_.counters(); }
+  drivers::RecoveryResult recover() override { return bus_.recover(); }
+
+  // Before a tick: the first `in_time` of the waiting frames are read by it, the rest only by the
+  // next tick.
+  void before_tick(int in_time) {
+    held_.erase(held_.begin(), held_.begin() + static_cast<std::ptrdiff_t>(released_));
+    released_ = 0;
+    holding_ = false;
+    if (in_time < 0) return;
+    std::vector<drivers::CanFrame> waiting;
+    drivers::CanFrame f;
+    while (pull(f)) waiting.push_back(f);
+    const auto n = std::min(waiting.size(), static_cast<std::size_t>(in_time));
+    held_.insert(held_.end(), waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(n));
+    late_.assign(waiting.begin() + static_cast<std::ptrdiff_t>(n), waiting.end());
+    holding_ = true;
+  }
+  // After the tick: the late frames come first for the next one.
+  void after_tick() {
+    if (!holding_) return;
+    held_.erase(held_.begin(), held_.begin() + static_cast<std::ptrdiff_t>(released_));
+    released_ = 0;
+    held_.insert(held_.end(), late_.begin(), late_.end());
+    late_.clear();
+    holding_ = false;
+  }
+
+ private:
+  bool pull(drivers::CanFrame& frame) {
+    while (bus_.receive(frame)) {
+      if (!lose_ || !lose_(frame)) return true;
+    }
+    return false;
+  }
+
+  drivers::CanBus& bus_;
+  Lose lose_;
+  std::vector<drivers::CanFrame> held_, late_;
+  std::size_t released_ = 0;
+  bool holding_ = false;
+};
 
 }  // namespace
 
@@ -117,7 +178,13 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   core::MpcStage stage(*scheme);
   const core::RtCycleConfig cycle_config = rt_config(o, result.reports);
   core::InlineMpc mpc(stage, cycle_config.plan.period_ticks);
-  core::RtCycle cycle(cycle_config, *daemon_ep, *scheme, estimator, supervisor, mpc, mpc, events);
+  std::uint64_t loop_tick = 0;  // hooks.tick, for the bus wrapper built before the hooks
+  LateAnswerBus::Lose lose;
+  if (o.lose_answer) {
+    lose = [&](const drivers::CanFrame& f) { return o.lose_answer(f, loop_tick); };
+  }
+  LateAnswerBus daemon_bus(*daemon_ep, std::move(lose));
+  core::RtCycle cycle(cycle_config, daemon_bus, *scheme, estimator, supervisor, mpc, mpc, events);
   std::unique_ptr<control::FallbackScheme> fallback;
   if (o.fallback) {
     config::ControllerConfig fallback_controller = o.controller;
@@ -148,7 +215,10 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
     if (o.before_tick) o.before_tick(t, hooks);
     ++hooks.tick;
     const std::uint64_t syncs_before = sim.counters().syncs;
+    loop_tick = hooks.tick;
+    daemon_bus.before_tick(o.answers_in_time ? o.answers_in_time(hooks.tick) : -1);
     cycle.tick(now_ns);
+    daemon_bus.after_tick();
     sim.poll(static_cast<std::uint64_t>(now_ns));  // RPDO1 committed, physics step, TPDOs
     drain();
     if (!result.ready_at_s && supervisor.state() == core::SupervisorState::kReady) {

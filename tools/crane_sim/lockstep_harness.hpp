@@ -74,6 +74,14 @@ struct LockstepOptions {
   std::function<void(CraneSim& sim)> before_commissioning;
   // Called before each tick with crane-sim's time.
   std::function<void(double sim_time_s, LockstepHooks& hooks)> before_tick;
+  // A loaded machine's timing: for the tick about to run, how many of crane-sim's frames
+  // answering the previous SYNC reach the daemon before the tick reads the bus (-1 or no
+  // function: all of them). The rest are read by the next tick, after that tick's own answers
+  // have been sent, as when a slow crane-sim's TPDOs straddle the daemon's tick.
+  std::function<int(std::uint64_t tick)> answers_in_time;
+  // Frames to crane-sim's answers that never reach the daemon (lost on the way), with the loop
+  // tick about to read them.
+  std::function<bool(const drivers::CanFrame&, std::uint64_t tick)> lose_answer;
   // Every frame on the bus, with its sender ("daemon" or "crane-sim") and crane-sim's time.
   std::function<void(const drivers::CanFrame&, const std::string& sender, double sim_time_s)>
       on_frame;
