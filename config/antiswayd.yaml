@@ -40,8 +40,27 @@ pid:                                    # the inner cart velocity loop (ISA form
   derivative_on: error                  # error (the paper) | measurement
 
 controller:
-  scheme: mpc-pid                       # mpc-pid | mpc | zv-pid | pid
+  scheme: antisway                      # antisway (the default) | mpc-pid (the paper) | mpc | zv-pid | pid
   velocity_reference: per-period        # per-period (the paper) | per-substep
+
+antisway:                               # controller.scheme: antisway only (README, "The antisway scheme")
+  compensate_disturbance: true          # cancel the estimator's unmodelled force d in the 1 kHz loop
+  disturbance_share_max: 0.5            # ... limited to this share of the force limit (0-1)
+  disturbance_filter_s: 0.0             # low-pass on d; 0: the velocity loop's own M / kp
+  stop_swing_weight: 1.0                # q: the stop weighs the swing as q times a payload-speed error
+  stop_terminal_share: 1.0              # the stopping plan's terminal penalty at this share of N_P
+  stop_terminal_weight: 1.0             # ... worth this many times N_P stages
+  stop_time_periods: 0.0                # release-triggered shrinking-horizon stop (0 = off)
+  timed_stop_weight: 10.0
+  estimate_theta_bias: true             # estimate and remove the inclinometer's slow bias
+  theta_bias_max_deg: 5.7296            # the largest bias accepted while the load swings
+  adapt_rope_length: true               # plan with the rope length found from the swing
+  rope_update_share: 0.05               # ... once it is this share off the model
+  at_rest:                              # the hold at rest; the supervisor's release and controlled stop end on it
+    cart_speed_mps: 0.01                #   cart under this speed
+    swing_m: 0.005                      #   and the load's swing amplitude under this
+    hold_after_s: 0.25                  #   both for this long
+    release_swing_factor: 2.0           #   the hold ends when the swing grows past swing_m times this, or on a press
 
 estimator:                              # Kalman filter (crane-scenario --estimator), matched to sensors:
   cart_position_noise_m: 3.0e-6         #   sqrt(noise^2 + resolution^2 / 12) of each channel

@@ -197,6 +197,10 @@ class AntiswayScheme final : public ControllerScheme {
     return {last_force_n_, ff, v_ref};
   }
 
+  // The hold of the at-rest rule (cart under cart_speed_mps, swing under swing_m, both for
+  // hold_after_s, the swing measured without the inclinometer's bias), or the start-up hold.
+  std::optional<bool> at_rest() const override { return holding_; }
+
   void reset(const State& x) override {
     drive_mpc_->reset();
     stop_mpc_->reset();

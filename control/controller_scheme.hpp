@@ -1,6 +1,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string_view>
 
 #include "control/antisway_config.hpp"
@@ -76,6 +77,11 @@ class ControllerScheme {
   // The rope length estimated from the swing (RopeLengthEstimator; the configured rope until it
   // has one), on the thread that calls plan(), just before plan(). Only antisway uses it.
   virtual void observe_rope_length_for_plan(double /*length_m*/) {}
+  // RT thread, after tick(): the scheme's own at-rest rule, for the daemon's supervisor (the
+  // operator's release and the controlled stop end on it). true once the scheme holds the crane
+  // because cart and load are still; std::nullopt when the scheme has no such rule (the
+  // supervisor then applies its own sway-amplitude limit). Only antisway has one.
+  virtual std::optional<bool> at_rest() const { return std::nullopt; }
 };
 
 // Coulomb friction compensation in the direction the velocity loop is asked to move, linear

@@ -34,7 +34,7 @@ cat "$out/comparison.md"
 echo
 sed -n '/^## Summary over the cases/,/^## Per case/p' "$out/suite/suite.md" | sed '$d'
 echo
-echo "antiswayd (mpc-pid, real time, over the CAN stack): $out/daemon/{trace.csv,metrics.json,*.png}"
+echo "antiswayd (its default scheme antisway, real time, over the CAN stack): $out/daemon/{trace.csv,metrics.json,*.png}"
 echo "offline schemes: $out/paper/<scheme>/{trace.csv,metrics.json}, figures $out/paper/plots/*.png"
 echo "crane-family suite: $out/suite/{suite.md,suite.csv,worst_cases.png}" \
   "(README's table: /usr/bin/python3 tools/suite_readme.py --suite $out/suite)"

@@ -316,6 +316,9 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
   const config::ControllerConfig& controller = config.controller;
   std::unique_ptr<control::ControllerScheme> scheme = control::make_scheme(controller.scheme);
   scheme->reset(control::State::Zero());
+  spdlog::info("controller: scheme {}, PID {:g} ms, MPC {:g} ms, rope {:g} m (configured)",
+               control::to_string(controller.scheme.kind), controller.scheme.pid.period_s * 1e3,
+               controller.scheme.mpc.period_s * 1e3, controller.scheme.mpc.model.rope_length_m);
   control::StateEstimator estimator(controller.estimator);
   // The MPC thread's plan reaches the loop on the tick after its snapshot; the offline
   // comparisons model that hand-over (scenario::RunOptions::plan_handover_ticks).

@@ -80,6 +80,9 @@ void read_control(Section s, ControlSocketConfig& c) {
 DaemonConfig load_daemon_config(const std::string& path) {
   DaemonConfig c;
   c.controller = paper_controller_config();
+  // The product's own scheme unless controller.scheme says otherwise; the paper's MPC-PID is
+  // `scheme: mpc-pid` (crane-scenario's files keep the paper's default).
+  c.controller.scheme.kind = control::SchemeKind::kAntisway;
   IssueLog log(path);
   YAML::Node doc = parse_file(log);
   log.throw_if_any();

@@ -489,6 +489,9 @@ void RtCycle::tick(std::int64_t now_ns) {
   in.theta_rad = x[control::kTheta];
   in.theta_dot_rad_s = x[control::kThetaDot];
   in.plan_expired = last_plan_expired_ && !fallback_;  // with a fallback the loop stops on it
+  // The scheme's at-rest rule from its last tick, while it is the one driving (the open-loop
+  // fallback has none: the supervisor's own rule then).
+  if (!h_.degraded && scheme_ran_) in.scheme_at_rest = scheme_.at_rest();
   const SupervisorCommand cmd = supervisor_.step(in);
   const double w = cmd.operator_reference
                        ? control::operator_reference(buttons_.forward, buttons_.backward,
@@ -577,6 +580,7 @@ void RtCycle::tick(std::int64_t now_ns) {
     } else {
       scheme_.observe_disturbance_for_tick(estimator_.force_disturbance_n());
       out = scheme_.tick(x, w, *selected.plan, selected.substep);
+      scheme_ran_ = true;
     }
   }
 

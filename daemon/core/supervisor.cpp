@@ -210,6 +210,11 @@ std::uint16_t Supervisor::fault_controlword(const SupervisorTick& in) const {
 }
 
 bool Supervisor::at_rest(const SupervisorTick& in) {
+  if (in.scheme_at_rest) {
+    // The scheme's rule has its own hold time (antisway: antisway.at_rest.hold_after_s).
+    resting_ = *in.scheme_at_rest && std::abs(in.cart_velocity_mps) < config_.at_rest_velocity_mps;
+    return resting_;
+  }
   const double amplitude =
       std::hypot(in.theta_rad, in.theta_dot_rad_s / config_.pendulum_omega_rad_s);
   const bool now_at_rest = std::abs(in.cart_velocity_mps) < config_.at_rest_velocity_mps &&

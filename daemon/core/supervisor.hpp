@@ -23,6 +23,7 @@
 // Every transition goes to the event sink with its reason (a string literal).
 
 #include <cstdint>
+#include <optional>
 
 #include "daemon/core/core_events.hpp"
 #include "drivers/devices/cia402_state.hpp"
@@ -45,7 +46,8 @@ enum class StopPhase : std::uint8_t { kNone, kControlled, kQuickStop, kDisabling
 const char* to_string(StopPhase phase);
 
 struct SupervisorConfig {
-  // "At rest": cart velocity and sway amplitude below their limits for at_rest_hold_s. The sway
+  // "At rest", for a scheme without its own rule (SupervisorTick::scheme_at_rest):
+  // cart velocity and sway amplitude below their limits for at_rest_hold_s. The sway
   // amplitude sqrt(theta^2 + (theta_dot / omega)^2) does not depend on the phase of the swing,
   // so a swinging payload passing through theta = 0 is not taken for one at rest. The default
   // limit is what the paper's tuning leaves on the paper's crane, where 150 N of Coulomb
@@ -77,6 +79,10 @@ struct SupervisorTick {
   double theta_rad = 0.0;
   double theta_dot_rad_s = 0.0;
   bool plan_expired = false;  // MPC schemes: no usable plan for too long
+  // The running scheme's own at-rest rule (ControllerScheme::at_rest), when it has one: then
+  // "at rest" is that rule with the cart under at_rest_velocity_mps, and the sway-amplitude limit
+  // below is not used. std::nullopt: the supervisor's own rule.
+  std::optional<bool> scheme_at_rest;
 };
 
 // What the loop does this tick.

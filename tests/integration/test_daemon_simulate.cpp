@@ -76,11 +76,23 @@ void require_binary() {
       << antiswayd() << " is missing: build the antiswayd target first";
 }
 
+// config/sim/daemon-sim.yaml with `controller.scheme`: the paper's comparisons run its
+// MPC-PID, the daemon's default scheme being antisway.
+std::string with_scheme(const std::string& daemon_yaml, const char* scheme) {
+  return daemon_yaml + "\ncontroller:\n  scheme: " + scheme + "\n";
+}
+
+std::string paper_scheme_config(const std::string& dir) {
+  const std::string path = dir + "/antiswayd-mpc-pid.yaml";
+  std::ofstream(path) << with_scheme(read_file(source("config/sim/daemon-sim.yaml")), "mpc-pid");
+  return path;
+}
+
 TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   require_binary();
   const std::string dir = fresh_dir("paper");
-  Process daemon({antiswayd_sim(), "--config", source("config/sim/daemon-sim.yaml"), "--duration",
-                  "15", "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
+  Process daemon({antiswayd_sim(), "--config", paper_scheme_config(dir), "--duration", "15",
+                  "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
                  dir + "/antiswayd.log");
   // 15 s of scenario in real time, the controlled stop after it, the plots: generous.
   const int status = daemon.wait(180'000);
@@ -149,8 +161,9 @@ TEST(DaemonSimulate, AtFiveMillisecondsTheDaemonMatchesTheOfflineRunWithItsHandO
   const std::string dir = fresh_dir("paper_5ms");
   const std::string daemon_path = dir + "/antiswayd.yaml";
   const std::string sim_path = dir + "/crane-sim.yaml";
-  std::ofstream(daemon_path) << vcan_test::daemon_yaml_at_cycle(
-      read_file(source("config/sim/daemon-sim.yaml")), cycle);
+  std::ofstream(daemon_path) << with_scheme(
+      vcan_test::daemon_yaml_at_cycle(read_file(source("config/sim/daemon-sim.yaml")), cycle),
+      "mpc-pid");
   std::ofstream(sim_path) << vcan_test::sim_yaml_at_cycle(
       read_file(source("config/sim/paper.yaml")), cycle);
   Process daemon({antiswayd_sim(), "--config", daemon_path, "--scenario", sim_path, "--duration",
@@ -185,6 +198,51 @@ TEST(DaemonSimulate, AtFiveMillisecondsTheDaemonMatchesTheOfflineRunWithItsHandO
   EXPECT_PRED4(near, b.at("rise_time_95_s"), a.rise_time_95_s, edge_delay_s, 0.0);
   EXPECT_PRED4(near, b.at("stop_distance_m"), a.stop_distance_m,
                0.05 + offline.controller.reference_speed_mps * edge_delay_s, 0.10);
+}
+
+// The daemon's default scheme, antisway (config/sim/daemon-sim.yaml says none), through the
+// paper's scenario in real time against crane-scenario's offline run of antisway with the
+// daemon's one-tick plan hand-over: every metric within 5 %, or within the floors of the
+// comparison above where a metric is near zero (0.15 deg, 1 point, 10 ms, 10 mm/s, 5 cm, 5 N).
+TEST(DaemonSimulate, TheDefaultSchemeAntiswayMatchesItsOfflineRunWithinFivePercent) {
+  require_binary();
+  const std::string dir = fresh_dir("antisway");
+  Process daemon({antiswayd_sim(), "--config", source("config/sim/daemon-sim.yaml"), "--duration",
+                  "15", "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
+                 dir + "/antiswayd.log");
+  const int status = daemon.wait(180'000);
+  const std::string log = read_file(dir + "/antiswayd.log");
+  ASSERT_EQ(status, 0) << log;
+  EXPECT_NE(log.find("scheme antisway"), std::string::npos) << log;
+  const std::map<std::string, double> b = read_metrics(dir + "/metrics.json");
+  const scenario::Metrics a =
+      scenario::run_scenario(scenario::paper_scenario(),
+                             scenario::RunOptions{control::SchemeKind::kAntisway, true, 1})
+          .metrics;
+  const std::vector<std::pair<const char*, double>> offline = {
+      {"max_abs_theta_deg", a.max_abs_theta_deg},
+      {"residual_sway_deg", a.residual_sway_deg},
+      {"overshoot_pct", a.overshoot_pct},
+      {"rise_time_95_s", a.rise_time_95_s},
+      {"rms_vel_error_mps", a.rms_vel_error_mps},
+      {"disturbance_peak_dev_mps", a.disturbance_peak_dev_mps},
+      {"disturbance_residual_sway_deg", a.disturbance_residual_sway_deg},
+      {"stop_distance_m", a.stop_distance_m},
+      {"peak_force_n", a.peak_force_n}};
+  const std::map<std::string, double> floors = {{"max_abs_theta_deg", 0.15},
+                                                {"residual_sway_deg", 0.15},
+                                                {"overshoot_pct", 1.0},
+                                                {"rise_time_95_s", 0.010},
+                                                {"rms_vel_error_mps", 0.010},
+                                                {"disturbance_peak_dev_mps", 0.010},
+                                                {"disturbance_residual_sway_deg", 0.15},
+                                                {"stop_distance_m", 0.05},
+                                                {"peak_force_n", 5.0}};
+  std::printf("%-30s %10s %10s\n", "antisway", "daemon", "offline");
+  for (const auto& [key, value] : offline) {
+    std::printf("%-30s %10.4f %10.4f\n", key, b.at(key), value);
+    EXPECT_PRED4(near, b.at(key), value, floors.at(key), 0.05) << key;
+  }
 }
 
 void signal_while_moving_stops_without_sway(int signal_number, const std::string& name) {
@@ -246,9 +304,12 @@ void signal_while_moving_stops_without_sway(int signal_number, const std::string
       "residual amplitude %.2f deg (an abrupt stop: %.2f deg), at rest at t=%.3f s\n",
       at_stop.t, at_stop.cart_vel, last.cart_pos - at_stop.cart_pos, max_theta_after * kRadToDeg,
       amplitude * kRadToDeg, abrupt * kRadToDeg, last.t);
-  // At rest: the supervisor's own criterion (1 cm/s, 2 deg sway amplitude), checked on the true
-  // plant state; the controlled stop leaves at most a quarter of an abrupt stop's sway.
+  // At rest by the default scheme's rule, which the controlled stop ends on (antisway's
+  // at_rest: cart under 1 cm/s, swing under 5 mm for 0.25 s), checked on the true plant state
+  // with twice the swing for the estimate's error (the rule's own release threshold); the
+  // controlled stop leaves at most a quarter of an abrupt stop's sway.
   EXPECT_LT(std::abs(last.cart_vel), 0.01);
+  EXPECT_LT(1.5 * amplitude, 0.010);
   EXPECT_LT(amplitude, 0.25 * abrupt);
   EXPECT_GT(last.cart_pos, at_stop.cart_pos);  // braked forward, not reversed past the start
   std::printf(

@@ -176,6 +176,31 @@ TEST(AntiswayScheme, HoldsAtRestWithTheCancelledForceFrozen) {
   EXPECT_NEAR(driving.force_ff_n, 120.0 - 300.0, 1e-6);
 }
 
+// The at-rest rule the daemon's supervisor uses (ControllerScheme::at_rest): false while the
+// load swings (1 deg on the paper's 1.5 m rope: 26 mm, over antisway.at_rest.swing_m = 5 mm),
+// true after hold_after_s (0.25 s = 250 PID periods) of cart and load still, false on a press.
+TEST(AntiswayScheme, ReportsItsAtRestRuleToTheSupervisor) {
+  SchemeConfig c = paper(SchemeKind::kAntisway);
+  c.antisway.estimate_theta_bias = false;
+  auto s = make_scheme(c);
+  s->reset(State::Zero());
+  const MpcPlan p = fake_plan();
+  ASSERT_TRUE(s->at_rest().has_value());
+  for (int k = 0; k < 400; ++k) s->tick(State(0, 0, 0.01745, 0), 0.0, p, 0);
+  EXPECT_FALSE(*s->at_rest());
+  for (int k = 0; k < 249; ++k) s->tick(State::Zero(), 0.0, p, 0);
+  EXPECT_FALSE(*s->at_rest());
+  s->tick(State::Zero(), 0.0, p, 0);
+  s->tick(State::Zero(), 0.0, p, 0);
+  EXPECT_TRUE(*s->at_rest());
+  s->tick(State::Zero(), 1.0, p, 0);
+  EXPECT_FALSE(*s->at_rest());
+  for (SchemeKind k :
+       {SchemeKind::kMpc, SchemeKind::kMpcPid, SchemeKind::kZvPid, SchemeKind::kPid}) {
+    EXPECT_FALSE(make_scheme(paper(k))->at_rest().has_value()) << to_string(k);
+  }
+}
+
 TEST(AntiswayScheme, OtherSchemesIgnoreTheDisturbance) {
   for (SchemeKind k :
        {SchemeKind::kMpc, SchemeKind::kMpcPid, SchemeKind::kZvPid, SchemeKind::kPid}) {

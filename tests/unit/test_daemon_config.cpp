@@ -41,9 +41,11 @@ TEST(DaemonConfig, TheTemplateAndTheSimulationFileLoad) {
   EXPECT_EQ(t.rt.loop_priority, 80);
   EXPECT_EQ(t.control.path, "/run/antisway/antiswayd.sock");
   EXPECT_DOUBLE_EQ(t.controller.scheme.pid.kp, 1800.0);
+  EXPECT_EQ(t.controller.scheme.kind, antisway::control::SchemeKind::kAntisway);
+  // Without controller.scheme the daemon runs its own scheme, antisway.
   const DaemonConfig s = load_daemon_config(source("config/sim/daemon-sim.yaml"));
   EXPECT_EQ(s.can.interface, "vcan0");
-  EXPECT_EQ(s.controller.scheme.kind, antisway::control::SchemeKind::kMpcPid);
+  EXPECT_EQ(s.controller.scheme.kind, antisway::control::SchemeKind::kAntisway);
 }
 
 TEST(DaemonConfig, SyncPeriodMustBeThePidPeriod) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,12 @@ class SupervisorTest : public ::testing::Test {
   }
   SupervisorCommand tick(std::uint16_t sw, bool button = false, double v = 0.0, double theta = 0.0,
                          bool plan_expired = false) {
+    return tick_with_scheme_rule(std::nullopt, sw, button, v, theta, plan_expired);
+  }
+  // As tick(), with the running scheme's at-rest rule (ControllerScheme::at_rest) given.
+  SupervisorCommand tick_with_scheme_rule(std::optional<bool> scheme_at_rest, std::uint16_t sw,
+                                          bool button = false, double v = 0.0, double theta = 0.0,
+                                          bool plan_expired = false) {
     now_ += kMs;
     SupervisorTick in;
     in.now_ns = now_;
@@ -56,6 +63,7 @@ class SupervisorTest : public ::testing::Test {
     in.cart_velocity_mps = v;
     in.theta_rad = theta;
     in.plan_expired = plan_expired;
+    in.scheme_at_rest = scheme_at_rest;
     return sup_.step(in);
   }
   // start-up -> commissioning -> (enable sequence) -> ready.
@@ -174,6 +182,36 @@ TEST_F(SupervisorTest, ControlledStopRunsTheSchemeWithZeroReferenceThenDisables)
   EXPECT_EQ(sup_.state(), SupervisorState::kStopped);
   EXPECT_EQ(last_reason(), "drive disabled at rest");
   EXPECT_EQ(c.controlword, cw::kDisableVoltage);
+}
+
+// A scheme with its own at-rest rule (antisway) decides instead of the 2 deg amplitude limit:
+// a load swinging by 1 deg (26 mm on 1.5 m) with the cart still is not at rest while the scheme
+// says so, and the release ends on the scheme's hold at once (its rule has its own hold time).
+TEST_F(SupervisorTest, TheSchemesAtRestRuleEndsTheOperatorsRelease) {
+  to_ready();
+  tick_with_scheme_rule(false, kOperationEnabled, true, 0.5);
+  ASSERT_EQ(sup_.state(), SupervisorState::kOperating);
+  const double one_deg = 0.01745;
+  for (int i = 0; i < 50; ++i) tick_with_scheme_rule(false, kOperationEnabled, false, 0.0, one_deg);
+  EXPECT_EQ(sup_.state(), SupervisorState::kOperating);  // the supervisor's own rule: at rest
+  tick_with_scheme_rule(true, kOperationEnabled, false, 0.0, 0.0);
+  EXPECT_EQ(sup_.state(), SupervisorState::kReady);
+  EXPECT_EQ(last_reason(), "buttons released and crane at rest");
+}
+
+// The controlled stop disables the drive only on the scheme's rule; a scheme that holds while
+// the cart still moves (it cannot: the cart limit stays) is not taken for at rest.
+TEST_F(SupervisorTest, ControlledStopEndsOnTheSchemesAtRestRule) {
+  to_ready();
+  tick_with_scheme_rule(false, kOperationEnabled, true, 1.0);
+  sup_.request_stop(now_, "stop requested (signal)");
+  for (int i = 0; i < 50; ++i) tick_with_scheme_rule(false, kOperationEnabled, false, 0.0, 0.0);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kControlled);
+  tick_with_scheme_rule(true, kOperationEnabled, false, 0.05, 0.0);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kControlled);
+  tick_with_scheme_rule(true, kOperationEnabled, false, 0.0, 0.0);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kDisabling);
+  EXPECT_EQ(last_reason(), "cart and sway at rest: disabling");
 }
 
 TEST_F(SupervisorTest, StopThatTakesTooLongFallsBackToTheDrivesQuickStop) {

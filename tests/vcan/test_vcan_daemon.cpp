@@ -54,7 +54,9 @@ std::string socket_path() {
 // config/sim/daemon-sim.yaml with the wall-clock watchdogs relaxed for the VM (see the file
 // comment): overruns never fault, and the staleness and heartbeat limits (20 ms for the
 // inclinometer, 100 ms for the buttons, 250 ms heartbeats both ways) become 2 s, because
-// crane-sim, a process of its own, may not run for 150 ms there while its physics waits.
+// crane-sim, a process of its own, may not run for 150 ms there while its physics waits. The
+// scheme is the paper's MPC-PID (the daemon's default is antisway, compared with its offline run
+// in-process by test_daemon_simulate): this test reproduces the paper on the bus.
 std::string daemon_config(const std::string& dir) {
   const std::string path = dir + "/daemon-vcan.yaml";
   std::string text = read_file(source_dir() + "/config/sim/daemon-sim.yaml");
@@ -63,7 +65,8 @@ std::string daemon_config(const std::string& dir) {
                             "heartbeat_timeout_ms: 2000");
   std::ofstream(path) << daemon_yaml_at_cycle(text)
                       << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
-                      << "safety:\n  enable_timeout_s: 20.0\n";
+                      << "safety:\n  enable_timeout_s: 20.0\n"
+                      << "controller:\n  scheme: mpc-pid\n";
   return path;
 }
 

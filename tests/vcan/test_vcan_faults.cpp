@@ -84,8 +84,10 @@ std::string antiswayctl_path() { return binary_dir() + "/tools/antiswayctl/antis
 // loop computes per tick, so that in lockstep it does not depend on the VM's timing at all. The
 // MPC thread plans on the wall clock; in the loaded TCG VM its plans were seen to expire (96
 // ticks old) during the acceleration, which is a fault row of its own, not these. The
-// inclinometer rows need the sway feedback and run the paper's mpc-pid.
+// inclinometer rows need the sway feedback and run the paper's mpc-pid (named, the daemon's
+// default being antisway, whose at-rest rule the supervisor would take over).
 constexpr const char* kZvPidController = "controller:\n  scheme: zv-pid\n";
+constexpr const char* kMpcPidController = "controller:\n  scheme: mpc-pid\n";
 
 std::string scenario_path(const std::string& name) {
   return source_dir() + "/config/sim/faults/" + name + ".yaml";
@@ -139,7 +141,9 @@ std::string daemon_config(const std::string& dir, const std::string& safety_extr
   std::ofstream(path) << daemon_yaml_at_cycle(text)
                       << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
                       << "safety:\n  enable_timeout_s: 20.0\n  max_plan_age_periods: 100\n"
-                      << safety_extra << extra_yaml;
+                      << safety_extra << extra_yaml
+                      << (extra_yaml.find("controller:") == std::string::npos ? kMpcPidController
+                                                                              : "");
   return path;
 }
 
@@ -249,54 +253,6 @@ double held_velocity_stop_limit_m(double v0_mps, double slack_s) {
   return v_hold * t_s + v_hold * v_hold / (2 * kCoastDecelMinMps2) + kSwayPositionSlackM;
 }
 
-// candump -L as vcan_harness.hpp's Candump records it (same probe and end frames, parsed by
-// Candump::lines()), with a socket receive buffer of 8 MiB where it may set one (root, as in the
-// VM): with the default buffer candump was seen to miss frames (an EMCY) while the VM stalled.
-class BigBufferCandump {
- public:
-  explicit BigBufferCandump(std::string path) : path_(std::move(path)) {}
-  ~BigBufferCandump() {
-    if (process_.running()) process_.terminate(2000);
-  }
-
-  void start() {
-    std::vector<std::string> argv = {"stdbuf", "-oL", "candump", "-L"};
-    if (geteuid() == 0) {
-      argv.push_back("-r");
-      argv.push_back("8388608");
-    }
-    argv.push_back(interface_name());
-    process_ = Process(argv, path_);
-    drivers::SocketCanBus bus(interface_name());
-    for (int i = 0; i < 400; ++i) {
-      bus.send(frame_7ff({0x50, 0x52}));  // Candump::kProbe
-      sleep_ms(25);
-      if (has(Candump::kProbe)) return;
-    }
-    throw std::runtime_error("candump never saw the probe frame; log: " + read_file(path_));
-  }
-  void stop() {
-    if (!process_.running()) return;
-    drivers::SocketCanBus(interface_name()).send(frame_7ff({0x45, 0x4E, 0x44}));  // kEnd
-    for (int i = 0; i < 3000 && !has(Candump::kEnd); ++i) sleep_ms(10);
-    process_.terminate(2000);
-  }
-  std::vector<DumpLine> lines() const { return Candump(path_).lines(); }
-
- private:
-  static drivers::CanFrame frame_7ff(std::initializer_list<std::uint8_t> data) {
-    drivers::CanFrame f;
-    f.id = 0x7FF;
-    for (std::uint8_t b : data) f.data[f.len++] = b;
-    return f;
-  }
-  bool has(const char* frame) const {
-    return read_file(path_).find(std::string(interface_name()) + " " + frame) != std::string::npos;
-  }
-  std::string path_;
-  Process process_;
-};
-
 std::string fmt_or_dash(std::optional<double> v, const char* format) {
   if (!v) return "-";
   char buf[64];
@@ -330,7 +286,7 @@ class VcanFaults : public ::testing::Test {
     sim_log_ = run_dir_ + "/crane-sim.log";
     daemon_log_ = run_dir_ + "/antiswayd.log";
     trace_path_ = run_dir_ + "/plant-trace.csv";
-    dump_ = std::make_unique<BigBufferCandump>(run_dir_ + "/candump.log");
+    dump_ = std::make_unique<Candump>(run_dir_ + "/candump.log");
     dump_->start();
     const std::string sim_scenario = run_dir_ + "/crane-sim-at-cycle.yaml";
     std::ofstream(sim_scenario) << sim_yaml_at_cycle(read_file(scenario_path(scenario)));
@@ -509,7 +465,7 @@ class VcanFaults : public ::testing::Test {
 
   std::string dir_, run_dir_, sim_log_, daemon_log_, trace_path_, log_;
   double slack_s_ = 0.0;  // vm_slack_s of this run, set by finish()
-  std::unique_ptr<BigBufferCandump> dump_;
+  std::unique_ptr<Candump> dump_;
   Process sim_, daemon_;
   std::vector<SimRow> trace_;
   std::vector<DumpLine> frames_;

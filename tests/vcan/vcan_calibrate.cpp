@@ -69,7 +69,7 @@ Measurement measure(double cycle, double seconds, const std::string& work) {
   const std::string sim_path = dir + "/crane-sim.yaml";
   std::ofstream(sim_path) << sim_yaml_at_cycle(sim, cycle);
   // The wall-clock watchdogs relaxed as in the vcan daemon tests: this measures the loop, it
-  // must not stop on a stall.
+  // must not stop on a stall. Their scheme, the paper's MPC-PID.
   std::string daemon = read_file(source_dir() + "/config/sim/daemon-sim.yaml");
   daemon = std::regex_replace(daemon, std::regex("stale_after_s: [0-9.]+"), "stale_after_s: 2.0");
   daemon = std::regex_replace(daemon, std::regex("heartbeat_timeout_ms: [0-9]+"),
@@ -77,7 +77,8 @@ Measurement measure(double cycle, double seconds, const std::string& work) {
   const std::string daemon_path = dir + "/antiswayd.yaml";
   std::ofstream(daemon_path) << daemon_yaml_at_cycle(daemon, cycle)
                              << "rt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
-                             << "safety:\n  enable_timeout_s: 20.0\n";
+                             << "safety:\n  enable_timeout_s: 20.0\n"
+                             << "controller:\n  scheme: mpc-pid\n";
 
   const std::string sim_log = run_dir + "/crane-sim.log";
   const std::string daemon_log = run_dir + "/antiswayd.log";

@@ -175,6 +175,10 @@ struct DumpLine {
 // candump -L on the interface into a file of the build tree. It binds its socket some time
 // after it starts, so start() probes with a frame on 0x7FF until candump has seen it, and stop()
 // sends an end marker on 0x7FF and waits for it, so that every frame in between is recorded.
+// Its socket gets a receive buffer of 8 MiB where it may set one (root, as in the VM): with the
+// default buffer (about 200 KiB, a few hundred frames) candump was seen to miss frames (an EMCY,
+// a heartbeat) while the loaded VM stalled it. It reports drops (-d); stop() fails on any, as a
+// recording with a gap is not a test result.
 class Candump {
  public:
   static constexpr const char* kProbe = "7FF#5052";  // "PR"
@@ -186,7 +190,13 @@ class Candump {
   }
 
   void start() {
-    process_ = Process({"stdbuf", "-oL", "candump", "-L", interface_name()}, path_);
+    std::vector<std::string> argv = {"stdbuf", "-oL", "candump", "-L", "-d"};
+    if (geteuid() == 0) {
+      argv.push_back("-r");
+      argv.push_back("8388608");
+    }
+    argv.push_back(interface_name());
+    process_ = Process(argv, path_);
     drivers::SocketCanBus probe(interface_name());
     for (int i = 0; i < 400; ++i) {
       probe.send(frame_7ff({0x50, 0x52}));
@@ -197,8 +207,10 @@ class Candump {
   }
 
   // On a loaded machine candump may lag seconds behind the bus: stop() waits up to 30 s for the
-  // end marker and throws if it never came (a recording cut short is not a test result).
+  // end marker and throws if it never came or if candump dropped frames (a recording cut short
+  // or with a gap is not a test result).
   void stop() {
+    if (!process_.running()) return;
     drivers::SocketCanBus end(interface_name());
     end.send(frame_7ff({0x45, 0x4E, 0x44}));
     bool ended = false;
@@ -210,6 +222,13 @@ class Candump {
     if (!ended) {
       throw std::runtime_error("candump did not record the end marker within 30 s: " + path_ +
                                " is incomplete");
+    }
+    const std::string log = read_file(path_);
+    const auto drop = log.find("DROPCOUNT");
+    if (drop != std::string::npos) {
+      throw std::runtime_error("candump dropped frames (" +
+                               log.substr(drop, log.find('\n', drop) - drop) + "): " + path_ +
+                               " has gaps");
     }
   }
 
