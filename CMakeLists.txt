@@ -34,6 +34,8 @@ add_subdirectory(drivers)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 
+include(cmake/Install.cmake)
+
 if(ANTISWAY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -38,12 +38,23 @@ endif()
 # tools/test_summary.py (the summary at the end of tools/test.sh) against real ctest output.
 add_test(NAME test_summary_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_summary_script.sh)
 set_tests_properties(test_summary_script PROPERTIES LABELS unit)
+# tools/suite_readme.py's goals table against verdicts computed by hand.
+add_test(NAME test_suite_readme_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_suite_readme_script.sh)
+set_tests_properties(test_suite_readme_script PROPERTIES LABELS unit)
 
 # The production daemon links no simulator and refers to no path of the source tree.
 if(TARGET antiswayd)
   add_test(NAME test_daemon_binary COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_daemon_binary.sh
     $<TARGET_FILE:antiswayd> ${PROJECT_SOURCE_DIR} ${CMAKE_BUILD_TYPE})
   set_tests_properties(test_daemon_binary PROPERTIES LABELS unit)
+endif()
+
+# What `cmake --install` and the Debian package put on the crane's PC (tests/integration/test_install.sh),
+# from the release build (a sanitizer build's binaries carry source paths and are not what ships).
+if(TARGET antiswayd AND TARGET antiswayctl AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_test(NAME test_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_install.sh
+    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_install PROPERTIES LABELS integration TIMEOUT 600)
 endif()
 
 # `cmake --build --preset tsan --target antisway_thread_tests` builds only what CI runs under TSan.

@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev coinor-libipopt-dev libspdlog-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
   libboost-dev libsystemd-dev libgpiod-dev
-  python3-matplotlib python3-numpy
+  python3-matplotlib python3-numpy python3-scipy python3-yaml
   can-utils iproute2 qemu-system-x86 busybox-static cpio
   rt-tests stress-ng
 )

@@ -19,7 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kUnitPath = std::string(ANTISWAY_SOURCE_DIR) + "/systemd/antiswayd.service";
-constexpr const char* kInstalledBinary = "/usr/local/bin/antiswayd";
+constexpr const char* kInstalledBinary = "/usr/bin/antiswayd";
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path);
@@ -127,7 +127,7 @@ TEST(SystemdUnit, HasTheRequiredServiceSettings) {
   const auto keys = service_section();
   EXPECT_EQ(single(keys, "Type"), "notify");
   EXPECT_EQ(single(keys, "ExecStart"),
-            "/usr/local/bin/antiswayd --config /etc/antisway/antiswayd.yaml");
+            "/usr/bin/antiswayd --config /etc/antisway/antiswayd.yaml");
   EXPECT_EQ(single(keys, "WatchdogSec"), "2s");
   EXPECT_EQ(single(keys, "Restart"), "on-failure");
   EXPECT_EQ(single(keys, "User"), "antisway");
