@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace antisway::config {
 
@@ -61,9 +64,7 @@ YAML::Node Section::lookup(const std::string& key) const {
   return v.IsDefined() ? v : YAML::Node(YAML::NodeType::Undefined);
 }
 
-bool Section::has(const std::string& key) const {
-  return node_.IsMap() && node_[key].IsDefined();
-}
+bool Section::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
 
 YAML::Node Section::scalar(const std::string& key) {
   if (!node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
@@ -71,8 +72,10 @@ YAML::Node Section::scalar(const std::string& key) {
   YAML::Node v = lookup(key);
   if (!v.IsDefined()) return v;
   if (!v.IsScalar()) {
-    log_->add(v, key_path(key), "expected a single value, found a " +
-                                    std::string(v.IsMap() ? "mapping" : v.IsSequence() ? "list" : "null"));
+    log_->add(v, key_path(key),
+              "expected a single value, found a " + std::string(v.IsMap()        ? "mapping"
+                                                                : v.IsSequence() ? "list"
+                                                                                 : "null"));
     return YAML::Node(YAML::NodeType::Undefined);
   }
   return v;
@@ -89,7 +92,8 @@ bool Section::number(const std::string& key, double& value, Range range) {
     return false;
   }
   if (!range.contains(parsed)) {
-    log_->add(v, key_path(key), "value " + v.Scalar() + " is out of range: must be " + range.describe());
+    log_->add(v, key_path(key),
+              "value " + v.Scalar() + " is out of range: must be " + range.describe());
     return false;
   }
   value = parsed;
@@ -107,7 +111,8 @@ bool Section::integer(const std::string& key, int& value, Range range) {
     return false;
   }
   if (!range.contains(parsed)) {
-    log_->add(v, key_path(key), "value " + v.Scalar() + " is out of range: must be " + range.describe());
+    log_->add(v, key_path(key),
+              "value " + v.Scalar() + " is out of range: must be " + range.describe());
     return false;
   }
   value = parsed;
@@ -174,8 +179,20 @@ void Section::finish() {
   if (!node_.IsMap()) return;
   std::string known;
   for (const auto& k : consumed_) known += (known.empty() ? "" : ", ") + k;
+  // yaml-cpp keeps every pair of a mapping and answers a lookup with the first: a repeated key
+  // would silently lose its second value.
+  std::vector<std::pair<std::string, int>> seen;  // key, line of its first occurrence
   for (const auto& kv : node_) {
     const std::string k = kv.first.Scalar();
+    const auto first =
+        std::find_if(seen.begin(), seen.end(), [&](const auto& s) { return s.first == k; });
+    if (first != seen.end()) {
+      log_->add(kv.first, key_path(k),
+                "duplicate key (first at line " + std::to_string(first->second) +
+                    "; only that one would be used)");
+      continue;
+    }
+    seen.emplace_back(k, kv.first.Mark().line + 1);
     if (std::find(consumed_.begin(), consumed_.end(), k) == consumed_.end()) {
       log_->add(kv.first, key_path(k), "unknown key (known keys here: " + known + ")");
     }

@@ -48,6 +48,21 @@ TEST(DaemonConfig, TheTemplateAndTheSimulationFileLoad) {
   EXPECT_EQ(s.controller.scheme.kind, antisway::control::SchemeKind::kAntisway);
 }
 
+// yaml-cpp keeps a repeated key's pairs and answers with the first: the loader refuses the file,
+// naming the second occurrence's line and the first's.
+TEST(DaemonConfig, DuplicateKeysAreRefusedWithBothLines) {
+  const auto issues = issues_of("model:\n  cart_mass_kg: 38.0\n  cart_mass_kg: 40.0\n");
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].line, 3);
+  EXPECT_EQ(issues[0].key, "model.cart_mass_kg");
+  EXPECT_NE(issues[0].message.find("duplicate key (first at line 2"), std::string::npos)
+      << issues[0].message;
+  const auto top = issues_of("reference:\n  speed_mps: 1.0\nreference:\n  speed_mps: 0.5\n");
+  ASSERT_EQ(top.size(), 1u);
+  EXPECT_EQ(top[0].line, 3);
+  EXPECT_EQ(top[0].key, "reference");
+}
+
 TEST(DaemonConfig, SyncPeriodMustBeThePidPeriod) {
   const auto issues = issues_of("can:\n  sync_period_s: 0.002\n");
   ASSERT_EQ(issues.size(), 1u);
