@@ -1,7 +1,7 @@
 # antiswayd: the daemon's configuration (install as /etc/antisway/antiswayd.yaml).
 # A commented template: every key with its default. Units are SI unless the key says otherwise
 # (_ms for the times the CANopen object dictionary holds in milliseconds). Check a file with
-#   antiswayd --check-config FILE
+#   antiswayd --config FILE --check-config
 # which lists every error with file:line:column:key, and on success what the file implies
 # (pendulum period, discrete model poles, bus load, MPC budget). README.md documents each key.
 

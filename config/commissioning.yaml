@@ -2,7 +2,7 @@
 # A template: every key is shown with its default; replace the identities with your devices'
 # nameplate values. Times the object dictionary holds in milliseconds say _ms; all else is SI.
 # Integers CANopen writes in hex (identity, COB-IDs) may be given as 0x... or in decimal.
-# `antiswayd --check-config FILE` reports every error with file:line:key, and the bus load.
+# `antiswayd --config FILE --check-config` reports every error with file:line:key, and the bus load.
 #
 # Commissioning (SDO, per node, at start-up): NMT pre-operational, identity check 0x1018,
 # values read back (rated torque 0x6076, resolution 0x6000, where from_device), PDO mapping with

@@ -89,14 +89,16 @@ def floor_mm(case, row, trace_path):
     ad, bd = discrete_model(plant, DT_S)
     coulomb = plant.get("coulomb_sliding_n", 0.0)
 
-    # x_k = free_k + forced_k @ F: the state as an affine map of the forces.
+    # x_k = free_k + forced_k @ f: the state as an affine map of the forces, f in units of the
+    # force limit (tens of kN on the 10 t crane against radians: unscaled, HiGHS lost precision).
+    f_unit = max(abs(limits["force_max_n"]), abs(limits["force_min_n"]))
     free = np.zeros((steps + 1, 3))
     forced = np.zeros((steps + 1, 3, steps))
     free[0] = state_at(trace_path, release_s)
     for k in range(1, steps + 1):
         free[k] = ad @ free[k - 1] + bd * push_n
         forced[k, :, :k - 1] = ad @ forced[k - 1, :, :k - 1]
-        forced[k, :, k - 1] = bd
+        forced[k, :, k - 1] = bd * f_unit
     n = steps + 2  # F_0 .. F_{steps-1}, U, L; minimise U - L with L <= theta <= U in the window
     cost = np.zeros(n)
     cost[-2], cost[-1] = 1.0, -1.0
@@ -122,7 +124,7 @@ def floor_mm(case, row, trace_path):
             bound(k, 0, -REST_SPEED_MPS, REST_SPEED_MPS)
             bound(k, 1, -STILL_SWING_M / l, STILL_SWING_M / l)
             bound(k, 2, -STILL_SWING_M * wn / l, STILL_SWING_M * wn / l)
-    f_bounds = (limits["force_min_n"] - coulomb, limits["force_max_n"] + coulomb)
+    f_bounds = ((limits["force_min_n"] - coulomb) / f_unit, (limits["force_max_n"] + coulomb) / f_unit)
     res = scipy.optimize.linprog(cost, A_ub=np.array(a_ub), b_ub=np.array(b_ub),
                                  bounds=[f_bounds] * steps + [(None, None)] * 2, method="highs")
     if res.status != 0:

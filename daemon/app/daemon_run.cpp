@@ -414,11 +414,12 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
           ? static_cast<std::uint64_t>(std::llround(*options.duration_s / pid_period_s))
           : 0;
   int exit_code = 0;
-  auto request_stop = [&](const char* why) {
+  // `why` for this log line, `reason` (a literal) for the supervisor's transition.
+  auto request_stop = [&](const char* why, const char* reason) {
     if (stop_requested) return;
     stop_requested = true;
     stop_requested_ns = monotonic_ns();
-    cycle.request_stop();
+    cycle.request_stop(reason);
     spdlog::info("{}: controlled stop", why);
     notifier.stopping("controlled stop");
   };
@@ -431,7 +432,7 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
     }
     signalfd_siginfo info{};
     while (read(signal_fd, &info, sizeof(info)) == static_cast<ssize_t>(sizeof(info))) {
-      request_stop(info.ssi_signo == SIGTERM ? "SIGTERM" : "SIGINT");
+      request_stop(info.ssi_signo == SIGTERM ? "SIGTERM" : "SIGINT", "stop requested (signal)");
     }
     const SupervisorState state = threads.state();
     if (state != last_state) {
@@ -455,7 +456,9 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
       ticks_at_last_ping = ticks;
       last_ping_ns = now;
     }
-    if (duration_ticks > 0 && threads.ticks() >= duration_ticks) request_stop("--duration reached");
+    if (duration_ticks > 0 && threads.ticks() >= duration_ticks) {
+      request_stop("--duration reached", "stop requested (--duration reached)");
+    }
     if (state == SupervisorState::kStopped && (stop_requested || options.plant)) {
       // Stopped without being asked (a node's trouble requested the stop): not a clean exit.
       if (!stop_requested) {

@@ -26,7 +26,7 @@ class SimulatedPlant : public TickObserver {
 
 struct RunOptions {
   std::optional<double> duration_s;  // loop time, then a controlled stop as on SIGTERM
-  std::string control_socket;        // instead of control.path when not empty
+  std::string control_socket;        // instead of control.socket when not empty
   std::string interface_name;        // for the status
   // With a plant: overruns do not fault (the plant advances one period per SYNC, late ticks
   // cannot endanger it), and the run ends once the crane is stopped or faulted.

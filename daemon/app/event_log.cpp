@@ -2,8 +2,12 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include <string>
+
 #include "control/qp_solver.hpp"
 #include "daemon/core/supervisor.hpp"
+#include "drivers/canopen/heartbeat.hpp"
+#include "drivers/canopen/nmt.hpp"
 
 namespace antisway::app {
 
@@ -17,6 +21,10 @@ EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns) {
       const auto to = static_cast<core::SupervisorState>(e.to);
       const EventSeverity s =
           to == core::SupervisorState::kFault ? EventSeverity::kError : EventSeverity::kInfo;
+      if (from == to) {  // a new phase of the stop (Supervisor::enter_stop_phase)
+        return {s, fmt::format("t={:.3f} s supervisor: {}, {}: {}", t, core::to_string(to),
+                               core::to_string(static_cast<core::StopPhase>(e.code)), reason)};
+      }
       return {s, fmt::format("t={:.3f} s supervisor: {} -> {}: {}", t, core::to_string(from),
                              core::to_string(to), reason)};
     }
@@ -28,9 +36,20 @@ EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns) {
       return {EventSeverity::kWarning,
               fmt::format("t={:.3f} s overrun: tick {:.0f} period(s) late ({:.3f} ms)", t,
                           e.value_a, e.value_b * 1e-6)};
-    case EventKind::kHeartbeat:
-      return {EventSeverity::kWarning,
-              fmt::format("t={:.3f} s heartbeat of node {}: {}", t, e.node, reason)};
+    case EventKind::kHeartbeat: {
+      namespace co = drivers::canopen;
+      // value_a: the reported NMT state, -1 without one. A node reaching operational (after the
+      // NMT start of commissioning) is the normal course, not a warning.
+      const bool has_state = e.value_a >= 0.0;
+      const auto state = static_cast<co::NmtState>(static_cast<int>(e.value_a));
+      const bool to_operational =
+          static_cast<co::HeartbeatEventKind>(e.code) == co::HeartbeatEventKind::kStateChanged &&
+          has_state && state == co::NmtState::kOperational;
+      const std::string state_text =
+          has_state ? fmt::format(" ({})", co::to_string(state)) : std::string();
+      return {to_operational ? EventSeverity::kInfo : EventSeverity::kWarning,
+              fmt::format("t={:.3f} s heartbeat of node {}: {}{}", t, e.node, reason, state_text)};
+    }
     case EventKind::kEmcy:
       return {
           EventSeverity::kWarning,

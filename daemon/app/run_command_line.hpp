@@ -29,7 +29,7 @@ struct RunCommandLine {
                                "run S seconds of loop time, then stop as on SIGTERM")
                     ->check(CLI::PositiveNumber);
     app.add_option("--control-socket", control_socket,
-                   "instead of the configuration's control.path");
+                   "instead of the configuration's control.socket");
   }
   // After a successful parse: --duration given or not.
   void finish() {

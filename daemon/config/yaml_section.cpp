@@ -178,7 +178,10 @@ std::vector<Section> Section::list(const std::string& key) {
 void Section::finish() {
   if (!node_.IsMap()) return;
   std::string known;
-  for (const auto& k : consumed_) known += (known.empty() ? "" : ", ") + k;
+  for (auto k = consumed_.begin(); k != consumed_.end(); ++k) {
+    // A key read twice (a section read by two readers) is listed once.
+    if (std::find(consumed_.begin(), k, *k) == k) known += (known.empty() ? "" : ", ") + *k;
+  }
   // yaml-cpp keeps every pair of a mapping and answers a lookup with the first: a repeated key
   // would silently lose its second value.
   std::vector<std::pair<std::string, int>> seen;  // key, line of its first occurrence

@@ -459,8 +459,8 @@ void RtCycle::tick(std::int64_t now_ns) {
   check_heartbeats(now_ns);
   watch_bus(now_ns);
   buttons_ = read_buttons(now);
-  if (stop_requested_.exchange(false, std::memory_order_relaxed)) {
-    supervisor_.request_stop(now_ns, "stop requested (signal)");
+  if (stop_requested_.exchange(false, std::memory_order_acquire)) {
+    supervisor_.request_stop(now_ns, stop_reason_.load(std::memory_order_relaxed));
   }
   handle_fault_reset(now_ns);
 

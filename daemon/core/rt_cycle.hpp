@@ -171,8 +171,12 @@ class RtCycle {
 
   void tick(std::int64_t now_ns);
 
-  // Any thread, async-signal-safe: the next tick requests a controlled stop.
-  void request_stop() noexcept { stop_requested_.store(true, std::memory_order_relaxed); }
+  // Any thread, async-signal-safe: the next tick requests a controlled stop, with this reason (a
+  // string literal) for the supervisor's log.
+  void request_stop(const char* reason_literal = "stop requested (signal)") noexcept {
+    stop_reason_.store(reason_literal, std::memory_order_relaxed);
+    stop_requested_.store(true, std::memory_order_release);
+  }
   // Any thread: the operator's fault reset; the next tick checks that the cause is gone and
   // answers in health().last_fault_reset (fault_resets_accepted/refused count up).
   void request_fault_reset() noexcept {
@@ -237,6 +241,7 @@ class RtCycle {
   CycleHealth h_{};  // the loop's copy, published each tick
 
   std::atomic<bool> stop_requested_{false};
+  std::atomic<const char*> stop_reason_{"stop requested (signal)"};
   std::atomic<bool> fault_reset_requested_{false};
   bool io_lost_ = false;
   std::array<bool, 128> operational_seen_{};  // per node id: operational since commissioning

@@ -214,6 +214,14 @@ TEST(DaemonSimulate, TheDefaultSchemeAntiswayMatchesItsOfflineRunWithinFivePerce
   const std::string log = read_file(dir + "/antiswayd.log");
   ASSERT_EQ(status, 0) << log;
   EXPECT_NE(log.find("scheme antisway"), std::string::npos) << log;
+  // The end of --duration says so (it once said "stop requested (signal)"), the stop's phases
+  // are not transitions of the state to itself, and the nodes reaching operational on a normal
+  // start are no warning (overruns on a loaded machine may be).
+  EXPECT_NE(log.find("-> stopping: stop requested (--duration reached)"), std::string::npos);
+  EXPECT_EQ(log.find("(signal)"), std::string::npos) << log;
+  EXPECT_EQ(log.find("stopping -> stopping"), std::string::npos) << log;
+  EXPECT_FALSE(std::regex_search(log, std::regex("warning: [^\n]*heartbeat of node"))) << log;
+  EXPECT_NE(log.find("heartbeat of node 1: state changed (operational)"), std::string::npos);
   const std::map<std::string, double> b = read_metrics(dir + "/metrics.json");
   const scenario::Metrics a =
       scenario::run_scenario(scenario::paper_scenario(),
@@ -363,6 +371,28 @@ TEST(DaemonCheckConfig, ValidFileDescribesWhatItImpliesAndExitsZero) {
   // l = 1.5 m: T = 2 pi sqrt(l / g) = 2.4569 s.
   EXPECT_NE(out.find("period 2.4569"), std::string::npos) << out;
   EXPECT_NE(out.find("bus load"), std::string::npos) << out;
+}
+
+// The templates' own header says how to check a file: that command, with the template for FILE,
+// must work as written (it once said `antiswayd --check-config FILE`, which is refused).
+TEST(DaemonCheckConfig, TheTemplatesCheckCommandWorksAsWritten) {
+  require_binary();
+  for (const char* name : {"config/antiswayd.yaml", "config/commissioning.yaml"}) {
+    const std::string text = read_file(source(name));
+    const std::smatch m = [&] {
+      std::smatch found;
+      std::regex_search(text, found, std::regex("antiswayd ([-a-z ]*FILE[-a-z ]*)"));
+      return found;
+    }();
+    ASSERT_FALSE(m.empty()) << name << " has no antiswayd command in its header";
+    std::vector<std::string> argv{antiswayd()};
+    std::istringstream words(m[1].str());
+    for (std::string w; words >> w;) argv.push_back(w == "FILE" ? source(name) : w);
+    const std::string dir = fresh_dir("template_check");
+    Process check(argv, dir + "/out.log");
+    EXPECT_EQ(check.wait(60'000), 0) << name << ": " << m[0] << "\n" << read_file(dir + "/out.log");
+    EXPECT_NE(read_file(dir + "/out.log").find("bus load"), std::string::npos) << name;
+  }
 }
 
 // The production daemon has no simulator: --simulate is refused with the program that has it,

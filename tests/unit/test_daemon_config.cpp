@@ -2,8 +2,12 @@
 // the key that is wrong.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "daemon/config/daemon_config.hpp"
 
@@ -61,6 +65,22 @@ TEST(DaemonConfig, DuplicateKeysAreRefusedWithBothLines) {
   ASSERT_EQ(top.size(), 1u);
   EXPECT_EQ(top[0].line, 3);
   EXPECT_EQ(top[0].key, "reference");
+}
+
+// The list of the keys a section knows names each once (the top level's `mpc` is read by two
+// readers and was listed twice).
+TEST(DaemonConfig, AnUnknownTopLevelKeyListsEveryKnownKeyOnce) {
+  const auto issues = issues_of("modle:\n  cart_mass_kg: 38.0\n");
+  ASSERT_EQ(issues.size(), 1u);
+  const std::string& m = issues[0].message;
+  const auto list = m.substr(m.find("known keys here: ") + 17);
+  std::vector<std::string> keys;
+  std::istringstream in(list.substr(0, list.find(')')));
+  for (std::string k; std::getline(in, k, ',');) keys.push_back(k.substr(k.find_first_not_of(' ')));
+  ASSERT_GT(keys.size(), 10u) << m;
+  for (const char* k : {"model", "mpc", "can", "drive", "antisway", "safety"}) {
+    EXPECT_EQ(std::count(keys.begin(), keys.end(), k), 1) << k << " in: " << m;
+  }
 }
 
 TEST(DaemonConfig, SyncPeriodMustBeThePidPeriod) {
