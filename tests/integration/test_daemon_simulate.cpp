@@ -131,7 +131,8 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   // draws) widened for what the threads add. The physics itself cannot see real-time jitter (it
   // advances one period per SYNC), but the MPC does: its plan reaches the loop one tick after
   // the snapshot it was solved from (the lockstep harness solves inline, in the same tick; the
-  // daemon plans from the state predicted for that tick), and on a loaded 2-core machine the MPC
+  // offline run here models that hand-over, plan_handover_ticks = 1), and on a loaded 2-core
+  // machine the MPC
   // thread may be preempted for longer, so the loop runs ticks on the shifted previous plan. That
   // changes the force by a fraction of a period's worth of feedforward, so: angles within 0.15 deg
   // or 10 %, overshoot within 1 point or 20 %, times within 10 ms, velocities within 10 mm/s or 15
