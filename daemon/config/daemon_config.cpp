@@ -148,6 +148,18 @@ std::string describe_daemon_config(const DaemonConfig& c) {
     << (mpc.solver == control::QpSolverKind::kIpopt ? "ipopt" : "active-set")
     << ": slowest of 200 solves " << worst_us << " us (" << 100.0 * worst_us * 1e-6 / mpc.period_s
     << " % of the period)\n";
+  // An identity of zeros is the templates' placeholder: commissioning a real device against it
+  // stops at the first node with "identity mismatch". Say so before the first start.
+  const auto placeholder = [&](const char* name, const CanNodeConfig& node) {
+    if (node.identity && node.identity->vendor_id == 0 && node.identity->product_code == 0) {
+      s << "warning: " << name << ".identity is the template's placeholder (vendor_id and "
+        << "product_code 0x00000000): enter the device's 0x1018 values (its datasheet, or an SDO "
+        << "upload of 0x1018:01 and :02), or remove the key not to check it\n";
+    }
+  };
+  placeholder("drive", c.can.drive.node);
+  placeholder("inclinometer", c.can.inclinometer.node);
+  if (c.can.buttons.source == ButtonSource::kCan) placeholder("buttons.can", c.can.buttons.node);
   return s.str();
 }
 

@@ -83,6 +83,21 @@ TEST(DaemonConfig, AnUnknownTopLevelKeyListsEveryKnownKeyOnce) {
   }
 }
 
+// The templates' identities of zeros are placeholders: --check-config warns for each node that
+// has one (three in config/antiswayd.yaml), and not for crane-sim's real identities.
+TEST(DaemonConfig, CheckConfigWarnsOfPlaceholderIdentities) {
+  const std::string t = describe_daemon_config(load_daemon_config(source("config/antiswayd.yaml")));
+  for (const char* node : {"drive", "inclinometer", "buttons.can"}) {
+    EXPECT_NE(t.find(std::string("warning: ") + node + ".identity is the template's placeholder"),
+              std::string::npos)
+        << node << "\n"
+        << t;
+  }
+  const std::string s =
+      describe_daemon_config(load_daemon_config(source("config/sim/daemon-sim.yaml")));
+  EXPECT_EQ(s.find("placeholder"), std::string::npos) << s;
+}
+
 TEST(DaemonConfig, SyncPeriodMustBeThePidPeriod) {
   const auto issues = issues_of("can:\n  sync_period_s: 0.002\n");
   ASSERT_EQ(issues.size(), 1u);
