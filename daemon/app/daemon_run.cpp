@@ -28,6 +28,7 @@
 #include "daemon/ctl/control_server.hpp"
 #include "daemon/ctl/trace_csv.hpp"
 #include "daemon/systemd/notify.hpp"
+#include "drivers/canopen/nmt.hpp"
 #include "drivers/devices/cia402_state.hpp"
 
 namespace antisway::app {
@@ -118,6 +119,17 @@ ctl::DaemonStatus make_status(const DaemonThreads& threads, const core::CycleHea
   s.inclinometer.node_id = config.can.inclinometer.node.node_id;
   s.io.present = config.can.buttons.source == config::ButtonSource::kCan;
   s.io.node_id = config.can.buttons.node.node_id;
+  const std::int64_t now_ns = monotonic_ns();
+  const auto heartbeat = [&](const core::CycleHealth::NodeHeartbeat& h, ctl::NodeStatus& n) {
+    if (h.nmt_state == core::CycleHealth::kNoHeartbeat) return;
+    n.nmt_state.assign(
+        drivers::canopen::to_string(static_cast<drivers::canopen::NmtState>(h.nmt_state)));
+    n.heartbeat_age_ns =
+        std::max<std::int64_t>(0, now_ns - static_cast<std::int64_t>(h.last_heartbeat_ns));
+  };
+  heartbeat(health.drive_heartbeat, s.drive);
+  heartbeat(health.inclinometer_heartbeat, s.inclinometer);
+  if (s.io.present) heartbeat(health.io_heartbeat, s.io);
   s.scheme.assign(control::to_string(config.controller.scheme.kind));
   s.rope.configured_m = health.rope_configured_m;
   s.rope.estimated_m = health.rope_estimated_m;

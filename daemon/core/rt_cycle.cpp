@@ -287,6 +287,18 @@ void RtCycle::publish_health() {
   h_.tx_retried = tc.retried_ok;
   h_.tx_dropped = tc.dropped;
   h_.rope_estimated_m = rope_.has_estimate() ? rope_.length_m() : 0.0;
+  const auto heartbeat_of = [&](co::NodeId node) {
+    CycleHealth::NodeHeartbeat n;
+    const co::NodeHeartbeatStatus st = heartbeats_.status(node);
+    if (st.seen && st.state) {
+      n.nmt_state = static_cast<std::uint8_t>(*st.state);
+      n.last_heartbeat_ns = st.last_heartbeat_ns;
+    }
+    return n;
+  };
+  h_.drive_heartbeat = heartbeat_of(drive_.node());
+  h_.inclinometer_heartbeat = heartbeat_of(config_.inclinometer.node);
+  if (!external_buttons_) h_.io_heartbeat = heartbeat_of(config_.inputs.node);
   health_.write(h_);
 }
 

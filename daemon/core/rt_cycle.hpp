@@ -142,6 +142,14 @@ struct CycleHealth {
   const char* last_fault_reset = "";  // the answer to the last fault reset request
   double rope_configured_m = 0.0;     // the controller's model
   double rope_estimated_m = 0.0;      // RopeLengthEstimator's last estimate; 0: none yet
+  // The last heartbeat of each node the loop watches: its NMT state byte (kNoHeartbeat before
+  // the first) and its time on the loop's clock (0 before the first).
+  static constexpr std::uint8_t kNoHeartbeat = 0xFF;
+  struct NodeHeartbeat {
+    std::uint8_t nmt_state = kNoHeartbeat;
+    std::uint64_t last_heartbeat_ns = 0;
+  };
+  NodeHeartbeat drive_heartbeat, inclinometer_heartbeat, io_heartbeat;
 };
 
 // What the last tick did.

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "tests/common/near.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "drivers/devices/cia402_state.hpp"
+#include "tests/common/near.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
 #include "tools/scenario/metrics.hpp"
 #include "tools/scenario/scenario_runner.hpp"
@@ -153,6 +153,27 @@ TEST(DaemonLockstep, TheLoopFindsTheRopeFromTheSwing) {
   EXPECT_NEAR(r.health.rope_estimated_m, 1.8, 0.02 * 1.8);
 }
 
+// `antiswayctl status` shows each node's NMT state and heartbeat age from the loop's health:
+// crane-sim's three nodes are operational (0x05, CiA 301) after the commissioning's NMT start,
+// and their heartbeats come every 100 ms (the producer time the daemon writes to 0x1017), so
+// the last one is at most that (and a tick) old when the run ends.
+TEST(DaemonLockstep, TheLoopKnowsEachNodesNmtStateAndLastHeartbeat) {
+  crane_sim::LockstepOptions o = paper_options();
+  o.duration_s = 3.0;
+  const crane_sim::LockstepResult r = crane_sim::run_lockstep(o);
+  ASSERT_TRUE(r.commissioned);
+  ASSERT_FALSE(r.sim_time_per_tick.empty());
+  const std::int64_t last_tick_ns =
+      r.tick0_ns + static_cast<std::int64_t>(r.sim_time_per_tick.size() - 1) * r.tick_period_ns;
+  for (const auto* h :
+       {&r.health.drive_heartbeat, &r.health.inclinometer_heartbeat, &r.health.io_heartbeat}) {
+    EXPECT_EQ(h->nmt_state, 0x05);
+    const std::int64_t age_ns = last_tick_ns - static_cast<std::int64_t>(h->last_heartbeat_ns);
+    EXPECT_GE(age_ns, 0);
+    EXPECT_LE(age_ns, 100'000'000 + r.tick_period_ns);
+  }
+}
+
 TEST(DaemonLockstep, StopRequestWhileMovingStopsWithoutSwayAndDisablesTheDrive) {
   RpdoLog log;
   crane_sim::LockstepOptions o = paper_options();
@@ -261,7 +282,6 @@ TEST(DaemonLockstep, NanInTheForcePathNeverReachesTheBus) {
   EXPECT_EQ(reason_of(r, SupervisorState::kStopping), "non-finite force command");
   EXPECT_EQ(r.final_state, SupervisorState::kStopped) << core::to_string(r.final_state);
 }
-
 
 // The drive's own velocity loop (CSV, mode 9): RPDO1 carries the MPC's predicted cart velocity as
 // target velocity and u_bar_1 as torque offset; commissioning remaps RPDO1 and switches the mode.

@@ -19,6 +19,7 @@
 
 #include "control/controller_scheme.hpp"
 #include "daemon/config/cycle_period.hpp"
+#include "daemon/ctl/status.hpp"
 #include "tests/common/near.hpp"
 #include "tests/common/paper_at_cycle.hpp"
 #include "tests/vcan/vcan_cycle.hpp"    // the configured files moved to another cycle
@@ -275,6 +276,21 @@ void signal_while_moving_stops_without_sway(int signal_number, const std::string
   ASSERT_TRUE(vcan_test::wait_until(
       [&] { return read_file(log_path).find("ready -> operating") != std::string::npos; }, 60'000))
       << read_file(log_path);
+  // `antiswayctl status` while cruising: every node operational, its last heartbeat at most a
+  // few producer periods (100 ms, 0x1017) old (the status is assembled on the main thread).
+  {
+    const std::string status_path = dir + "/status.json";
+    Process ctl({std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayctl/antiswayctl", "--socket",
+                 dir + "/antiswayd.sock", "status", "--json"},
+                status_path);
+    ASSERT_EQ(ctl.wait(20'000), 0) << read_file(status_path);
+    const antisway::ctl::DaemonStatus st = antisway::ctl::parse_status_json(read_file(status_path));
+    for (const antisway::ctl::NodeStatus* n : {&st.drive, &st.inclinometer, &st.io}) {
+      EXPECT_EQ(n->nmt_state.view(), "operational") << read_file(status_path);
+      EXPECT_GE(n->heartbeat_age_ns, 0) << read_file(status_path);
+      EXPECT_LT(n->heartbeat_age_ns, 1'000'000'000) << read_file(status_path);
+    }
+  }
   vcan_test::sleep_ms(2000);
   daemon.signal(signal_number);
   const int status = daemon.wait(120'000);
