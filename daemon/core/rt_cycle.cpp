@@ -334,11 +334,9 @@ void RtCycle::dispatch(const drivers::CanFrame& frame, std::int64_t now_ns) {
   switch (drive_.on_frame(frame, now)) {
     case drivers::DriveFrameStatus::kTpdo1:
       sync_answers_.answer(SyncAnswers::Channel::kTpdo1);
-      drive_answered_ = true;
       return;
     case drivers::DriveFrameStatus::kTpdo2:
       sync_answers_.answer(SyncAnswers::Channel::kTpdo2);
-      drive_answered_ = true;
       return;
     case drivers::DriveFrameStatus::kMalformed:
       ++counters_.malformed_frames;
@@ -397,11 +395,8 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
   // The measured angle, not the estimate: the filter's prediction assumes the configured rope.
   if (theta_new) rope_.update(fb.velocity_mps, theta.angle_rad);
   // Whether the newest TPDO1 and TPDO2 answer the last SYNC, once per tick.
-  const std::uint64_t recounts_before = sync_answers_.forgiven();
   const bool drive_current = sync_answers_.current();
-  const bool drive_answered = drive_answered_;
-  drive_answered_ = false;
-  counters_.feedback_recounts += sync_answers_.forgiven() - recounts_before;
+  counters_.feedback_recounts = sync_answers_.forgiven();
   if (!estimate_started_) {
     if (!fb.have_status || !fb.have_position || !theta.ok()) return control::State::Zero();
     estimator_.reset(control::State(fb.position_m, fb.velocity_mps, theta.angle_rad, 0.0));
@@ -421,7 +416,7 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
       estimator_.correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
     } else {
       ++counters_.stale_feedback_ticks;
-      counters_.old_feedback_ticks += drive_answered;
+      counters_.old_feedback_ticks += sync_answers_.answered();
     }
   }
   control::State x = estimator_.state();

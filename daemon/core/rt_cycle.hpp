@@ -263,9 +263,8 @@ class RtCycle {
   bool send_failing_ = false;
   std::uint64_t tick_ = 0;
   bool estimate_started_ = false;
-  bool theta_fresh_ = false;     // a slope arrived since the last tick
-  bool drive_answered_ = false;  // a drive TPDO arrived since the last tick
-  bool scheme_ran_ = false;      // the scheme has ticked (its at-rest rule means something)
+  bool theta_fresh_ = false;  // a slope arrived since the last tick
+  bool scheme_ran_ = false;   // the scheme has ticked (its at-rest rule means something)
   SyncAnswers sync_answers_;
   bool last_plan_expired_ = false;
   PlanChoice last_plan_choice_ = PlanChoice::kNone;

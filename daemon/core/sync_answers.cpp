@@ -37,6 +37,7 @@ bool SyncAnswers::settle(Count& c, bool& forgave) {
 
 bool SyncAnswers::current() {
   // Both channels are settled every tick (no short-circuit): each keeps its own count.
+  answered_ = tpdo1_.arrived || tpdo2_.arrived;
   bool forgave = false;
   const bool velocity = settle(tpdo1_, forgave);
   const bool position = settle(tpdo2_, forgave);

@@ -31,6 +31,8 @@ class SyncAnswers {
   // the last SYNC sent (and at least one of each came since the previous call).
   bool current();
 
+  // Whether any answer came before the last call to current() (current or not).
+  bool answered() const { return answered_; }
   // SYNCs sent whose answer on that channel has not come (after the last call to current()).
   std::uint64_t backlog(Channel c) const;
   // Ticks on which the count started again from the present (either channel or both).
@@ -48,6 +50,7 @@ class SyncAnswers {
   std::uint64_t syncs_ = 0;
   Count tpdo1_, tpdo2_;
   std::uint64_t forgiven_ = 0;
+  bool answered_ = false;
 };
 
 }  // namespace antisway::core

@@ -49,9 +49,11 @@ TEST(SyncAnswers, AnOlderSyncsAnswerIsNotCurrentAndTheCatchUpIs) {
   ASSERT_TRUE(a.current());
   a.sync_sent();  // SYNC 2: no answer by the next tick
   EXPECT_FALSE(a.current());
+  EXPECT_FALSE(a.answered());
   a.sync_sent();   // SYNC 3
   answer_both(a);  // only SYNC 2's pair by the next tick
   EXPECT_FALSE(a.current());
+  EXPECT_TRUE(a.answered());  // answers came, but not the last SYNC's
   EXPECT_EQ(a.backlog(Ch::kTpdo1), 1u);
   a.sync_sent();   // SYNC 4
   answer_both(a);  // SYNC 3's
