@@ -50,8 +50,10 @@ antisway:                               # controller.scheme: antisway only (READ
   stop_swing_weight: 1.0                # q: the stop weighs the swing as q times a payload-speed error
   stop_terminal_share: 1.0              # the stopping plan's terminal penalty at this share of N_P
   stop_terminal_weight: 1.0             # ... worth this many times N_P stages
-  stop_time_periods: 0.0                # release-triggered shrinking-horizon stop (0 = off)
-  timed_stop_weight: 10.0
+  timed_stop: true                      # at the release, plan a stop that ends swing-free at a set time
+  stop_force_share: 0.8                 # ... the shortest such stop with this share of the force limit
+  stop_time_periods: 0.0                # ... or this fixed time in pendulum periods (0: the rule)
+  timed_stop_weight: 10.0               # ... its terminal penalty, times N_P stages
   estimate_theta_bias: true             # estimate and remove the inclinometer's slow bias
   theta_bias_max_deg: 5.7296            # the largest bias accepted while the load swings
   adapt_rope_length: true               # plan with the rope length found from the swing

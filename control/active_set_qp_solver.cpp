@@ -240,6 +240,14 @@ SolveStatus ActiveSetQpSolver::finish(SolveStatus status, Eigen::VectorXd& z) {
   return status;
 }
 
+void ActiveSetQpSolver::adopt_warm_start(const ActiveSetQpSolver& from) {
+  if (from.n_ != n_ || from.mg_ != mg_) {
+    throw std::invalid_argument("active-set QP: a warm start from a solver of other sizes");
+  }
+  std::copy_n(from.previous_active_.begin(), from.previous_count_, previous_active_.begin());
+  previous_count_ = from.previous_count_;
+}
+
 SolveStatus ActiveSetQpSolver::solve(const Eigen::VectorXd& g, const Eigen::VectorXd& lbA,
                                      const Eigen::VectorXd& ubA, Eigen::VectorXd& z,
                                      int& iterations) {

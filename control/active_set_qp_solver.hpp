@@ -35,6 +35,10 @@ class ActiveSetQpSolver final : public QpSolver {
                     const Eigen::VectorXd& ubA, Eigen::VectorXd& z, int& iterations) override;
 
   void forget_warm_start() { previous_count_ = 0; }
+  // The warm start (the last active set) of another solver of the same sizes, whose problem is
+  // this one's with other weights (the next plan of a shrinking horizon); no allocation.
+  // Throws std::invalid_argument when the sizes differ.
+  void adopt_warm_start(const ActiveSetQpSolver& from);
   // One-sided constraints of the last solve's active set: index 2*j + side, j < n a variable
   // bound, j >= n general row j - n; side 0 lower, 1 upper.
   int active_count() const { return previous_count_; }

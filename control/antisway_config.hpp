@@ -26,12 +26,16 @@ struct AntiswayConfig {
   // as that many stages of the running cost.
   double stop_terminal_share = 1.0;
   double stop_terminal_weight = 1.0;
-  // Release-triggered stop: for stop_time_periods pendulum periods after the release the terminal
-  // penalty (timed_stop_weight N_P) sits at the release + that time (a shrinking horizon);
-  // 0: none (the default). In the suite 0.3 took the median residual swing from 44 to 11 mm but
-  // the 10 t crane's 8 and 12 m ropes from 143-172 to about 300 mm (a stop faster than its drive
-  // can make swing-free), and the result moved non-monotonically with the value (0.15-0.5), so
-  // no value is defended here; it is left for commissioning.
+  // Release-triggered stop: at the release the stopping plan puts its terminal penalty
+  // (timed_stop_weight N_P) at the release + the planned stop time and keeps it there (a
+  // shrinking horizon); after that the stopping plan above takes over. The stop time is
+  // planned_stop_time_s (control/swing_free_stop.hpp): the shortest swing-free stop from the
+  // release speed with stop_force_share of the force limit less the cancelled unmodelled force,
+  // at least a third of the pendulum period (a stop longer than the prediction horizon keeps its
+  // terminal at the horizon's end until its own end comes within it). stop_time_periods > 0
+  // replaces that rule by a fixed time (commissioning); timed_stop = false: none.
+  bool timed_stop = true;
+  double stop_force_share = 0.8;
   double stop_time_periods = 0.0;
   double timed_stop_weight = 10.0;
   // The velocity loop's gains (controller.tuning: auto sets them from AutoTuningRule's physical

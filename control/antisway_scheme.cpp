@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "control/pendulum_mode.hpp"
+#include "control/swing_free_stop.hpp"
 #include "control/theta_bias.hpp"
 
 namespace antisway::control {
@@ -62,19 +63,29 @@ MpcConfig stopping_config(const SchemeConfig& c) {
   return m;
 }
 
-// One stopping plan per terminal step 1..K, K = the stop time in MPC periods (none if 0).
+// The timed stop's plans: one per terminal step up to the fixed stop_time_periods, or up to the
+// prediction horizon (a longer stop keeps its terminal at the horizon's end meanwhile).
+int timed_stop_steps_max(const SchemeConfig& c) {
+  if (!c.antisway.timed_stop) return 0;
+  if (c.antisway.stop_time_periods <= 0.0) return c.mpc.prediction_horizon;
+  const double tn_s = 2.0 * std::numbers::pi / pendulum_mode(c.mpc.model).natural_frequency_rad_s;
+  return std::min(
+      c.mpc.prediction_horizon,
+      static_cast<int>(std::ceil(c.antisway.stop_time_periods * tn_s / c.mpc.period_s)));
+}
+
+// The stopping plan with its terminal penalty at step k (the release-triggered stop).
+std::unique_ptr<Mpc> timed_stop_plan(const SchemeConfig& c, int k) {
+  MpcConfig m = stopping_config(c);
+  m.terminal_step = k;
+  m.terminal_weight = c.antisway.timed_stop_weight * m.prediction_horizon;
+  return std::make_unique<Mpc>(m);
+}
+
+// One stopping plan per terminal step 1..K, K = timed_stop_steps_max (none if 0).
 std::vector<std::unique_ptr<Mpc>> timed_stop_plans(const SchemeConfig& c) {
   std::vector<std::unique_ptr<Mpc>> plans;
-  const double tn_s = 2.0 * std::numbers::pi / pendulum_mode(c.mpc.model).natural_frequency_rad_s;
-  const int steps =
-      static_cast<int>(std::ceil(c.antisway.stop_time_periods * tn_s / c.mpc.period_s));
-  const MpcConfig base = stopping_config(c);
-  for (int k = 1; k <= std::min(steps, base.prediction_horizon); ++k) {
-    MpcConfig m = base;
-    m.terminal_step = k;
-    m.terminal_weight = c.antisway.timed_stop_weight * m.prediction_horizon;
-    plans.push_back(std::make_unique<Mpc>(m));
-  }
+  for (int k = 1; k <= timed_stop_steps_max(c); ++k) plans.push_back(timed_stop_plan(c, k));
   return plans;
 }
 
@@ -95,8 +106,11 @@ class AntiswayScheme final : public ControllerScheme {
         drive_mpc_(std::make_unique<Mpc>(c.mpc)),
         stop_mpc_(std::make_unique<Mpc>(stopping_config(c))),
         timed_stop_(timed_stop_plans(c)),
+        timed_stop_rope_m_(timed_stop_.size(), c.mpc.model.rope_length_m),
+        plan_config_(c),
         plan_rope_m_(c.mpc.model.rope_length_m),
         pid_(antisway_pid(c)),
+        hold_kp_(antisway_pid(c).kp),
         at_rest_(c.antisway.at_rest, c.pid.period_s),
         natural_frequency_rad_s_(pendulum_mode(c.mpc.model).natural_frequency_rad_s),
         force_limit_n_(std::min(c.mpc.limits.force_max_n, -c.mpc.limits.force_min_n)),
@@ -108,8 +122,9 @@ class AntiswayScheme final : public ControllerScheme {
     if (!(c.antisway.disturbance_share_max >= 0.0 && c.antisway.disturbance_share_max <= 1.0) ||
         !(c.antisway.stop_swing_weight >= 0.0) || !(c.antisway.stop_terminal_share > 0.0) ||
         !(c.antisway.stop_terminal_share <= 1.0) || !(c.antisway.stop_terminal_weight >= 0.0) ||
-        !(c.antisway.stop_time_periods >= 0.0) || !(c.antisway.timed_stop_weight >= 0.0) ||
-        !(c.antisway.rope_update_share > 0.0)) {
+        !(c.antisway.stop_time_periods >= 0.0) ||
+        !(c.antisway.stop_force_share > 0.0 && c.antisway.stop_force_share <= 1.0) ||
+        !(c.antisway.timed_stop_weight >= 0.0) || !(c.antisway.rope_update_share > 0.0)) {
       throw std::invalid_argument(
           "antisway: disturbance_share_max must be in [0, 1], stop_terminal_share in (0, 1], the "
           "weights and stop_time_periods >= 0, rope_update_share > 0");
@@ -118,7 +133,11 @@ class AntiswayScheme final : public ControllerScheme {
   SchemeKind kind() const override { return SchemeKind::kAntisway; }
   bool uses_mpc() const override { return true; }
 
-  void observe_disturbance_for_plan(double) override {}  // the plan is for the compensated crane
+  // The plan is for the compensated crane; the cancelled force only shortens the drive's share
+  // left for the stop (planned_stop_time_s).
+  void observe_disturbance_for_plan(double force_disturbance_n) override {
+    if (std::isfinite(force_disturbance_n)) plan_disturbance_n_ = force_disturbance_n;
+  }
   void observe_rope_length_for_plan(double length_m) override {
     if (std::isfinite(length_m) && length_m > 0.0) observed_rope_m_ = length_m;
   }
@@ -147,25 +166,49 @@ class AntiswayScheme final : public ControllerScheme {
     if (!stopping_) {
       stop_mpc_->reset();
       plans_since_release_ = 0;
+      stop_steps_ = stop_steps(x);
     }
     stopping_ = true;
     // Release-triggered stop: the plan whose terminal step falls at the stop time after the
     // release (shrinking horizon), then the stopping plan with its terminal at N_P.
-    const int remaining = static_cast<int>(timed_stop_.size()) - plans_since_release_;
+    const int remaining = stop_steps_ - plans_since_release_;
     ++plans_since_release_;
+    // A stop longer than the horizon keeps its terminal at the horizon's end until its own end
+    // comes within it. Each plan warm-starts from the one that solved the previous period.
     if (remaining >= 1) {
-      Mpc& m = *timed_stop_[static_cast<std::size_t>(remaining - 1)];
-      if (remaining == static_cast<int>(timed_stop_.size())) m.reset();
+      const int steps = static_cast<int>(timed_stop_.size());
+      const int k = std::min(remaining, steps);
+      Mpc& m = timed_plan(k);
+      if (remaining == stop_steps_) {
+        m.reset();
+      } else if (k < steps) {
+        if (const Mpc* previous = current_timed_plan(k + 1)) {
+          m.adopt_warm_start(*previous);
+        } else {
+          m.reset();
+        }
+      }
       return m.step(x, 0.0, out);
+    }
+    if (remaining == 0 && stop_steps_ > 0) {
+      if (const Mpc* previous = current_timed_plan(1)) stop_mpc_->adopt_warm_start(*previous);
     }
     return stop_mpc_->step(x, 0.0, out);
   }
 
   TickOutput tick(const State& x_measured, double w, const MpcPlan& plan, int substep) override {
-    const State x = without_bias(x_measured, bias_tick_);
+    const bool was_holding = holding_;
+    State x = without_bias(x_measured, bias_tick_);
+    // While the scheme holds, the bias taken out of theta is the one of the hold's start: the
+    // load at rest is the reference. The estimate moves on (its window still holds the braking,
+    // where a model error, e.g. a rope shorter than configured, makes it wrong by tenths of a
+    // degree) but must not end a hold by itself; it is taken up when the hold ends.
+    if (was_holding && config_.antisway.estimate_theta_bias) {
+      x[kTheta] = x_measured[kTheta] - held_bias_rad_;
+      x[kThetaDot] = x_measured[kThetaDot] - held_rate_bias_rad_s_;
+    }
     const double swing_m = swing_amplitude_m(config_.mpc.model.rope_length_m,
                                              natural_frequency_rad_s_, x[kTheta], x[kThetaDot]);
-    const bool was_holding = holding_;
     // After a start, until the operator's first press, the cart stays where it is while the
     // inclinometer's bias is unknown (one pendulum period): a constant reading cannot be told from
     // a swing before that, and the drive must not move on its own to "damp" it.
@@ -174,6 +217,10 @@ class AntiswayScheme final : public ControllerScheme {
         config_.antisway.estimate_theta_bias && !pressed_since_reset_ && !bias_tick_.ready();
     const bool holding = at_rest_.update(w != 0.0, x[kCartVel], swing_m) || start_hold;
     holding_ = holding;
+    if (holding && !was_holding) {
+      held_bias_rad_ = bias_tick_.bias_rad();
+      held_rate_bias_rad_s_ = bias_tick_.rate_bias_rad_s();
+    }
     if (!holding) {
       disturbance_ff_n_ = config_.antisway.compensate_disturbance
                               ? disturbance_feedforward_n(tick_disturbance_n_, force_limit_n_,
@@ -184,7 +231,10 @@ class AntiswayScheme final : public ControllerScheme {
       // At rest: the velocity loop holds v = 0 with the last cancelled force frozen. At standstill
       // the friction is indeterminate and d follows whatever the drive applies, so tracking it
       // would let the force (and the cart) creep.
-      if (!was_holding) pid_.reset(0.0, x[kCartVel], last_force_n_, disturbance_ff_n_);
+      if (!was_holding) {
+        pid_.reset(0.0, x[kCartVel], disturbance_ff_n_ - hold_kp_ * x[kCartVel], disturbance_ff_n_);
+      }
+      disturbance_ff_n_ -= disturbance_filter_ * disturbance_ff_n_;
       last_force_n_ = pid_.update(0.0, x[kCartVel], disturbance_ff_n_);
       return {last_force_n_, disturbance_ff_n_, 0.0};
     }
@@ -195,6 +245,17 @@ class AntiswayScheme final : public ControllerScheme {
     const double ff = plan.force_n + friction_feedforward(config_, v_ref) + disturbance_ff_n_;
     last_force_n_ = pid_.update(v_ref, x[kCartVel], ff);
     return {last_force_n_, ff, v_ref};
+  }
+
+  // One stale timed-stop plan (a rope update made it so) condensed again per call, the shortest
+  // terminal first: a stop that starts before all are done condenses what it needs in plan().
+  void after_plan() override {
+    for (std::size_t i = 0; i < timed_stop_.size(); ++i) {
+      if (timed_stop_rope_m_[i] != plan_rope_m_) {
+        timed_plan(static_cast<int>(i) + 1);
+        return;
+      }
+    }
   }
 
   // The hold of the at-rest rule (cart under cart_speed_mps, swing under swing_m, both for
@@ -228,14 +289,54 @@ class AntiswayScheme final : public ControllerScheme {
         config_.antisway.rope_update_share * plan_rope_m_) {
       return;
     }
-    SchemeConfig c = config_;
-    c.mpc.model.rope_length_m = observed_rope_m_;
-    drive_mpc_ = std::make_unique<Mpc>(c.mpc);
-    stop_mpc_ = std::make_unique<Mpc>(stopping_config(c));
-    timed_stop_ = timed_stop_plans(c);
+    plan_config_.mpc.model.rope_length_m = observed_rope_m_;
+    drive_mpc_ = std::make_unique<Mpc>(plan_config_.mpc);
+    stop_mpc_ = std::make_unique<Mpc>(stopping_config(plan_config_));
     plan_rope_m_ = observed_rope_m_;
-    // A stop in progress continues on the new stopping plan from its cold start.
-    plans_since_release_ = static_cast<int>(timed_stop_.size());
+    // The timed stop's plans (one per terminal step, up to N_P of them) are condensed again one
+    // at a time, after each plan (after_plan) or when a stop first needs one (timed_plan): all
+    // at once here took longer than an MPC period (27 ms for the 3 m rope's 145). A stop in
+    // progress keeps its end time.
+  }
+
+  // That plan if it is condensed for the plan's rope, else nullptr.
+  const Mpc* current_timed_plan(int k) const {
+    const auto i = static_cast<std::size_t>(k - 1);
+    return timed_stop_rope_m_[i] == plan_rope_m_ ? timed_stop_[i].get() : nullptr;
+  }
+
+  // The timed stop's plan with its terminal at step k, condensed for the plan's rope.
+  Mpc& timed_plan(int k) {
+    const auto i = static_cast<std::size_t>(k - 1);
+    if (timed_stop_rope_m_[i] != plan_rope_m_) {
+      timed_stop_[i] = timed_stop_plan(plan_config_, k);
+      timed_stop_rope_m_[i] = plan_rope_m_;
+    }
+    return *timed_stop_[i];
+  }
+
+  // The release-triggered stop's length in MPC periods (0: none), from the state at the release.
+  int stop_steps(const State& x) const {
+    if (timed_stop_.empty()) return 0;
+    const CraneParams& model = plan_config_.mpc.model;
+    const double wn = pendulum_mode(model).natural_frequency_rad_s;
+    if (config_.antisway.stop_time_periods > 0.0) {
+      const double stop_s = config_.antisway.stop_time_periods * 2.0 * std::numbers::pi / wn;
+      return std::max(1, static_cast<int>(std::ceil(stop_s / config_.mpc.period_s - 1e-9)));
+    }
+    const double cancelled_n =
+        config_.antisway.compensate_disturbance
+            ? std::abs(disturbance_feedforward_n(plan_disturbance_n_, force_limit_n_,
+                                                 config_.antisway.disturbance_share_max))
+            : 0.0;
+    const double stop_s = planned_stop_time_s(
+        StopTimeInput{.speed_mps = x[kCartVel],
+                      .force_limit_n = force_limit_n_,
+                      .force_used_n = cancelled_n,
+                      .total_mass_kg = model.cart_mass_kg + model.payload_mass_kg,
+                      .wn_rad_s = wn,
+                      .force_share = config_.antisway.stop_force_share});
+    return std::max(1, static_cast<int>(std::ceil(stop_s / config_.mpc.period_s - 1e-9)));
   }
 
   // The state with the estimated inclinometer bias taken out of theta (this thread's estimate,
@@ -252,11 +353,16 @@ class AntiswayScheme final : public ControllerScheme {
   std::unique_ptr<Mpc> drive_mpc_;
   std::unique_ptr<Mpc> stop_mpc_;
   std::vector<std::unique_ptr<Mpc>> timed_stop_;  // element k: terminal at step k + 1
+  std::vector<double> timed_stop_rope_m_;         // the rope each was condensed for
+  SchemeConfig plan_config_;                      // config_ with the plans' rope (MPC thread)
   double plan_rope_m_;            // the rope the plans above were condensed for (MPC thread)
   double observed_rope_m_ = 0.0;  // the latest estimate given (MPC thread)
   bool stopping_ = false;         // MPC thread only
   int plans_since_release_ = 0;
-  Pid pid_;  // RT thread only from here on
+  int stop_steps_ = 0;               // this stop's length in MPC periods (may exceed N_P)
+  double plan_disturbance_n_ = 0.0;  // the estimator's unmodelled force (MPC thread)
+  Pid pid_;                          // RT thread only from here on
+  double hold_kp_;
   AtRestDetector at_rest_;
   double natural_frequency_rad_s_;
   double force_limit_n_;
@@ -266,6 +372,8 @@ class AntiswayScheme final : public ControllerScheme {
   double last_force_n_ = 0.0;
   ThetaBiasEstimator bias_plan_;  // MPC thread
   ThetaBiasEstimator bias_tick_;  // RT thread
+  double held_bias_rad_ = 0.0;    // the bias while holding (RT thread)
+  double held_rate_bias_rad_s_ = 0.0;
   bool pressed_since_reset_ = false;
   bool holding_ = false;
 };

@@ -82,6 +82,9 @@ class ControllerScheme {
   // because cart and load are still; std::nullopt when the scheme has no such rule (the
   // supervisor then applies its own sway-amplitude limit). Only antisway has one.
   virtual std::optional<bool> at_rest() const { return std::nullopt; }
+  // MPC thread, after the plan is handed over: work with no deadline of its own (antisway
+  // condenses again, one at a time, the plans a rope update has made stale). Nothing by default.
+  virtual void after_plan() {}
 };
 
 // Coulomb friction compensation in the direction the velocity loop is asked to move, linear

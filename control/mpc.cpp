@@ -104,6 +104,21 @@ Mpc::~Mpc() = default;
 
 void Mpc::reset() { impl_->forget_warm_start(); }
 
+void Mpc::adopt_warm_start(const Mpc& previous) {
+  Impl& s = *impl_;
+  const Impl& p = *previous.impl_;
+  if (p.z.size() != s.z.size() || p.lbA.size() != s.lbA.size()) {
+    throw std::invalid_argument("MPC: a warm start from a plan of other sizes");
+  }
+  s.z = p.z;
+  s.have_warm_start = p.have_warm_start;
+  if (s.active_set_solver != nullptr && p.active_set_solver != nullptr) {
+    s.active_set_solver->adopt_warm_start(*p.active_set_solver);
+  } else if (s.active_set_solver != nullptr) {
+    s.active_set_solver->forget_warm_start();
+  }
+}
+
 const MpcConfig& Mpc::config() const { return impl_->config; }
 
 SolveStatus Mpc::step(const State& x, double reference_mps, MpcPlan& plan) {

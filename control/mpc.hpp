@@ -61,6 +61,10 @@ class Mpc {
   SolveStatus step(const State& x, double reference_mps, MpcPlan& plan);
 
   void reset();  // forget the warm start
+  // Warm-start the next step from `previous`'s last solution instead of this one's: the plan
+  // that solved the previous period with other weights (a shrinking horizon's terminal step).
+  // Same sizes required (std::invalid_argument otherwise); no allocation.
+  void adopt_warm_start(const Mpc& previous);
   const MpcConfig& config() const;
 
  private:

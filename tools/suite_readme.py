@@ -36,6 +36,7 @@ TABLES = (
     ("residual_swing_mm", "Residual swing [mm] (one period from 1 s after the last release)", False),
     ("swing_after_stop_mm", "Swing after the stop [mm] (one period from the cart's final rest)", True),
     ("settling_s", "Settling [s] (last release to cart at rest and swing < 10 mm)", True),
+    ("stop_distance_m", "Stop distance [m] (the cart's travel from the last release to its final rest)", True),
     ("rms_speed_error_pct", "RMS payload-speed error while held [% of α]", False),
     ("chatter_per_s", "Force chatter [1/s] (total variation per second / force limit)", False),
 )

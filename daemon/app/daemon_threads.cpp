@@ -279,6 +279,7 @@ void DaemonThreads::mpc_loop() {
       plans_.write(m);
     }
     mpc_public_.write(pub);
+    stage_.after_plan();
   }
 }
 

@@ -112,6 +112,8 @@ void read_antisway(Section s, control::AntiswayConfig& a) {
   s.number("stop_swing_weight", a.stop_swing_weight, Range::non_negative());
   s.number("stop_terminal_share", a.stop_terminal_share, Range{0.0, 1.0, true, false});
   s.number("stop_terminal_weight", a.stop_terminal_weight, Range::non_negative());
+  s.boolean("timed_stop", a.timed_stop);
+  s.number("stop_force_share", a.stop_force_share, Range{0.0, 1.0, true, false});
   s.number("stop_time_periods", a.stop_time_periods, Range::non_negative());
   s.number("timed_stop_weight", a.timed_stop_weight, Range::non_negative());
   s.boolean("estimate_theta_bias", a.estimate_theta_bias);

@@ -19,6 +19,7 @@ class InlineMpc final : public SnapshotSink, public PlanSource {
     last_ = snapshot;
     if (period_ > 0 && snapshot.tick % static_cast<std::uint64_t>(period_) == 0) {
       pending_ = stage_.run(snapshot);
+      stage_.after_plan();
       fresh_ = true;
     }
   }

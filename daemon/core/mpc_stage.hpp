@@ -19,6 +19,9 @@ class MpcStage {
   // or a scheme without MPC, gives an unusable message (status kNotSolved). Does not allocate
   // (the active-set solver; Ipopt allocates inside its own solve).
   PlanMessage run(const StateSnapshot& snapshot);
+  // After the plan of run() is handed over: the scheme's work without a deadline
+  // (ControllerScheme::after_plan; may allocate).
+  void after_plan() { scheme_.after_plan(); }
 
   std::uint64_t solves() const { return solves_; }
   std::uint64_t failures() const { return failures_; }  // solves that were not usable

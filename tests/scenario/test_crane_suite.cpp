@@ -161,24 +161,40 @@ TEST(CraneSuite, TheVelocityLoopsTrackAndPlainPidDoesNot) {
   }
 }
 
-TEST(CraneSuite, AntiswayLeavesLessSwingThanTheZvShaper) {
-  // antisway leaves at most about 164 mm of residual swing (the 10 t crane's 12 m rope; zv-pid
-  // 277 mm) and less than the ZV shaper on 23 of the 24 cases: on workshop-1t-short-rope about
-  // 12 mm against 3.4 mm (the ZV stop is shorter than a second there). It tracks like MPC-PID (at
-  // most about 14 % of alpha) with about the ZV shaper's force chatter or less (at most 1.07x).
-  int better = 0;
+TEST(CraneSuite, AntiswayStopsSwingFreeWithinAPeriod) {
+  // antisway's release-triggered stop (the shortest swing-free stop with 0.8 of the force, at
+  // least T / 3) leaves the cart at rest and the swing under 10 mm within at most about 0.82
+  // pendulum periods of the release (median about 0.53), and at most about 5 mm of swing after
+  // the stop; the ZV shaper's stop takes at least half a period plus its ramp (about 0.51) and
+  // up to 2.2 periods on the 10 t crane, where its drive sticks. It tracks like MPC-PID (at most
+  // about 14 % of alpha) with less force chatter than the ZV shaper but on the paper's crane and
+  // the 1 m rope (at most 1.33x).
+  int faster = 0;
   for (const auto& cr : suite()) {
     const SuiteMetrics& as = cr.by_scheme.at("antisway").metrics;
     const SuiteMetrics& zv = cr.by_scheme.at("zv-pid").metrics;
-    EXPECT_LT(as.residual_swing_mm, 250.0) << cr.c.name;
-    EXPECT_LT(as.residual_swing_mm, zv.residual_swing_mm + 20.0) << cr.c.name;
-    better += as.residual_swing_mm < zv.residual_swing_mm;
-    EXPECT_LT(as.chatter_per_s, 2.5 * zv.chatter_per_s) << cr.c.name;
+    const double period_s = cr.c.timeline.pendulum_period_s();
+    ASSERT_FALSE(std::isnan(as.settling_s)) << cr.c.name;
+    EXPECT_LT(as.settling_s, 1.0 * period_s) << cr.c.name;
+    EXPECT_LT(as.swing_after_stop_mm, 10.0) << cr.c.name;
+    faster += std::isnan(zv.settling_s) || as.settling_s < zv.settling_s;
+    // The window from 1 s after the release holds the end of a stop longer than that second:
+    // on the 10 t crane's 8-12 m ropes about 265-340 mm (zv-pid, stopping gently: 220-280).
+    EXPECT_LT(as.residual_swing_mm, 450.0) << cr.c.name;
+    EXPECT_LT(as.chatter_per_s, 2.0 * zv.chatter_per_s) << cr.c.name;
     if (!std::isnan(as.rms_speed_error_pct)) {
       EXPECT_LT(as.rms_speed_error_pct, 20.0) << cr.c.name;
     }
   }
-  EXPECT_GE(better, 21);
+  EXPECT_GE(faster, 18);  // 20 of 24
+  // Where the shortest swing-free stop is over before the window (the paper's crane stops in
+  // 0.55 T = 1.4 s, most of it under a second), the window sees about 7 mm; the ZV shaper's
+  // stop leaves about 60 mm there.
+  for (const char* name : {"paper-lab-crane", "paper-no-coulomb"}) {
+    const CaseRuns& cr = find_case(name);
+    EXPECT_LT(cr.by_scheme.at("antisway").metrics.residual_swing_mm, 15.0) << name;
+    EXPECT_GT(cr.by_scheme.at("zv-pid").metrics.residual_swing_mm, 30.0) << name;
+  }
 }
 
 TEST(CraneSuite, AntiswayComesToRestOnEveryCase) {

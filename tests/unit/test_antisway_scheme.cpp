@@ -3,12 +3,14 @@
 // closed-form pendulum motions, and what the scheme does with them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "control/antisway_scheme.hpp"
 #include "control/at_rest.hpp"
 #include "control/controller_scheme.hpp"
+#include "control/swing_free_stop.hpp"
 #include "control/theta_bias.hpp"
 #include "tests/common/scheme_fixtures.hpp"
 
@@ -155,25 +157,65 @@ TEST(AntiswayScheme, HoldsAfterAStartUntilThePressWhileTheBiasIsUnknown) {
   EXPECT_GT(s->tick(swung, 0.0, p, 0).cart_velocity_reference_mps, 0.0);
 }
 
-TEST(AntiswayScheme, HoldsAtRestWithTheCancelledForceFrozen) {
+TEST(AntiswayScheme, HoldsAtRestAndLetsTheCancelledForceFadeOut) {
+  // A cart at rest needs no friction compensation: the friction holds it. A cancelled force kept
+  // at the sliding friction's level made the 10 t crane creep backwards at about 1 cm/s for
+  // seconds after its stop (the suite's industrial-10t-long-press), so in the hold it fades out
+  // with the filter's own gain a = T / (tau + T) (FirstFilterStepIsHandComputed), and the
+  // velocity loop starts from it alone: its integral at 0, its proportional part stopping the
+  // cart, kp = M wc = 1800 N s/m on the paper's crane.
   SchemeConfig c = paper(SchemeKind::kAntisway);
   c.antisway.estimate_theta_bias = false;  // no start hold: the at-rest rule alone
   auto s = make_scheme(c);
   s->reset(State::Zero());
   const MpcPlan p = fake_plan();  // a plan that would drive: holding ignores it
   for (int k = 0; k < 2000; ++k) s->observe_disturbance_for_tick(-100.0);
+  const double a = 0.001 / (48.0 / 1800.0 + 0.001);
+  const double kp = 1800.0;
+  const State creeping(0.0, 0.005, 0.0, 0.0);  // under at_rest.cart_speed_mps (1 cm/s)
   TickOutput o;
-  for (int k = 0; k < 250; ++k) o = s->tick(State::Zero(), 0.0, p, 0);
+  int ticks = 0;
+  while (!*s->at_rest()) {
+    o = s->tick(creeping, 0.0, p, 0);
+    ASSERT_LT(++ticks, 400);
+  }
+  EXPECT_EQ(ticks, 250);  // hold_after_s = 0.25 s of 1 ms ticks, then the hold
   EXPECT_DOUBLE_EQ(o.cart_velocity_reference_mps, 0.0);
-  EXPECT_NEAR(o.force_ff_n, 100.0, 1e-6);
-  // The estimate wanders at standstill: the held force does not follow it.
+  EXPECT_NEAR(o.force_ff_n, 100.0 * (1.0 - a), 1e-9);
+  EXPECT_NEAR(o.force_n - o.force_ff_n, -kp * 0.005, 1e-9);
+  // 100 ticks later, the cart stopped: the cancelled force has fallen by (1 - a)^100 (2.5 %), and
+  // the estimate wandering at standstill changes nothing.
   for (int k = 0; k < 2000; ++k) s->observe_disturbance_for_tick(+300.0);
-  const TickOutput held = s->tick(State::Zero(), 0.0, p, 0);
-  EXPECT_NEAR(held.force_ff_n, 100.0, 1e-6);
-  EXPECT_NEAR(held.force_n, o.force_n, 1e-9);  // v = 0 tracked: the held force stays
+  for (int k = 0; k < 100; ++k) o = s->tick(State::Zero(), 0.0, p, 0);
+  EXPECT_NEAR(o.force_ff_n, 100.0 * std::pow(1.0 - a, 101), 1e-9);
+  EXPECT_LT(std::abs(o.force_ff_n), 3.0);
   // A press resumes driving on the plan with the new estimate.
   const TickOutput driving = s->tick(State::Zero(), 1.0, p, 0);
   EXPECT_NEAR(driving.force_ff_n, 120.0 - 300.0, 1e-6);
+}
+
+TEST(AntiswayScheme, WhileHoldingTheSwingIsJudgedAgainstTheBiasOfTheHoldsStart) {
+  // The bias estimate's window still holds the braking when the hold starts; with a model error
+  // (the suite's rope 25 % shorter than configured) it moved by 0.19 deg while the load hung
+  // still and ended the hold: the cart then "damped" a swing that was not there. So the hold
+  // keeps the bias of its start. A reading that really moves by 0.01 rad (15 mm on the 1.5 m
+  // rope, over the 10 mm that end a hold) ends it, however slowly it comes (5 s, which the
+  // estimate itself would follow); once the load hangs still at the new angle for the at-rest
+  // time (the estimate has then taken it up), the scheme holds again.
+  auto s = make_scheme(paper(SchemeKind::kAntisway));
+  s->reset(State::Zero());
+  const MpcPlan p = fake_plan();
+  s->tick(State::Zero(), 1.0, p, 0);  // a press: no start hold
+  for (int k = 0; k < 3000; ++k) s->tick(State::Zero(), 0.0, p, 0);
+  ASSERT_TRUE(*s->at_rest());
+  bool ended = false;
+  for (int k = 1; k <= 5000; ++k) {
+    s->tick(State(0.0, 0.0, 0.01 * k / 5000.0, 0.0), 0.0, p, 0);
+    ended = ended || !*s->at_rest();
+  }
+  EXPECT_TRUE(ended);
+  for (int k = 0; k < 6000; ++k) s->tick(State(0.0, 0.0, 0.01, 0.0), 0.0, p, 0);
+  EXPECT_TRUE(*s->at_rest());
 }
 
 // The at-rest rule the daemon's supervisor uses (ControllerScheme::at_rest): false while the
@@ -224,9 +266,55 @@ TEST(AntiswayScheme, StoppingPlanBrakesTheSwingHarderThanMpcPid) {
 }
 
 TEST(AntiswayScheme, TimedStopChangesOnlyTheStoppingPlans) {
-  SchemeConfig timed_config = paper(SchemeKind::kAntisway);
-  timed_config.antisway.stop_time_periods = 0.3;  // 0.3 x 2.46 s = 0.74 s: 31 MPC periods
-  expect_same_driving_plan_other_stopping_plan(timed_config, paper(SchemeKind::kAntisway));
+  SchemeConfig untimed = paper(SchemeKind::kAntisway);
+  untimed.antisway.timed_stop = false;
+  expect_same_driving_plan_other_stopping_plan(paper(SchemeKind::kAntisway), untimed);
+}
+
+// The first stopping plan after a release from `speed` (load hanging still, no bias estimate):
+// the sum of its force moves weighted by their index (a force at the limit first tells little).
+double first_stopping_forces(const SchemeConfig& c, double speed) {
+  auto s = make_scheme(c);
+  s->reset(State::Zero());
+  MpcPlan p;
+  EXPECT_EQ(s->plan(State(0.0, speed, 0.0, 0.0), 1.0, p), SolveStatus::kOptimal);
+  EXPECT_EQ(s->plan(State(0.0, speed, 0.0, 0.0), 0.0, p), SolveStatus::kOptimal);
+  double sum = 0.0;
+  for (int i = 0; i < p.control_horizon; ++i)
+    sum += (i + 1) * p.forces_n[static_cast<std::size_t>(i)];
+  return sum;
+}
+
+TEST(AntiswayScheme, TheTimedStopEndsAtTheRulesTime) {
+  // The rule's stop (planned_stop_time_s) plans as the same stop given as a fixed time in
+  // pendulum periods, and not as a fixed time 0.1 period longer. On the paper's crane (1000 N on
+  // 48 kg) the third of the period decides; with 50 N the swing-free stop at 0.8 x 50 N does
+  // (about 0.42 T at 0.2 m/s). The horizon covers a period (103 MPC periods, as tuning: auto
+  // sets it; the paper's 30 would cut both stops at 0.72 s).
+  const double wn = std::sqrt(9.81 / 1.5);
+  const double period_s = 2.0 * std::numbers::pi / wn;
+  for (double force_limit_n : {1000.0, 50.0}) {
+    SchemeConfig rule = paper(SchemeKind::kAntisway);
+    rule.antisway.estimate_theta_bias = false;
+    rule.mpc.prediction_horizon = 103;
+    rule.mpc.limits.force_max_n = force_limit_n;
+    rule.mpc.limits.force_min_n = -force_limit_n;
+    const double speed = 0.2;
+    const double stop_s = std::max(
+        period_s / 3.0, min_swing_free_stop(speed, 0.8 * force_limit_n / 48.0, wn).duration_s);
+    if (force_limit_n < 1000.0) {
+      EXPECT_GT(stop_s / period_s, 0.4);
+    } else {
+      EXPECT_DOUBLE_EQ(stop_s, period_s / 3.0);
+    }
+    SchemeConfig same = rule;
+    same.antisway.stop_time_periods = stop_s / period_s;
+    SchemeConfig longer = rule;
+    longer.antisway.stop_time_periods = stop_s / period_s + 0.1;
+    const double f = first_stopping_forces(rule, speed);
+    EXPECT_DOUBLE_EQ(f, first_stopping_forces(same, speed)) << force_limit_n;
+    EXPECT_GT(std::abs(f - first_stopping_forces(longer, speed)), 0.1) << force_limit_n;
+  }
 }
 
 // The plans of a scheme told the rope by observe_rope_length_for_plan against those of a scheme
@@ -240,7 +328,8 @@ MpcPlan first_plans(SchemeConfig c, double configured_m, double observed_m, doub
   scheme->reset(State::Zero());
   if (observed_m > 0.0) scheme->observe_rope_length_for_plan(observed_m);
   MpcPlan p;
-  EXPECT_EQ(scheme->plan(State(0.0, 1.0, -0.05, 0.0), w, p), SolveStatus::kOptimal);
+  // Slow enough that the timed stop's first force is not the limit (1000 N) on either rope.
+  EXPECT_EQ(scheme->plan(State(0.0, 0.2, -0.01, 0.0), w, p), SolveStatus::kOptimal);
   return p;
 }
 

@@ -29,7 +29,8 @@ SuiteTimeline one_press_timeline() {
 // 0..12 s at 1 ms (12001 samples). Press 1-4 s at w = 1 m/s.
 //  theta: 0.05 sin(pi (t - 1)) while held (peak 0.05 rad); 0.02 cos(pi (t - 5)) from 4 s to 8 s
 //         (period 2 s, amplitude 0.02 rad); 0 from 8 s.
-//  cart velocity: 1 m/s while held, then max(0, 0.9995 - 2 (t - 4)) (no sample on the 1 cm/s line).
+//  cart velocity: 1 m/s while held, then max(0, 0.9995 - 2 (t - 4)) (no sample on the 1 cm/s line);
+//         cart position its integral from 0 at 1 s.
 //  payload velocity: w + 0.1 over 2-3 s, w otherwise (error 0.1 m/s for 1 s of the counted 2-4 s).
 //  force: 500 N over 2-3 s, 0 otherwise (total variation 1000 N).
 std::vector<TraceRow> one_press_trace() {
@@ -46,6 +47,9 @@ std::vector<TraceRow> one_press_trace() {
     else if (t >= 4.0 && t < 8.0)
       r.theta = 0.02 * std::cos(kPi * (t - 5.0));
     r.cart_vel = held ? 1.0 : (t >= 4.0 && t < 4.5 ? std::max(0.0, 0.9995 - 2.0 * (t - 4.0)) : 0.0);
+    // Its integral: 1 m/s from 1 s, then braking at 2 m/s^2 to rest at 4.49975 s.
+    const double braked_s = std::clamp(t - 4.0, 0.0, 0.9995 / 2.0);
+    r.cart_pos = std::clamp(t - 1.0, 0.0, 3.0) + 0.9995 * braked_s - braked_s * braked_s;
     r.force = (t >= 2.0 && t < 3.0) ? 500.0 : 0.0;
     tr.push_back(r);
   }
@@ -64,6 +68,8 @@ TEST(SuiteMetrics, OnePress) {
   // the stop is [4.495, 6.495], which holds theta = 0.02 at 5 s and -0.02 at 6 s.
   EXPECT_NEAR(m.stopped_s, 4.495, 1e-9);
   EXPECT_NEAR(m.swing_after_stop_mm, 19.8779, 1e-4);
+  // From 1 m/s at 2 m/s^2 (0.9995 m/s from the release on): 0.9995^2 / (2 x 2) = 0.24975 m.
+  EXPECT_NEAR(m.stop_distance_m, 0.9995 * 0.9995 / 4.0, 1e-9);
   // The swing (19.9 mm) stays above 10 mm at the peaks until 8 s; the cart rested from 4.5 s:
   // settled at 8 s, 4 s after the release.
   EXPECT_NEAR(m.settling_s, 4.0, 1e-9);
@@ -135,6 +141,7 @@ TEST(SuiteMetrics, ACreepingCartNeverSettles) {
   EXPECT_TRUE(std::isnan(m.settling_s));
   EXPECT_TRUE(std::isnan(m.stopped_s));
   EXPECT_TRUE(std::isnan(m.swing_after_stop_mm));
+  EXPECT_TRUE(std::isnan(m.stop_distance_m));
 }
 
 TEST(SuiteMetrics, RestMustLastHalfASecondBeforeTheEnd) {

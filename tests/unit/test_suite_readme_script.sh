@@ -9,15 +9,15 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/suite"
-header=case,scheme,residual_swing_mm,residual_swing_deg,swing_after_stop_mm,settling_s,peak_sway_deg,rms_speed_error_pct,chatter_per_s,solve_us_median,solve_us_p99,solve_us_max,solves_not_optimal,rope_estimate_error_pct,last_release_s,residual_from_s,residual_to_s,stopped_s,rope_length_m,pendulum_period_s,speed_mps,force_limit_n
+header=case,scheme,residual_swing_mm,residual_swing_deg,swing_after_stop_mm,settling_s,stop_distance_m,peak_sway_deg,rms_speed_error_pct,chatter_per_s,solve_us_median,solve_us_p99,solve_us_max,solves_not_optimal,rope_estimate_error_pct,last_release_s,residual_from_s,residual_to_s,stopped_s,rope_length_m,pendulum_period_s,speed_mps,force_limit_n
 cat >"$work/suite/suite.csv" <<CSV
 $header
-a,antisway,8,0.5,1,2.0,3,2,10,1,10,20,0,0.1,5,6,8,7,1,2.0,1,1000
-a,zv-pid,10,0.6,1,2.8,3,5,10,,,,,0.1,5,6,8,7,1,2.0,1,1000
-b,antisway,12,0.7,1,3.2,3,4,20,1,60,80,0,0.1,5,6,8,7,1,2.0,1,1000
-b,zv-pid,11,0.6,1,4.0,3,5,10,,,,,0.1,5,6,8,7,1,2.0,1,1000
-c,antisway,30,1.7,1,,3,,30,1,20,30,0,0.1,5,6,8,,1,2.0,1,1000
-c,zv-pid,40,2.3,1,1.0,3,,20,,,,,0.1,5,6,8,7,1,2.0,1,1000
+a,antisway,8,0.5,1,2.0,0.5,3,2,10,1,10,20,0,0.1,5,6,8,7,1,2.0,1,1000
+a,zv-pid,10,0.6,1,2.8,0.6,3,5,10,,,,,0.1,5,6,8,7,1,2.0,1,1000
+b,antisway,12,0.7,1,3.2,0.7,3,4,20,1,60,80,0,0.1,5,6,8,7,1,2.0,1,1000
+b,zv-pid,11,0.6,1,4.0,0.8,3,5,10,,,,,0.1,5,6,8,7,1,2.0,1,1000
+c,antisway,30,1.7,1,,,3,,30,1,20,30,0,0.1,5,6,8,,1,2.0,1,1000
+c,zv-pid,40,2.3,1,1.0,0.3,3,,20,,,,,0.1,5,6,8,7,1,2.0,1,1000
 CSV
 printf '# Suite\n\nintro line\n\n## Summary over the cases\n\n| metric | x |\n|---|---|\n\n## Per case\n' \
   >"$work/suite/suite.md"

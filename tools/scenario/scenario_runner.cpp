@@ -89,6 +89,7 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       const control::SolveStatus status = scheme->plan(x, w, target);
       const auto t1 = std::chrono::steady_clock::now();
       r.solve_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      scheme->after_plan();  // the daemon's MPC thread does this after the hand-over
       r.solve_iterations.push_back(target.iterations);
       if (status != control::SolveStatus::kOptimal) ++r.solve_failures;
       if (options.plan_handover_ticks == 0) substep = 0;

@@ -83,7 +83,16 @@ SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteT
   m.stopped_s =
       !std::isnan(rest_from) && last_t - rest_from >= tl.at_rest_hold_s - 1e-9 ? rest_from : kNaN;
   m.swing_after_stop_mm = kNaN;
+  m.stop_distance_m = kNaN;
   if (!std::isnan(m.stopped_s)) {
+    double x_release = kNaN, x_rest = kNaN;
+    for (const auto& r : tr) {
+      if (r.t < release) continue;
+      if (r.t >= cut) break;
+      if (std::isnan(x_release)) x_release = r.cart_pos;
+      x_rest = r.cart_pos;
+    }
+    m.stop_distance_m = std::abs(x_rest - x_release);
     const double to = std::min({m.stopped_s + tl.pendulum_period_s(), cut, t_last});
     m.swing_after_stop_mm =
         tl.rope_length_m * std::sin(half_peak_to_peak_theta_rad(tr, m.stopped_s, to)) * 1000.0;

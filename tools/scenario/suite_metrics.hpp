@@ -51,6 +51,9 @@ struct SuiteMetrics {
   // holds when a stop takes longer than residual_delay_s (ZV: half a period). NaN: never at rest.
   double swing_after_stop_mm = 0.0;
   double stopped_s = 0.0;  // when the cart came to rest for good (NaN: never)
+  // How far the cart travelled from the last release to where it rests for good (its position at
+  // the cut or the end of the trace): the operator's overshoot of a stop, m. NaN: never at rest.
+  double stop_distance_m = 0.0;
   // From the last release until the cart rests (|v| < at_rest_mps) and l |sin theta| <
   // settled_swing_m from then on, up to cut_s() or the end of the trace, for at least
   // at_rest_hold_s. NaN: never settled.

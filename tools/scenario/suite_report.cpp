@@ -30,6 +30,8 @@ const std::vector<Column>& columns() {
       {"swing_after_stop_mm", "swing after stop [mm]",
        [](const SuiteMetrics& m) { return m.swing_after_stop_mm; }, true},
       {"settling_s", "settling [s]", [](const SuiteMetrics& m) { return m.settling_s; }, true},
+      {"stop_distance_m", "stop distance [m]",
+       [](const SuiteMetrics& m) { return m.stop_distance_m; }, true},
       {"peak_sway_deg", "peak sway driving [deg]",
        [](const SuiteMetrics& m) { return m.peak_sway_deg; }, false},
       {"rms_speed_error_pct", "RMS speed error [% of alpha]",
