@@ -17,12 +17,13 @@ LinearModel continuous_model(const CraneParams& p) {
   const double cp = p.rope_damping_nms_per_rad;
   const double g = p.gravity_mps2;
   if (!(mc > 0.0) || !(mp > 0.0) || !(l > 0.0) || !(cc >= 0.0) || !(cp >= 0.0) || !(g > 0.0)) {
-    throw std::invalid_argument("crane model: masses, rope length and gravity must be positive, frictions non-negative");
+    throw std::invalid_argument(
+        "crane model: masses, rope length and gravity must be positive, frictions non-negative");
   }
   LinearModel m;
-  m.A << 0, 1, 0, 0,                                              //
-      0, -cc / mc, g * mp / mc, cp / (l * mc),                    //
-      0, 0, 0, 1,                                                 //
+  m.A << 0, 1, 0, 0,                            //
+      0, -cc / mc, g * mp / mc, cp / (l * mc),  //
+      0, 0, 0, 1,                               //
       0, cc / (l * mc), -g * (mp + mc) / (l * mc), -cp * (mp + mc) / (l * l * mp * mc);
   m.B << 0, 1.0 / mc, 0, -1.0 / (l * mc);
   m.C << 0, 1, 0, l;

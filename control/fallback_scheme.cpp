@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -31,9 +32,19 @@ const SchemeConfig& checked(const SchemeConfig& c) {
   return c;
 }
 
+// Room for retune_rope() up to kMaxRopeFactor times the configured rope (the rope estimator's
+// own range): the delay grows with sqrt(l).
+constexpr double kMaxRopeFactor = 4.0;
+
 ZvShaper make_shaper(const SchemeConfig& c) {
   const PendulumMode m = pendulum_mode(c.mpc.model);
-  return ZvShaper(m.natural_frequency_rad_s, m.damping_ratio, c.pid.period_s);
+  CraneParams longest = c.mpc.model;
+  longest.rope_length_m *= kMaxRopeFactor;
+  const PendulumMode slowest = pendulum_mode(longest);
+  const double max_delay_s =
+      std::numbers::pi / (slowest.natural_frequency_rad_s *
+                          std::sqrt(1.0 - slowest.damping_ratio * slowest.damping_ratio));
+  return ZvShaper(m.natural_frequency_rad_s, m.damping_ratio, c.pid.period_s, 1.01 * max_delay_s);
 }
 
 double finite_or(double value, double otherwise) {
@@ -47,10 +58,21 @@ FallbackScheme::FallbackScheme(const SchemeConfig& scheme, const FallbackConfig&
       fallback_(checked(fb)),
       max_step_mps_(fb.acceleration_mps2 * scheme.pid.period_s),
       pid_(scheme.pid),
-      shaper_(make_shaper(scheme)) {}
+      shaper_(make_shaper(scheme)),
+      rope_length_m_(scheme.mpc.model.rope_length_m) {}
 
 // The same Coulomb compensation as the other PID schemes (controller_scheme.cpp): linear inside
 // the band so that a reference near zero does not chatter between +F and -F.
+bool FallbackScheme::retune_rope(double rope_length_m) {
+  if (!std::isfinite(rope_length_m) || rope_length_m <= 0.0) return false;
+  CraneParams model = config_.mpc.model;
+  model.rope_length_m = rope_length_m;
+  const PendulumMode m = pendulum_mode(model);
+  if (!shaper_.retune(m.natural_frequency_rad_s, m.damping_ratio, limited_mps_)) return false;
+  rope_length_m_ = rope_length_m;
+  return true;
+}
+
 SolveStatus FallbackScheme::plan(const State&, double, MpcPlan& out) {
   out = MpcPlan{};
   return SolveStatus::kNotSolved;

@@ -51,6 +51,11 @@ class FallbackScheme final : public ControllerScheme {
 
   const FallbackConfig& fallback_config() const { return fallback_; }
   const ZvShaper& shaper() const { return shaper_; }
+  // The shaper for the rope found from the swing (RopeLengthEstimator), restarted at the
+  // limiter's output: call it only while the fallback is not driving. No allocation; false (and
+  // nothing changed) for a rope beyond 4x the configured one or not positive.
+  bool retune_rope(double rope_length_m);
+  double rope_length_m() const { return rope_length_m_; }  // the shaper's rope
   // The rate limiter's output of the last tick (the shaper's input).
   double limited_reference_mps() const { return limited_mps_; }
 
@@ -61,6 +66,7 @@ class FallbackScheme final : public ControllerScheme {
   Pid pid_;
   ZvShaper shaper_;
   double limited_mps_ = 0.0;
+  double rope_length_m_;
   bool prime_pid_ = false;  // engage() pending: prime the PID on the next tick
   double engage_force_n_ = 0.0;
 };

@@ -8,7 +8,7 @@ namespace antisway::control {
 enum class SolveStatus {
   kNotSolved,
   kOptimal,
-  kIterationLimit,   // cap reached: the returned point is feasible for the bounds but not optimal
+  kIterationLimit,  // cap reached: the returned point is feasible for the bounds but not optimal
   kInfeasible,
   kNonFiniteInput,
   kSolverError,

@@ -138,6 +138,14 @@ void StateEstimator::reset(const State& x0) {
   for (int i = 0; i < m.delay; ++i) m.z(kCore + i) = x0(kTheta);
 }
 
+void StateEstimator::adopt_state(const StateEstimator& other) {
+  if (other.impl_->z.size() != impl_->z.size()) {
+    throw std::invalid_argument(
+        "StateEstimator::adopt_state: the filters' inclinometer delays or force states differ");
+  }
+  impl_->z = other.impl_->z;
+}
+
 void StateEstimator::predict(double force_n) {
   Impl& m = *impl_;
   if (!std::isfinite(force_n)) force_n = 0.0;  // a bad input must not poison the state

@@ -34,6 +34,11 @@ class StateEstimator {
   explicit StateEstimator(const EstimatorConfig& config);
   ~StateEstimator();
   void reset(const State& x0);
+  // Continue from another filter's estimate (its whole augmented state: the delayed angles and
+  // the unmodelled force too), e.g. one built for another rope taking over from this one. Both
+  // must have the same theta_delay_steps and the same force state (std::invalid_argument
+  // otherwise). No allocation.
+  void adopt_state(const StateEstimator& other);
   // Time update with the force applied during the period that just ended.
   void predict(double force_n);
   // Measurement update. theta_rad is the inclinometer reading as received now (it may describe an

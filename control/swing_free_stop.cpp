@@ -38,7 +38,7 @@ SwingFreeStop min_swing_free_stop(double speed_mps, double accel_mps2, double wn
     const double mid = 0.5 * (lo + hi);
     (f(mid) < 0.0 ? lo : hi) = mid;
   }
-  const double u_s = 0.5 * (lo + hi) / wn_rad_s;             // half the acceleration phase
+  const double u_s = 0.5 * (lo + hi) / wn_rad_s;              // half the acceleration phase
   const double w_s = 2.0 * u_s + speed / (2.0 * accel_mps2);  // half the stop
   return SwingFreeStop{2.0 * w_s, w_s - u_s, w_s + u_s, accel_mps2};
 }

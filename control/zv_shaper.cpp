@@ -33,29 +33,52 @@ std::size_t checked_delay_samples(double wn, double zeta, double period_s) {
 
 }  // namespace
 
-ZvShaper::ZvShaper(double natural_frequency_rad_s, double damping_ratio, double period_s)
-    : line_(checked_delay_samples(natural_frequency_rad_s, damping_ratio, period_s), 0.0),
+ZvShaper::ZvShaper(double natural_frequency_rad_s, double damping_ratio, double period_s,
+                   double max_delay_s)
+    : length_(checked_delay_samples(natural_frequency_rad_s, damping_ratio, period_s)),
       period_s_(period_s) {
-  const double root = std::sqrt(1.0 - damping_ratio * damping_ratio);
-  const double k = std::exp(-damping_ratio * std::numbers::pi / root);
+  const double room =
+      std::isfinite(max_delay_s) && max_delay_s > 0.0 ? std::round(max_delay_s / period_s) : 0.0;
+  line_.assign(std::max(length_, static_cast<std::size_t>(std::min(room, 1e8))), 0.0);
+  set_mode(natural_frequency_rad_s, damping_ratio);
+}
+
+void ZvShaper::set_mode(double wn, double zeta) {
+  const double root = std::sqrt(1.0 - zeta * zeta);
+  const double k = std::exp(-zeta * std::numbers::pi / root);
   a1_ = 1.0 / (1.0 + k);
   a2_ = k / (1.0 + k);
-  exact_delay_s_ = std::numbers::pi / (natural_frequency_rad_s * root);
+  exact_delay_s_ = std::numbers::pi / (wn * root);
+}
+
+bool ZvShaper::retune(double wn, double zeta, double value) {
+  // Checked without throwing: this runs in the 1 kHz loop.
+  if (!std::isfinite(wn) || wn <= 0.0 || !std::isfinite(zeta) || zeta < 0.0 || zeta >= 1.0) {
+    return false;
+  }
+  const double samples =
+      std::round(std::numbers::pi / (wn * std::sqrt(1.0 - zeta * zeta)) / period_s_);
+  if (!(samples <= static_cast<double>(line_.size()))) return false;
+  const std::size_t length = std::max<std::size_t>(1, static_cast<std::size_t>(samples));
+  length_ = length;
+  set_mode(wn, zeta);
+  reset(value);
+  return true;
 }
 
 double ZvShaper::update(double input) {
   const double delayed = line_[head_];
   line_[head_] = input;
-  head_ = head_ + 1 == line_.size() ? 0 : head_ + 1;
+  head_ = head_ + 1 == length_ ? 0 : head_ + 1;
   return a1_ * input + a2_ * delayed;
 }
 
 void ZvShaper::reset(double value) {
-  std::fill(line_.begin(), line_.end(), value);
+  std::fill(line_.begin(), line_.begin() + static_cast<std::ptrdiff_t>(length_), value);
   head_ = 0;
 }
 
-double ZvShaper::delay_s() const { return static_cast<double>(line_.size()) * period_s_; }
+double ZvShaper::delay_s() const { return static_cast<double>(length_) * period_s_; }
 
 double ZvShaper::first_amplitude() const { return a1_; }
 

@@ -17,17 +17,27 @@ namespace antisway::control {
 // std::invalid_argument for wn <= 0, zeta outside [0, 1), period_s <= 0 (or non-finite).
 class ZvShaper {
  public:
-  ZvShaper(double natural_frequency_rad_s, double damping_ratio, double period_s);
+  // max_delay_s: room for retune() to a slower mode without allocating (at least the delay of
+  // this mode).
+  ZvShaper(double natural_frequency_rad_s, double damping_ratio, double period_s,
+           double max_delay_s = 0.0);
   double update(double input);
   void reset(double value);  // as if `value` had been the input forever
+  // The shaper of another mode (a rope found longer or shorter), restarted as if `value` had
+  // been its input forever: call it while the input is steady. No allocation; false (and
+  // nothing changed) when the new delay does not fit in max_delay_s or an argument is invalid.
+  bool retune(double natural_frequency_rad_s, double damping_ratio, double value);
   double delay_s() const;
   double first_amplitude() const;
   double second_amplitude() const { return a2_; }
-  std::size_t delay_samples() const { return line_.size(); }
+  std::size_t delay_samples() const { return length_; }
   double exact_delay_s() const { return exact_delay_s_; }
 
  private:
-  std::vector<double> line_;  // the last delay_samples() inputs, oldest at head_
+  void set_mode(double natural_frequency_rad_s, double damping_ratio);
+
+  std::vector<double> line_;  // room for the longest delay; the first length_ are in use
+  std::size_t length_ = 0;    // the last delay_samples() inputs, oldest at head_
   std::size_t head_ = 0;
   double a1_ = 1.0, a2_ = 0.0;
   double period_s_;

@@ -133,6 +133,7 @@ ctl::DaemonStatus make_status(const DaemonThreads& threads, const core::CycleHea
   s.scheme.assign(control::to_string(config.controller.scheme.kind));
   s.rope.configured_m = health.rope_configured_m;
   s.rope.estimated_m = health.rope_estimated_m;
+  s.rope.filter_m = health.rope_filter_m;
   s.uptime_s = static_cast<double>(monotonic_ns() - started_ns) * 1e-9;
   return s;
 }
@@ -175,6 +176,9 @@ void print_loop_statistics(const DaemonThreads& threads) {
   std::printf("mpc plans:       %llu taken, %llu late (two or more ticks after their snapshot)\n",
               static_cast<unsigned long long>(loop.plans_taken),
               static_cast<unsigned long long>(loop.late_plans_taken));
+  std::printf("state estimate:  %llu restarts (not finite), %llu filters retuned for the rope\n",
+              static_cast<unsigned long long>(loop.estimator_resets),
+              static_cast<unsigned long long>(loop.estimator_retunes));
   std::fflush(stdout);
 }
 
@@ -349,9 +353,13 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
   if (config.can.buttons.source == config::ButtonSource::kGpio) {
     gpio = std::make_unique<drivers::GpioInputs>(config::gpio_inputs_config(config.can));
   }
+  const core::EstimatorRetuning retuning =
+      core::make_estimator_retuning(controller.scheme, controller.estimator, estimator);
   core::RtCycle cycle(cycle_config, bus, *scheme, estimator, supervisor, snapshots, plans,
                       event_sink, gpio.get());
   cycle.set_fallback(fallback.get());
+  stage.set_retuner(retuning.retuner.get());
+  cycle.set_estimator_handover(retuning.handover.get());
 
   const double pid_period_s = controller.scheme.pid.period_s;
   TraceRing trace(

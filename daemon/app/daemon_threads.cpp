@@ -197,6 +197,8 @@ void DaemonThreads::rt_loop() {
       p.stale_feedback_ticks = c.stale_feedback_ticks;
       p.old_feedback_ticks = c.old_feedback_ticks;
       p.feedback_recounts = c.feedback_recounts;
+      p.estimator_resets = c.estimator_resets;
+      p.estimator_retunes = c.estimator_retunes;
       loop_public_.write(p);
     }
     ++loop_ticks;
@@ -224,6 +226,8 @@ void DaemonThreads::rt_loop() {
   p.stale_feedback_ticks = cycle_.counters().stale_feedback_ticks;
   p.old_feedback_ticks = cycle_.counters().old_feedback_ticks;
   p.feedback_recounts = cycle_.counters().feedback_recounts;
+  p.estimator_resets = cycle_.counters().estimator_resets;
+  p.estimator_retunes = cycle_.counters().estimator_retunes;
   loop_public_.write(p);
   rt_done_.store(true, std::memory_order_release);
 }

@@ -83,4 +83,17 @@ std::unique_ptr<control::FallbackScheme> make_fallback(const config::ControllerC
   return std::make_unique<control::FallbackScheme>(controller.scheme, fb);
 }
 
+EstimatorRetuning make_estimator_retuning(const control::SchemeConfig& scheme,
+                                          const control::EstimatorConfig& estimator_config,
+                                          const control::StateEstimator& estimator) {
+  EstimatorRetuning r;
+  if (scheme.kind != control::SchemeKind::kAntisway || !scheme.antisway.adapt_rope_length) {
+    return r;
+  }
+  r.handover = std::make_unique<EstimatorHandover>(&estimator);
+  r.retuner = std::make_unique<EstimatorRetuner>(estimator_config,
+                                                 scheme.antisway.rope_update_share, *r.handover);
+  return r;
+}
+
 }  // namespace antisway::core

@@ -10,6 +10,8 @@
 #include "daemon/config/can_config.hpp"
 #include "daemon/config/controller_config.hpp"
 #include "daemon/config/daemon_config.hpp"
+#include "daemon/core/estimator_handover.hpp"
+#include "daemon/core/estimator_retuner.hpp"
 #include "daemon/core/rt_cycle.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "drivers/devices/commissioning.hpp"
@@ -42,5 +44,17 @@ void apply_safety(const config::SafetyConfig& safety, SupervisorConfig& supervis
 // The open-loop fallback (ramp + ZV + the controller's PID) for a failed inclinometer or MPC.
 std::unique_ptr<control::FallbackScheme> make_fallback(const config::ControllerConfig& controller,
                                                        const config::SafetyConfig& safety);
+
+// The loop's Kalman filter (and the fallback's shaper) retuned for the rope found from the
+// swing, when the scheme plans with it (antisway with adapt_rope_length, at its
+// rope_update_share); both null otherwise. Wire it with MpcStage::set_retuner and
+// RtCycle::set_estimator_handover; it must outlive the loop (it frees the filters it built).
+struct EstimatorRetuning {
+  std::unique_ptr<EstimatorHandover> handover;
+  std::unique_ptr<EstimatorRetuner> retuner;
+};
+EstimatorRetuning make_estimator_retuning(const control::SchemeConfig& scheme,
+                                          const control::EstimatorConfig& estimator_config,
+                                          const control::StateEstimator& estimator);
 
 }  // namespace antisway::core

@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "control/controller_scheme.hpp"
+#include "daemon/core/estimator_retuner.hpp"
 #include "daemon/core/state_snapshot.hpp"
 
 namespace antisway::core {
@@ -21,7 +22,12 @@ class MpcStage {
   PlanMessage run(const StateSnapshot& snapshot);
   // After the plan of run() is handed over: the scheme's work without a deadline
   // (ControllerScheme::after_plan; may allocate).
-  void after_plan() { scheme_.after_plan(); }
+  // With a retuner, the loop's Kalman filter follows the rope the last snapshot brought.
+  void after_plan() {
+    scheme_.after_plan();
+    if (retuner_ != nullptr) retuner_->update(last_rope_m_);
+  }
+  void set_retuner(EstimatorRetuner* retuner) { retuner_ = retuner; }
 
   std::uint64_t solves() const { return solves_; }
   std::uint64_t failures() const { return failures_; }  // solves that were not usable
@@ -30,6 +36,8 @@ class MpcStage {
 
  private:
   control::ControllerScheme& scheme_;
+  EstimatorRetuner* retuner_ = nullptr;
+  double last_rope_m_ = 0.0;
   std::uint64_t solves_ = 0, failures_ = 0, consecutive_failures_ = 0;
   bool have_usable_ = false;
 };

@@ -51,7 +51,7 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
     : config_(config),
       bus_(bus),
       scheme_(scheme),
-      estimator_(estimator),
+      estimator_(&estimator),
       supervisor_(supervisor),
       snapshots_(snapshots),
       plans_(plans),
@@ -72,6 +72,7 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
     heartbeats_.watch(w.node, w.timeout_ns);
   }
   h_.rope_configured_m = config.rope.nominal_length_m;
+  h_.rope_filter_m = config.rope.nominal_length_m;
 }
 
 void RtCycle::set_fallback(control::FallbackScheme* fallback) {
@@ -383,6 +384,19 @@ void RtCycle::check_heartbeats(std::int64_t now_ns) {
   }
 }
 
+void RtCycle::take_retuned_estimator() {
+  if (estimator_handover_ == nullptr) return;
+  double rope_m = 0.0;
+  control::StateEstimator* fresh = estimator_handover_->take(estimator_, rope_m);
+  if (fresh == nullptr) return;
+  // Same configuration but the rope: the same augmented state, so this cannot throw.
+  fresh->adopt_state(*estimator_);
+  estimator_ = fresh;
+  ++counters_.estimator_retunes;
+  h_.rope_filter_m = rope_m;
+  if (fallback_ != nullptr && !h_.degraded) fallback_->retune_rope(rope_m);
+}
+
 control::State RtCycle::estimate(std::int64_t now_ns) {
   const drivers::DriveFeedback& fb = drive_.feedback();
   const drivers::InclinometerReading theta = inclinometer_.read(static_cast<std::uint64_t>(now_ns));
@@ -397,15 +411,16 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
   // Whether the newest TPDO1 and TPDO2 answer the last SYNC, once per tick.
   const bool drive_current = sync_answers_.current();
   counters_.feedback_recounts = sync_answers_.forgiven();
+  take_retuned_estimator();
   if (!estimate_started_) {
     if (!fb.have_status || !fb.have_position || !theta.ok()) return control::State::Zero();
-    estimator_.reset(control::State(fb.position_m, fb.velocity_mps, theta.angle_rad, 0.0));
+    estimator_->reset(control::State(fb.position_m, fb.velocity_mps, theta.angle_rad, 0.0));
     estimate_started_ = true;
   } else {
     // The torque actual of the last TPDO2 is the force the drive applied over the period that
     // just ended (also when it limited, ramped or coasted); without it, the force the loop
     // commanded for that period.
-    estimator_.predict(drive_current ? fb.force_n : last_force_n_);
+    estimator_->predict(drive_current ? fb.force_n : last_force_n_);
     // A tick without both of the drive's TPDOs of the last SYNC predicts only: none new (late
     // or lost on the bus), or only an earlier SYNC's. An answer a period old taken for the
     // present is worse than none: its position is v T behind, which the filter (position noise
@@ -413,18 +428,18 @@ control::State RtCycle::estimate(std::int64_t now_ns) {
     // the loaded test VM, where the simulated drive's answers sometimes straddle two ticks, that
     // jump made the PID command full force back and forth at a steady 1 m/s.
     if (drive_current) {
-      estimator_.correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
+      estimator_->correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
     } else {
       ++counters_.stale_feedback_ticks;
       counters_.old_feedback_ticks += sync_answers_.answered();
     }
   }
-  control::State x = estimator_.state();
+  control::State x = estimator_->state();
   if (!x.allFinite()) {
     ++counters_.estimator_resets;
     push(EventKind::kEstimatorReset, now_ns, "state estimate not finite: restarted");
     x = control::State(fb.position_m, fb.velocity_mps, theta.ok() ? theta.angle_rad : 0.0, 0.0);
-    estimator_.reset(x);
+    estimator_->reset(x);
   }
   if (config_.state_source == StateSource::kMeasured) {
     x[control::kCartPos] = fb.position_m;
@@ -513,7 +528,7 @@ void RtCycle::tick(std::int64_t now_ns) {
   for (int i = 0; i < 4; ++i) snap.state[static_cast<std::size_t>(i)] = x[i];
   snap.reference_mps = w;
   snap.force_n = last_force_n_;
-  snap.force_disturbance_n = estimate_started_ ? estimator_.force_disturbance_n() : 0.0;
+  snap.force_disturbance_n = estimate_started_ ? estimator_->force_disturbance_n() : 0.0;
   snap.rope_length_m = rope_.length_m();
   snap.measured_position_m = fb.position_m;
   snap.measured_velocity_mps = fb.velocity_mps;
@@ -585,7 +600,7 @@ void RtCycle::tick(std::int64_t now_ns) {
       out = fallback_->tick(x, w, kNoFallbackPlan, 0);
       ++counters_.degraded_ticks;
     } else {
-      scheme_.observe_disturbance_for_tick(estimator_.force_disturbance_n());
+      scheme_.observe_disturbance_for_tick(estimator_->force_disturbance_n());
       out = scheme_.tick(x, w, *selected.plan, selected.substep);
       scheme_ran_ = true;
     }

@@ -39,6 +39,7 @@
 #include "control/state_estimator.hpp"
 #include "daemon/core/bus_watch.hpp"
 #include "daemon/core/core_events.hpp"
+#include "daemon/core/estimator_handover.hpp"
 #include "daemon/core/inclinometer_watch.hpp"
 #include "daemon/core/plan_selector.hpp"
 #include "daemon/core/state_snapshot.hpp"
@@ -110,6 +111,7 @@ struct RtCycleCounters {
   std::uint64_t plans_taken = 0, late_plans_taken = 0;
   std::uint64_t emcys = 0;
   std::uint64_t estimator_resets = 0;
+  std::uint64_t estimator_retunes = 0;  // Kalman filters taken over for another rope
   // Ticks without both drive TPDOs of the last SYNC (none new, or only an earlier SYNC's): the
   // estimate predicted only.
   std::uint64_t stale_feedback_ticks = 0;
@@ -142,6 +144,7 @@ struct CycleHealth {
   const char* last_fault_reset = "";  // the answer to the last fault reset request
   double rope_configured_m = 0.0;     // the controller's model
   double rope_estimated_m = 0.0;      // RopeLengthEstimator's last estimate; 0: none yet
+  double rope_filter_m = 0.0;         // the rope the Kalman filter runs with (configured first)
   // The last heartbeat of each node the loop watches: its NMT state byte (kNoHeartbeat before
   // the first) and its time on the loop's clock (0 before the first).
   static constexpr std::uint8_t kNoHeartbeat = 0xFF;
@@ -193,6 +196,10 @@ class RtCycle {
   // Before the loop runs: the open-loop fallback for a failed inclinometer or MPC. Its reset()
   // is called here; engage() when it takes over.
   void set_fallback(control::FallbackScheme* fallback);
+  // Before the loop runs: take over Kalman filters retuned for the rope found from the swing
+  // (EstimatorRetuner on the MPC thread), with the estimate as it stands; the fallback's ZV
+  // shaper is retuned with them while it does not drive.
+  void set_estimator_handover(EstimatorHandover* handover) { estimator_handover_ = handover; }
   CycleHealth health() const noexcept { return health_.read(); }
   // The RT thread reports a late wake-up (goes to the event sink).
   void note_overrun(std::int64_t now_ns, std::uint64_t missed_periods, std::int64_t late_ns);
@@ -215,6 +222,7 @@ class RtCycle {
   void on_heartbeat_event(const drivers::canopen::HeartbeatEvent& e, std::int64_t now_ns);
   void check_heartbeats(std::int64_t now_ns);
   control::State estimate(std::int64_t now_ns);
+  void take_retuned_estimator();
   void send(const drivers::CanFrame& frame, std::int64_t now_ns);
   void watch_bus(std::int64_t now_ns);
   void handle_fault_reset(std::int64_t now_ns);
@@ -226,7 +234,8 @@ class RtCycle {
   RtCycleConfig config_;
   drivers::CanBus& bus_;
   control::ControllerScheme& scheme_;
-  control::StateEstimator& estimator_;
+  control::StateEstimator* estimator_;  // the daemon's, or one retuned for the rope
+  EstimatorHandover* estimator_handover_ = nullptr;
   Supervisor& supervisor_;
   SnapshotSink& snapshots_;
   PlanSource& plans_;

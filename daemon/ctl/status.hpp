@@ -103,9 +103,11 @@ struct NodeStatus {
 
 // The rope the controller was configured with and the one found from the swing
 // (core::RtCycle's RopeLengthEstimator); estimated_m 0: no estimate yet (the swing was too small).
+// filter_m: the rope the loop's Kalman filter runs with (the configured one until it is retuned).
 struct RopeStatus {
   double configured_m = 0.0;
   double estimated_m = 0.0;
+  double filter_m = 0.0;
 };
 
 struct DaemonStatus {

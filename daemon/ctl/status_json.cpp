@@ -8,7 +8,7 @@
 //  "memory":{"rt_thread_minor_faults_since_settle":N (-1: not settled yet),
 //            "process_minor_faults":N,"process_major_faults":N,"rss_bytes":N,"locked_bytes":N},
 //  "mpc":{"solver":"active-set","last_solve_ns":N,"last_status":"optimal","solves":N,"fallbacks":N},
-//  "rope":{"configured_m":1.5,"estimated_m":1.832} (0: no estimate yet),
+//  "rope":{"configured_m":1.5,"estimated_m":1.832,"filter_m":1.832} (0: no estimate yet),
 //  "bus":{"interface":"can0","state":"error-active","tx_frames":N,"rx_frames":N,
 //         "tx_queue_full":N,"error_frames":N,"tx_retried":N,"tx_dropped":N,
 //         "recovery_attempts":N},
@@ -203,6 +203,7 @@ std::string to_json(const DaemonStatus& s) {
       ObjectWriter rope(root.key("rope"));
       rope.metres("configured_m", s.rope.configured_m);
       rope.metres("estimated_m", s.rope.estimated_m);
+      rope.metres("filter_m", s.rope.filter_m);
     }
     {
       ObjectWriter bus(root.key("bus"));
@@ -278,6 +279,7 @@ DaemonStatus parse_status_json(std::string_view json) {
   const JsonValue& rope = root.at("rope", "");
   s.rope.configured_m = rope.at("configured_m", "rope").as_double("rope.configured_m");
   s.rope.estimated_m = rope.at("estimated_m", "rope").as_double("rope.estimated_m");
+  s.rope.filter_m = rope.at("filter_m", "rope").as_double("rope.filter_m");
 
   const JsonValue& bus = root.at("bus", "");
   read_text(s.bus.interface, bus, "interface", "bus");

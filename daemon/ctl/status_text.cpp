@@ -85,9 +85,11 @@ std::string to_text(const DaemonStatus& s) {
     char rope[160];
     if (s.rope.estimated_m > 0.0) {
       std::snprintf(rope, sizeof rope,
-                    "rope:     %.2f m configured, %.2f m from the swing (%+.0f %%)\n",
+                    "rope:     %.2f m configured, %.2f m from the swing (%+.0f %%), filter on "
+                    "%.2f m\n",
                     s.rope.configured_m, s.rope.estimated_m,
-                    100.0 * (s.rope.estimated_m - s.rope.configured_m) / s.rope.configured_m);
+                    100.0 * (s.rope.estimated_m - s.rope.configured_m) / s.rope.configured_m,
+                    s.rope.filter_m);
     } else {
       std::snprintf(rope, sizeof rope,
                     "rope:     %.2f m configured, not estimated yet (too little swing)\n",

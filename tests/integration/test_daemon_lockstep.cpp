@@ -153,6 +153,25 @@ TEST(DaemonLockstep, TheLoopFindsTheRopeFromTheSwing) {
   EXPECT_NEAR(r.health.rope_estimated_m, 1.8, 0.02 * 1.8);
 }
 
+// With antisway (which plans on the rope it finds), the loop's Kalman filter is retuned for it
+// too: built on the MPC side (core::EstimatorRetuner), taken over by the loop between two ticks.
+// With mpc-pid (the paper's scheme, which keeps the configured rope) it is not.
+TEST(DaemonLockstep, AntiswayRetunesTheLoopsFilterForTheRopeItFinds) {
+  crane_sim::LockstepOptions o = paper_options();
+  o.sim.plant.crane.rope_length_m = 1.8;
+  o.duration_s = 8.0;
+  o.scheme = control::SchemeKind::kAntisway;
+  const crane_sim::LockstepResult r = crane_sim::run_lockstep(o);
+  ASSERT_TRUE(r.commissioned);
+  EXPECT_GE(r.counters.estimator_retunes, 1u);
+  EXPECT_NEAR(r.health.rope_filter_m, 1.8, 0.05 * 1.8);
+  EXPECT_NEAR(r.health.rope_filter_m, r.health.rope_estimated_m, 0.05 * 1.8);
+  o.scheme = control::SchemeKind::kMpcPid;
+  const crane_sim::LockstepResult paper = crane_sim::run_lockstep(o);
+  EXPECT_EQ(paper.counters.estimator_retunes, 0u);
+  EXPECT_EQ(paper.health.rope_filter_m, 1.5);
+}
+
 // `antiswayctl status` shows each node's NMT state and heartbeat age from the loop's health:
 // crane-sim's three nodes are operational (0x05, CiA 301) after the commissioning's NMT start,
 // and their heartbeats come every 100 ms (the producer time the daemon writes to 0x1017), so

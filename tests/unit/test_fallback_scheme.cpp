@@ -113,6 +113,31 @@ TEST(FallbackScheme, StepOfTheReferenceIsARampInTwoZvSteps) {
   EXPECT_NEAR(zv.a1, 0.5, 0.002);
 }
 
+TEST(FallbackScheme, RetunedForTheRopeFoundItShapesForThatRope) {
+  // For a rope found 2.4 m instead of 1.5 m the shaper's second step comes half that rope's
+  // period later (pi sqrt(l / g) / sqrt(1 - zeta^2), zeta of that rope), as if configured so.
+  FallbackScheme s(paper(), FallbackConfig{1.5});
+  ASSERT_TRUE(s.retune_rope(2.4));
+  EXPECT_DOUBLE_EQ(s.rope_length_m(), 2.4);
+  SchemeConfig configured = paper();
+  configured.mpc.model.rope_length_m = 2.4;
+  const FallbackScheme expected(configured, FallbackConfig{1.5});
+  EXPECT_EQ(s.shaper().delay_samples(), expected.shaper().delay_samples());
+  EXPECT_DOUBLE_EQ(s.shaper().first_amplitude(), expected.shaper().first_amplitude());
+  const double wn = std::sqrt(9.81 / 2.4);
+  const double zeta = 0.1 / (2.0 * 10.0 * 2.4 * 2.4 * wn);
+  EXPECT_EQ(
+      static_cast<int>(s.shaper().delay_samples()),
+      static_cast<int>(std::lround(std::numbers::pi / (wn * std::sqrt(1.0 - zeta * zeta)) / kTs)));
+  // Beyond 4x the configured rope there is no room (and nothing changes), nor for nonsense.
+  EXPECT_FALSE(s.retune_rope(6.5));
+  EXPECT_FALSE(s.retune_rope(0.0));
+  EXPECT_FALSE(s.retune_rope(std::nan("")));
+  EXPECT_DOUBLE_EQ(s.rope_length_m(), 2.4);
+  EXPECT_EQ(s.shaper().delay_samples(), expected.shaper().delay_samples());
+  EXPECT_TRUE(s.retune_rope(5.9));  // within 4 x 1.5 m
+}
+
 TEST(FallbackScheme, ReferenceIsClampedToTheVelocityLimitsAndNanMeansStop) {
   FallbackScheme s(paper(), FallbackConfig{1.5});
   s.reset(State::Zero());

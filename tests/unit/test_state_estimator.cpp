@@ -240,3 +240,45 @@ TEST(StateEstimator, NonFiniteReadingsDoNotPoisonTheState) {
 
 }  // namespace
 }  // namespace antisway
+
+namespace antisway {
+namespace {
+
+TEST(StateEstimator, AFilterThatAdoptsAnotherContinuesItsEstimate) {
+  // A filter built for the same crane that adopts a running one continues it exactly (the delayed
+  // angles and the unmodelled force included); one built for another rope starts from the same
+  // estimate. Another inclinometer delay cannot adopt it.
+  sim::SensorParams sensors;
+  control::EstimatorConfig c = matched_to(sensors);
+  control::StateEstimator running(c);
+  running.reset(control::State::Zero());
+  for (int k = 0; k < 2000; ++k) {
+    running.predict(drive_force(k * kPeriod));
+    running.correct(0.0001 * k, 0.1, 0.001 * std::sin(0.003 * k), k % 10 == 0);
+  }
+  control::StateEstimator same(c);
+  same.adopt_state(running);
+  control::EstimatorConfig longer = c;
+  longer.model.rope_length_m = 2.0;
+  control::StateEstimator other_rope(longer);
+  other_rope.adopt_state(running);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(same.state()[i], running.state()[i]);
+    EXPECT_EQ(other_rope.state()[i], running.state()[i]);
+  }
+  EXPECT_EQ(other_rope.force_disturbance_n(), running.force_disturbance_n());
+  for (int k = 2000; k < 2500; ++k) {
+    for (control::StateEstimator* e : {&running, &same}) {
+      e->predict(drive_force(k * kPeriod));
+      e->correct(0.0001 * k, 0.1, 0.001 * std::sin(0.003 * k), k % 10 == 0);
+    }
+    ASSERT_EQ(same.state(), running.state()) << k;
+  }
+  control::EstimatorConfig later = c;
+  later.theta_delay_steps = c.theta_delay_steps + 5;
+  control::StateEstimator other_delay(later);
+  EXPECT_THROW(other_delay.adopt_state(running), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace antisway

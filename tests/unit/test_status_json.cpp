@@ -50,7 +50,7 @@ DaemonStatus sample_status() {
   s.inclinometer.nmt_state.assign("pre-operational");
   s.inclinometer.heartbeat_age_ns = -1;
   s.scheme.assign("mpc-pid");
-  s.rope = {1.5, 1.8326};
+  s.rope = {1.5, 1.8326, 1.79};
   s.uptime_s = 3723.5;
   return s;
 }
@@ -70,7 +70,7 @@ TEST(StatusJson, ExactTextForAHandBuiltStatus) {
       R"("process_major_faults":6,"rss_bytes":14155776,"locked_bytes":12582912},)"
       R"("mpc":{"solver":"active-set","last_solve_ns":1234567,"last_status":"optimal",)"
       R"("solves":500,"fallbacks":2},)"
-      R"("rope":{"configured_m":1.500,"estimated_m":1.833},)"
+      R"("rope":{"configured_m":1.500,"estimated_m":1.833,"filter_m":1.790},)"
       R"("bus":{"interface":"can0","state":"error-active","tx_frames":1000,"rx_frames":3000,)"
       R"("tx_queue_full":4,"error_frames":5,"tx_retried":3,"tx_dropped":1,)"
       R"("recovery_attempts":2},)"
@@ -129,6 +129,7 @@ TEST(StatusJson, RoundTripKeepsEveryField) {
   EXPECT_EQ(out.scheme.view(), "mpc-pid");
   EXPECT_DOUBLE_EQ(out.rope.configured_m, 1.5);
   EXPECT_DOUBLE_EQ(out.rope.estimated_m, 1.833);  // JSON keeps millimetres
+  EXPECT_DOUBLE_EQ(out.rope.filter_m, 1.79);
   EXPECT_DOUBLE_EQ(out.uptime_s, 3723.5);
 }
 
@@ -223,7 +224,8 @@ TEST(StatusText, ShowsStateFaultsPercentilesAndNodes) {
   EXPECT_NE(text.find("fault reset: the drive's heartbeat is still missing\n"), std::string::npos)
       << text;
   // 1.8326 / 1.5 = +22 %.
-  EXPECT_NE(text.find("rope:     1.50 m configured, 1.83 m from the swing (+22 %)\n"),
+  EXPECT_NE(text.find("rope:     1.50 m configured, 1.83 m from the swing (+22 %), filter on "
+                      "1.79 m\n"),
             std::string::npos)
       << text;
   DaemonStatus no_estimate = sample_status();

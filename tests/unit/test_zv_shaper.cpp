@@ -239,3 +239,38 @@ TEST(PendulumMode, RejectsImpossibleParameters) {
 
 }  // namespace
 }  // namespace antisway::control
+
+namespace antisway::control {
+namespace {
+
+TEST(ZvShaper, RetunedIsTheShaperOfTheNewModeWithoutAllocating) {
+  // Retuned from the 1.5 m rope's mode to the 3 m rope's, the shaper answers a step exactly as one
+  // built for 3 m: A1 for the new half period, then the whole step.
+  CraneParams short_rope;
+  CraneParams long_rope;
+  long_rope.rope_length_m = 3.0;
+  const PendulumMode a = pendulum_mode(short_rope);
+  const PendulumMode b = pendulum_mode(long_rope);
+  ZvShaper retuned(a.natural_frequency_rad_s, a.damping_ratio, 1e-3, 2.0);
+  ZvShaper built(b.natural_frequency_rad_s, b.damping_ratio, 1e-3);
+  ASSERT_TRUE(retuned.retune(b.natural_frequency_rad_s, b.damping_ratio, 0.5));
+  built.reset(0.5);
+  EXPECT_EQ(retuned.delay_samples(), built.delay_samples());
+  EXPECT_DOUBLE_EQ(retuned.first_amplitude(), built.first_amplitude());
+  EXPECT_DOUBLE_EQ(retuned.exact_delay_s(), built.exact_delay_s());
+  for (std::size_t k = 0; k < 3 * built.delay_samples(); ++k) {
+    ASSERT_DOUBLE_EQ(retuned.update(1.0), built.update(1.0)) << k;
+  }
+  // No room for a delay over max_delay_s (2 s: a 16 m rope's 4 s period), nor a bad mode:
+  // nothing changes.
+  long_rope.rope_length_m = 20.0;
+  const PendulumMode c = pendulum_mode(long_rope);
+  EXPECT_FALSE(retuned.retune(c.natural_frequency_rad_s, c.damping_ratio, 0.0));
+  EXPECT_FALSE(retuned.retune(-1.0, 0.0, 0.0));
+  EXPECT_FALSE(retuned.retune(1.0, 1.0, 0.0));
+  EXPECT_EQ(retuned.delay_samples(), built.delay_samples());
+  EXPECT_DOUBLE_EQ(retuned.update(1.0), 1.0);  // still the 3 m shaper at its steady input
+}
+
+}  // namespace
+}  // namespace antisway::control

@@ -184,7 +184,11 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
     lose = [&](const drivers::CanFrame& f) { return o.lose_answer(f, loop_tick); };
   }
   LateAnswerBus daemon_bus(*daemon_ep, std::move(lose));
+  const core::EstimatorRetuning retuning =
+      core::make_estimator_retuning(scheme_config, o.controller.estimator, estimator);
   core::RtCycle cycle(cycle_config, daemon_bus, *scheme, estimator, supervisor, mpc, mpc, events);
+  stage.set_retuner(retuning.retuner.get());
+  cycle.set_estimator_handover(retuning.handover.get());
   std::unique_ptr<control::FallbackScheme> fallback;
   if (o.fallback) {
     config::ControllerConfig fallback_controller = o.controller;

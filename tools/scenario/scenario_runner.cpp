@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "control/crane_model.hpp"
@@ -55,6 +56,15 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
   sim::CraneSensors sensors(f.scenario.sensors);
   control::StateEstimator estimator(f.controller.estimator);
   estimator.reset(to_state(plant.state()));
+  // As antiswayd (core::EstimatorRetuner): with antisway planning on the rope found from the
+  // swing, the Kalman filter is built again for it once it is rope_update_share off the filter's
+  // and takes over the estimate (the daemon does that on the tick after the plan).
+  control::StateEstimator* filter = &estimator;
+  std::unique_ptr<control::StateEstimator> retuned;
+  double filter_rope_m = f.controller.estimator.model.rope_length_m;
+  const bool retune_filter = options.use_estimator &&
+                             scheme_config.kind == control::SchemeKind::kAntisway &&
+                             scheme_config.antisway.adapt_rope_length;
   control::RopeLengthEstimatorConfig rope_config;
   rope_config.period_s = dt;
   rope_config.gravity_mps2 = scheme_config.mpc.model.gravity_mps2;
@@ -78,9 +88,9 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
         control::operator_reference(f.scenario.forward_pressed(t), f.scenario.backward_pressed(t),
                                     f.controller.reference_speed_mps);
     const control::State truth = to_state(plant.state());
-    const control::State x = options.use_estimator ? estimator.state() : truth;
+    const control::State x = options.use_estimator ? filter->state() : truth;
     // The estimator's unmodelled force (none without the estimator): only antisway uses it.
-    const double d_hat = options.use_estimator ? estimator.force_disturbance_n() : 0.0;
+    const double d_hat = options.use_estimator ? filter->force_disturbance_n() : 0.0;
     if (scheme->uses_mpc() && k % per_plan == 0) {
       scheme->observe_disturbance_for_plan(d_hat);
       if (options.use_estimator) scheme->observe_rope_length_for_plan(rope.length_m());
@@ -90,6 +100,17 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       const auto t1 = std::chrono::steady_clock::now();
       r.solve_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
       scheme->after_plan();  // the daemon's MPC thread does this after the hand-over
+      const double rope_m = rope.length_m();
+      if (retune_filter && std::abs(rope_m - filter_rope_m) >
+                               scheme_config.antisway.rope_update_share * filter_rope_m) {
+        control::EstimatorConfig c = f.controller.estimator;
+        c.model.rope_length_m = rope_m;
+        auto next = std::make_unique<control::StateEstimator>(c);
+        next->adopt_state(*filter);
+        retuned = std::move(next);
+        filter = retuned.get();
+        filter_rope_m = rope_m;
+      }
       r.solve_iterations.push_back(target.iterations);
       if (status != control::SolveStatus::kOptimal) ++r.solve_failures;
       if (options.plan_handover_ticks == 0) substep = 0;
@@ -113,8 +134,8 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
     plant.step(out.force_n, d, dt);
     if (options.use_estimator) {
       const sim::SensorReadings m = sensors.sample(plant.state());
-      estimator.predict(out.force_n);
-      estimator.correct(m.cart_pos_m, m.cart_vel_mps, m.theta_rad, true);
+      filter->predict(out.force_n);
+      filter->correct(m.cart_pos_m, m.cart_vel_mps, m.theta_rad, true);
       rope.update(m.cart_vel_mps, m.theta_rad);
     }
   }
