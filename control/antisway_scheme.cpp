@@ -99,15 +99,22 @@ double quiet_swing_m(const SchemeConfig& c) {
   return c.antisway.at_rest.swing_m * c.antisway.at_rest.release_swing_factor;
 }
 
+// The plans' force penalty on the deviation from the force that holds the reference speed (the
+// model's viscous friction times w; OcpSettings::force_reference_ns_per_m): offset-free at w.
+SchemeConfig offset_free(SchemeConfig c) {
+  c.mpc.force_reference_ns_per_m = c.mpc.model.cart_viscous_friction_ns_per_m;
+  return c;
+}
+
 class AntiswayScheme final : public ControllerScheme {
  public:
   explicit AntiswayScheme(const SchemeConfig& c)
-      : config_(c),
-        drive_mpc_(std::make_unique<Mpc>(c.mpc)),
-        stop_mpc_(std::make_unique<Mpc>(stopping_config(c))),
-        timed_stop_(timed_stop_plans(c)),
+      : config_(offset_free(c)),
+        drive_mpc_(std::make_unique<Mpc>(config_.mpc)),
+        stop_mpc_(std::make_unique<Mpc>(stopping_config(config_))),
+        timed_stop_(timed_stop_plans(config_)),
         timed_stop_rope_m_(timed_stop_.size(), c.mpc.model.rope_length_m),
-        plan_config_(c),
+        plan_config_(config_),
         plan_rope_m_(c.mpc.model.rope_length_m),
         pid_(antisway_pid(c)),
         hold_kp_(antisway_pid(c).kp),

@@ -39,6 +39,7 @@ OcpSettings ocp_settings(const MpcConfig& c) {
   // l and wn for the terminal rows and the soft sway rows' penalty (unused without either).
   o.rope_length_m = c.model.rope_length_m;
   o.natural_frequency_rad_s = pendulum_mode(c.model).natural_frequency_rad_s;
+  o.force_reference_ns_per_m = c.force_reference_ns_per_m;
   if (c.terminal_weight > 0.0) {
     o.terminal_step = c.terminal_step;
     o.terminal_weight = c.terminal_weight;

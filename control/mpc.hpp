@@ -28,6 +28,8 @@ struct MpcConfig {
   // OcpSettings' terminal penalty (0 = none, the paper); l and wn come from `model`.
   int terminal_step = 0;
   double terminal_weight = 0.0;
+  // OcpSettings::force_reference_ns_per_m (0 = cost (7)'s force penalty).
+  double force_reference_ns_per_m = 0.0;
   QpSolverKind solver = QpSolverKind::kActiveSet;
   int max_iterations = 100;  // iteration cap of the chosen solver
   double substep_period_s =

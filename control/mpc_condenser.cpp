@@ -28,6 +28,8 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
           "weight_sway_angle must be finite and >= 0");
   require(std::isfinite(ocp.weight_force) && ocp.weight_force > 0.0,
           "weight_force must be finite and > 0 (it keeps the QP strictly convex)");
+  require(std::isfinite(ocp.force_reference_ns_per_m) && ocp.force_reference_ns_per_m >= 0.0,
+          "force_reference_ns_per_m must be finite and >= 0");
   require(!std::isnan(limits.force_min_n) && !std::isnan(limits.force_max_n) &&
               limits.force_min_n < limits.force_max_n,
           "force limits must satisfy force_min_n < force_max_n");
@@ -142,7 +144,9 @@ MpcCondenser::MpcCondenser(const DiscreteModel& model, const OcpSettings& ocp,
   }
   g_from_reference_ = Eigen::VectorXd::Zero(nz);
   g_from_reference_.head(nc) =
-      (-2.0 * s / cost_scale_) * sy.transpose() * Eigen::VectorXd::Ones(np);
+      (-2.0 * s / cost_scale_) *
+      (sy.transpose() * Eigen::VectorXd::Ones(np) +
+       ocp.weight_force * ocp.force_reference_ns_per_m * Eigen::VectorXd::Ones(nc));
   velocity_from_state_ = pv;
   velocity_min_mps_ = limits.cart_velocity_min_mps;
   velocity_max_mps_ = limits.cart_velocity_max_mps;

@@ -22,6 +22,12 @@ struct OcpSettings {
   // the plan brings cart and load to rest by then: terminal_weight (v^2 + (l th')^2 + (l wn th)^2).
   int terminal_step = 0;
   double terminal_weight = 0.0;
+  // Beyond the paper (0 = cost (7)): the force penalty on the force's deviation from the force that
+  // holds the reference speed, lambda_u (u - k w)^2 with k this (N per m/s; the model's viscous
+  // friction), so that the penalty does not pull the cart below w at steady state. Without it the
+  // plan trades speed for force on every move but the last, which it holds for the rest of the
+  // horizon unpenalised: the 10 t crane (1500 Ns/m) settled at 0.96 alpha.
+  double force_reference_ns_per_m = 0.0;
   double rope_length_m = 0.0;            // l for the terminal rows
   double natural_frequency_rad_s = 0.0;  // wn for the terminal rows
 };

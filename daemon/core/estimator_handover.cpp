@@ -42,6 +42,8 @@ control::StateEstimator* EstimatorHandover::take(control::StateEstimator* curren
   control::StateEstimator* fresh = offered_.exchange(nullptr, std::memory_order_acq_rel);
   if (fresh == nullptr) return nullptr;
   rope_length_m = offered_rope_m_.load(std::memory_order_relaxed);
+  // Before the give-back: once returned_ holds it, the builder may free `current`.
+  fresh->adopt_state(*current);
   returned_.store(current, std::memory_order_release);
   return fresh;
 }

@@ -29,8 +29,9 @@ class EstimatorHandover {
   // Builder's thread: an offer is waiting or the loop has not given back its previous filter.
   bool busy() const;
 
-  // The loop's thread. The offered filter and its rope, or nullptr; `current` (the filter the
-  // loop used so far) is given back in the same step, so call it only to switch at once.
+  // The loop's thread. The offered filter and its rope, or nullptr. The offered filter first
+  // takes over `current`'s estimate (StateEstimator::adopt_state), then `current` is given back:
+  // from then on the builder may free it, so the loop must switch to the returned filter at once.
   control::StateEstimator* take(control::StateEstimator* current, double& rope_length_m);
 
  private:

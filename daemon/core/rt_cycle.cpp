@@ -389,8 +389,8 @@ void RtCycle::take_retuned_estimator() {
   double rope_m = 0.0;
   control::StateEstimator* fresh = estimator_handover_->take(estimator_, rope_m);
   if (fresh == nullptr) return;
-  // Same configuration but the rope: the same augmented state, so this cannot throw.
-  fresh->adopt_state(*estimator_);
+  // take() made it adopt the estimate (same configuration but the rope: the same augmented
+  // state, so that cannot throw) before it gave the old filter back.
   estimator_ = fresh;
   ++counters_.estimator_retunes;
   h_.rope_filter_m = rope_m;

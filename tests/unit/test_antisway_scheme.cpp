@@ -261,8 +261,11 @@ TEST(AntiswayScheme, OtherSchemesIgnoreTheDisturbance) {
 TEST(AntiswayScheme, StoppingPlanBrakesTheSwingHarderThanMpcPid) {
   // From cruising with the load swung back, the stopping plan (w = 0) weighs the swing; MPC-PID's
   // plan only the payload speed: the first forces differ, the driving plans (w != 0) do not.
-  expect_same_driving_plan_other_stopping_plan(paper(SchemeKind::kAntisway),
-                                               paper(SchemeKind::kMpcPid));
+  // antisway's plans penalise the force's deviation from the one that holds w (offset-free):
+  // MPC-PID given the same force reference drives alike.
+  SchemeConfig mpc_pid = paper(SchemeKind::kMpcPid);
+  mpc_pid.mpc.force_reference_ns_per_m = mpc_pid.mpc.model.cart_viscous_friction_ns_per_m;
+  expect_same_driving_plan_other_stopping_plan(paper(SchemeKind::kAntisway), mpc_pid);
 }
 
 TEST(AntiswayScheme, TimedStopChangesOnlyTheStoppingPlans) {

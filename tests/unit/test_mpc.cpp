@@ -186,6 +186,39 @@ TEST_P(MpcBothSolvers, TerminalPenaltyEqualsClosedForm) {
   EXPECT_GT((forces(plan) + without.H.llt().solve(without.g)).lpNorm<Eigen::Infinity>(), 1.0);
 }
 
+TEST_P(MpcBothSolvers, ForceReferenceEqualsClosedFormAndHoldsTheSpeed) {
+  // lambda_u (u - k w)^2 instead of lambda_u u^2 adds -2 lambda_u k w to g (closed form). At the
+  // reference speed with the load still, u = k w on every move costs nothing when k is the
+  // model's viscous friction (20 Ns/m on the paper's crane): the plan holds the speed exactly.
+  // Without it the plan lowers its first forces and leaves the speed to the last, held move.
+  MpcConfig c = paper_config(GetParam());
+  c.limits = Limits{-kInf, kInf, -kInf, kInf};
+  c.weight_force = 1e-4;  // large enough that the offset shows
+  c.force_reference_ns_per_m = c.model.cart_viscous_friction_ns_per_m;
+  Mpc mpc(c);
+  const State cruising(0.0, 0.8, 0.0, 0.0);
+  MpcPlan plan;
+  ASSERT_EQ(mpc.step(cruising, 0.8, plan), SolveStatus::kOptimal);
+  const double hold_n = 0.8 * c.model.cart_viscous_friction_ns_per_m;  // 16 N
+  for (int i = 0; i < plan.control_horizon; ++i) {
+    EXPECT_NEAR(plan.forces_n[static_cast<std::size_t>(i)], hold_n, 1e-6) << i;
+  }
+  EXPECT_NEAR(plan.cart_velocity_next_mps, 0.8, 1e-9);
+  // Against the closed form from another state.
+  const State x(0.0, 0.5, -0.05, 0.1);
+  ASSERT_EQ(mpc.step(x, 0.8, plan), SolveStatus::kOptimal);
+  MpcConfig c0 = c;
+  c0.force_reference_ns_per_m = 0.0;
+  NewtonQp q = newton_qp(c0, x, 0.8);
+  q.g.array() -= 2.0 * c.weight_force * c.force_reference_ns_per_m * 0.8;
+  const VectorXd expected = -q.H.llt().solve(q.g);
+  EXPECT_LE((forces(plan) - expected).lpNorm<Eigen::Infinity>(),
+            1e-6 * std::max(1.0, expected.lpNorm<Eigen::Infinity>()));
+  Mpc paper(c0);
+  ASSERT_EQ(paper.step(cruising, 0.8, plan), SolveStatus::kOptimal);
+  EXPECT_LT(plan.force_n, hold_n - 0.5);
+}
+
 TEST_P(MpcBothSolvers, SmallReferenceWithPaperLimitsIsUnconstrained) {
   const MpcConfig c = paper_config(GetParam());
   Mpc mpc(c);

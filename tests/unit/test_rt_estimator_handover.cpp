@@ -33,10 +33,12 @@ TEST(EstimatorHandover, OneOfferAtATimeAndTheLoopsFilterComesBack) {
   EXPECT_FALSE(h.offer(b, 2.5));  // one waits already: b stays with the caller
   EXPECT_NE(b, nullptr);
   EXPECT_TRUE(h.busy());
+  original.reset(control::State(0.5, 0.2, 0.01, -0.02));
   control::StateEstimator* current = h.take(&original, rope);
   EXPECT_EQ(current, a_ptr);
   EXPECT_DOUBLE_EQ(rope, 2.0);
-  EXPECT_TRUE(h.busy());         // the original came back and is not collected yet
+  EXPECT_EQ(current->state(), original.state());  // taken over before the original went back
+  EXPECT_TRUE(h.busy());                          // the original came back and is not collected yet
   ASSERT_TRUE(h.offer(b, 2.5));  // offer() collects first (the original is not freed: ASan)
   // The loop cannot give back its filter before the previous give-back was collected.
   current = h.take(current, rope);
@@ -83,8 +85,7 @@ TEST(EstimatorHandover, TheLoopAndTheBuilderRace) {
     while (!done.load(std::memory_order_acquire) || taken < 20) {
       double rope = 0.0;
       if (control::StateEstimator* fresh = h.take(current, rope)) {
-        fresh->adopt_state(*current);
-        current = fresh;
+        current = fresh;  // it took over the estimate before `current` went back
         EXPECT_GT(rope, last);
         last = rope;
         ++taken;
