@@ -42,6 +42,13 @@ set_tests_properties(test_summary_script PROPERTIES LABELS unit)
 add_test(NAME test_suite_readme_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_suite_readme_script.sh)
 set_tests_properties(test_suite_readme_script PROPERTIES LABELS unit)
 
+# antiswayctl's command line without a daemon: exit statuses, options before and after the command.
+if(TARGET antiswayctl)
+  add_test(NAME test_antiswayctl_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_antiswayctl_cli.sh
+    $<TARGET_FILE:antiswayctl>)
+  set_tests_properties(test_antiswayctl_cli PROPERTIES LABELS unit)
+endif()
+
 # The production daemon links no simulator and refers to no path of the source tree.
 if(TARGET antiswayd)
   add_test(NAME test_daemon_binary COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_daemon_binary.sh

@@ -2,7 +2,9 @@
 //   antiswayctl [--socket PATH] [--timeout SECONDS] status [--json]
 //   antiswayctl [--socket PATH] [--timeout SECONDS] trace --seconds N [--out FILE.csv]
 //   antiswayctl [--socket PATH] [--timeout SECONDS] fault-reset
+// (CLI11; --socket and --timeout also after the command.)
 // Exit status: 0 success, 1 the daemon refused or could not be reached, 2 usage error.
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,28 +26,14 @@ using antisway::ctl::control_request;
 using antisway::ctl::ControlConnectionError;
 using antisway::ctl::is_error_reply;
 
-constexpr const char* kUsage =
-    "usage: antiswayctl [--socket PATH] [--timeout SECONDS] COMMAND\n"
-    "commands:\n"
-    "  status [--json]                 supervisor state, faults, loop statistics, MPC, bus, nodes\n"
-    "  trace --seconds N [--out FILE]  the last N seconds of the trace as CSV (default: stdout)\n"
-    "  fault-reset                     reset a latched fault (operator acknowledgement)\n"
-    "options:\n"
-    "  --socket PATH     control socket (default $ANTISWAYD_SOCKET or "
-    "/run/antisway/antiswayd.sock)\n"
-    "  --timeout SECONDS how long to wait for the daemon (default 5)\n";
-
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-double parse_positive_seconds(const std::string& option, const std::string& text) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !std::isfinite(value) || value <= 0) {
-    throw UsageError(option + " needs a positive number of seconds, got '" + text + "'");
+void check_positive_seconds(const std::string& option, double value) {
+  if (!std::isfinite(value) || value <= 0) {
+    throw UsageError(option + " needs a positive number of seconds");
   }
-  return value;
 }
 
 // Prints an "error: ..." reply from the daemon and returns the exit status.
@@ -63,43 +51,54 @@ std::size_t count_lines(std::string_view text) {
 }
 
 int run(int argc, char** argv) {
+  CLI::App app{"antiswayctl: talks to antiswayd over its control socket", "antiswayctl"};
+  app.require_subcommand(1);
   std::string socket_path = antisway::ctl::kDefaultSocketPath;
   if (const char* env = std::getenv("ANTISWAYD_SOCKET"); env != nullptr && *env != '\0') {
     socket_path = env;
   }
   double timeout_s = 5.0;
-  std::vector<std::string> args(argv + 1, argv + argc);
-  std::size_t i = 0;
-  auto value_of = [&](const std::string& option) -> std::string {
-    if (i + 1 >= args.size()) throw UsageError(option + " needs a value");
-    return args[++i];
-  };
-  for (; i < args.size() && args[i].starts_with("-"); ++i) {
-    if (args[i] == "--socket") {
-      socket_path = value_of("--socket");
-    } else if (args[i] == "--timeout") {
-      timeout_s = parse_positive_seconds("--timeout", value_of("--timeout"));
-    } else if (args[i] == "--help" || args[i] == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else {
-      throw UsageError("unknown option '" + args[i] + "'");
+  // Global options, before or after the command (the commands fall through to them).
+  app.add_option("--socket", socket_path,
+                 "control socket (default $ANTISWAYD_SOCKET or /run/antisway/antiswayd.sock)");
+  app.add_option("--timeout", timeout_s, "how long to wait for the daemon, s (default 5)");
+  bool json = false;
+  CLI::App* status =
+      app.add_subcommand("status", "supervisor state, faults, loop statistics, MPC, bus, nodes");
+  status->add_flag("--json", json, "the daemon's JSON as it came");
+  double trace_s = 0.0;
+  std::string out_path;
+  CLI::App* trace = app.add_subcommand("trace", "the last N seconds of the trace as CSV");
+  trace->add_option("--seconds", trace_s, "how many seconds")->required();
+  trace->add_option("--out", out_path, "file to write (default: stdout)");
+  CLI::App* fault_reset =
+      app.add_subcommand("fault-reset", "reset a latched fault (operator acknowledgement)");
+  for (CLI::App* sub : {status, trace, fault_reset}) sub->fallthrough();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 calls a misspelt command a missing one: name it.
+    for (int i = 1; i < argc; ++i) {
+      const std::string_view arg = argv[i];
+      if (arg == "--socket" || arg == "--timeout") {
+        ++i;
+      } else if (!arg.starts_with("-")) {
+        if (arg != "status" && arg != "trace" && arg != "fault-reset") {
+          throw UsageError("unknown command '" + std::string(arg) +
+                           "' (commands: status, trace, fault-reset)");
+        }
+        break;
+      }
     }
+    throw UsageError(e.what());
   }
-  if (i >= args.size()) throw UsageError("no command given");
-  const std::string command = args[i++];
+  check_positive_seconds("--timeout", timeout_s);
   const auto timeout =
       std::chrono::milliseconds(static_cast<long long>(std::ceil(timeout_s * 1000.0)));
 
-  if (command == "status") {
-    bool json = false;
-    for (; i < args.size(); ++i) {
-      if (args[i] == "--json") {
-        json = true;
-      } else {
-        throw UsageError("status: unknown argument '" + args[i] + "'");
-      }
-    }
+  if (status->parsed()) {
     const std::string reply = control_request(socket_path, "status", timeout);
     if (is_error_reply(reply)) return daemon_refused(reply);
     if (json) {
@@ -110,21 +109,12 @@ int run(int argc, char** argv) {
     return 0;
   }
 
-  if (command == "trace") {
-    std::string seconds_text;
-    std::string out_path;
-    for (; i < args.size(); ++i) {
-      if (args[i] == "--seconds") {
-        seconds_text = value_of("--seconds");
-      } else if (args[i] == "--out") {
-        out_path = value_of("--out");
-      } else {
-        throw UsageError("trace: unknown argument '" + args[i] + "'");
-      }
-    }
-    if (seconds_text.empty()) throw UsageError("trace needs --seconds N");
-    parse_positive_seconds("--seconds", seconds_text);
-    const std::string reply = control_request(socket_path, "trace " + seconds_text, timeout);
+  if (trace->parsed()) {
+    check_positive_seconds("--seconds", trace_s);
+    char seconds_text[64];
+    std::snprintf(seconds_text, sizeof seconds_text, "%.17g", trace_s);
+    const std::string reply =
+        control_request(socket_path, std::string("trace ") + seconds_text, timeout);
     if (is_error_reply(reply)) return daemon_refused(reply);
     if (out_path.empty() || out_path == "-") {
       std::cout << reply;
@@ -141,15 +131,10 @@ int run(int argc, char** argv) {
     return 0;
   }
 
-  if (command == "fault-reset") {
-    if (i < args.size()) throw UsageError("fault-reset takes no argument");
-    const std::string reply = control_request(socket_path, "fault-reset", timeout);
-    if (is_error_reply(reply)) return daemon_refused(reply);
-    std::cout << reply;
-    return 0;
-  }
-
-  throw UsageError("unknown command '" + command + "'");
+  const std::string reply = control_request(socket_path, "fault-reset", timeout);
+  if (is_error_reply(reply)) return daemon_refused(reply);
+  std::cout << reply;
+  return 0;
 }
 
 }  // namespace
@@ -158,7 +143,8 @@ int main(int argc, char** argv) {
   try {
     return run(argc, argv);
   } catch (const UsageError& e) {
-    std::cerr << "antiswayctl: " << e.what() << "\n" << kUsage;
+    std::cerr << "antiswayctl: " << e.what()
+              << "\n(antiswayctl --help: the commands and options)\n";
     return 2;
   } catch (const ControlConnectionError& e) {
     std::cerr << "antiswayctl: " << e.what() << "\n";

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# antiswayctl's command line (CLI11) without a daemon: the exit status says which kind of failure
+# it was (0 help, 1 the daemon could not be reached, 2 usage), the global options work before and
+# after the command, and each usage error names what was wrong.
+set -uo pipefail
+ctl=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+# expect STATUS PATTERN ARGS...: the exit status and a line of stderr (or stdout for help).
+expect() {
+  local want=$1 pattern=$2
+  shift 2
+  "$ctl" "$@" >"$work/out" 2>"$work/err"
+  local got=$?
+  if [ "$got" -ne "$want" ]; then
+    echo "FAIL: antiswayctl $* exited $got, not $want"; cat "$work/err"; failures=$((failures + 1))
+  elif ! grep -qE -- "$pattern" "$work/out" "$work/err"; then
+    echo "FAIL: antiswayctl $*: no '$pattern' in"; cat "$work/out" "$work/err"; failures=$((failures + 1))
+  fi
+}
+gone="$work/no-daemon.sock"
+expect 0 'Subcommands:' --help
+expect 0 'fault-reset' --help
+# --socket before and after the command: both reach for the socket (1: not running), not usage (2).
+expect 1 "antiswayd is not running or the socket path is wrong: $gone" --socket "$gone" status
+expect 1 "antiswayd is not running or the socket path is wrong: $gone" status --socket "$gone"
+expect 1 "$gone" status --json --timeout 0.5 --socket "$gone"
+expect 1 "$gone" fault-reset --socket "$gone"
+expect 1 "$gone" trace --seconds 2 --socket "$gone"
+ANTISWAYD_SOCKET="$gone" expect 1 "$gone" status
+# Usage errors name the problem.
+expect 2 "unknown command 'stauts'" --socket "$gone" stauts
+expect 2 'subcommand is required' --socket "$gone"
+expect 2 'seconds is required' trace --socket "$gone"
+expect 2 'timeout needs a positive number of seconds' --timeout -1 status
+expect 2 'seconds needs a positive number of seconds' trace --seconds 0 --socket "$gone"
+expect 2 'not expected: extra' fault-reset extra --socket "$gone"
+[ "$failures" -eq 0 ] && echo "test_antiswayctl_cli: every case as expected"
+exit "$failures"
