@@ -63,15 +63,22 @@ MpcConfig stopping_config(const SchemeConfig& c) {
   return m;
 }
 
+double pendulum_period_s(const SchemeConfig& c) {
+  return 2.0 * std::numbers::pi / pendulum_mode(c.mpc.model).natural_frequency_rad_s;
+}
+
+// A time as a whole number of MPC periods, at least one (an exact multiple stays as it is).
+int mpc_periods(const SchemeConfig& c, double seconds) {
+  return std::max(1, static_cast<int>(std::ceil(seconds / c.mpc.period_s - 1e-9)));
+}
+
 // The timed stop's plans: one per terminal step up to the fixed stop_time_periods, or up to the
 // prediction horizon (a longer stop keeps its terminal at the horizon's end meanwhile).
 int timed_stop_steps_max(const SchemeConfig& c) {
   if (!c.antisway.timed_stop) return 0;
   if (c.antisway.stop_time_periods <= 0.0) return c.mpc.prediction_horizon;
-  const double tn_s = 2.0 * std::numbers::pi / pendulum_mode(c.mpc.model).natural_frequency_rad_s;
-  return std::min(
-      c.mpc.prediction_horizon,
-      static_cast<int>(std::ceil(c.antisway.stop_time_periods * tn_s / c.mpc.period_s)));
+  return std::min(c.mpc.prediction_horizon,
+                  mpc_periods(c, c.antisway.stop_time_periods * pendulum_period_s(c)));
 }
 
 // The stopping plan with its terminal penalty at step k (the release-triggered stop).
@@ -87,10 +94,6 @@ std::vector<std::unique_ptr<Mpc>> timed_stop_plans(const SchemeConfig& c) {
   std::vector<std::unique_ptr<Mpc>> plans;
   for (int k = 1; k <= timed_stop_steps_max(c); ++k) plans.push_back(timed_stop_plan(c, k));
   return plans;
-}
-
-double pendulum_period_s(const SchemeConfig& c) {
-  return 2.0 * std::numbers::pi / pendulum_mode(c.mpc.model).natural_frequency_rad_s;
 }
 
 // The swing about its own mean under which the load counts as hanging quietly: the at-rest rule's
@@ -115,9 +118,7 @@ class AntiswayScheme final : public ControllerScheme {
         timed_stop_(timed_stop_plans(config_)),
         timed_stop_rope_m_(timed_stop_.size(), c.mpc.model.rope_length_m),
         plan_config_(config_),
-        plan_rope_m_(c.mpc.model.rope_length_m),
         pid_(antisway_pid(c)),
-        hold_kp_(antisway_pid(c).kp),
         at_rest_(c.antisway.at_rest, c.pid.period_s),
         natural_frequency_rad_s_(pendulum_mode(c.mpc.model).natural_frequency_rad_s),
         force_limit_n_(std::min(c.mpc.limits.force_max_n, -c.mpc.limits.force_min_n)),
@@ -239,7 +240,8 @@ class AntiswayScheme final : public ControllerScheme {
       // the friction is indeterminate and d follows whatever the drive applies, so tracking it
       // would let the force (and the cart) creep.
       if (!was_holding) {
-        pid_.reset(0.0, x[kCartVel], disturbance_ff_n_ - hold_kp_ * x[kCartVel], disturbance_ff_n_);
+        pid_.reset(0.0, x[kCartVel], disturbance_ff_n_ - pid_.config().kp * x[kCartVel],
+                   disturbance_ff_n_);
       }
       disturbance_ff_n_ -= disturbance_filter_ * disturbance_ff_n_;
       last_force_n_ = pid_.update(0.0, x[kCartVel], disturbance_ff_n_);
@@ -258,7 +260,7 @@ class AntiswayScheme final : public ControllerScheme {
   // terminal first: a stop that starts before all are done condenses what it needs in plan().
   void after_plan() override {
     for (std::size_t i = 0; i < timed_stop_.size(); ++i) {
-      if (timed_stop_rope_m_[i] != plan_rope_m_) {
+      if (timed_stop_rope_m_[i] != plan_rope_m()) {
         timed_plan(static_cast<int>(i) + 1);
         return;
       }
@@ -292,32 +294,34 @@ class AntiswayScheme final : public ControllerScheme {
   // they were built for (MPC thread; condensing allocates, which this thread may).
   void adapt_to_rope() {
     if (!config_.antisway.adapt_rope_length || observed_rope_m_ <= 0.0) return;
-    if (std::abs(observed_rope_m_ - plan_rope_m_) <=
-        config_.antisway.rope_update_share * plan_rope_m_) {
+    const double rope_m = plan_rope_m();
+    if (std::abs(observed_rope_m_ - rope_m) <= config_.antisway.rope_update_share * rope_m) {
       return;
     }
     plan_config_.mpc.model.rope_length_m = observed_rope_m_;
     drive_mpc_ = std::make_unique<Mpc>(plan_config_.mpc);
     stop_mpc_ = std::make_unique<Mpc>(stopping_config(plan_config_));
-    plan_rope_m_ = observed_rope_m_;
     // The timed stop's plans (one per terminal step, up to N_P of them) are condensed again one
     // at a time, after each plan (after_plan) or when a stop first needs one (timed_plan): all
     // at once here took longer than an MPC period (27 ms for the 3 m rope's 145). A stop in
     // progress keeps its end time.
   }
 
+  // The rope the driving and stopping plans are condensed for (MPC thread).
+  double plan_rope_m() const { return plan_config_.mpc.model.rope_length_m; }
+
   // That plan if it is condensed for the plan's rope, else nullptr.
   const Mpc* current_timed_plan(int k) const {
     const auto i = static_cast<std::size_t>(k - 1);
-    return timed_stop_rope_m_[i] == plan_rope_m_ ? timed_stop_[i].get() : nullptr;
+    return timed_stop_rope_m_[i] == plan_rope_m() ? timed_stop_[i].get() : nullptr;
   }
 
   // The timed stop's plan with its terminal at step k, condensed for the plan's rope.
   Mpc& timed_plan(int k) {
     const auto i = static_cast<std::size_t>(k - 1);
-    if (timed_stop_rope_m_[i] != plan_rope_m_) {
+    if (timed_stop_rope_m_[i] != plan_rope_m()) {
       timed_stop_[i] = timed_stop_plan(plan_config_, k);
-      timed_stop_rope_m_[i] = plan_rope_m_;
+      timed_stop_rope_m_[i] = plan_rope_m();
     }
     return *timed_stop_[i];
   }
@@ -325,12 +329,11 @@ class AntiswayScheme final : public ControllerScheme {
   // The release-triggered stop's length in MPC periods (0: none), from the state at the release.
   int stop_steps(const State& x) const {
     if (timed_stop_.empty()) return 0;
-    const CraneParams& model = plan_config_.mpc.model;
-    const double wn = pendulum_mode(model).natural_frequency_rad_s;
     if (config_.antisway.stop_time_periods > 0.0) {
-      const double stop_s = config_.antisway.stop_time_periods * 2.0 * std::numbers::pi / wn;
-      return std::max(1, static_cast<int>(std::ceil(stop_s / config_.mpc.period_s - 1e-9)));
+      return mpc_periods(config_,
+                         config_.antisway.stop_time_periods * pendulum_period_s(plan_config_));
     }
+    const CraneParams& model = plan_config_.mpc.model;
     const double cancelled_n =
         config_.antisway.compensate_disturbance
             ? std::abs(disturbance_feedforward_n(plan_disturbance_n_, force_limit_n_,
@@ -341,9 +344,9 @@ class AntiswayScheme final : public ControllerScheme {
                       .force_limit_n = force_limit_n_,
                       .force_used_n = cancelled_n,
                       .total_mass_kg = model.cart_mass_kg + model.payload_mass_kg,
-                      .wn_rad_s = wn,
+                      .wn_rad_s = pendulum_mode(model).natural_frequency_rad_s,
                       .force_share = config_.antisway.stop_force_share});
-    return std::max(1, static_cast<int>(std::ceil(stop_s / config_.mpc.period_s - 1e-9)));
+    return mpc_periods(config_, stop_s);
   }
 
   // The state with the estimated inclinometer bias taken out of theta (this thread's estimate,
@@ -362,14 +365,12 @@ class AntiswayScheme final : public ControllerScheme {
   std::vector<std::unique_ptr<Mpc>> timed_stop_;  // element k: terminal at step k + 1
   std::vector<double> timed_stop_rope_m_;         // the rope each was condensed for
   SchemeConfig plan_config_;                      // config_ with the plans' rope (MPC thread)
-  double plan_rope_m_;            // the rope the plans above were condensed for (MPC thread)
-  double observed_rope_m_ = 0.0;  // the latest estimate given (MPC thread)
-  bool stopping_ = false;         // MPC thread only
+  double observed_rope_m_ = 0.0;                  // the latest estimate given (MPC thread)
+  bool stopping_ = false;                         // MPC thread only
   int plans_since_release_ = 0;
   int stop_steps_ = 0;               // this stop's length in MPC periods (may exceed N_P)
   double plan_disturbance_n_ = 0.0;  // the estimator's unmodelled force (MPC thread)
   Pid pid_;                          // RT thread only from here on
-  double hold_kp_;
   AtRestDetector at_rest_;
   double natural_frequency_rad_s_;
   double force_limit_n_;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -41,9 +40,7 @@ ZvShaper make_shaper(const SchemeConfig& c) {
   CraneParams longest = c.mpc.model;
   longest.rope_length_m *= kMaxRopeFactor;
   const PendulumMode slowest = pendulum_mode(longest);
-  const double max_delay_s =
-      std::numbers::pi / (slowest.natural_frequency_rad_s *
-                          std::sqrt(1.0 - slowest.damping_ratio * slowest.damping_ratio));
+  const double max_delay_s = zv_delay_s(slowest.natural_frequency_rad_s, slowest.damping_ratio);
   return ZvShaper(m.natural_frequency_rad_s, m.damping_ratio, c.pid.period_s, 1.01 * max_delay_s);
 }
 
@@ -61,8 +58,6 @@ FallbackScheme::FallbackScheme(const SchemeConfig& scheme, const FallbackConfig&
       shaper_(make_shaper(scheme)),
       rope_length_m_(scheme.mpc.model.rope_length_m) {}
 
-// The same Coulomb compensation as the other PID schemes (controller_scheme.cpp): linear inside
-// the band so that a reference near zero does not chatter between +F and -F.
 bool FallbackScheme::retune_rope(double rope_length_m) {
   if (!std::isfinite(rope_length_m) || rope_length_m <= 0.0) return false;
   CraneParams model = config_.mpc.model;
@@ -78,6 +73,8 @@ SolveStatus FallbackScheme::plan(const State&, double, MpcPlan& out) {
   return SolveStatus::kNotSolved;
 }
 
+// The same Coulomb compensation as the other PID schemes (controller_scheme.cpp): linear inside
+// the band so that a reference near zero does not chatter between +F and -F.
 TickOutput FallbackScheme::tick(const State& x, double w, const MpcPlan&, int) {
   const Limits& l = config_.mpc.limits;
   const double target =

@@ -7,6 +7,11 @@
 #include <string>
 
 namespace antisway::control {
+
+double zv_delay_s(double wn, double zeta) {
+  return std::numbers::pi / (wn * std::sqrt(1.0 - zeta * zeta));
+}
+
 namespace {
 
 std::size_t checked_delay_samples(double wn, double zeta, double period_s) {
@@ -22,7 +27,7 @@ std::size_t checked_delay_samples(double wn, double zeta, double period_s) {
     throw std::invalid_argument("ZvShaper: period_s must be finite and > 0, got " +
                                 std::to_string(period_s));
   }
-  const double delay = std::numbers::pi / (wn * std::sqrt(1.0 - zeta * zeta));
+  const double delay = zv_delay_s(wn, zeta);
   const double samples = std::round(delay / period_s);
   if (samples > 1e8) {
     throw std::invalid_argument("ZvShaper: delay of " + std::to_string(delay) +
@@ -48,7 +53,7 @@ void ZvShaper::set_mode(double wn, double zeta) {
   const double k = std::exp(-zeta * std::numbers::pi / root);
   a1_ = 1.0 / (1.0 + k);
   a2_ = k / (1.0 + k);
-  exact_delay_s_ = std::numbers::pi / (wn * root);
+  exact_delay_s_ = zv_delay_s(wn, zeta);
 }
 
 bool ZvShaper::retune(double wn, double zeta, double value) {
@@ -56,8 +61,7 @@ bool ZvShaper::retune(double wn, double zeta, double value) {
   if (!std::isfinite(wn) || wn <= 0.0 || !std::isfinite(zeta) || zeta < 0.0 || zeta >= 1.0) {
     return false;
   }
-  const double samples =
-      std::round(std::numbers::pi / (wn * std::sqrt(1.0 - zeta * zeta)) / period_s_);
+  const double samples = std::round(zv_delay_s(wn, zeta) / period_s_);
   if (!(samples <= static_cast<double>(line_.size()))) return false;
   const std::size_t length = std::max<std::size_t>(1, static_cast<std::size_t>(samples));
   length_ = length;

@@ -15,6 +15,9 @@ namespace antisway::control {
 // at most about A2 * wd * period_s / 2 of the unshaped one (0.07 % for the paper's crane at 1 ms).
 // delay_s() is the rounded delay that is applied, exact_delay_s() the theoretical one. Throws
 // std::invalid_argument for wn <= 0, zeta outside [0, 1), period_s <= 0 (or non-finite).
+// Half the damped period, pi / (wn sqrt(1 - zeta^2)): the second impulse's delay (unrounded).
+double zv_delay_s(double natural_frequency_rad_s, double damping_ratio);
+
 class ZvShaper {
  public:
   // max_delay_s: room for retune() to a slower mode without allocating (at least the delay of

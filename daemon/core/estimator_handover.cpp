@@ -37,6 +37,8 @@ bool EstimatorHandover::offer(std::unique_ptr<control::StateEstimator>& filter,
 
 control::StateEstimator* EstimatorHandover::take(control::StateEstimator* current,
                                                  double& rope_length_m) {
+  // Every tick asks: plain loads first, the read-modify-write only when there is something.
+  if (offered_.load(std::memory_order_relaxed) == nullptr) return nullptr;
   // One slot back: the previous give-back must have been collected first.
   if (returned_.load(std::memory_order_acquire) != nullptr) return nullptr;
   control::StateEstimator* fresh = offered_.exchange(nullptr, std::memory_order_acq_rel);

@@ -27,20 +27,21 @@ CoreEvent heartbeat(co::HeartbeatEventKind kind, double state, const char* reaso
   return e;
 }
 
+// Node 1 reporting NMT state `to`, described with the run's origin 1 s before the event's 1.5 s.
+EventLine state_change(co::NmtState to) {
+  return describe_event(
+      heartbeat(co::HeartbeatEventKind::kStateChanged, static_cast<double>(to), "state changed"),
+      1'000'000'000);
+}
+
 TEST(EventLog, ANodeReachingOperationalIsInformationNamingTheState) {
-  const EventLine l =
-      describe_event(heartbeat(co::HeartbeatEventKind::kStateChanged,
-                               static_cast<double>(co::NmtState::kOperational), "state changed"),
-                     1'000'000'000);
+  const EventLine l = state_change(co::NmtState::kOperational);
   EXPECT_EQ(l.severity, EventSeverity::kInfo);
   EXPECT_EQ(l.text, "t=0.500 s heartbeat of node 1: state changed (operational)");
 }
 
 TEST(EventLog, ANodeLeavingOperationalOrSilentIsAWarning) {
-  const EventLine pre =
-      describe_event(heartbeat(co::HeartbeatEventKind::kStateChanged,
-                               static_cast<double>(co::NmtState::kPreOperational), "state changed"),
-                     1'000'000'000);
+  const EventLine pre = state_change(co::NmtState::kPreOperational);
   EXPECT_EQ(pre.severity, EventSeverity::kWarning);
   EXPECT_EQ(pre.text, "t=0.500 s heartbeat of node 1: state changed (pre-operational)");
   const EventLine lost =

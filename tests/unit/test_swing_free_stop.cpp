@@ -65,7 +65,7 @@ TEST(SwingFreeStop, TheProfileLeavesTheCartAtRestAndTheLoadStill) {
   }
 }
 
-TEST(SwingFreeStop, AStopShorterThanTheRigidOneIsImpossibleAndTheRigidOneSwings) {
+TEST(SwingFreeStop, LongerThanBrakingAloneWhichSwingsShorterThanTheZvStop) {
   // Braking at full force alone (speed / A) leaves the load swinging; the swing-free stop is
   // longer than that and than the braking it contains, but shorter than the ZV shaper's stop
   // (half a period plus the braking time) on every one of these cranes.

@@ -11,6 +11,7 @@
 #include "control/plan_shift.hpp"
 #include "control/rope_length_estimator.hpp"
 #include "control/state_estimator.hpp"
+#include "daemon/core/daemon_assembly.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
 #include "tools/sim/sensors.hpp"
 
@@ -56,15 +57,14 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
   sim::CraneSensors sensors(f.scenario.sensors);
   control::StateEstimator estimator(f.controller.estimator);
   estimator.reset(to_state(plant.state()));
-  // As antiswayd (core::EstimatorRetuner): with antisway planning on the rope found from the
-  // swing, the Kalman filter is built again for it once it is rope_update_share off the filter's
-  // and takes over the estimate (the daemon does that on the tick after the plan).
+  // As antiswayd, with the daemon's own objects: with antisway planning on the rope found from
+  // the swing, a Kalman filter for it is built after the plan and taken over with the estimate
+  // on the next estimator update.
   control::StateEstimator* filter = &estimator;
-  std::unique_ptr<control::StateEstimator> retuned;
-  double filter_rope_m = f.controller.estimator.model.rope_length_m;
-  const bool retune_filter = options.use_estimator &&
-                             scheme_config.kind == control::SchemeKind::kAntisway &&
-                             scheme_config.antisway.adapt_rope_length;
+  core::EstimatorRetuning retuning;
+  if (options.use_estimator) {
+    retuning = core::make_estimator_retuning(scheme_config, f.controller.estimator, estimator);
+  }
   control::RopeLengthEstimatorConfig rope_config;
   rope_config.period_s = dt;
   rope_config.gravity_mps2 = scheme_config.mpc.model.gravity_mps2;
@@ -99,18 +99,9 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       const control::SolveStatus status = scheme->plan(x, w, target);
       const auto t1 = std::chrono::steady_clock::now();
       r.solve_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-      scheme->after_plan();  // the daemon's MPC thread does this after the hand-over
-      const double rope_m = rope.length_m();
-      if (retune_filter && std::abs(rope_m - filter_rope_m) >
-                               scheme_config.antisway.rope_update_share * filter_rope_m) {
-        control::EstimatorConfig c = f.controller.estimator;
-        c.model.rope_length_m = rope_m;
-        auto next = std::make_unique<control::StateEstimator>(c);
-        next->adopt_state(*filter);
-        retuned = std::move(next);
-        filter = retuned.get();
-        filter_rope_m = rope_m;
-      }
+      // What the daemon's MPC thread does after the hand-over (MpcStage::after_plan).
+      scheme->after_plan();
+      if (retuning.retuner) retuning.retuner->update(rope.length_m());
       r.solve_iterations.push_back(target.iterations);
       if (status != control::SolveStatus::kOptimal) ++r.solve_failures;
       if (options.plan_handover_ticks == 0) substep = 0;
@@ -134,6 +125,11 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
     plant.step(out.force_n, d, dt);
     if (options.use_estimator) {
       const sim::SensorReadings m = sensors.sample(plant.state());
+      if (retuning.handover) {
+        double rope_m = 0.0;
+        if (control::StateEstimator* fresh = retuning.handover->take(filter, rope_m))
+          filter = fresh;
+      }
       filter->predict(out.force_n);
       filter->correct(m.cart_pos_m, m.cart_vel_mps, m.theta_rad, true);
       rope.update(m.cart_vel_mps, m.theta_rad);
