@@ -31,6 +31,7 @@ target_compile_options(antisway_warnings INTERFACE -Wall -Wextra -Wpedantic
 # added without touching this file (CONFIGURE_DEPENDS re-globs on every build).
 add_subdirectory(control)
 add_subdirectory(drivers)
+add_subdirectory(common)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 

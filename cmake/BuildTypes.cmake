@@ -11,10 +11,32 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-# antisway_module(<target> <glob> [RECURSE] [EXCLUDE <regex>] [DEPS <targets...>])
+# The layers, lowest first, and what each may include of ours (the rest of the tree is not on its
+# include path, so a lower layer including a higher one does not compile; test_layers checks it):
+#   control  (the pure control core)     nothing of ours
+#   drivers  (CAN, CANopen, devices)     nothing of ours
+#   common   (YAML reader, RT primitives) nothing of ours
+#   daemon   (antiswayd's library)       control, drivers, common
+#   tools    (simulators, runners, CLIs) control, drivers, common, daemon
+# Each layer's include root is a directory in the build tree holding one link, <layer> -> the
+# source folder, so `#include "daemon/..."` resolves only for targets that link the daemon.
+function(antisway_layer_root layer out)
+  set(root ${PROJECT_BINARY_DIR}/layers/${layer})
+  if(NOT IS_SYMLINK ${root}/${layer})
+    file(MAKE_DIRECTORY ${root})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${layer} ${root}/${layer} SYMBOLIC)
+  endif()
+  set(${out} ${root} PARENT_SCOPE)
+endfunction()
+
+# antisway_module(<target> <glob> LAYER <layer> [RECURSE] [EXCLUDE <regex>] [DEPS <targets...>])
 # A static library of the sources matching the glob, or an interface target while it has none.
 function(antisway_module target pattern)
-  cmake_parse_arguments(M "RECURSE" "EXCLUDE" "DEPS" ${ARGN})
+  cmake_parse_arguments(M "RECURSE" "EXCLUDE;LAYER" "DEPS" ${ARGN})
+  if(NOT M_LAYER)
+    message(FATAL_ERROR "antisway_module(${target}): LAYER missing")
+  endif()
+  antisway_layer_root(${M_LAYER} _root)
   if(M_RECURSE)
     file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${pattern})
   else()
@@ -25,11 +47,11 @@ function(antisway_module target pattern)
   endif()
   if(_src)
     add_library(${target} STATIC ${_src})
-    target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_include_directories(${target} PUBLIC ${_root})
     target_link_libraries(${target} PUBLIC ${M_DEPS} PRIVATE antisway_warnings)
   else()
     add_library(${target} INTERFACE)
-    target_include_directories(${target} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_include_directories(${target} INTERFACE ${_root})
     target_link_libraries(${target} INTERFACE ${M_DEPS})
   endif()
 endfunction()

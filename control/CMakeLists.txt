@@ -1,1 +1,1 @@
-antisway_module(antisway_control ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp DEPS Eigen3::Eigen PkgConfig::IPOPT)
+antisway_module(antisway_control ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp LAYER control DEPS Eigen3::Eigen PkgConfig::IPOPT)

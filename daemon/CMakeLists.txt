@@ -1,5 +1,5 @@
 antisway_module(antisway_daemon_core ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp RECURSE EXCLUDE "/daemon/main\\.cpp$"
-  DEPS antisway_control antisway_drivers yaml-cpp spdlog::spdlog)
+  LAYER daemon DEPS antisway_control antisway_drivers antisway_common yaml-cpp spdlog::spdlog)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   # The production daemon: SocketCAN only; the simulated run is tools/antiswayd_sim.
   add_executable(antiswayd main.cpp)

@@ -17,7 +17,7 @@
 
 #include "daemon/app/daemon_run.hpp"
 #include "daemon/app/run_command_line.hpp"
-#include "daemon/config/config_error.hpp"
+#include "common/config/config_error.hpp"
 #include "daemon/config/daemon_config.hpp"
 #include "drivers/can/socketcan_bus.hpp"
 

@@ -2,7 +2,10 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 
 add_library(antisway_all INTERFACE)
-target_link_libraries(antisway_all INTERFACE antisway_control antisway_sim antisway_drivers antisway_daemon_core)
+target_link_libraries(antisway_all INTERFACE antisway_control antisway_sim antisway_drivers antisway_common
+  antisway_daemon_core)
+# Tests see the whole tree (tests/common/ and every layer); the layers themselves do not.
+target_include_directories(antisway_all INTERFACE ${PROJECT_SOURCE_DIR})
 if(TARGET antisway_scenario)
   target_link_libraries(antisway_all INTERFACE antisway_scenario)
 endif()

@@ -10,7 +10,7 @@
 
 #include "daemon/app/event_log.hpp"
 #include "daemon/core/overrun_watch.hpp"
-#include "daemon/rt/process_memory.hpp"
+#include "common/rt/process_memory.hpp"
 
 namespace antisway::app {
 

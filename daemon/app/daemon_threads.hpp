@@ -27,11 +27,11 @@
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "daemon/ctl/status.hpp"
-#include "daemon/rt/histogram.hpp"
-#include "daemon/rt/latest_mailbox.hpp"
-#include "daemon/rt/rt_thread.hpp"
-#include "daemon/rt/seqlock.hpp"
-#include "daemon/rt/spsc_queue.hpp"
+#include "common/rt/histogram.hpp"
+#include "common/rt/latest_mailbox.hpp"
+#include "common/rt/rt_thread.hpp"
+#include "common/rt/seqlock.hpp"
+#include "common/rt/spsc_queue.hpp"
 #include "drivers/can/can_bus.hpp"
 
 namespace antisway::app {

@@ -12,7 +12,7 @@
 #include <optional>
 #include <string>
 
-#include "daemon/config/config_error.hpp"
+#include "common/config/config_error.hpp"
 
 namespace antisway::app {
 

@@ -16,7 +16,7 @@
 #include <optional>
 #include <string>
 
-#include "daemon/config/yaml_section.hpp"
+#include "common/config/yaml_section.hpp"
 #include "drivers/canopen/cob_id.hpp"
 #include "drivers/devices/cia402_state.hpp"
 #include "drivers/devices/commissioning.hpp"

@@ -5,7 +5,7 @@
 #include "control/auto_tuning.hpp"
 #include "control/controller_scheme.hpp"
 #include "control/state_estimator.hpp"
-#include "daemon/config/yaml_section.hpp"
+#include "common/config/yaml_section.hpp"
 
 namespace antisway::config {
 

@@ -45,7 +45,7 @@
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "daemon/core/sync_answers.hpp"
-#include "daemon/rt/seqlock.hpp"
+#include "common/rt/seqlock.hpp"
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/tx_retry_queue.hpp"
 #include "drivers/canopen/heartbeat.hpp"

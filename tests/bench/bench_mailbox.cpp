@@ -9,8 +9,8 @@
 #include <type_traits>
 
 #include "daemon/core/state_snapshot.hpp"
-#include "daemon/rt/latest_mailbox.hpp"
-#include "daemon/rt/seqlock.hpp"
+#include "common/rt/latest_mailbox.hpp"
+#include "common/rt/seqlock.hpp"
 
 namespace {
 

@@ -27,7 +27,7 @@
 #include "daemon/config/controller_config.hpp"
 #include "daemon/core/rt_cycle.hpp"
 #include "daemon/core/state_snapshot.hpp"
-#include "daemon/rt/latest_mailbox.hpp"
+#include "common/rt/latest_mailbox.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "drivers/canopen/pdo.hpp"
 

@@ -17,6 +17,7 @@ set(ANTISWAY_FUZZ_TARGETS fuzz_canopen_frames fuzz_sdo_client fuzz_sdo_server fu
 foreach(name ${ANTISWAY_FUZZ_TARGETS})
   add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
   target_link_libraries(${name} PRIVATE ${_fuzz_deps_${name}} antisway_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # tests/fuzz/fuzz_input.hpp
   target_compile_features(${name} PRIVATE cxx_std_20)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)

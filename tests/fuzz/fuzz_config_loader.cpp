@@ -16,7 +16,7 @@
 #include <string>
 #include <typeinfo>
 
-#include "daemon/config/config_error.hpp"
+#include "common/config/config_error.hpp"
 #include "daemon/config/daemon_config.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
 

@@ -19,7 +19,7 @@
 #include <string>
 #include <thread>
 
-#include "daemon/rt/rt_thread.hpp"
+#include "common/rt/rt_thread.hpp"
 #include "tests/common/sanitizer.hpp"
 #include "tests/vcan/vcan_harness.hpp"  // Process, read_file
 

@@ -1,4 +1,4 @@
-// Allocator hooks feeding daemon/rt/alloc_counter.hpp. TEST EXECUTABLES ONLY: #include this file
+// Allocator hooks feeding common/rt/alloc_counter.hpp. TEST EXECUTABLES ONLY: #include this file
 // from exactly one test_*.cpp (it is not compiled on its own). It replaces the process allocator
 // entry points, so it must never end up in a library.
 #include <cerrno>
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <new>
 
-#include "daemon/rt/alloc_counter.hpp"
+#include "common/rt/alloc_counter.hpp"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define ANTISWAY_ALLOC_HOOKS_OPERATOR_NEW 1

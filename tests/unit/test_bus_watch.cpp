@@ -11,7 +11,7 @@
 
 #include "alloc_counter_hooks.cpp"  // test-only allocator hooks, once per executable
 #include "daemon/core/bus_watch.hpp"
-#include "daemon/rt/alloc_counter.hpp"
+#include "common/rt/alloc_counter.hpp"
 
 namespace antisway::core {
 namespace {

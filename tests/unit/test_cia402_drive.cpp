@@ -8,7 +8,7 @@
 #include <initializer_list>
 #include <new>
 
-#include "daemon/rt/alloc_counter.hpp"
+#include "common/rt/alloc_counter.hpp"
 #include "drivers/devices/cia402_drive.hpp"
 
 // Counts heap allocations in this test binary, to check the per-cycle functions make none.

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <string>
 
-#include "daemon/config/config_error.hpp"
+#include "common/config/config_error.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
 
 namespace antisway::crane_sim {

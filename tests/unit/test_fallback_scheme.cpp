@@ -19,7 +19,7 @@
 #include "control/crane_model.hpp"
 #include "control/fallback_scheme.hpp"
 #include "control/pid.hpp"
-#include "daemon/rt/alloc_counter.hpp"
+#include "common/rt/alloc_counter.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
 
 namespace antisway::control {

@@ -13,7 +13,7 @@
 
 #include "alloc_counter_hooks.cpp"  // test-only allocator hooks, once per executable
 #include "daemon/core/inclinometer_watch.hpp"
-#include "daemon/rt/alloc_counter.hpp"
+#include "common/rt/alloc_counter.hpp"
 
 namespace antisway::core {
 namespace {

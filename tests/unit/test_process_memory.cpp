@@ -1,4 +1,4 @@
-// Page-fault counters and the /proc/self/status parser of daemon/rt/process_memory: first touches
+// Page-fault counters and the /proc/self/status parser of common/rt/process_memory: first touches
 // of fresh pages are counted one minor fault each (the kernel's definition), on the touching
 // thread only; VmRSS/VmLck are read from hand-written status text.
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <thread>
 
-#include "daemon/rt/process_memory.hpp"
+#include "common/rt/process_memory.hpp"
 #include "tests/common/sanitizer.hpp"
 
 namespace antisway::rt {

@@ -8,12 +8,12 @@
 #include <vector>
 
 #include "alloc_counter_hooks.cpp"  // test-only allocator hooks, once per executable
-#include "daemon/rt/alloc_counter.hpp"
-#include "daemon/rt/histogram.hpp"
-#include "daemon/rt/latest_mailbox.hpp"
-#include "daemon/rt/rt_thread.hpp"
-#include "daemon/rt/seqlock.hpp"
-#include "daemon/rt/spsc_queue.hpp"
+#include "common/rt/alloc_counter.hpp"
+#include "common/rt/histogram.hpp"
+#include "common/rt/latest_mailbox.hpp"
+#include "common/rt/rt_thread.hpp"
+#include "common/rt/seqlock.hpp"
+#include "common/rt/spsc_queue.hpp"
 
 namespace antisway::rt {
 namespace {

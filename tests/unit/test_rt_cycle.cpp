@@ -1,5 +1,5 @@
 // RtCycle on the in-process bus with the test playing the three nodes frame by frame: the tick
-// makes no heap allocation (daemon/rt/alloc_counter hooks), sends RPDO1 before SYNC every tick,
+// makes no heap allocation (common/rt/alloc_counter hooks), sends RPDO1 before SYNC every tick,
 // and its RPDO1 follows the CiA 402 CST mapping (controlword u16 + target torque i16).
 #include <gtest/gtest.h>
 
@@ -17,8 +17,8 @@
 #include "daemon/core/inline_mpc.hpp"
 #include "daemon/core/mpc_stage.hpp"
 #include "daemon/core/rt_cycle.hpp"
-#include "daemon/rt/alloc_counter.hpp"
-#include "daemon/rt/spsc_queue.hpp"
+#include "common/rt/alloc_counter.hpp"
+#include "common/rt/spsc_queue.hpp"
 #include "drivers/can/inproc_bus.hpp"
 
 namespace antisway::core {

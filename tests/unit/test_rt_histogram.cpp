@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <thread>
 
-#include "daemon/rt/histogram.hpp"
+#include "common/rt/histogram.hpp"
 
 namespace antisway::rt {
 namespace {

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <thread>
 
-#include "daemon/rt/latest_mailbox.hpp"
+#include "common/rt/latest_mailbox.hpp"
 
 namespace antisway::rt {
 namespace {

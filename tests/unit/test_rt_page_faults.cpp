@@ -12,8 +12,8 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/rt/process_memory.hpp"
-#include "daemon/rt/rt_thread.hpp"
+#include "common/rt/process_memory.hpp"
+#include "common/rt/rt_thread.hpp"
 #include "tests/common/sanitizer.hpp"
 
 namespace antisway::rt {

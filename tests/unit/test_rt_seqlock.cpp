@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/rt/seqlock.hpp"
+#include "common/rt/seqlock.hpp"
 
 namespace antisway::rt {
 namespace {

@@ -5,7 +5,7 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/rt/spsc_queue.hpp"
+#include "common/rt/spsc_queue.hpp"
 
 namespace antisway::rt {
 namespace {

@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/rt/rt_thread.hpp"
+#include "common/rt/rt_thread.hpp"
 
 namespace antisway::rt {
 namespace {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "alloc_counter_hooks.cpp"  // test-only allocator hooks, once per executable
-#include "daemon/rt/alloc_counter.hpp"
+#include "common/rt/alloc_counter.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "drivers/can/tx_retry_queue.hpp"
 

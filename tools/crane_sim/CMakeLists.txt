@@ -2,7 +2,7 @@
 # inclinometer, CiA 401 I/O module) around the nonlinear crane. A library for the tests (linked
 # into every test by tests/CMakeLists.txt) and the `crane-sim` executable.
 antisway_module(antisway_crane_sim ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp EXCLUDE ".*/main\\.cpp$"
-  DEPS antisway_sim antisway_drivers antisway_daemon_core yaml-cpp spdlog::spdlog)
+  LAYER tools DEPS antisway_sim antisway_drivers antisway_daemon_core yaml-cpp spdlog::spdlog)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
   add_executable(crane-sim main.cpp)
   target_link_libraries(crane-sim PRIVATE antisway_crane_sim antisway_warnings)

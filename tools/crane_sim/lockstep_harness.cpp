@@ -12,7 +12,7 @@
 #include "daemon/core/daemon_assembly.hpp"
 #include "daemon/core/inline_mpc.hpp"
 #include "daemon/core/mpc_stage.hpp"
-#include "daemon/rt/spsc_queue.hpp"
+#include "common/rt/spsc_queue.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 

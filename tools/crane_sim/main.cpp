@@ -19,7 +19,7 @@
 #include <optional>
 #include <string>
 
-#include "daemon/config/config_error.hpp"
+#include "common/config/config_error.hpp"
 #include "drivers/can/socketcan_bus.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <set>
 
-#include "daemon/config/yaml_section.hpp"
+#include "common/config/yaml_section.hpp"
 
 namespace antisway::crane_sim {
 

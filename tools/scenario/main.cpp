@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "daemon/config/config_error.hpp"
+#include "common/config/config_error.hpp"
 #include "tools/scenario/scenario_runner.hpp"
 #include "tools/scenario/suite_command.hpp"
 

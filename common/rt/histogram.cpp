@@ -1,4 +1,4 @@
-#include "daemon/rt/histogram.hpp"
+#include "common/rt/histogram.hpp"
 
 #include <algorithm>
 #include <cmath>

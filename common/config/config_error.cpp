@@ -1,4 +1,4 @@
-#include "daemon/config/config_error.hpp"
+#include "common/config/config_error.hpp"
 
 #include <sstream>
 

@@ -1,4 +1,4 @@
-#include "daemon/config/yaml_section.hpp"
+#include "common/config/yaml_section.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -8,7 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "daemon/config/config_error.hpp"
+#include "common/config/config_error.hpp"
 
 namespace antisway::config {
 

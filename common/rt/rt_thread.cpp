@@ -1,4 +1,4 @@
-#include "daemon/rt/rt_thread.hpp"
+#include "common/rt/rt_thread.hpp"
 
 #include <pthread.h>
 #include <sched.h>

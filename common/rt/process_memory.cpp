@@ -1,4 +1,4 @@
-#include "daemon/rt/process_memory.hpp"
+#include "common/rt/process_memory.hpp"
 
 #include <sys/resource.h>
 

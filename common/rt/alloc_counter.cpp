@@ -1,4 +1,4 @@
-#include "daemon/rt/alloc_counter.hpp"
+#include "common/rt/alloc_counter.hpp"
 
 #include <atomic>
 
