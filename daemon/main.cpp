@@ -15,9 +15,9 @@
 #include <cstdio>
 #include <string>
 
+#include "common/config/config_error.hpp"
 #include "daemon/app/daemon_run.hpp"
 #include "daemon/app/run_command_line.hpp"
-#include "common/config/config_error.hpp"
 #include "daemon/config/daemon_config.hpp"
 #include "drivers/can/socketcan_bus.hpp"
 

@@ -9,9 +9,9 @@ namespace antisway::config {
 // One thing wrong with a configuration file, located as precisely as the YAML allows.
 struct ConfigIssue {
   std::string file;
-  int line = 0;    // 1-based; 0 when unknown
-  int column = 0;  // 1-based; 0 when unknown
-  std::string key; // dotted path, e.g. "mpc.control_horizon"
+  int line = 0;     // 1-based; 0 when unknown
+  int column = 0;   // 1-based; 0 when unknown
+  std::string key;  // dotted path, e.g. "mpc.control_horizon"
   std::string message;
 
   std::string to_string() const;  // "file:line:column: key: message"

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <vector>
 
+#include "common/rt/process_memory.hpp"
 #include "daemon/app/event_log.hpp"
 #include "daemon/core/overrun_watch.hpp"
-#include "common/rt/process_memory.hpp"
 
 namespace antisway::app {
 

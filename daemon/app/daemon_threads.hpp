@@ -20,6 +20,11 @@
 #include <thread>
 #include <vector>
 
+#include "common/rt/histogram.hpp"
+#include "common/rt/latest_mailbox.hpp"
+#include "common/rt/rt_thread.hpp"
+#include "common/rt/seqlock.hpp"
+#include "common/rt/spsc_queue.hpp"
 #include "daemon/app/trace_ring.hpp"
 #include "daemon/core/core_events.hpp"
 #include "daemon/core/mpc_stage.hpp"
@@ -27,11 +32,6 @@
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "daemon/ctl/status.hpp"
-#include "common/rt/histogram.hpp"
-#include "common/rt/latest_mailbox.hpp"
-#include "common/rt/rt_thread.hpp"
-#include "common/rt/seqlock.hpp"
-#include "common/rt/spsc_queue.hpp"
 #include "drivers/can/can_bus.hpp"
 
 namespace antisway::app {

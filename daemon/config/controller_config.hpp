@@ -2,10 +2,10 @@
 
 #include <string>
 
+#include "common/config/yaml_section.hpp"
 #include "control/auto_tuning.hpp"
 #include "control/controller_scheme.hpp"
 #include "control/state_estimator.hpp"
-#include "common/config/yaml_section.hpp"
 
 namespace antisway::config {
 
@@ -15,9 +15,10 @@ enum class Tuning {
   kAuto,    // derived from the model, the limits and alpha by control::auto_tune
 };
 
-// Everything the controller needs: the model, limits, MPC, PID, operator reference, scheme, estimator.
+// Everything the controller needs: the model, limits, MPC, PID, operator reference, scheme,
+// estimator.
 struct ControllerConfig {
-  control::SchemeConfig scheme;  // holds mpc (with model and limits) and pid
+  control::SchemeConfig scheme;      // holds mpc (with model and limits) and pid
   double reference_speed_mps = 1.0;  // alpha of equation (6)
   control::EstimatorConfig estimator;
   Tuning tuning = Tuning::kManual;  // controller.tuning
@@ -31,7 +32,8 @@ void apply_auto_tuning(ControllerConfig& c);
 ControllerConfig paper_controller_config();
 
 // Reads the sections model, limits, mpc, pid, reference, controller, estimator of `root` into `out`
-// (absent keys keep out's values) and checks the values against each other. Issues go to root's log.
+// (absent keys keep out's values) and checks the values against each other. Issues go to root's
+// log.
 void read_controller_config(Section& root, ControllerConfig& out);
 
 }  // namespace antisway::config

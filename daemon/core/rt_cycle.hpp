@@ -33,6 +33,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/rt/seqlock.hpp"
 #include "control/controller_scheme.hpp"
 #include "control/fallback_scheme.hpp"
 #include "control/rope_length_estimator.hpp"
@@ -45,7 +46,6 @@
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "daemon/core/sync_answers.hpp"
-#include "common/rt/seqlock.hpp"
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/tx_retry_queue.hpp"
 #include "drivers/canopen/heartbeat.hpp"

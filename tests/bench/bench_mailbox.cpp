@@ -8,9 +8,9 @@
 #include <cstdint>
 #include <type_traits>
 
-#include "daemon/core/state_snapshot.hpp"
 #include "common/rt/latest_mailbox.hpp"
 #include "common/rt/seqlock.hpp"
+#include "daemon/core/state_snapshot.hpp"
 
 namespace {
 

@@ -20,6 +20,7 @@
 #include <memory>
 #include <string>
 
+#include "common/rt/latest_mailbox.hpp"
 #include "control/controller_scheme.hpp"
 #include "control/state_estimator.hpp"
 #include "daemon/config/can_config.hpp"
@@ -27,7 +28,6 @@
 #include "daemon/config/controller_config.hpp"
 #include "daemon/core/rt_cycle.hpp"
 #include "daemon/core/state_snapshot.hpp"
-#include "common/rt/latest_mailbox.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "drivers/canopen/pdo.hpp"
 

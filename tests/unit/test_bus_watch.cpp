@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "alloc_counter_hooks.cpp"  // test-only allocator hooks, once per executable
-#include "daemon/core/bus_watch.hpp"
 #include "common/rt/alloc_counter.hpp"
+#include "daemon/core/bus_watch.hpp"
 
 namespace antisway::core {
 namespace {

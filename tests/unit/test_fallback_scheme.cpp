@@ -15,11 +15,11 @@
 #include <vector>
 
 #include "alloc_counter_hooks.cpp"  // test-only allocator hooks, once per executable
+#include "common/rt/alloc_counter.hpp"
 #include "control/controller_scheme.hpp"
 #include "control/crane_model.hpp"
 #include "control/fallback_scheme.hpp"
 #include "control/pid.hpp"
-#include "common/rt/alloc_counter.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
 
 namespace antisway::control {

@@ -12,8 +12,8 @@
 #include <string>
 
 #include "alloc_counter_hooks.cpp"  // test-only allocator hooks, once per executable
-#include "daemon/core/inclinometer_watch.hpp"
 #include "common/rt/alloc_counter.hpp"
+#include "daemon/core/inclinometer_watch.hpp"
 
 namespace antisway::core {
 namespace {

@@ -9,6 +9,8 @@
 #include <memory>
 
 #include "alloc_counter_hooks.cpp"  // test-only allocator hooks, once per executable
+#include "common/rt/alloc_counter.hpp"
+#include "common/rt/spsc_queue.hpp"
 #include "control/controller_scheme.hpp"
 #include "control/state_estimator.hpp"
 #include "daemon/config/can_config.hpp"
@@ -17,8 +19,6 @@
 #include "daemon/core/inline_mpc.hpp"
 #include "daemon/core/mpc_stage.hpp"
 #include "daemon/core/rt_cycle.hpp"
-#include "common/rt/alloc_counter.hpp"
-#include "common/rt/spsc_queue.hpp"
 #include "drivers/can/inproc_bus.hpp"
 
 namespace antisway::core {

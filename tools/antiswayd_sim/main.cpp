@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
+#include "common/config/config_error.hpp"
 #include "daemon/app/daemon_run.hpp"
 #include "daemon/app/run_command_line.hpp"
-#include "common/config/config_error.hpp"
 #include "daemon/config/daemon_config.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "tools/crane_sim/crane_sim.hpp"

@@ -7,12 +7,12 @@
 #include <utility>
 #include <vector>
 
+#include "common/rt/spsc_queue.hpp"
 #include "control/state_estimator.hpp"
 #include "daemon/config/can_plans.hpp"
 #include "daemon/core/daemon_assembly.hpp"
 #include "daemon/core/inline_mpc.hpp"
 #include "daemon/core/mpc_stage.hpp"
-#include "common/rt/spsc_queue.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 
