@@ -64,7 +64,8 @@ endif()
 if(TARGET antiswayd AND TARGET antiswayctl AND CMAKE_BUILD_TYPE STREQUAL "Release")
   add_test(NAME test_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_install.sh
     ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(test_install PROPERTIES LABELS integration TIMEOUT 600)
+  set_tests_properties(test_install PROPERTIES LABELS integration TIMEOUT 600
+    RESOURCE_LOCK antisway_build_tree)  # cpack runs the build tool, as test_layers does
 endif()
 
 # `cmake --build --preset tsan --target antisway_thread_tests` builds only what CI runs under TSan.
@@ -82,6 +83,9 @@ foreach(src ${_benches})
   target_link_libraries(${name} PRIVATE antisway_all benchmark::benchmark benchmark::benchmark_main antisway_warnings)
   target_compile_definitions(${name} PRIVATE ANTISWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# A lower layer including a higher one does not compile (cmake/BuildTypes.cmake).
+add_subdirectory(layers)
 
 # Tests that need a real CAN interface (vcan0) live in tests/vcan/ and are added there.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vcan/CMakeLists.txt)
