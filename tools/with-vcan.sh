@@ -5,7 +5,7 @@
 # directly. Otherwise (the build machines' kernels have no CAN at all) COMMAND runs inside a small
 # QEMU VM (TCG) booting Debian's own kernel; the VM chroots into the host's root shared over 9p, so
 # COMMAND sees the host's files, build tree and can-utils (see "vcan where the kernel has no CAN" in
-# DESIGN.md). The kernel and initramfs are cached, keyed by kernel package version.
+# the README's "Tests"). The kernel and initramfs are cached, keyed by kernel package version.
 #
 # Environment:
 #   WITH_VCAN_FORCE_VM=1      use the VM even if the host kernel has vcan

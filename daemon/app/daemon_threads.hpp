@@ -1,5 +1,5 @@
 #pragma once
-// antiswayd's threads around the control logic (DESIGN.md, "Threads and timing"):
+// antiswayd's threads around the control logic (README, "antiswayd: the daemon"):
 //  - RT loop: real-time settings, a 1 kHz PeriodicTimer on the absolute monotonic grid, one
 //    RtCycle::tick per period; wake-up latency and tick compute time into histograms; overruns
 //    counted (and, past rt.overrun_fault_count within rt.overrun_window_s, a fault).

@@ -14,7 +14,7 @@
 // (Davis, Burns, Bril, Lukkien, "Controller Area Network (CAN) schedulability analysis: refuted,
 // revisited and revised", Real-Time Systems 35, 2007, eq. 1-2). Worst case per frame:
 //   bits(n) = 47 + 8n + floor((33 + 8n) / 4);  bits(8) = 135, bits(0) = 55.
-// Check against DESIGN.md: five 8-byte frames per 1 ms at 1 Mbit/s = 5 * 135 / 1000 = 67.5 %,
+// Check by hand: five 8-byte frames per 1 ms at 1 Mbit/s = 5 * 135 / 1000 = 67.5 %,
 // "roughly two thirds". (Without stuffing the same frames take 5 * 111 bits = 55.5 %.)
 //
 // EMCY and SDO traffic are events, not part of the cycle, and are not counted.

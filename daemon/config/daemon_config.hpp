@@ -7,7 +7,7 @@
 
 namespace antisway::config {
 
-// Threads and their real-time settings (DESIGN.md, "Threads and timing").
+// Threads and their real-time settings (README, "antiswayd: the daemon").
 struct RtConfig {
   int loop_priority = 80;  // SCHED_FIFO priority of the 1 kHz loop
   int mpc_priority = 70;   // of the MPC thread (below the loop)

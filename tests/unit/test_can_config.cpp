@@ -96,7 +96,7 @@ TEST(CanConfig, TemplateLoadsWithTheDesignDefaults) {
   EXPECT_EQ(c.buttons.node.node_id, 3);
   ASSERT_TRUE(c.drive.node.identity.has_value());
   EXPECT_FALSE(c.drive.node.identity->revision.has_value());  // commented out in the template
-  // DESIGN.md's COB-IDs.
+  // CiA 301's predefined connection set (the README's COB-ID table).
   EXPECT_EQ(c.drive.tpdo1_cob_id, 0x181u);
   EXPECT_EQ(c.drive.tpdo2_cob_id, 0x281u);
   EXPECT_EQ(c.drive.rpdo1_cob_id, 0x201u);
@@ -497,7 +497,7 @@ TEST(BusLoad, FrameLengthsCountedByHand) {
   EXPECT_EQ(can_frame_bits_worst_case(8), 135u);
   // 0 bytes (SYNC): 34 stuffable, floor(33 / 4) = 8 stuff bits, 13 more: 55.
   EXPECT_EQ(can_frame_bits_worst_case(0), 55u);
-  // DESIGN.md: five 8-byte frames per ms at 1 Mbit/s load the bus by roughly two thirds.
+  // By hand: five 8-byte frames per ms at 1 Mbit/s load the bus by roughly two thirds.
   EXPECT_NEAR(5 * 135 / 1000.0, 2.0 / 3.0, 0.01);
 }
 

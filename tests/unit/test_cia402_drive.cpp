@@ -1,4 +1,4 @@
-// The CiA 402 drive's process data against hand-computed frames (DESIGN.md defaults, node 1).
+// The CiA 402 drive's process data against hand-computed frames (the README's CANopen defaults, node 1).
 // Scaling: 100000 counts/m, rated torque 2000 mNm, gear 10, wheel 0.1 m -> 0.2 N per per mille.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // PDO payloads against CiA 301 7.4.8 (entries packed LSB first, little-endian) and the mappings
-// of DESIGN.md, bytes computed by hand.
+// of the README's "CANopen on the bus", bytes computed by hand.
 #include <gtest/gtest.h>
 
 #include "drivers/canopen/pdo.hpp"
