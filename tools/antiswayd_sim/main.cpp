@@ -9,6 +9,7 @@
 // With --out: DIR/trace.csv (the true plant state), DIR/metrics.json, DIR/loop_stats.json and the
 // plots of tools/plot_scenario.py.
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -41,6 +42,19 @@ std::string resolve(const std::string& path) {
   if (fs::exists(path) || fs::path(path).is_absolute()) return path;
   const fs::path in_source = fs::path(ANTISWAY_SOURCE_DIR) / path;
   return fs::exists(in_source) ? in_source.string() : path;
+}
+
+// The control socket when --control-socket is not given: the configuration's path is the
+// installed daemon's (/run/antisway/, made by systemd), which a development machine lacks. The
+// user's runtime directory, else the output directory, else /tmp, with the user's id.
+std::string default_control_socket(const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  const char* runtime = std::getenv("XDG_RUNTIME_DIR");
+  if (runtime != nullptr && *runtime != '\0' && fs::is_directory(runtime)) {
+    return (fs::path(runtime) / "antiswayd-sim.sock").string();
+  }
+  if (!out_dir.empty()) return (fs::path(out_dir) / "antiswayd-sim.sock").string();
+  return "/tmp/antiswayd-sim-" + std::to_string(::getuid()) + ".sock";
 }
 
 // crane-sim as the daemon's plant: one poll after each tick commits the RPDO, steps the physics
@@ -155,7 +169,12 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path) {
                                 (run_s + config.safety.stop_max_duration_s + 10.0) / pid_period_s));
   as::app::RunOptions run;
   run.duration_s = opt.duration_s;
-  run.control_socket = opt.control_socket;
+  run.control_socket =
+      opt.control_socket.empty() ? default_control_socket(opt.out_dir) : opt.control_socket;
+  if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
+  std::printf("antiswayd-sim: control socket %s (antiswayctl --socket %s status)\n",
+              run.control_socket.c_str(), run.control_socket.c_str());
+  std::fflush(stdout);
   run.interface_name = "inproc";
   run.plant = &plant;
   if (!opt.out_dir.empty()) {
