@@ -31,6 +31,67 @@ def run_labels(run_dirs, labels):
     return names
 
 
+# antiswayd's real-time loop writes this next to its trace; crane-scenario's offline runs do not.
+DAEMON_MARKER = "loop_stats.json"
+
+
+def is_daemon_run(run_dir):
+    """True for a run written by the daemon (antiswayd / antiswayd-sim): it holds DAEMON_MARKER."""
+    return os.path.isfile(os.path.join(run_dir, DAEMON_MARKER))
+
+
+def legend_label(run_dir, metrics, label=None):
+    """(scheme, legend label) of a run.
+
+    The scheme is the given label, else metrics.json's "scheme", else the directory's basename. An
+    "estimator" in metrics.json (a name, or true) is added ("mpc-pid (estimator: kalman)"); a
+    daemon's run says so ("antiswayd (antisway)").
+    """
+    scheme = label or metrics.get("scheme") or os.path.basename(os.path.normpath(run_dir))
+    scheme = str(scheme)
+    extras = []
+    estimator = metrics.get("estimator")
+    if estimator is True:
+        extras.append("estimator")
+    elif isinstance(estimator, str) and estimator and estimator.lower() not in ("none", "off"):
+        extras.append(f"estimator: {estimator}")
+    if is_daemon_run(run_dir) and not scheme.lower().startswith("antiswayd"):
+        return scheme, f"antiswayd ({', '.join([scheme] + extras)})"
+    return scheme, scheme + (f" ({', '.join(extras)})" if extras else "")
+
+
+def trace_events(trace, merge_s=0.05):
+    """The operator's and the disturbance's events of a trace, as [(kind, t)] sorted by time.
+
+    "press": |w| leaves zero or w changes sign; "release": |w| returns to zero (the reference w
+    is the operator's buttons: a step at each); "push": the disturbance force's magnitude steps up
+    (a pulse's or a step's start). Events of one kind each within merge_s of the last (a ramp) merge into the first.
+    """
+    import numpy as np
+
+    t = trace["t"]
+    events = []
+    w = trace["w"]
+    w_tol = 1e-6 * max(1.0, float(np.max(np.abs(w))))
+    on = np.abs(w) > w_tol
+    sign = np.sign(np.where(on, w, 0.0))
+    for i in np.nonzero(on[1:] != on[:-1])[0]:
+        events.append(("press" if on[i + 1] else "release", float(t[i + 1])))
+    for i in np.nonzero(on[1:] & on[:-1] & (sign[1:] != sign[:-1]))[0]:
+        events.append(("press", float(t[i + 1])))
+    d = np.abs(trace["disturbance"])
+    d_tol = 1e-3 * max(1.0, float(np.max(d)))
+    for i in np.nonzero(d[1:] - d[:-1] > d_tol)[0]:
+        events.append(("push", float(t[i + 1])))
+    events.sort(key=lambda e: e[1])
+    merged, last = [], {}
+    for kind, when in events:
+        if kind not in last or when - last[kind] > merge_s:
+            merged.append((kind, when))
+        last[kind] = when
+    return merged
+
+
 def read_trace(run_dir):
     """trace.csv as a dict column name -> numpy array (all of TRACE_COLUMNS present)."""
     import numpy as np
