@@ -44,6 +44,9 @@ set_tests_properties(test_summary_script PROPERTIES LABELS unit)
 # tools/suite_readme.py's goals table against verdicts computed by hand.
 add_test(NAME test_suite_readme_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_suite_readme_script.sh)
 set_tests_properties(test_suite_readme_script PROPERTIES LABELS unit)
+# tools/plot_scenario.py on hand-written runs: every figure, the marked events, the legend's labels.
+add_test(NAME test_plot_scenario_script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_plot_scenario_script.sh)
+set_tests_properties(test_plot_scenario_script PROPERTIES LABELS unit)
 
 # antiswayctl's command line without a daemon: exit statuses, options before and after the command.
 if(TARGET antiswayctl)
