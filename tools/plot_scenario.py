@@ -67,8 +67,8 @@ EVENT_LINESTYLES = {"press": "-", "release": "--", "push": ":"}
 
 class Run:
     def __init__(self, run_dir, scheme, label, daemon, trace):
-        self.dir, self.scheme, self.label, self.daemon, self.trace = (run_dir, scheme, label, daemon,
-                                                                      trace)
+        self.dir, self.scheme, self.label = run_dir, scheme, label
+        self.daemon, self.trace = daemon, trace
         self.style = None
 
 
@@ -100,7 +100,7 @@ def assign_styles(runs):
 
 
 def merged_events(runs, tolerance_s=0.02):
-    """The events of every run, one per kind and time (the daemon's 1 ms later press is the same)."""
+    """The events of every run, one per kind and time (the daemon's press 2 ms later is the same)."""
     events = []
     for run in runs:
         for kind, when in scenario_io.trace_events(run.trace):

@@ -65,7 +65,9 @@ def trace_events(trace, merge_s=0.05):
 
     "press": |w| leaves zero or w changes sign; "release": |w| returns to zero (the reference w
     is the operator's buttons: a step at each); "push": the disturbance force's magnitude steps up
-    (a pulse's or a step's start). Events of one kind each within merge_s of the last (a ramp) merge into the first.
+    (a pulse's or a step's start). A reference or a force there from the first sample is a press
+    or a push at the first sample. Events of one kind each within merge_s of the last (a ramp)
+    merge into the first.
     """
     import numpy as np
 
@@ -75,12 +77,16 @@ def trace_events(trace, merge_s=0.05):
     w_tol = 1e-6 * max(1.0, float(np.max(np.abs(w))))
     on = np.abs(w) > w_tol
     sign = np.sign(np.where(on, w, 0.0))
+    if on[0]:
+        events.append(("press", float(t[0])))
     for i in np.nonzero(on[1:] != on[:-1])[0]:
         events.append(("press" if on[i + 1] else "release", float(t[i + 1])))
     for i in np.nonzero(on[1:] & on[:-1] & (sign[1:] != sign[:-1]))[0]:
         events.append(("press", float(t[i + 1])))
     d = np.abs(trace["disturbance"])
     d_tol = 1e-3 * max(1.0, float(np.max(d)))
+    if d[0] > d_tol:
+        events.append(("push", float(t[0])))
     for i in np.nonzero(d[1:] - d[:-1] > d_tol)[0]:
         events.append(("push", float(t[i + 1])))
     events.sort(key=lambda e: e[1])

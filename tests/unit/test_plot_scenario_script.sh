@@ -19,7 +19,8 @@ write_trace() {  # DIR GAIN: a run whose response is GAIN times the reference
       w = (i >= 100 && i < 300) ? 1.0 : 0.0
       d = (i >= 500 && i < 550) ? 200.0 : 0.0
       v = gain * w
-      printf "%.2f,%.1f,%.3f,%.3f,%.3f,%.4f,0,%.1f,0,%.1f\n", t, w, v, v * t, v, -0.05 * v, 100 * v - d, d
+      printf "%.2f,%.1f,%.3f,%.3f,%.3f,%.4f,0,%.1f,0,%.1f\n", \
+        t, w, v, v * t, v, -0.05 * v, 100 * v - d, d
     }
   }' >"$1/trace.csv"
 }
@@ -66,6 +67,18 @@ done
 grep -q 'folder-b' <<<"$labels" && fail "a legend entry shows the folder's name: $labels"
 [ "$(wc -l <<<"$labels")" -eq 4 ] || fail "expected 4 legend entries, got: $labels"
 
+# A force there from the first sample (config/suite/constant-push.yaml) is a push at the first
+# sample; a ramp of the reference is one press; a reversal without a release is a press.
+first=$(/usr/bin/python3 -c '
+import sys; sys.path.insert(0, sys.argv[1])
+import numpy as np, scenario_io
+t = np.arange(0.0, 4.0, 0.01)
+w = np.clip((t - 1.0) * 10.0, 0.0, 1.0) - 2.0 * (t >= 2.5)
+ev = scenario_io.trace_events({"t": t, "w": w, "disturbance": np.full_like(t, 200.0)})
+print(" ".join(f"{k}@{v:.2f}" for k, v in ev))' "$root/tools")
+[ "$first" = "push@0.00 press@1.01 press@2.50" ] ||
+  fail "first-sample push, ramp, reversal: got [$first]"
+
 # A run directory without metrics.json is refused (exit 2), naming the file.
 mkdir -p "$work/no-metrics"
 write_trace "$work/no-metrics" 1.0
@@ -73,7 +86,9 @@ status=0
 /usr/bin/python3 "$root/tools/plot_scenario.py" --out "$work/plots2" "$work/no-metrics" \
   >/dev/null 2>"$work/stderr2" || status=$?
 [ "$status" -eq 2 ] || fail "a run without metrics.json: exit $status, expected 2"
-grep -q 'no-metrics/metrics.json: no such file' "$work/stderr2" || fail "the refusal does not name metrics.json"
+grep -q 'no-metrics/metrics.json: no such file' "$work/stderr2" ||
+  fail "the refusal does not name metrics.json"
 
-[ "$failures" -eq 0 ] && echo "test_plot_scenario_script: figures, events and legend as hand-written"
+[ "$failures" -eq 0 ] &&
+  echo "test_plot_scenario_script: figures, events and legend as hand-written"
 exit "$failures"
