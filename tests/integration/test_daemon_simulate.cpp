@@ -95,7 +95,7 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   Process daemon({antiswayd_sim(), "--config", paper_scheme_config(dir), "--duration", "15",
                   "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
                  dir + "/antiswayd.log");
-  // 15 s of scenario in real time, the controlled stop after it, the plots: generous.
+  // 15 s of scenario in real time and the controlled stop after it: generous.
   const int status = daemon.wait(180'000);
   const std::string log = read_file(dir + "/antiswayd.log");
   ASSERT_EQ(status, 0) << log;
@@ -112,9 +112,9 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   EXPECT_NEAR(static_cast<double>(trace.size()), 15000.0, 5.0);
   ASSERT_FALSE(trace.empty());
   EXPECT_NEAR(trace.back().t, 14.999, 0.006);
-  for (const char* png : {"fig7_theta.png", "overview.png"}) {
-    EXPECT_TRUE(std::filesystem::exists(dir + "/" + png)) << png;
-  }
+  EXPECT_TRUE(std::filesystem::exists(dir + "/loop_stats.json"));
+  // Plotting is a separate step of the tools (tools/main.sh runs plot_scenario.py afterwards).
+  EXPECT_FALSE(std::filesystem::exists(dir + "/overview.png"));
 
   const std::map<std::string, double> b = read_metrics(dir + "/metrics.json");
   const scenario::RunResult offline = scenario::run_scenario(

@@ -6,8 +6,8 @@
 // the control socket, the supervision) on the in-process bus instead of SocketCAN. crane-sim is
 // stepped on the RT thread right after each tick, one physics period per SYNC the daemon sent
 // (lockstep), so a late tick delays the simulated crane with it instead of changing its physics.
-// With --out: DIR/trace.csv (the true plant state), DIR/metrics.json, DIR/loop_stats.json and the
-// plots of tools/plot_scenario.py.
+// With --out: DIR/trace.csv (the true plant state), DIR/metrics.json and DIR/loop_stats.json;
+// plotting is a separate step (tools/plot_scenario.py --out DIR DIR, as tools/main.sh does).
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -100,7 +100,7 @@ class SimulatedCrane final : public as::app::SimulatedPlant {
   bool failed_ = false;
 };
 
-// DIR/trace.csv, DIR/metrics.json, DIR/loop_stats.json and the plots: the simulated crane's run.
+// DIR/trace.csv, DIR/metrics.json and DIR/loop_stats.json: the simulated crane's run.
 int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
                   const std::vector<as::scenario::TraceRow>& rows, double duration_s,
                   const as::crane_sim::SimScenario& sim, const as::config::DaemonConfig& config) {
@@ -115,15 +115,6 @@ int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
   const as::scenario::Metrics m = as::scenario::compute_metrics(trace, w, threads.solve_times_us());
   as::scenario::write_metrics_json(dir + "/metrics.json", m);
   spdlog::info("wrote {}/trace.csv ({} rows) and {}/metrics.json", dir, trace.size(), dir);
-  const std::string label(as::control::to_string(config.controller.scheme.kind));
-  const std::string cmd = "/usr/bin/python3 " ANTISWAY_SOURCE_DIR
-                          "/tools/plot_scenario.py --out '" +
-                          dir + "' --label '" + label + "' '" + dir + "'";
-  if (std::system(cmd.c_str()) != 0) {
-    spdlog::error("plotting failed: {}", cmd);
-    return 1;
-  }
-  spdlog::info("plots in {}", dir);
   return 0;
 }
 
@@ -198,7 +189,7 @@ int main(int argc, char** argv) {
       "time on the in-process bus",
       "antiswayd-sim"};
   app.set_version_flag("--version", "antiswayd-sim (antisway development tools)");
-  opt.add_to(app, "DIR/trace.csv, DIR/metrics.json, DIR/loop_stats.json and the plots");
+  opt.add_to(app, "DIR/trace.csv, DIR/metrics.json and DIR/loop_stats.json");
   app.add_option("--scenario", scenario_path, "crane-sim scenario")->capture_default_str();
   if (const auto code = as::app::parse_command_line(app, argc, argv)) return *code;
   opt.finish();
