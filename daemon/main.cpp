@@ -1,6 +1,6 @@
 // antiswayd: the anti-sway crane controller daemon, on SocketCAN.
 //
-//   antiswayd --config FILE [--check-config]
+//   antiswayd --config FILE [--check-config | --commission-only]
 //   antiswayd --config FILE [--out DIR] [--duration S] [--control-socket PATH]
 //
 // Order of start-up: configuration, the SocketCAN bus, SDO commissioning of every node with the
@@ -16,6 +16,7 @@
 #include <string>
 
 #include "common/config/config_error.hpp"
+#include "daemon/app/commission_check.hpp"
 #include "daemon/app/daemon_run.hpp"
 #include "daemon/app/run_command_line.hpp"
 #include "daemon/config/daemon_config.hpp"
@@ -29,7 +30,7 @@ namespace {
 
 namespace as = antisway;
 
-int run(const as::app::RunCommandLine& opt, bool check_config) {
+int run(const as::app::RunCommandLine& opt, bool check_config, bool commission_only) {
   as::config::DaemonConfig config;
   try {
     config = as::config::load_daemon_config(opt.config_path);
@@ -48,6 +49,12 @@ int run(const as::app::RunCommandLine& opt, bool check_config) {
   bus_options.timestamps = false;
   as::drivers::SocketCanBus bus(config.can.interface, bus_options);
   spdlog::info("on SocketCAN interface {}", config.can.interface);
+  if (commission_only) {
+    const as::app::CommissionCheckResult result =
+        as::app::run_commission_check(config, bus, as::app::CommissionCheckOptions{});
+    as::app::print_commission_check(result, stdout);
+    return result.all_read_back() ? 0 : 1;
+  }
 
   as::app::RunOptions run;
   run.duration_s = opt.duration_s;
@@ -68,6 +75,7 @@ int main(int argc, char** argv) {
   as::app::use_stderr_logger();
   as::app::RunCommandLine opt;
   bool check_config = false;
+  bool commission_only = false;
   bool simulate = false;
   CLI::App app{"antiswayd: the anti-sway crane controller daemon (CANopen on SocketCAN)",
                "antiswayd"};
@@ -76,6 +84,10 @@ int main(int argc, char** argv) {
   app.add_flag("--check-config", check_config,
                "report every error (file:line:column: key: message) and exit 2, or print what "
                "the configuration implies and exit 0");
+  app.add_flag("--commission-only", commission_only,
+               "commission every node, read back what was written, print the identities, the "
+               "drive's limits and the measured bus load, leave the drive disabled and exit "
+               "(0: all read back as written)");
   // The simulated crane moved to its own program; say so instead of "unknown option".
   app.add_flag("--simulate", simulate, "moved: run antiswayd-sim instead")->group("");
   if (const auto code = as::app::parse_command_line(app, argc, argv)) return *code;
@@ -87,5 +99,5 @@ int main(int argc, char** argv) {
         stderr);
     return 2;
   }
-  return as::app::run_guarded([&] { return run(opt, check_config); });
+  return as::app::run_guarded([&] { return run(opt, check_config, commission_only); });
 }

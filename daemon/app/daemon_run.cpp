@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "control/state_estimator.hpp"
+#include "daemon/app/commission_nodes.hpp"
 #include "daemon/app/event_log.hpp"
 #include "daemon/app/trace_ring.hpp"
 #include "daemon/config/can_plans.hpp"
@@ -302,23 +303,8 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
   if (options.plant) options.plant->power_on(started_ns);
   supervisor.begin_commissioning(monotonic_ns());
   notifier.status("commissioning");
-  drivers::CommissioningOptions commissioning = config::commissioning_options(config.can);
-  if (options.plant) {
-    commissioning.sdo.idle = [&] { options.plant->poll(monotonic_ns()); };
-  }
-  commissioning.sdo.other_frames = [](const drivers::CanFrame&) {};  // boot-ups, heartbeats
   std::vector<drivers::CommissioningReport> reports;
-  bool commissioned = true;
-  for (const drivers::NodeCommissioning& plan : config::commissioning_plans(config.can)) {
-    reports.push_back(drivers::commission_node(bus, plan, commissioning));
-    if (!reports.back().ok) {
-      spdlog::error("commissioning: {}", reports.back().error);
-      commissioned = false;
-      break;
-    }
-    spdlog::info("commissioned {} (node {}, {} SDO transfers)", plan.name, plan.node,
-                 reports.back().sdo_transfers);
-  }
+  const bool commissioned = commission_nodes(config, bus, options.plant, reports);
   supervisor.commissioning_finished(
       monotonic_ns(), commissioned,
       commissioned ? "all nodes commissioned" : "SDO commissioning failed");

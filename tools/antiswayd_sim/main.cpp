@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "common/config/config_error.hpp"
+#include "daemon/app/commission_check.hpp"
 #include "daemon/app/daemon_run.hpp"
 #include "daemon/app/run_command_line.hpp"
 #include "daemon/config/daemon_config.hpp"
@@ -118,7 +119,8 @@ int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
   return 0;
 }
 
-int run(const as::app::RunCommandLine& opt, const std::string& scenario_path) {
+int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
+        bool commission_only) {
   as::config::DaemonConfig config;
   try {
     config = as::config::load_daemon_config(opt.config_path);
@@ -158,6 +160,14 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path) {
   // Room for the run plus the controlled stop after it.
   SimulatedCrane plant(sim, static_cast<std::size_t>(
                                 (run_s + config.safety.stop_max_duration_s + 10.0) / pid_period_s));
+  if (commission_only) {
+    as::app::CommissionCheckOptions check;
+    check.plant = &plant;
+    const as::app::CommissionCheckResult result =
+        as::app::run_commission_check(config, *bus, check);
+    as::app::print_commission_check(result, stdout);
+    return result.all_read_back() ? 0 : 1;
+  }
   as::app::RunOptions run;
   run.duration_s = opt.duration_s;
   run.control_socket =
@@ -191,7 +201,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "antiswayd-sim (antisway development tools)");
   opt.add_to(app, "DIR/trace.csv, DIR/metrics.json and DIR/loop_stats.json");
   app.add_option("--scenario", scenario_path, "crane-sim scenario")->capture_default_str();
+  bool commission_only = false;
+  app.add_flag("--commission-only", commission_only,
+               "antiswayd's --commission-only against the simulated crane");
   if (const auto code = as::app::parse_command_line(app, argc, argv)) return *code;
   opt.finish();
-  return as::app::run_guarded([&] { return run(opt, scenario_path); });
+  return as::app::run_guarded([&] { return run(opt, scenario_path, commission_only); });
 }
