@@ -24,6 +24,7 @@
 #include "daemon/app/event_log.hpp"
 #include "daemon/app/trace_ring.hpp"
 #include "daemon/config/can_plans.hpp"
+#include "daemon/config/lab_crane_defaults.hpp"
 #include "daemon/core/daemon_assembly.hpp"
 #include "daemon/core/mpc_stage.hpp"
 #include "daemon/ctl/control_server.hpp"
@@ -321,6 +322,9 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
   spdlog::info("controller: scheme {}, PID {:g} ms, MPC {:g} ms, rope {:g} m (configured)",
                control::to_string(controller.scheme.kind), controller.scheme.pid.period_s * 1e3,
                controller.scheme.mpc.period_s * 1e3, controller.scheme.mpc.model.rope_length_m);
+  const std::string lab_crane =
+      config::lab_crane_warning(controller.scheme.mpc.model, controller.scheme.mpc.limits);
+  if (!lab_crane.empty()) spdlog::warn("{}", lab_crane);
   control::StateEstimator estimator(controller.estimator);
   // The MPC thread's plan reaches the loop on the tick after its snapshot; the offline
   // comparisons model that hand-over (scenario::RunOptions::plan_handover_ticks).

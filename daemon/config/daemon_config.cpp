@@ -10,6 +10,7 @@
 #include "control/mpc.hpp"
 #include "control/pendulum_mode.hpp"
 #include "daemon/config/can_bus_load.hpp"
+#include "daemon/config/lab_crane_defaults.hpp"
 
 namespace antisway::config {
 
@@ -157,6 +158,8 @@ std::string describe_daemon_config(const DaemonConfig& c) {
         << "upload of 0x1018:01 and :02), or remove the key not to check it\n";
     }
   };
+  const std::string lab = lab_crane_warning(mpc.model, mpc.limits);
+  if (!lab.empty()) s << "warning: " << lab << "\n";
   placeholder("drive", c.can.drive.node);
   placeholder("inclinometer", c.can.inclinometer.node);
   if (c.can.buttons.source == ButtonSource::kCan) placeholder("buttons.can", c.can.buttons.node);
