@@ -1,10 +1,12 @@
-antisway_module(antisway_sim ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp LAYER tools DEPS antisway_control)
+antisway_module(antisway_sim ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp LAYER tools
+  DEPS antisway_control antisway_common yaml-cpp)
 antisway_module(antisway_scenario ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cpp EXCLUDE ".*/main\\.cpp$"
   LAYER tools DEPS antisway_sim antisway_daemon_core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/main.cpp)
   add_executable(crane-scenario scenario/main.cpp)
-  target_link_libraries(crane-scenario PRIVATE antisway_scenario antisway_warnings)
-  target_compile_definitions(crane-scenario PRIVATE ANTISWAY_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_link_libraries(crane-scenario PRIVATE antisway_scenario CLI11::CLI11 antisway_warnings)
+  target_compile_definitions(crane-scenario PRIVATE ANTISWAY_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    ANTISWAY_VERSION="${PROJECT_VERSION}")
 endif()
 
 # The simulated crane on a CAN bus (issue 3) lives in tools/crane_sim/.

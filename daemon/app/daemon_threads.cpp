@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/rt/process_memory.hpp"
+#include "control/payload_velocity.hpp"
 #include "daemon/app/event_log.hpp"
 #include "daemon/core/overrun_watch.hpp"
 
@@ -160,7 +161,7 @@ void DaemonThreads::rt_loop() {
       // rows line up with a simulated crane's time in lockstep.
       row.t_s = static_cast<double>(cycle_.counters().ticks - 1) * period_s;
       row.w_mps = out.reference_mps;
-      row.payload_vel_mps = x[1] + rope * x[3] * std::cos(x[2]);
+      row.payload_vel_mps = control::payload_velocity_mps(x[1], rope, x[2], x[3]);
       row.cart_pos_m = x[0];
       row.cart_vel_mps = x[1];
       row.theta_rad = x[2];

@@ -4,61 +4,17 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "drivers/canopen/sdo_protocol.hpp"
+
 namespace antisway::drivers::canopen {
 
 namespace {
 
-// Command specifiers (CiA 301 7.2.4.3): bits 7..5 of byte 0.
-constexpr std::uint8_t kCcsDownloadSegment = 0;
-constexpr std::uint8_t kCcsInitiateDownload = 1;
-constexpr std::uint8_t kCcsInitiateUpload = 2;
-constexpr std::uint8_t kCcsUploadSegment = 3;
-constexpr std::uint8_t kCsAbort = 4;
-constexpr std::uint8_t kScsUploadSegment = 0;
-constexpr std::uint8_t kScsDownloadSegment = 1;
-constexpr std::uint8_t kScsInitiateUpload = 2;
-constexpr std::uint8_t kScsInitiateDownload = 3;
-
-std::uint8_t command_specifier(const CanFrame& f) { return f.data[0] >> 5; }
-
-void put_u32(CanFrame& f, std::size_t at, std::uint32_t v) {
-  for (std::size_t i = 0; i < 4; ++i) f.data[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
-}
-
-std::uint32_t get_u32(const CanFrame& f, std::size_t at) {
-  std::uint32_t v = 0;
-  for (std::size_t i = 0; i < 4; ++i) v |= std::uint32_t{f.data[at + i]} << (8 * i);
-  return v;
-}
-
 CanFrame request(NodeId node, std::uint8_t byte0) {
-  CanFrame f;
-  f.id = sdo_request_cob_id(node);
-  f.len = 8;
-  f.data[0] = byte0;
-  return f;
-}
-
-void put_multiplexer(CanFrame& f, std::uint16_t index, std::uint8_t subindex) {
-  f.data[1] = static_cast<std::uint8_t>(index & 0xFF);
-  f.data[2] = static_cast<std::uint8_t>(index >> 8);
-  f.data[3] = subindex;
+  return sdo::frame(sdo_request_cob_id(node), byte0);
 }
 
 }  // namespace
-
-namespace sdo_frame {
-CanFrame abort(std::uint32_t cob_id, std::uint16_t index, std::uint8_t subindex,
-               std::uint32_t abort_code) {
-  CanFrame f;
-  f.id = cob_id;
-  f.len = 8;
-  f.data[0] = kCsAbort << 5;
-  put_multiplexer(f, index, subindex);
-  put_u32(f, 4, abort_code);
-  return f;
-}
-}  // namespace sdo_frame
 
 const char* to_string(SdoOutcome outcome) {
   switch (outcome) {
@@ -129,15 +85,14 @@ SdoClient::StartStatus SdoClient::start_download(std::uint16_t index, std::uint8
   expedited_ = size_ <= 4;
   CanFrame f;
   if (expedited_) {
-    // e = 1, s = 1, n = 4 - size: 0x2F / 0x2B / 0x27 / 0x23 for 1..4 bytes.
-    const auto n = static_cast<std::uint8_t>(4 - size_);
-    f = request(node_, static_cast<std::uint8_t>(kCcsInitiateDownload << 5 | n << 2 | 0x03));
-    std::copy(data.begin(), data.end(), f.data.begin() + 4);
+    // 0x2F / 0x2B / 0x27 / 0x23 for 1..4 bytes.
+    f = request(node_, sdo::expedited_initiate(sdo::ccs::kInitiateDownload, size_));
+    std::copy(data.begin(), data.end(), f.data.begin() + sdo::kExpeditedOffset);
   } else {
-    f = request(node_, kCcsInitiateDownload << 5 | 0x01);  // 0x21: segmented, size indicated
-    put_u32(f, 4, static_cast<std::uint32_t>(size_));
+    f = request(node_, sdo::segmented_initiate(sdo::ccs::kInitiateDownload));  // 0x21
+    sdo::put_u32(f, sdo::kExpeditedOffset, static_cast<std::uint32_t>(size_));
   }
-  put_multiplexer(f, index, subindex);
+  sdo::put_multiplexer(f, index, subindex);
   send_request(f, now_ns);
   return StartStatus::kStarted;
 }
@@ -148,8 +103,8 @@ SdoClient::StartStatus SdoClient::start_upload(std::uint16_t index, std::uint8_t
   begin(index, subindex, now_ns);
   size_ = 0;
   state_ = State::kUploadInitiate;
-  CanFrame f = request(node_, kCcsInitiateUpload << 5);  // 0x40
-  put_multiplexer(f, index, subindex);
+  CanFrame f = request(node_, sdo::ccs::kInitiateUpload << 5);  // 0x40
+  sdo::put_multiplexer(f, index, subindex);
   send_request(f, now_ns);
   return StartStatus::kStarted;
 }
@@ -165,7 +120,7 @@ void SdoClient::send_request(const CanFrame& frame, std::uint64_t now_ns) {
 
 void SdoClient::send_abort(std::uint32_t abort_code) {
   ++counters_.aborts_sent;
-  bus_.send(sdo_frame::abort(sdo_request_cob_id(node_), index_, subindex_, abort_code));
+  bus_.send(sdo::abort_frame(sdo_request_cob_id(node_), index_, subindex_, abort_code));
 }
 
 void SdoClient::finish(SdoOutcome outcome, std::uint32_t abort_code, const char* reason) {
@@ -207,7 +162,7 @@ void SdoClient::poll(std::uint64_t now_ns) {
 }
 
 bool SdoClient::multiplexer_matches(const CanFrame& f) const {
-  return f.data[1] == (index_ & 0xFF) && f.data[2] == (index_ >> 8) && f.data[3] == subindex_;
+  return sdo::index_of(f) == index_ && sdo::subindex_of(f) == subindex_;
 }
 
 bool SdoClient::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
@@ -222,9 +177,9 @@ bool SdoClient::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
         frame.rtr ? "SDO response is a remote frame" : "SDO response does not have 8 data bytes");
     return true;
   }
-  if (command_specifier(frame) == kCsAbort) {
+  if (sdo::command_specifier(frame.data[0]) == sdo::scs::kAbort) {
     ++counters_.aborts_received;
-    finish(SdoOutcome::kServerAbort, get_u32(frame, 4),
+    finish(SdoOutcome::kServerAbort, sdo::get_u32(frame, sdo::kExpeditedOffset),
            multiplexer_matches(frame) ? "" : "abort names another object");
     return true;
   }
@@ -244,12 +199,11 @@ bool SdoClient::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
 }
 
 void SdoClient::send_next_download_segment(std::uint64_t now_ns) {
-  const std::size_t n = std::min<std::size_t>(7, size_ - offset_);
+  const std::size_t n = std::min<std::size_t>(sdo::kSegmentBytes, size_ - offset_);
   const bool last = offset_ + n == size_;
-  // ccs = 0, t, n = unused bytes, c = last.
-  CanFrame f = request(node_, static_cast<std::uint8_t>(kCcsDownloadSegment << 5 | toggle_ << 4 |
-                                                        (7 - n) << 1 | (last ? 1 : 0)));
-  std::copy_n(buffer_.begin() + static_cast<std::ptrdiff_t>(offset_), n, f.data.begin() + 1);
+  CanFrame f = request(node_, sdo::segment(sdo::ccs::kDownloadSegment, toggle_, n, last));
+  std::copy_n(buffer_.begin() + static_cast<std::ptrdiff_t>(offset_), n,
+              f.data.begin() + sdo::kSegmentOffset);
   offset_ += n;
   last_segment_sent_ = last;
   state_ = State::kDownloadSegment;
@@ -257,9 +211,9 @@ void SdoClient::send_next_download_segment(std::uint64_t now_ns) {
 }
 
 void SdoClient::on_download_response(const CanFrame& f, std::uint64_t now_ns) {
-  const std::uint8_t scs = command_specifier(f);
+  const std::uint8_t scs = sdo::command_specifier(f.data[0]);
   if (state_ == State::kDownloadInitiate) {
-    if (scs != kScsInitiateDownload) {
+    if (scs != sdo::scs::kInitiateDownload) {
       protocol_error(sdo_abort::kCommandSpecifierInvalid,
                      "expected an initiate download response (scs 3)");
       return;
@@ -275,12 +229,12 @@ void SdoClient::on_download_response(const CanFrame& f, std::uint64_t now_ns) {
     }
     return;
   }
-  if (scs != kScsDownloadSegment) {
+  if (scs != sdo::scs::kDownloadSegment) {
     protocol_error(sdo_abort::kCommandSpecifierInvalid,
                    "expected a download segment response (scs 1)");
     return;
   }
-  if (((f.data[0] >> 4) & 1) != (toggle_ ? 1 : 0)) {
+  if (sdo::toggle(f.data[0]) != toggle_) {
     protocol_error(sdo_abort::kToggleBitNotAlternated,
                    "download segment response has the wrong toggle bit");
     return;
@@ -295,14 +249,13 @@ void SdoClient::on_download_response(const CanFrame& f, std::uint64_t now_ns) {
 
 void SdoClient::request_upload_segment(std::uint64_t now_ns) {
   state_ = State::kUploadSegment;
-  send_request(request(node_, static_cast<std::uint8_t>(kCcsUploadSegment << 5 | toggle_ << 4)),
-               now_ns);
+  send_request(request(node_, sdo::segment_ack(sdo::ccs::kUploadSegment, toggle_)), now_ns);
 }
 
 void SdoClient::on_upload_response(const CanFrame& f, std::uint64_t now_ns) {
-  const std::uint8_t scs = command_specifier(f);
+  const std::uint8_t scs = sdo::command_specifier(f.data[0]);
   if (state_ == State::kUploadInitiate) {
-    if (scs != kScsInitiateUpload) {
+    if (scs != sdo::scs::kInitiateUpload) {
       protocol_error(sdo_abort::kCommandSpecifierInvalid,
                      "expected an initiate upload response (scs 2)");
       return;
@@ -311,22 +264,19 @@ void SdoClient::on_upload_response(const CanFrame& f, std::uint64_t now_ns) {
       protocol_error(sdo_abort::kGeneralError, "upload response names another object");
       return;
     }
-    const bool expedited = f.data[0] & 0x02;
-    const bool size_indicated = f.data[0] & 0x01;
-    if (expedited) {
-      // Without a size indication all four bytes are data ("unspecified number of bytes").
-      const std::size_t n = size_indicated ? 4 - ((f.data[0] >> 2) & 0x03) : 4;
+    if (sdo::expedited(f.data[0])) {
+      const std::size_t n = sdo::expedited_bytes(f.data[0]);
       if (n > buffer_.size()) {
         protocol_error(sdo_abort::kOutOfMemory, "upload larger than the client's buffer");
         return;
       }
-      std::copy_n(f.data.begin() + 4, n, buffer_.begin());
+      std::copy_n(f.data.begin() + sdo::kExpeditedOffset, n, buffer_.begin());
       size_ = n;
       finish(SdoOutcome::kSuccess);
       return;
     }
-    if (size_indicated) {
-      const std::uint32_t total = get_u32(f, 4);
+    if (sdo::size_indicated(f.data[0])) {
+      const std::uint32_t total = sdo::get_u32(f, sdo::kExpeditedOffset);
       if (total > buffer_.size()) {
         protocol_error(sdo_abort::kOutOfMemory, "upload size exceeds the client's buffer");
         return;
@@ -337,18 +287,18 @@ void SdoClient::on_upload_response(const CanFrame& f, std::uint64_t now_ns) {
     request_upload_segment(now_ns);
     return;
   }
-  if (scs != kScsUploadSegment) {
+  if (scs != sdo::scs::kUploadSegment) {
     protocol_error(sdo_abort::kCommandSpecifierInvalid,
                    "expected an upload segment response (scs 0)");
     return;
   }
-  if (((f.data[0] >> 4) & 1) != (toggle_ ? 1 : 0)) {
+  if (sdo::toggle(f.data[0]) != toggle_) {
     protocol_error(sdo_abort::kToggleBitNotAlternated,
                    "upload segment response has the wrong toggle bit");
     return;
   }
-  const std::size_t n = 7 - ((f.data[0] >> 1) & 0x07);
-  const bool last = f.data[0] & 0x01;
+  const std::size_t n = sdo::segment_bytes(f.data[0]);
+  const bool last = sdo::last_segment(f.data[0]);
   if (size_ + n > buffer_.size()) {
     protocol_error(sdo_abort::kOutOfMemory, "upload larger than the client's buffer");
     return;
@@ -357,7 +307,8 @@ void SdoClient::on_upload_response(const CanFrame& f, std::uint64_t now_ns) {
     protocol_error(sdo_abort::kLengthTooHigh, "server sent more bytes than it indicated");
     return;
   }
-  std::copy_n(f.data.begin() + 1, n, buffer_.begin() + static_cast<std::ptrdiff_t>(size_));
+  std::copy_n(f.data.begin() + sdo::kSegmentOffset, n,
+              buffer_.begin() + static_cast<std::ptrdiff_t>(size_));
   size_ += n;
   if (last) {
     if (expected_size_ && size_ != *expected_size_) {

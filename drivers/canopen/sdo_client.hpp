@@ -126,10 +126,4 @@ class SdoClient {
   const char* last_malformed_reason_ = "";
 };
 
-// Builders for the request and response frames (also used by test servers and the simulator).
-namespace sdo_frame {
-CanFrame abort(std::uint32_t cob_id, std::uint16_t index, std::uint8_t subindex,
-               std::uint32_t abort_code);
-}  // namespace sdo_frame
-
 }  // namespace antisway::drivers::canopen

@@ -1,5 +1,6 @@
 # libFuzzer targets (issue 6): the CANopen frame decoders, the SDO client fed arbitrary server
-# answers, crane-sim's SDO server fed arbitrary requests, and the daemon's YAML config loader.
+# answers, the SDO server (drivers/canopen, crane-sim's drive behind it) fed arbitrary requests,
+# and the daemon's YAML config loader.
 # Added by tests/CMakeLists.txt when ANTISWAY_FUZZ=ON; the "fuzz" preset builds the libraries with
 # -fsanitize=fuzzer-no-link (coverage without libFuzzer's main) on top of the Asan build type, and
 # only these executables link libFuzzer itself. tools/fuzz.sh builds and runs them.
@@ -10,7 +11,7 @@ endif()
 
 set(_fuzz_deps_fuzz_canopen_frames antisway_drivers)
 set(_fuzz_deps_fuzz_sdo_client antisway_drivers)
-set(_fuzz_deps_fuzz_sdo_server antisway_crane_sim)
+set(_fuzz_deps_fuzz_sdo_server antisway_drivers antisway_crane_sim)
 set(_fuzz_deps_fuzz_config_loader antisway_daemon_core)
 
 set(ANTISWAY_FUZZ_TARGETS fuzz_canopen_frames fuzz_sdo_client fuzz_sdo_server fuzz_config_loader)

@@ -17,16 +17,17 @@
 #include <string>
 
 #include "drivers/can/can_bus.hpp"
+#include "drivers/canopen/object_dictionary.hpp"
 #include "drivers/canopen/sdo_abort.hpp"
+#include "drivers/canopen/sdo_server.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
 #include "tools/crane_sim/drive_402.hpp"
-#include "tools/crane_sim/object_dictionary.hpp"
-#include "tools/crane_sim/sdo_server.hpp"
 
 namespace {
 
 using namespace antisway::crane_sim;
 using antisway::drivers::CanFrame;
+using antisway::drivers::canopen::SdoServer;
 namespace co = antisway::drivers::canopen;
 
 constexpr co::NodeId kNode = 9;

@@ -56,12 +56,12 @@ Runs run_at(double cycle_s) {
   const crane_sim::LockstepResult l = crane_sim::run_lockstep(o);
   EXPECT_TRUE(l.commissioned);
   r.trace_rows = l.trace.size();
-  r.last_row_t_s = l.trace.empty() ? 0.0 : l.trace.back().t;
+  r.last_row_t_s = l.trace.empty() ? 0.0 : l.trace.back().t_s;
   r.shifted_plan_ticks = l.counters.shifted_plan_ticks;
   r.expired_plan_ticks = l.counters.expired_plan_ticks;
   r.mpc_failures = l.mpc_failures;
   r.lockstep = scenario::compute_metrics(
-      l.trace, crane_sim::lockstep_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
+      l.trace, scenario::metric_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
   return r;
 }
 
@@ -127,11 +127,11 @@ TEST_P(CyclePeriod, VelocityModeHoldsTheSpeedWithinTheLimitAtThisPeriod) {
   const crane_sim::LockstepResult l = crane_sim::run_lockstep(o);
   ASSERT_TRUE(l.commissioned);
   const scenario::Metrics m = scenario::compute_metrics(
-      l.trace, crane_sim::lockstep_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
+      l.trace, scenario::metric_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
   double v_max = 0.0, v_min_cruise = 10.0;
-  for (const scenario::TraceRow& row : l.trace) {
-    v_max = std::max(v_max, row.cart_vel);
-    if (row.t > 3.0 && row.t < 6.0) v_min_cruise = std::min(v_min_cruise, row.cart_vel);
+  for (const ctl::TraceRow& row : l.trace) {
+    v_max = std::max(v_max, row.cart_vel_mps);
+    if (row.t_s > 3.0 && row.t_s < 6.0) v_min_cruise = std::min(v_min_cruise, row.cart_vel_mps);
   }
   std::printf(
       "cycle %d ms, CSV: rise %.3f s, rms %.4f m/s, resid %.3f deg, cart speed max %.3f, "

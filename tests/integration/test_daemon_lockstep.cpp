@@ -115,7 +115,7 @@ TEST(DaemonLockstep, PaperScenarioMatchesCraneScenario) {
       scenario::run_scenario(f, scenario::RunOptions{control::SchemeKind::kMpcPid, true});
   const scenario::Metrics& a = offline.metrics;
   const scenario::Metrics b = scenario::compute_metrics(
-      r.trace, crane_sim::lockstep_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
+      r.trace, scenario::metric_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
   print("offline", a);
   print("lockstep", b);
 
@@ -218,13 +218,13 @@ TEST(DaemonLockstep, StopRequestWhileMovingStopsWithoutSwayAndDisablesTheDrive) 
   const double omega = std::sqrt(p.gravity_mps2 / p.rope_length_m);
   double v_at_request = 0.0, max_theta_after = 0.0;
   for (const auto& row : r.trace) {
-    if (std::abs(row.t - 3.0) < 1e-9) v_at_request = row.cart_vel;
-    if (row.t >= 3.0) max_theta_after = std::max(max_theta_after, std::abs(row.theta));
+    if (std::abs(row.t_s - 3.0) < 1e-9) v_at_request = row.cart_vel_mps;
+    if (row.t_s >= 3.0) max_theta_after = std::max(max_theta_after, std::abs(row.theta_rad));
   }
   EXPECT_GT(v_at_request, 0.9);
   const auto& last = r.trace.back();
-  const double amplitude = std::hypot(last.theta, last.theta_dot / omega);
-  EXPECT_LT(std::abs(last.cart_vel), 0.005);
+  const double amplitude = std::hypot(last.theta_rad, last.theta_dot_radps / omega);
+  EXPECT_LT(std::abs(last.cart_vel_mps), 0.005);
   // An abrupt stop of a cart at v (much shorter than a pendulum period) leaves the payload
   // swinging with amplitude v * omega / g; the controlled stop leaves at most a quarter of it.
   const double abrupt = v_at_request * omega / p.gravity_mps2;
@@ -320,7 +320,7 @@ TEST(DaemonLockstep, VelocityModeUsesTheDrivesVelocityLoop) {
   EXPECT_GT(rpdo8, 14000u);  // controlword + target velocity (i32) + torque offset (i16)
   EXPECT_EQ(rpdo_other, 0u);
   const scenario::Metrics m = scenario::compute_metrics(
-      r.trace, crane_sim::lockstep_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
+      r.trace, scenario::metric_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
   print("csv", m);
   // The drive's loop (crane-sim: PI, 3000 N/(m/s)) follows the MPC's velocity as the daemon's
   // own PID does: the load reaches the speed, and the paper's claim against standard MPC

@@ -20,6 +20,7 @@
 #include "control/controller_scheme.hpp"
 #include "daemon/config/cycle_period.hpp"
 #include "daemon/ctl/status.hpp"
+#include "daemon/ctl/trace_csv.hpp"
 #include "tests/common/near.hpp"
 #include "tests/common/paper_at_cycle.hpp"
 #include "tests/vcan/vcan_cycle.hpp"    // the configured files moved to another cycle
@@ -27,7 +28,6 @@
 #include "tools/scenario/metrics.hpp"
 #include "tools/scenario/scenario_config.hpp"
 #include "tools/scenario/scenario_runner.hpp"
-#include "tools/scenario/trace.hpp"
 
 namespace antisway {
 namespace {
@@ -107,11 +107,11 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   EXPECT_NE(log.find("wake-up latency: n="), std::string::npos);
 
   // One row per physics step (one per SYNC) of the 15 s.
-  EXPECT_EQ(first_line(dir + "/trace.csv"), scenario::kTraceHeader);
-  const std::vector<scenario::TraceRow> trace = scenario::read_trace_csv(dir + "/trace.csv");
+  EXPECT_EQ(first_line(dir + "/trace.csv"), ctl::kTraceCsvHeader);
+  const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/trace.csv");
   EXPECT_NEAR(static_cast<double>(trace.size()), 15000.0, 5.0);
   ASSERT_FALSE(trace.empty());
-  EXPECT_NEAR(trace.back().t, 14.999, 0.006);
+  EXPECT_NEAR(trace.back().t_s, 14.999, 0.006);
   for (const char* png : {"fig7_theta.png", "overview.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + png)) << png;
   }
@@ -174,7 +174,7 @@ TEST(DaemonSimulate, AtFiveMillisecondsTheDaemonMatchesTheOfflineRunWithItsHandO
   const int status = daemon.wait(180'000);
   const std::string log = read_file(dir + "/antiswayd.log");
   ASSERT_EQ(status, 0) << log;
-  const std::vector<scenario::TraceRow> trace = scenario::read_trace_csv(dir + "/trace.csv");
+  const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/trace.csv");
   EXPECT_NEAR(static_cast<double>(trace.size()), 15.0 / cycle, 2.0);
   const std::map<std::string, double> b = read_metrics(dir + "/metrics.json");
 
@@ -302,44 +302,44 @@ void signal_while_moving_stops_without_sway(int signal_number, const std::string
   // CiA 402: Disable voltage leaves the drive in Switch on disabled (statusword 0x0250).
   EXPECT_NE(log.find("drive statusword 0x0250 (Switch on disabled)"), std::string::npos);
 
-  const std::vector<scenario::TraceRow> trace = scenario::read_trace_csv(dir + "/trace.csv");
+  const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/trace.csv");
   ASSERT_GT(trace.size(), 3000u);
   // The stop request sets the reference to 0 while the button is still held (released at 6 s).
   std::size_t stop_row = 0;
   for (std::size_t i = 1; i < trace.size(); ++i) {
-    if (trace[i].t > 1.5 && trace[i - 1].w > 0.5 && trace[i].w == 0.0) {
+    if (trace[i].t_s > 1.5 && trace[i - 1].w_mps > 0.5 && trace[i].w_mps == 0.0) {
       stop_row = i;
       break;
     }
   }
   ASSERT_GT(stop_row, 0u) << "no stop found in the trace";
-  const scenario::TraceRow& at_stop = trace[stop_row];
-  EXPECT_LT(at_stop.t, 6.0) << "the stop came after the button's release";
-  EXPECT_GT(at_stop.cart_vel, 0.5) << "the cart was not moving at the stop request";
+  const ctl::TraceRow& at_stop = trace[stop_row];
+  EXPECT_LT(at_stop.t_s, 6.0) << "the stop came after the button's release";
+  EXPECT_GT(at_stop.cart_vel_mps, 0.5) << "the cart was not moving at the stop request";
   double max_theta_after = 0.0;
   for (std::size_t i = stop_row; i < trace.size(); ++i) {
-    max_theta_after = std::max(max_theta_after, std::abs(trace[i].theta));
+    max_theta_after = std::max(max_theta_after, std::abs(trace[i].theta_rad));
   }
   const double omega = std::sqrt(9.81 / 1.5);  // config/sim/paper.yaml's crane: l = 1.5 m
-  const scenario::TraceRow& last = trace.back();
-  const double amplitude = std::hypot(last.theta, last.theta_dot / omega);
-  const double abrupt = at_stop.cart_vel * omega / 9.81;
+  const ctl::TraceRow& last = trace.back();
+  const double amplitude = std::hypot(last.theta_rad, last.theta_dot_radps / omega);
+  const double abrupt = at_stop.cart_vel_mps * omega / 9.81;
   std::printf(
       "stop at t=%.3f s from %.3f m/s: distance %.3f m, max |theta| after %.2f deg, "
       "residual amplitude %.2f deg (an abrupt stop: %.2f deg), at rest at t=%.3f s\n",
-      at_stop.t, at_stop.cart_vel, last.cart_pos - at_stop.cart_pos, max_theta_after * kRadToDeg,
-      amplitude * kRadToDeg, abrupt * kRadToDeg, last.t);
+      at_stop.t_s, at_stop.cart_vel_mps, last.cart_pos_m - at_stop.cart_pos_m,
+      max_theta_after * kRadToDeg, amplitude * kRadToDeg, abrupt * kRadToDeg, last.t_s);
   // At rest by the default scheme's rule, which the controlled stop ends on (antisway's
   // at_rest: cart under 1 cm/s, swing under 5 mm for 0.25 s), checked on the true plant state
   // with twice the swing for the estimate's error (the rule's own release threshold); the
   // controlled stop leaves at most a quarter of an abrupt stop's sway.
-  EXPECT_LT(std::abs(last.cart_vel), 0.01);
+  EXPECT_LT(std::abs(last.cart_vel_mps), 0.01);
   EXPECT_LT(1.5 * amplitude, 0.010);
   EXPECT_LT(amplitude, 0.25 * abrupt);
-  EXPECT_GT(last.cart_pos, at_stop.cart_pos);  // braked forward, not reversed past the start
+  EXPECT_GT(last.cart_pos_m, at_stop.cart_pos_m);  // braked forward, not reversed past the start
   std::printf(
       "FAULT-ROW %s: reaction - ms (next tick), stop distance %.3f m, residual sway %.2f deg\n",
-      name.c_str(), last.cart_pos - at_stop.cart_pos, amplitude * kRadToDeg);
+      name.c_str(), last.cart_pos_m - at_stop.cart_pos_m, amplitude * kRadToDeg);
 }
 
 TEST(DaemonSimulate, SigtermWhileMovingStopsWithoutSwayDisablesTheDriveAndExitsZero) {

@@ -68,14 +68,14 @@ FaultInjection fault(SimDevice device, FaultKind kind, double at_s = kInjectS,
   return f;
 }
 
-double amplitude_rad(const scenario::TraceRow& r) {
-  return std::hypot(r.theta, r.theta_dot / kOmega);
+double amplitude_rad(const ctl::TraceRow& r) {
+  return std::hypot(r.theta_rad, r.theta_dot_radps / kOmega);
 }
 
 // Index of the first trace row at or after t.
 std::size_t row_at(const LockstepResult& r, double t) {
   for (std::size_t i = 0; i < r.trace.size(); ++i) {
-    if (r.trace[i].t >= t) return i;
+    if (r.trace[i].t_s >= t) return i;
   }
   return r.trace.empty() ? 0 : r.trace.size() - 1;
 }
@@ -84,8 +84,8 @@ std::size_t row_at(const LockstepResult& r, double t) {
 std::optional<double> rest_time(const LockstepResult& r, double from_s) {
   std::optional<double> since;
   for (std::size_t i = row_at(r, from_s); i < r.trace.size(); ++i) {
-    if (std::abs(r.trace[i].cart_vel) < 0.005) {
-      if (!since) since = r.trace[i].t;
+    if (std::abs(r.trace[i].cart_vel_mps) < 0.005) {
+      if (!since) since = r.trace[i].t_s;
     } else {
       since.reset();
     }
@@ -106,9 +106,9 @@ StopFigures stop_figures(const LockstepResult& r, double from_s) {
   if (r.trace.empty()) return s;
   const std::optional<double> rest = rest_time(r, from_s);
   s.at_rest = rest.has_value();
-  s.distance_m = std::abs(r.trace.back().cart_pos - r.trace[row_at(r, from_s)].cart_pos);
+  s.distance_m = std::abs(r.trace.back().cart_pos_m - r.trace[row_at(r, from_s)].cart_pos_m);
   double worst = 0.0;
-  for (std::size_t i = row_at(r, r.trace.back().t - 1.0); i < r.trace.size(); ++i) {
+  for (std::size_t i = row_at(r, r.trace.back().t_s - 1.0); i < r.trace.size(); ++i) {
     worst = std::max(worst, amplitude_rad(r.trace[i]));
   }
   s.residual_deg = worst * kRadToDeg;
@@ -161,7 +161,7 @@ void print_row(const char* row, std::optional<double> reaction_s, const StopFigu
 void expect_running_at_injection(const LockstepResult& r) {
   ASSERT_TRUE(r.commissioned);
   ASSERT_FALSE(r.trace.empty());
-  EXPECT_NEAR(r.trace[row_at(r, kInjectS - 0.01)].cart_vel, 1.0, 0.05);
+  EXPECT_NEAR(r.trace[row_at(r, kInjectS - 0.01)].cart_vel_mps, 1.0, 0.05);
 }
 
 // ---- drive ----------------------------------------------------------------------------------
@@ -220,9 +220,9 @@ TEST(FaultReactions, DriveEmcyIsAFaultWithItsCodeAndOnlyTheOperatorResetsIt) {
   EXPECT_EQ(r.health.fault_resets_accepted, 1u);
   EXPECT_EQ(r.health.last_emcy_code, 0x2310);
   // The button held through the reset (until 13 s) did not restart the cart; the new press did.
-  for (double t = 12.01; t < 13.0; t += 0.1) EXPECT_EQ(r.trace[row_at(r, t)].w, 0.0) << t;
-  EXPECT_EQ(r.trace[row_at(r, 16.0)].w, 1.0);
-  EXPECT_GT(r.trace[row_at(r, 17.0)].cart_vel, 0.9);
+  for (double t = 12.01; t < 13.0; t += 0.1) EXPECT_EQ(r.trace[row_at(r, t)].w_mps, 0.0) << t;
+  EXPECT_EQ(r.trace[row_at(r, 16.0)].w_mps, 1.0);
+  EXPECT_GT(r.trace[row_at(r, 17.0)].cart_vel_mps, 0.9);
   EXPECT_NE(r.final_state, SupervisorState::kFault);
   const StopFigures first_stop = stop_figures_before(r, kInjectS, 11.9);
   EXPECT_TRUE(first_stop.at_rest);
@@ -379,13 +379,13 @@ TEST(FaultReactions, IoModuleLostReadsButtonsReleasedAndTheCartStopsWithoutSway)
   ASSERT_TRUE(t_lost.has_value());
   // The module's PDOs stop at once: stale after 100 ms, before its heartbeat times out (250 ms).
   EXPECT_LE(*t_lost - kInjectS, 0.1 + 0.005);
-  EXPECT_EQ(r.trace[row_at(r, *t_lost + 0.002)].w, 0.0);
+  EXPECT_EQ(r.trace[row_at(r, *t_lost + 0.002)].w_mps, 0.0);
   // A normal stop, not a fault: back to ready; the button held after the module came back does
   // not restart the cart, the new press does.
   EXPECT_FALSE(entered(r, SupervisorState::kStopping).has_value());
   EXPECT_FALSE(entered(r, SupervisorState::kFault).has_value());
-  for (double t = 6.5; t < kReleaseS; t += 0.25) EXPECT_EQ(r.trace[row_at(r, t)].w, 0.0) << t;
-  EXPECT_EQ(r.trace[row_at(r, 13.0)].w, 1.0);
+  for (double t = 6.5; t < kReleaseS; t += 0.25) EXPECT_EQ(r.trace[row_at(r, t)].w_mps, 0.0) << t;
+  EXPECT_EQ(r.trace[row_at(r, 13.0)].w_mps, 1.0);
   const StopFigures s = stop_figures_before(r, kInjectS, 11.9);
   EXPECT_TRUE(s.at_rest);
   EXPECT_LT(s.distance_m, 0.8);    // the anti-sway stop of the scheme (0.53 m in section V)
@@ -405,9 +405,9 @@ TEST(FaultReactions, BothButtonsAtOnceReadAsReleasedUntilBothAreLetGo) {
   EXPECT_LE(*t_both - kInjectS, 0.005);  // debounce: 3 PDOs
   // Letting go of one button does not restart the cart with the other still held.
   for (double t = *t_both + 0.002; t < kReleaseS; t += 0.25) {
-    EXPECT_EQ(r.trace[row_at(r, t)].w, 0.0) << t;
+    EXPECT_EQ(r.trace[row_at(r, t)].w_mps, 0.0) << t;
   }
-  EXPECT_EQ(r.trace[row_at(r, 13.0)].w, 1.0);
+  EXPECT_EQ(r.trace[row_at(r, 13.0)].w_mps, 1.0);
   const StopFigures s = stop_figures_before(r, kInjectS, 11.9);
   EXPECT_TRUE(s.at_rest);
   EXPECT_LT(s.distance_m, 0.8);
@@ -481,7 +481,7 @@ TEST(FaultReactions, BusOffIsAFaultRecoveredWithBackOffThenTheOperatorResets) {
   const std::optional<double> t_reset =
       event_of(r, EventKind::kFaultReset, "accepted: enabling the drive again");
   EXPECT_TRUE(t_reset.has_value()) << r.health.last_fault_reset;
-  EXPECT_GT(r.trace[row_at(r, 17.0)].cart_vel, 0.9);
+  EXPECT_GT(r.trace[row_at(r, 17.0)].cart_vel_mps, 0.9);
   const StopFigures s = stop_figures_before(r, kInjectS, 11.9);
   EXPECT_TRUE(s.at_rest);
   EXPECT_LT(s.distance_m, 1.0);

@@ -41,7 +41,7 @@ crane_sim::LockstepOptions paper_at(double cycle_s) {
 scenario::Metrics metrics_of(const crane_sim::LockstepOptions& o,
                              const crane_sim::LockstepResult& r) {
   return scenario::compute_metrics(
-      r.trace, crane_sim::lockstep_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
+      r.trace, scenario::metric_windows(o.sim, o.controller.reference_speed_mps, 15.0), {});
 }
 
 void print(const char* run, const scenario::Metrics& m, const core::RtCycleCounters& c) {

@@ -13,15 +13,17 @@ using antisway::control::QpSolverKind;
 using antisway::control::SchemeKind;
 using namespace antisway::scenario;
 
-ScenarioFile paper_file() { return load_scenario_file(std::string(ANTISWAY_SOURCE_DIR) + "/config/paper.yaml"); }
+ScenarioFile paper_file() {
+  return load_scenario_file(std::string(ANTISWAY_SOURCE_DIR) + "/config/paper.yaml");
+}
 
 // Mean |payload velocity| from `from` to the end: how far the load is still from rest.
 double mean_abs_payload_velocity(const RunResult& r, double from) {
   double s = 0.0;
   int n = 0;
   for (const auto& row : r.trace) {
-    if (row.t >= from) {
-      s += std::abs(row.payload_vel);
+    if (row.t_s >= from) {
+      s += std::abs(row.payload_vel_mps);
       ++n;
     }
   }
@@ -62,9 +64,9 @@ INSTANTIATE_TEST_SUITE_P(TrueStateAndEstimate, PaperClaims, ::testing::Values(fa
 TEST_P(PaperClaims, TunedMpcPidBeatsThePapersMpcPid) {
   const bool estimator = GetParam();
   const RunResult paper = run_scenario(paper_file(), RunOptions{SchemeKind::kMpcPid, estimator});
-  const RunResult tuned = run_scenario(
-      load_scenario_file(std::string(ANTISWAY_SOURCE_DIR) + "/config/tuned.yaml"),
-      RunOptions{SchemeKind::kMpcPid, estimator});
+  const RunResult tuned =
+      run_scenario(load_scenario_file(std::string(ANTISWAY_SOURCE_DIR) + "/config/tuned.yaml"),
+                   RunOptions{SchemeKind::kMpcPid, estimator});
   const Metrics& p = paper.metrics;
   const Metrics& t = tuned.metrics;
   EXPECT_LT(t.residual_sway_deg, 0.6 * p.residual_sway_deg);
@@ -85,7 +87,7 @@ TEST(PaperScenario, CartVelocityBoundHoldsInThePlan) {
   // it, the real cart stays near that bound too.
   const RunResult r = run_scenario(paper_file(), RunOptions{SchemeKind::kMpcPid, false});
   double vmax = 0.0;
-  for (const auto& row : r.trace) vmax = std::max(vmax, std::abs(row.cart_vel));
+  for (const auto& row : r.trace) vmax = std::max(vmax, std::abs(row.cart_vel_mps));
   EXPECT_LT(vmax, 1.2 * 1.1);
 }
 
@@ -98,7 +100,7 @@ TEST(PaperScenario, IpoptAndActiveSetDriveTheSameCrane) {
   ASSERT_EQ(fast.trace.size(), ipopt.trace.size());
   double max_dev = 0.0;
   for (std::size_t i = 0; i < fast.trace.size(); ++i) {
-    max_dev = std::max(max_dev, std::abs(fast.trace[i].force_ff - ipopt.trace[i].force_ff));
+    max_dev = std::max(max_dev, std::abs(fast.trace[i].force_ff_N - ipopt.trace[i].force_ff_N));
   }
   // Both solve the same QP to 1e-6 relative; the closed loop amplifies differences only mildly.
   EXPECT_LT(max_dev, 1.0);  // N, of feedforward forces up to 1000 N

@@ -5,39 +5,45 @@
 #include <cstdio>
 #include <numbers>
 
+#include "daemon/ctl/trace_csv.hpp"
 #include "tools/scenario/metrics.hpp"
-#include "tools/scenario/trace.hpp"
 
 namespace {
 
+using antisway::ctl::TraceRow;
 using antisway::scenario::MetricWindows;
-using antisway::scenario::TraceRow;
 
 constexpr double kPi = std::numbers::pi;
 
-// Payload velocity: ramp 0 -> 1.1 m/s over 1-2 s, back to 1.0 at 3 s, 1.0 until 6 s, ramp to 0 at 7 s;
-// theta: 2 deg sine 7-9 s, 0.5 deg sine 12-15 s; cart stops at 7.2 s; force peaks at -800 N.
+// Payload velocity: ramp 0 -> 1.1 m/s over 1-2 s, back to 1.0 at 3 s, 1.0 until 6 s, ramp to 0 at 7
+// s; theta: 2 deg sine 7-9 s, 0.5 deg sine 12-15 s; cart stops at 7.2 s; force peaks at -800 N.
 std::vector<TraceRow> synthetic_trace() {
   std::vector<TraceRow> tr;
   double x = 0.0;
   for (int k = 0; k < 15000; ++k) {
     TraceRow r;
-    r.t = k * 1e-3;
-    const double t = r.t;
-    r.w = (t >= 1.0 && t < 6.0) ? 1.0 : 0.0;
-    if (t < 1.0) r.payload_vel = 0.0;
-    else if (t < 2.0) r.payload_vel = 1.1 * (t - 1.0);
-    else if (t < 3.0) r.payload_vel = 1.1 - 0.1 * (t - 2.0);
-    else if (t < 6.0) r.payload_vel = 1.0;
-    else if (t < 7.0) r.payload_vel = 1.0 - (t - 6.0);
-    else r.payload_vel = 0.0;
-    if (t >= 9.5 && t < 10.0) r.payload_vel = -0.3;  // disturbance deviation
-    r.cart_vel = (t < 7.2) ? r.payload_vel : 0.0;
-    x += r.cart_vel * 1e-3;
-    r.cart_pos = x;
-    if (t >= 7.0 && t <= 9.0) r.theta = 2.0 * kPi / 180.0 * std::sin(2 * kPi * (t - 7.0));
-    if (t >= 12.0) r.theta = 0.5 * kPi / 180.0 * std::sin(2 * kPi * (t - 12.0));
-    r.force = (t > 3.0 && t < 3.01) ? -800.0 : 100.0;
+    r.t_s = k * 1e-3;
+    const double t = r.t_s;
+    r.w_mps = (t >= 1.0 && t < 6.0) ? 1.0 : 0.0;
+    if (t < 1.0)
+      r.payload_vel_mps = 0.0;
+    else if (t < 2.0)
+      r.payload_vel_mps = 1.1 * (t - 1.0);
+    else if (t < 3.0)
+      r.payload_vel_mps = 1.1 - 0.1 * (t - 2.0);
+    else if (t < 6.0)
+      r.payload_vel_mps = 1.0;
+    else if (t < 7.0)
+      r.payload_vel_mps = 1.0 - (t - 6.0);
+    else
+      r.payload_vel_mps = 0.0;
+    if (t >= 9.5 && t < 10.0) r.payload_vel_mps = -0.3;  // disturbance deviation
+    r.cart_vel_mps = (t < 7.2) ? r.payload_vel_mps : 0.0;
+    x += r.cart_vel_mps * 1e-3;
+    r.cart_pos_m = x;
+    if (t >= 7.0 && t <= 9.0) r.theta_rad = 2.0 * kPi / 180.0 * std::sin(2 * kPi * (t - 7.0));
+    if (t >= 12.0) r.theta_rad = 0.5 * kPi / 180.0 * std::sin(2 * kPi * (t - 12.0));
+    r.force_N = (t > 3.0 && t < 3.01) ? -800.0 : 100.0;
     tr.push_back(r);
   }
   return tr;
@@ -65,9 +71,10 @@ TEST(Metrics, KnownTrace) {
 TEST(Metrics, JsonHasExactlyTheKeysAndNullWithoutMpc) {
   const auto m = antisway::scenario::compute_metrics(synthetic_trace(), MetricWindows{}, {});
   const std::string j = antisway::scenario::metrics_json(m);
-  for (const char* k : {"max_abs_theta_deg", "residual_sway_deg", "overshoot_pct", "rise_time_95_s",
-                        "rms_vel_error_mps", "disturbance_peak_dev_mps", "disturbance_residual_sway_deg",
-                        "stop_distance_m", "peak_force_n", "mpc_solve_us_median", "mpc_solve_us_max"}) {
+  for (const char* k :
+       {"max_abs_theta_deg", "residual_sway_deg", "overshoot_pct", "rise_time_95_s",
+        "rms_vel_error_mps", "disturbance_peak_dev_mps", "disturbance_residual_sway_deg",
+        "stop_distance_m", "peak_force_n", "mpc_solve_us_median", "mpc_solve_us_max"}) {
     EXPECT_NE(j.find(std::string("\"") + k + "\": "), std::string::npos) << k;
   }
   EXPECT_NE(j.find("\"mpc_solve_us_median\": null"), std::string::npos);
@@ -79,13 +86,13 @@ TEST(Metrics, JsonHasExactlyTheKeysAndNullWithoutMpc) {
 TEST(Trace, CsvRoundTrip) {
   const auto tr = synthetic_trace();
   const std::string path = "/tmp/antisway_trace_test.csv";
-  antisway::scenario::write_trace_csv(path, tr);
-  const auto back = antisway::scenario::read_trace_csv(path);
+  antisway::ctl::write_trace_csv(path, tr);
+  const auto back = antisway::ctl::read_trace_csv(path);
   std::remove(path.c_str());
   ASSERT_EQ(back.size(), tr.size());
-  EXPECT_NEAR(back[2500].payload_vel, tr[2500].payload_vel, 1e-8);
-  EXPECT_NEAR(back[7500].theta, tr[7500].theta, 1e-10);
-  EXPECT_NEAR(back[14999].t, 14.999, 1e-9);
+  EXPECT_NEAR(back[2500].payload_vel_mps, tr[2500].payload_vel_mps, 1e-8);
+  EXPECT_NEAR(back[7500].theta_rad, tr[7500].theta_rad, 1e-10);
+  EXPECT_NEAR(back[14999].t_s, 14.999, 1e-9);
 }
 
 }  // namespace

@@ -33,24 +33,25 @@ SuiteTimeline one_press_timeline() {
 //         cart position its integral from 0 at 1 s.
 //  payload velocity: w + 0.1 over 2-3 s, w otherwise (error 0.1 m/s for 1 s of the counted 2-4 s).
 //  force: 500 N over 2-3 s, 0 otherwise (total variation 1000 N).
-std::vector<TraceRow> one_press_trace() {
-  std::vector<TraceRow> tr;
+std::vector<ctl::TraceRow> one_press_trace() {
+  std::vector<ctl::TraceRow> tr;
   for (int k = 0; k <= 12000; ++k) {
-    TraceRow r;
-    r.t = k * 1e-3;
-    const double t = r.t;
+    ctl::TraceRow r;
+    r.t_s = k * 1e-3;
+    const double t = r.t_s;
     const bool held = t >= 1.0 && t < 4.0;
-    r.w = held ? 1.0 : 0.0;
-    r.payload_vel = r.w + ((t >= 2.0 && t < 3.0) ? 0.1 : 0.0);
+    r.w_mps = held ? 1.0 : 0.0;
+    r.payload_vel_mps = r.w_mps + ((t >= 2.0 && t < 3.0) ? 0.1 : 0.0);
     if (held)
-      r.theta = 0.05 * std::sin(kPi * (t - 1.0));
+      r.theta_rad = 0.05 * std::sin(kPi * (t - 1.0));
     else if (t >= 4.0 && t < 8.0)
-      r.theta = 0.02 * std::cos(kPi * (t - 5.0));
-    r.cart_vel = held ? 1.0 : (t >= 4.0 && t < 4.5 ? std::max(0.0, 0.9995 - 2.0 * (t - 4.0)) : 0.0);
+      r.theta_rad = 0.02 * std::cos(kPi * (t - 5.0));
+    r.cart_vel_mps =
+        held ? 1.0 : (t >= 4.0 && t < 4.5 ? std::max(0.0, 0.9995 - 2.0 * (t - 4.0)) : 0.0);
     // Its integral: 1 m/s from 1 s, then braking at 2 m/s^2 to rest at 4.49975 s.
     const double braked_s = std::clamp(t - 4.0, 0.0, 0.9995 / 2.0);
-    r.cart_pos = std::clamp(t - 1.0, 0.0, 3.0) + 0.9995 * braked_s - braked_s * braked_s;
-    r.force = (t >= 2.0 && t < 3.0) ? 500.0 : 0.0;
+    r.cart_pos_m = std::clamp(t - 1.0, 0.0, 3.0) + 0.9995 * braked_s - braked_s * braked_s;
+    r.force_N = (t >= 2.0 && t < 3.0) ? 500.0 : 0.0;
     tr.push_back(r);
   }
   return tr;
@@ -85,9 +86,9 @@ TEST(SuiteMetrics, OnePress) {
 TEST(SuiteMetrics, APushCutsTheWindowAndTheSettling) {
   // A push from 6 s, the load swinging 0.05 rad from then on: without the cut the half
   // peak-to-peak over [5, 7] would be (0.05 + 0.02) / 2 = 0.035 rad.
-  std::vector<TraceRow> tr = one_press_trace();
+  std::vector<ctl::TraceRow> tr = one_press_trace();
   for (auto& r : tr) {
-    if (r.t >= 6.0) r.theta = 0.05 * std::sin(kPi * (r.t - 6.0));
+    if (r.t_s >= 6.0) r.theta_rad = 0.05 * std::sin(kPi * (r.t_s - 6.0));
   }
   SuiteTimeline t = one_press_timeline();
   t.push_starts_s = {0.5, 6.0};  // 0.5 s: a push that started before the release does not cut
@@ -105,12 +106,13 @@ TEST(SuiteMetrics, APushCutsTheWindowAndTheSettling) {
 TEST(SuiteMetrics, TheSwingAfterTheStopLeavesTheBrakingOut) {
   // A slow stop: the cart brakes over 4-5.98 s (v = 1 - 0.5 (t - 4), then 0) with the load swinging
   // 0.1 rad; once the cart stands still at 5.98 s the swing is 0.01 rad.
-  std::vector<TraceRow> tr = one_press_trace();
+  std::vector<ctl::TraceRow> tr = one_press_trace();
   for (auto& r : tr) {
-    if (r.t < 4.0) continue;
-    const bool braking = r.t < 5.98;
-    r.cart_vel = braking ? 1.0 - 0.5 * (r.t - 4.0) : 0.0;
-    r.theta = braking ? 0.1 * std::cos(kPi * (r.t - 4.0)) : 0.01 * std::cos(kPi * (r.t - 5.98));
+    if (r.t_s < 4.0) continue;
+    const bool braking = r.t_s < 5.98;
+    r.cart_vel_mps = braking ? 1.0 - 0.5 * (r.t_s - 4.0) : 0.0;
+    r.theta_rad =
+        braking ? 0.1 * std::cos(kPi * (r.t_s - 4.0)) : 0.01 * std::cos(kPi * (r.t_s - 5.98));
   }
   const SuiteMetrics m = compute_suite_metrics(tr, one_press_timeline(), {}, 0);
   EXPECT_NEAR(m.stopped_s, 5.98, 1e-9);
@@ -122,9 +124,9 @@ TEST(SuiteMetrics, TheSwingAfterTheStopLeavesTheBrakingOut) {
 TEST(SuiteMetrics, TheStopIsTheFinalRest) {
   // Two moves after the release (as a ZV-shaped tap makes): the cart rests 4.5-5.5 s, moves again
   // 5.5-6 s, and rests from 6 s on. The swing after the stop is measured from 6 s: [6, 8].
-  std::vector<TraceRow> tr = one_press_trace();
+  std::vector<ctl::TraceRow> tr = one_press_trace();
   for (auto& r : tr) {
-    if (r.t >= 5.5 && r.t < 6.0) r.cart_vel = 0.2;
+    if (r.t_s >= 5.5 && r.t_s < 6.0) r.cart_vel_mps = 0.2;
   }
   const SuiteMetrics m = compute_suite_metrics(tr, one_press_timeline(), {}, 0);
   EXPECT_NEAR(m.stopped_s, 6.0, 1e-9);
@@ -133,9 +135,9 @@ TEST(SuiteMetrics, TheStopIsTheFinalRest) {
 }
 
 TEST(SuiteMetrics, ACreepingCartNeverSettles) {
-  std::vector<TraceRow> tr = one_press_trace();
+  std::vector<ctl::TraceRow> tr = one_press_trace();
   for (auto& r : tr) {
-    if (r.t >= 4.5) r.cart_vel = 0.02;  // 2 cm/s: above the 1 cm/s of rest
+    if (r.t_s >= 4.5) r.cart_vel_mps = 0.02;  // 2 cm/s: above the 1 cm/s of rest
   }
   const SuiteMetrics m = compute_suite_metrics(tr, one_press_timeline(), {}, 0);
   EXPECT_TRUE(std::isnan(m.settling_s));
@@ -145,13 +147,14 @@ TEST(SuiteMetrics, ACreepingCartNeverSettles) {
 }
 
 TEST(SuiteMetrics, RestMustLastHalfASecondBeforeTheEnd) {
-  std::vector<TraceRow> tr = one_press_trace();
+  std::vector<ctl::TraceRow> tr = one_press_trace();
   for (auto& r : tr) {
-    if (r.t < 11.6) r.cart_vel = std::max(r.cart_vel, 0.02);  // rests from 11.6 s: 0.4 s only
+    if (r.t_s < 11.6)
+      r.cart_vel_mps = std::max(r.cart_vel_mps, 0.02);  // rests from 11.6 s: 0.4 s only
   }
   EXPECT_TRUE(std::isnan(compute_suite_metrics(tr, one_press_timeline(), {}, 0).settling_s));
   for (auto& r : tr) {
-    if (r.t >= 11.4) r.cart_vel = 0.0;  // rests from 11.4 s: 0.6 s
+    if (r.t_s >= 11.4) r.cart_vel_mps = 0.0;  // rests from 11.4 s: 0.6 s
   }
   EXPECT_NEAR(compute_suite_metrics(tr, one_press_timeline(), {}, 0).settling_s, 11.4 - 4.0, 1e-9);
 }
@@ -164,17 +167,17 @@ TEST(SuiteMetrics, TheLastReleaseAndEveryPressCount) {
   t.presses = {{1.0, 1.5}, {3.0, 5.0}, {5.0, 8.0}};
   EXPECT_DOUBLE_EQ(t.last_release_s(), 8.0);
   EXPECT_DOUBLE_EQ(t.first_press_s(), 1.0);
-  std::vector<TraceRow> tr;
+  std::vector<ctl::TraceRow> tr;
   for (int k = 0; k <= 14000; ++k) {
-    TraceRow r;
-    r.t = k * 1e-3;
-    r.w = (r.t >= 3.0 && r.t < 5.0) ? 1.0 : (r.t >= 5.0 && r.t < 8.0 ? -1.0 : 0.0);
-    r.payload_vel = r.w + ((r.t >= 4.0 && r.t < 5.0) ? 0.2 : 0.0);
+    ctl::TraceRow r;
+    r.t_s = k * 1e-3;
+    r.w_mps = (r.t_s >= 3.0 && r.t_s < 5.0) ? 1.0 : (r.t_s >= 5.0 && r.t_s < 8.0 ? -1.0 : 0.0);
+    r.payload_vel_mps = r.w_mps + ((r.t_s >= 4.0 && r.t_s < 5.0) ? 0.2 : 0.0);
     // 0.1 rad at 1.2 s (during the tap), 0.3 rad at 8.0 s (the release: still "driving"),
     // 0.5 rad at 8.5 s (after the last release: not counted in the peak).
-    if (k == 1200) r.theta = 0.1;
-    if (k == 8000) r.theta = 0.3;
-    if (k == 8500) r.theta = 0.5;
+    if (k == 1200) r.theta_rad = 0.1;
+    if (k == 8000) r.theta_rad = 0.3;
+    if (k == 8500) r.theta_rad = 0.5;
     tr.push_back(r);
   }
   const SuiteMetrics m = compute_suite_metrics(tr, t, {}, 0);
@@ -194,7 +197,7 @@ TEST(SuiteMetrics, OnlyTapsLeaveTheSpeedErrorUndefined) {
 }
 
 TEST(SuiteMetrics, TheTraceEndCutsTheWindow) {
-  std::vector<TraceRow> tr = one_press_trace();
+  std::vector<ctl::TraceRow> tr = one_press_trace();
   tr.resize(6001);  // up to 6.0 s
   const SuiteMetrics m = compute_suite_metrics(tr, one_press_timeline(), {}, 0);
   EXPECT_NEAR(m.residual_to_s, 6.0, 1e-12);

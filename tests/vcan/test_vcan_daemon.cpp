@@ -24,6 +24,7 @@
 #include "daemon/config/cycle_period.hpp"
 #include "daemon/ctl/control_client.hpp"
 #include "daemon/ctl/status.hpp"
+#include "daemon/ctl/trace_csv.hpp"
 #include "tests/common/near.hpp"
 #include "tests/common/paper_at_cycle.hpp"
 #include "tests/vcan/vcan_cycle.hpp"
@@ -33,7 +34,6 @@
 #include "tools/scenario/metrics.hpp"
 #include "tools/scenario/scenario_config.hpp"
 #include "tools/scenario/scenario_runner.hpp"
-#include "tools/scenario/trace.hpp"
 
 namespace antisway {
 namespace {
@@ -114,13 +114,13 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   std::printf("%s", log.substr(log.find("loop: ")).c_str());
 
   // The daemon's trace holds its state estimate (the true state is in crane-sim's process).
-  const std::vector<scenario::TraceRow> trace = scenario::read_trace_csv(dir + "/out/trace.csv");
+  const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/out/trace.csv");
   const double cycle = cycle_s();
   EXPECT_NEAR(static_cast<double>(trace.size()), static_cast<double>(ticks_for(15.0)), 5.0);
   const crane_sim::SimScenario sim =
       crane_sim::load_sim_scenario(source_dir() + "/config/sim/paper.yaml");
   const scenario::Metrics b =
-      scenario::compute_metrics(trace, crane_sim::lockstep_windows(sim, 1.0, 15.0), {});
+      scenario::compute_metrics(trace, scenario::metric_windows(sim, 1.0, 15.0), {});
   // The offline run at the same cycle (MPC period and inclinometer delay moved the same way),
   // with the MPC thread's one-tick hand-over of each plan, as the daemon runs.
   const scenario::ScenarioFile offline = test::paper_scenario_at_cycle(cycle);
@@ -254,28 +254,28 @@ TEST(VcanDaemon, SigtermWhileMovingStopsDisablesTheDriveInCandumpAndExitsZero) {
             tpdo.end());
 
   // The daemon's estimate: moving at the request, at rest at the end.
-  const std::vector<scenario::TraceRow> trace = scenario::read_trace_csv(dir + "/out/trace.csv");
+  const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/out/trace.csv");
   std::size_t stop_row = 0;
   for (std::size_t i = 1; i < trace.size(); ++i) {
-    if (trace[i].t > 1.5 && trace[i - 1].w > 0.5 && trace[i].w == 0.0) {
+    if (trace[i].t_s > 1.5 && trace[i - 1].w_mps > 0.5 && trace[i].w_mps == 0.0) {
       stop_row = i;
       break;
     }
   }
   ASSERT_GT(stop_row, 0u) << "no stop in the trace";
-  const scenario::TraceRow& at_stop = trace[stop_row];
-  EXPECT_LT(at_stop.t, 6.0);
-  EXPECT_GT(at_stop.cart_vel, 0.5);
+  const ctl::TraceRow& at_stop = trace[stop_row];
+  EXPECT_LT(at_stop.t_s, 6.0);
+  EXPECT_GT(at_stop.cart_vel_mps, 0.5);
   const double omega = std::sqrt(9.81 / 1.5);
-  const scenario::TraceRow& last = trace.back();
-  const double amplitude = std::hypot(last.theta, last.theta_dot / omega);
-  const double abrupt = at_stop.cart_vel * omega / 9.81;
+  const ctl::TraceRow& last = trace.back();
+  const double amplitude = std::hypot(last.theta_rad, last.theta_dot_radps / omega);
+  const double abrupt = at_stop.cart_vel_mps * omega / 9.81;
   std::printf(
       "stop at t=%.3f s from %.3f m/s: distance %.3f m, residual amplitude %.2f deg "
       "(abrupt stop: %.2f deg)\n",
-      at_stop.t, at_stop.cart_vel, last.cart_pos - at_stop.cart_pos, amplitude * kRadToDeg,
-      abrupt * kRadToDeg);
-  EXPECT_LT(std::abs(last.cart_vel), 0.01);
+      at_stop.t_s, at_stop.cart_vel_mps, last.cart_pos_m - at_stop.cart_pos_m,
+      amplitude * kRadToDeg, abrupt * kRadToDeg);
+  EXPECT_LT(std::abs(last.cart_vel_mps), 0.01);
   EXPECT_LT(amplitude, 0.25 * abrupt);
 }
 

@@ -23,12 +23,12 @@
 #include "daemon/app/daemon_run.hpp"
 #include "daemon/app/run_command_line.hpp"
 #include "daemon/config/daemon_config.hpp"
+#include "daemon/ctl/trace_csv.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
 #include "tools/scenario/metrics.hpp"
-#include "tools/scenario/trace.hpp"
 
 namespace {
 
@@ -62,42 +62,42 @@ class SimulatedCrane final : public as::app::SimulatedPlant {
       const std::uint64_t syncs_before = sim_.counters().syncs;
       sim_.poll(static_cast<std::uint64_t>(now_ns));
       if (sim_.counters().syncs == syncs_before || rows_.size() == rows_.capacity()) return;
-      as::scenario::TraceRow row;
-      row.t = t;
-      row.w = cycle.output().reference_mps;
-      row.payload_vel = payload_vel;
-      row.cart_pos = truth.cart_pos_m;
-      row.cart_vel = truth.cart_vel_mps;
-      row.theta = truth.theta_rad;
-      row.theta_dot = truth.theta_dot_rad_s;
-      row.force = sim_.drive().last_force_n();
-      row.force_ff = cycle.output().force_ff_n;
-      row.disturbance = sim_.scenario().disturbance_n(t);
+      as::ctl::TraceRow row;
+      row.t_s = t;
+      row.w_mps = cycle.output().reference_mps;
+      row.payload_vel_mps = payload_vel;
+      row.cart_pos_m = truth.cart_pos_m;
+      row.cart_vel_mps = truth.cart_vel_mps;
+      row.theta_rad = truth.theta_rad;
+      row.theta_dot_radps = truth.theta_dot_rad_s;
+      row.force_N = sim_.drive().last_force_n();
+      row.force_ff_N = cycle.output().force_ff_n;
+      row.disturbance_N = sim_.scenario().disturbance_n(t);
       rows_.push_back(row);
     } catch (...) {
       failed_ = true;
     }
   }
-  const std::vector<as::scenario::TraceRow>& rows() const { return rows_; }
+  const std::vector<as::ctl::TraceRow>& rows() const { return rows_; }
 
  private:
   as::crane_sim::CraneSim& sim_;
-  std::vector<as::scenario::TraceRow> rows_;
+  std::vector<as::ctl::TraceRow> rows_;
   bool failed_ = false;
 };
 
 // DIR/trace.csv, DIR/metrics.json, DIR/loop_stats.json and the plots: the simulated crane's run.
 int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
-                  const std::vector<as::scenario::TraceRow>& rows, double duration_s,
+                  const std::vector<as::ctl::TraceRow>& rows, double duration_s,
                   const as::crane_sim::SimScenario& sim, const as::config::DaemonConfig& config) {
   as::app::write_loop_stats_json(dir, threads, config.controller.scheme.pid.period_s);
-  std::vector<as::scenario::TraceRow> trace;
+  std::vector<as::ctl::TraceRow> trace;
   for (const auto& r : rows) {
-    if (r.t < duration_s - 1e-9) trace.push_back(r);
+    if (r.t_s < duration_s - 1e-9) trace.push_back(r);
   }
-  as::scenario::write_trace_csv(dir + "/trace.csv", trace);
+  as::ctl::write_trace_csv(dir + "/trace.csv", trace);
   const as::scenario::MetricWindows w =
-      as::crane_sim::lockstep_windows(sim, config.controller.reference_speed_mps, duration_s);
+      as::scenario::metric_windows(sim, config.controller.reference_speed_mps, duration_s);
   const as::scenario::Metrics m = as::scenario::compute_metrics(trace, w, threads.solve_times_us());
   as::scenario::write_metrics_json(dir + "/metrics.json", m);
   spdlog::info("wrote {}/trace.csv ({} rows) and {}/metrics.json", dir, trace.size(), dir);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "daemon/ctl/trace_csv.hpp"
 #include "drivers/canopen/cob_id.hpp"
 
 namespace antisway::crane_sim {
@@ -47,18 +48,20 @@ const char* to_string(StepTrigger trigger) {
 }
 
 bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& rows) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return false;
-  std::fputs(
-      "time_s,cart_pos_m,cart_vel_mps,theta_rad,theta_dot_rad_s,drive_force_n,drive_state,"
-      "trigger,buttons\n",
-      f);
-  for (const PlantTraceRow& r : rows) {
-    std::fprintf(f, "%.6f,%.9g,%.9g,%.9g,%.9g,%.6g,%s,%s,%u\n", r.time_s, r.cart_pos_m,
-                 r.cart_vel_mps, r.theta_rad, r.theta_dot_rad_s, r.drive_force_n,
-                 to_string(r.drive_state), to_string(r.trigger), unsigned{r.buttons});
-  }
-  return std::fclose(f) == 0;
+  return ctl::write_csv_file(
+      path,
+      "time_s,cart_pos_m,cart_vel_mps,theta_rad,theta_dot_rad_s,drive_force_n,drive_state,trigger,"
+      "buttons",
+      rows.size(), [&](std::string& out, std::size_t k) {
+        const PlantTraceRow& r = rows[k];
+        char line[256];
+        const int n = std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.6g,%s,%s,%u\n",
+                                    r.time_s, r.cart_pos_m, r.cart_vel_mps, r.theta_rad,
+                                    r.theta_dot_rad_s, r.drive_force_n, to_string(r.drive_state),
+                                    to_string(r.trigger), unsigned{r.buttons});
+        if (n > 0)
+          out.append(line, std::min<std::size_t>(static_cast<std::size_t>(n), sizeof line - 1));
+      });
 }
 
 CraneSim::CraneSim(CanBus& bus, const SimScenario& scenario, Stepping stepping)
@@ -88,7 +91,7 @@ CraneSim::CraneSim(CanBus& bus, const SimScenario& scenario, Stepping stepping)
   cycle_period_ = drive_.od().find(0x1006, 0);
 }
 
-SimNode& CraneSim::node(SimDevice device) {
+SlaveNode& CraneSim::node(SimDevice device) {
   switch (device) {
     case SimDevice::kDrive:
       return drive_;
@@ -124,7 +127,7 @@ void CraneSim::apply_faults() {
     if (active == static_cast<bool>(fault_active_[i])) continue;
     if (f.kind == FaultKind::kEmcy && !active) continue;  // an EMCY fires once
     fault_active_[i] = active;
-    SimNode& target = node(f.device);
+    SlaveNode& target = node(f.device);
     spdlog::warn("t={:.3f} s: fault injection {} on node {} {}", time_s_, to_string(f.kind),
                  target.id(), active ? "starts" : "ends");
     switch (f.kind) {

@@ -113,7 +113,7 @@ class CraneSim {
   Drive402& drive() { return drive_; }
   Inclinometer410& inclinometer() { return inclinometer_; }
   IoModule401& io() { return io_; }
-  SimNode& node(SimDevice device);
+  SlaveNode& node(SimDevice device);
   std::uint8_t external_buttons() const { return external_buttons_; }
   const CraneSimCounters& counters() const { return counters_; }
   const SimScenario& scenario() const { return scenario_; }

@@ -58,7 +58,7 @@ const char* to_string(Cia402State state) {
 
 Drive402::Drive402(CanBus& bus, const DriveSettings& s, const NodeIdentity& identity,
                    const NodeCommSettings& comm)
-    : SimNode(bus, s.node, identity, comm), settings_(s) {
+    : SlaveNode(bus, s.node, identity, comm), settings_(s) {
   if (!(s.wheel_radius_m > 0.0) || s.encoder_increments_per_rev == 0 || s.gear_motor_revs == 0 ||
       s.gear_shaft_revs == 0 || s.rated_torque_mnm == 0) {
     throw std::invalid_argument(

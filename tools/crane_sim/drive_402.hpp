@@ -1,7 +1,7 @@
 #pragma once
 // The simulated CiA 402 servo drive (node 1 by default) that moves the cart.
 //
-// Objects (besides the CiA 301 ones of SimNode):
+// Objects (besides the CiA 301 ones of SlaveNode):
 //   0x603F error code u16 ro            0x6040 controlword u16 rw (RPDO)
 //   0x6041 statusword u16 ro (TPDO)     0x605A quick stop option i16 rw {0,1,2,5,6}, default 2
 //   0x605D halt option i16 rw {1}       0x605E fault reaction option i16 rw {0}
@@ -54,7 +54,7 @@
 
 #include <cstdint>
 
-#include "tools/crane_sim/sim_node.hpp"
+#include "tools/crane_sim/slave_side.hpp"
 #include "tools/sim/sensors.hpp"
 
 namespace antisway::crane_sim {
@@ -96,7 +96,7 @@ inline constexpr std::int8_t kModeCsv = 9;
 inline constexpr std::int8_t kModeCst = 10;
 }  // namespace cia402
 
-class Drive402 final : public SimNode {
+class Drive402 final : public SlaveNode {
  public:
   // Throws std::invalid_argument for bad scaling (zero wheel radius, increments or revolutions).
   Drive402(CanBus& bus, const DriveSettings& settings, const NodeIdentity& identity,

@@ -10,7 +10,7 @@ namespace antisway::crane_sim {
 
 Inclinometer410::Inclinometer410(CanBus& bus, const InclinometerSettings& settings,
                                  const NodeIdentity& identity, const NodeCommSettings& comm)
-    : SimNode(bus, settings.node, identity, comm) {
+    : SlaveNode(bus, settings.node, identity, comm) {
   const std::vector<std::int64_t> resolutions = {1, 10, 100, 1000};
   if (std::find(resolutions.begin(), resolutions.end(), settings.resolution_mdeg) ==
       resolutions.end()) {

@@ -13,7 +13,7 @@
 
 #include <cstdint>
 
-#include "tools/crane_sim/sim_node.hpp"
+#include "tools/crane_sim/slave_side.hpp"
 
 namespace antisway::crane_sim {
 
@@ -22,7 +22,7 @@ struct InclinometerSettings {
   std::uint16_t resolution_mdeg = 10;
 };
 
-class Inclinometer410 final : public SimNode {
+class Inclinometer410 final : public SlaveNode {
  public:
   // Throws std::invalid_argument for a resolution other than 1, 10, 100, 1000.
   Inclinometer410(CanBus& bus, const InclinometerSettings& settings, const NodeIdentity& identity,

@@ -6,7 +6,7 @@ namespace antisway::crane_sim {
 
 IoModule401::IoModule401(CanBus& bus, const IoModuleSettings& settings,
                          const NodeIdentity& identity, const NodeCommSettings& comm)
-    : SimNode(bus, settings.node, identity, comm), settings_(settings) {
+    : SlaveNode(bus, settings.node, identity, comm), settings_(settings) {
   if (settings.forward_bit > 7 || settings.backward_bit > 7 ||
       settings.forward_bit == settings.backward_bit) {
     throw std::invalid_argument("I/O module: forward and backward bits must differ and be 0..7");

@@ -6,7 +6,7 @@
 
 #include <cstdint>
 
-#include "tools/crane_sim/sim_node.hpp"
+#include "tools/crane_sim/slave_side.hpp"
 
 namespace antisway::crane_sim {
 
@@ -18,7 +18,7 @@ struct IoModuleSettings {
   std::uint32_t external_buttons_cob_id = 0x203;
 };
 
-class IoModule401 final : public SimNode {
+class IoModule401 final : public SlaveNode {
  public:
   // Throws std::invalid_argument for bits above 7 or equal bits.
   IoModule401(CanBus& bus, const IoModuleSettings& settings, const NodeIdentity& identity,

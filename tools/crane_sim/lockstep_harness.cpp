@@ -90,24 +90,6 @@ class LateAnswerBus final : public drivers::CanBus {
 
 }  // namespace
 
-scenario::MetricWindows lockstep_windows(const SimScenario& sim, double reference_speed_mps,
-                                         double duration_s) {
-  scenario::MetricWindows w;
-  w.speed_mps = reference_speed_mps;
-  if (!sim.buttons.empty()) {
-    w.press_s = sim.buttons.front().press_s;
-    w.release_s = sim.buttons.front().release_s;
-  }
-  if (!sim.disturbances.empty()) w.disturbance_s = sim.disturbances.front().start_s;
-  w.tracking_from_s = w.press_s + 1.0;
-  w.tracking_to_s = w.release_s;
-  w.residual_from_s = w.release_s + 1.0;
-  w.residual_to_s = w.disturbance_s;
-  w.disturbance_residual_from_s = w.disturbance_s + 3.0;
-  w.disturbance_residual_to_s = duration_s;
-  return w;
-}
-
 double LockstepResult::sim_time_at(std::int64_t ns) const {
   if (sim_time_per_tick.empty() || ns < tick0_ns) return 0.0;
   const auto k =
@@ -230,17 +212,17 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
     }
     if (sim.counters().syncs == syncs_before) continue;  // no SYNC: no physics step
     const core::RtCycleOutput& out = cycle.output();
-    scenario::TraceRow row;
-    row.t = t;
-    row.w = out.reference_mps;
-    row.payload_vel = payload_vel;
-    row.cart_pos = truth.cart_pos_m;
-    row.cart_vel = truth.cart_vel_mps;
-    row.theta = truth.theta_rad;
-    row.theta_dot = truth.theta_dot_rad_s;
-    row.force = sim.drive().last_force_n();  // what the drive applied for this step
-    row.force_ff = out.force_ff_n;
-    row.disturbance = o.sim.disturbance_n(t);
+    ctl::TraceRow row;
+    row.t_s = t;
+    row.w_mps = out.reference_mps;
+    row.payload_vel_mps = payload_vel;
+    row.cart_pos_m = truth.cart_pos_m;
+    row.cart_vel_mps = truth.cart_vel_mps;
+    row.theta_rad = truth.theta_rad;
+    row.theta_dot_radps = truth.theta_dot_rad_s;
+    row.force_N = sim.drive().last_force_n();  // what the drive applied for this step
+    row.force_ff_N = out.force_ff_n;
+    row.disturbance_N = o.sim.disturbance_n(t);
     result.trace.push_back(row);
   }
   result.final_state = supervisor.state();

@@ -9,8 +9,8 @@
 //
 // It lives in tools/crane_sim (library antisway_crane_sim) because it is the one library that
 // sees both sides: crane_sim already depends on the daemon core, while the daemon core must not
-// depend on the simulator or the scenario tools (antisway_scenario depends on it). Of the
-// scenario tools it uses only the TraceRow and MetricWindows structs.
+// depend on the simulator or the scenario tools (antisway_scenario depends on it). Its trace rows
+// are the daemon's (ctl::TraceRow), its metric windows scenario::metric_windows of the timeline.
 //
 // Time: the daemon's clock is simulated (one PID period per tick), crane-sim's physics time is the
 // number of SYNCs it has seen; trace rows carry crane-sim's time, the true plant state before the
@@ -30,12 +30,11 @@
 #include "daemon/core/core_events.hpp"
 #include "daemon/core/rt_cycle.hpp"
 #include "daemon/core/supervisor.hpp"
+#include "daemon/ctl/trace_csv.hpp"
 #include "drivers/can/can_frame.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "drivers/devices/commissioning.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
-#include "tools/scenario/metrics.hpp"
-#include "tools/scenario/trace.hpp"
 
 namespace antisway::crane_sim {
 
@@ -91,7 +90,7 @@ struct LockstepResult {
   std::vector<drivers::CommissioningReport> reports;
   bool commissioned = false;
   std::optional<double> ready_at_s;  // crane-sim time when the supervisor reached ready
-  std::vector<scenario::TraceRow> trace;
+  std::vector<ctl::TraceRow> trace;
   std::vector<core::CoreEvent> events;
   core::SupervisorState final_state = core::SupervisorState::kStartUp;
   std::uint16_t final_statusword = 0;  // the drive's statusword as the daemon last saw it
@@ -105,11 +104,6 @@ struct LockstepResult {
   double sim_time_at(std::int64_t ns) const;
   std::uint64_t mpc_solves = 0, mpc_failures = 0;
 };
-
-// The metric windows of a crane-sim scenario (first button press, first disturbance), as
-// scenario::windows_for gives them for a crane-scenario file.
-scenario::MetricWindows lockstep_windows(const SimScenario& sim, double reference_speed_mps,
-                                         double duration_s);
 
 // Throws std::invalid_argument for inconsistent options (see the parts).
 LockstepResult run_lockstep(const LockstepOptions& options);

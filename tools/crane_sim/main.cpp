@@ -2,7 +2,7 @@
 // around the nonlinear crane) on a SocketCAN interface. Logs go to stderr.
 //
 //   crane-sim --interface vcan0 --scenario config/sim/paper.yaml [--lockstep|--wall-clock]
-//             [--duration S] [--trace FILE] [--free-run-after-ms MS]
+//             [--duration S] [--trace FILE] [--free-run-after-ms MS]   (--help, --version)
 
 #include <poll.h>
 #include <signal.h>
@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 #include <time.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cerrno>
 #include <csignal>
@@ -20,6 +21,7 @@
 #include <string>
 
 #include "common/config/config_error.hpp"
+#include "daemon/app/run_command_line.hpp"
 #include "drivers/can/socketcan_bus.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
@@ -31,20 +33,6 @@ using antisway::crane_sim::Stepping;
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-constexpr const char* kUsage =
-    "usage: crane-sim --interface IFACE --scenario FILE [--lockstep|--wall-clock] [--duration S]\n"
-    "  --interface IFACE  SocketCAN interface, e.g. vcan0\n"
-    "  --scenario FILE    scenario YAML (see config/sim/paper.yaml)\n"
-    "  --lockstep         one physics period per SYNC received (default)\n"
-    "  --wall-clock       physics on a 1 kHz timer, independent of SYNC\n"
-    "  --duration S       stop after S seconds of simulated time (default: until SIGINT/SIGTERM)\n"
-    "  --trace FILE       CSV of the true plant per physics step (time_s, cart_pos_m,\n"
-    "                     cart_vel_mps, theta_rad, theta_dot_rad_s, drive_force_n, drive_state,\n"
-    "                     trigger, buttons), kept in memory, written at exit (also on "
-    "SIGINT/SIGTERM)\n"
-    "  --free-run-after-ms MS  lockstep: once SYNCs stop for MS ms, step the physics on the\n"
-    "                     wall clock until they come back (the master died; default: off)\n";
-
 struct Options {
   std::string interface_name;
   std::string scenario_path;
@@ -54,67 +42,42 @@ struct Options {
   int free_run_after_ms = 0;
 };
 
-// Returns an error message, or empty on success.
-std::string parse(int argc, char** argv, Options& o) {
-  bool stepping_given = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) return nullptr;
-      (void)name;
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    } else if (a == "--interface") {
-      const char* v = value("--interface");
-      if (!v) return "--interface needs an interface name";
-      o.interface_name = v;
-    } else if (a == "--scenario") {
-      const char* v = value("--scenario");
-      if (!v) return "--scenario needs a file";
-      o.scenario_path = v;
-    } else if (a == "--lockstep" || a == "--wall-clock") {
-      const Stepping s = a == "--lockstep" ? Stepping::kLockstep : Stepping::kWallClock;
-      if (stepping_given && s != o.stepping)
-        return "--lockstep and --wall-clock exclude each other";
-      stepping_given = true;
-      o.stepping = s;
-    } else if (a == "--duration") {
-      const char* v = value("--duration");
-      if (!v) return "--duration needs a number of seconds";
-      char* end = nullptr;
-      errno = 0;
-      const double d = std::strtod(v, &end);
-      if (end == v || *end != '\0' || errno != 0 || !(d > 0.0)) {
-        return std::string("--duration: '") + v + "' is not a positive number of seconds";
-      }
-      o.duration_s = d;
-    } else if (a == "--trace") {
-      const char* v = value("--trace");
-      if (!v) return "--trace needs a file";
-      o.trace_path = v;
-    } else if (a == "--free-run-after-ms") {
-      const char* v = value("--free-run-after-ms");
-      if (!v) return "--free-run-after-ms needs a number of milliseconds";
-      char* end = nullptr;
-      errno = 0;
-      const long ms = std::strtol(v, &end, 10);
-      if (end == v || *end != '\0' || errno != 0 || ms <= 0 || ms > 600'000) {
-        return std::string("--free-run-after-ms: '") + v + "' is not 1..600000 milliseconds";
-      }
-      o.free_run_after_ms = static_cast<int>(ms);
-    } else {
-      return "unknown argument '" + a + "'";
-    }
-  }
-  if (o.interface_name.empty()) return "--interface is required";
-  if (o.scenario_path.empty()) return "--scenario is required";
-  if (o.free_run_after_ms > 0 && o.stepping != Stepping::kLockstep) {
-    return "--free-run-after-ms applies to --lockstep only";
-  }
-  return {};
+// Parses argv into `o`; an exit code when the program must end now (--help, --version: 0; a
+// usage error: 2, the message naming the option).
+std::optional<int> parse(int argc, char** argv, Options& o) {
+  CLI::App app{
+      "crane-sim: the simulated crane (CiA 402 drive, CiA 410 inclinometer, CiA 401 I/O module "
+      "around the nonlinear crane) on a SocketCAN interface",
+      "crane-sim"};
+  app.set_version_flag("--version", std::string("crane-sim ") + ANTISWAY_VERSION);
+  app.add_option("--interface", o.interface_name, "SocketCAN interface, e.g. vcan0")->required();
+  app.add_option("--scenario", o.scenario_path, "scenario YAML (see config/sim/paper.yaml)")
+      ->required();
+  bool lockstep = false, wall_clock = false;
+  CLI::Option* lock =
+      app.add_flag("--lockstep", lockstep, "one physics period per SYNC received (default)");
+  CLI::Option* wall =
+      app.add_flag("--wall-clock", wall_clock, "physics on a 1 kHz timer, independent of SYNC");
+  lock->excludes(wall);
+  double duration_s = 0.0;
+  CLI::Option* duration =
+      app.add_option("--duration", duration_s,
+                     "stop after S seconds of simulated time (default: until SIGINT/SIGTERM)")
+          ->check(CLI::PositiveNumber);
+  app.add_option("--trace", o.trace_path,
+                 "CSV of the true plant per physics step (time_s, cart_pos_m, cart_vel_mps, "
+                 "theta_rad, theta_dot_rad_s, drive_force_n, drive_state, trigger, buttons), kept "
+                 "in memory, written at exit (also on SIGINT/SIGTERM)");
+  CLI::Option* free_run =
+      app.add_option("--free-run-after-ms", o.free_run_after_ms,
+                     "lockstep: once SYNCs stop for MS ms, step the physics on the wall clock "
+                     "until they come back (the master died; default: off)")
+          ->check(CLI::Range(1, 600'000));
+  free_run->excludes(wall);
+  if (const auto code = antisway::app::parse_command_line(app, argc, argv)) return code;
+  if (wall_clock) o.stepping = Stepping::kWallClock;
+  if (duration->count() > 0) o.duration_s = duration_s;
+  return std::nullopt;
 }
 
 std::uint64_t monotonic_ns() {
@@ -132,10 +95,7 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("%H:%M:%S.%e crane-sim %l: %v");
 
   Options opt;
-  if (const std::string err = parse(argc, argv, opt); !err.empty()) {
-    std::fprintf(stderr, "crane-sim: %s\n%s", err.c_str(), kUsage);
-    return 2;
-  }
+  if (const auto code = parse(argc, argv, opt)) return *code;
 
   antisway::crane_sim::SimScenario scenario;
   try {

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "common/config/yaml_section.hpp"
+#include "tools/sim/world_reader.hpp"
 
 namespace antisway::crane_sim {
 
@@ -36,28 +37,6 @@ const char* to_string(SimDevice device) {
       return "io";
   }
   return "?";
-}
-
-bool SimScenario::forward_pressed(double t_s) const {
-  for (const auto& b : buttons) {
-    if (b.forward && t_s >= b.press_s && t_s < b.release_s) return true;
-  }
-  return false;
-}
-
-bool SimScenario::backward_pressed(double t_s) const {
-  for (const auto& b : buttons) {
-    if (!b.forward && t_s >= b.press_s && t_s < b.release_s) return true;
-  }
-  return false;
-}
-
-double SimScenario::disturbance_n(double t_s) const {
-  double f = 0.0;
-  for (const auto& d : disturbances) {
-    if (t_s >= d.start_s && t_s < d.end_s) f += d.force_n;
-  }
-  return f;
 }
 
 SimScenario paper_sim_scenario() {
@@ -96,26 +75,7 @@ void read_u32(Section& sec, const std::string& key, std::uint32_t& value, double
 
 void read_channel(Section& parent, const std::string& key, sim::SensorChannelParams& c) {
   Section sec = parent.child(key);
-  sec.number("noise_std", c.noise_std, Range::non_negative());
-  sec.integer("delay_samples", c.delay_samples, Range::closed(0, 100000));
-  sec.finish();
-}
-
-void read_plant(Section sec, sim::PlantParams& p) {
-  sec.number("cart_mass_kg", p.crane.cart_mass_kg, Range::positive());
-  sec.number("payload_mass_kg", p.crane.payload_mass_kg, Range::positive());
-  sec.number("rope_length_m", p.crane.rope_length_m, Range::positive());
-  sec.number("cart_viscous_friction_ns_per_m", p.crane.cart_viscous_friction_ns_per_m,
-             Range::non_negative());
-  sec.number("rope_damping_nms_per_rad", p.crane.rope_damping_nms_per_rad, Range::non_negative());
-  sec.number("gravity_mps2", p.crane.gravity_mps2, Range::positive());
-  sec.number("coulomb_static_n", p.coulomb_static_n, Range::non_negative());
-  sec.number("coulomb_sliding_n", p.coulomb_sliding_n, Range::non_negative());
-  sec.number("stick_velocity_mps", p.stick_velocity_mps, Range::positive());
-  sec.number("max_substep_s", p.max_substep_s, Range::positive());
-  if (p.coulomb_sliding_n > p.coulomb_static_n) {
-    sec.error("coulomb_sliding_n", "sliding friction must not exceed the static (break-away) one");
-  }
+  sim::read_channel_noise_and_delay(sec, c);
   sec.finish();
 }
 
@@ -189,7 +149,7 @@ SimScenario load_sim_scenario(const std::string& path) {
   log.throw_if_any();
   Section top(log, root, "");
 
-  read_plant(top.child("plant"), s.plant);
+  sim::read_plant(top.child("plant"), s.plant);
   {
     Section sec = top.child("initial_state");
     sec.number("cart_pos_m", s.initial_state.cart_pos_m);
@@ -262,30 +222,7 @@ SimScenario load_sim_scenario(const std::string& path) {
   }
   {
     Section sec = top.child("scenario");
-    if (sec.has("buttons")) s.buttons.clear();
-    for (Section b : sec.list("buttons")) {
-      SimButtonPress p;
-      int dir = 0;
-      if (!b.choice("direction", {"forward", "backward"}, dir) && !b.has("direction")) {
-        b.error("direction", "required (forward or backward)");
-      }
-      p.forward = dir == 0;
-      b.number("press_s", p.press_s, Range::non_negative());
-      b.number("release_s", p.release_s, Range::non_negative());
-      if (p.release_s <= p.press_s) b.error("release_s", "must be after press_s");
-      b.finish();
-      s.buttons.push_back(p);
-    }
-    if (sec.has("disturbances")) s.disturbances.clear();
-    for (Section d : sec.list("disturbances")) {
-      SimDisturbance dist;
-      d.number("start_s", dist.start_s, Range::non_negative());
-      d.number("end_s", dist.end_s, Range::non_negative());
-      d.number("force_n", dist.force_n);
-      if (dist.end_s <= dist.start_s) d.error("end_s", "must be after start_s");
-      d.finish();
-      s.disturbances.push_back(dist);
-    }
+    sim::read_timeline(sec, s);
     sec.finish();
   }
   read_faults(top, s);

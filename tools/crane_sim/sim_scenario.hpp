@@ -47,23 +47,12 @@
 #include "tools/crane_sim/drive_402.hpp"
 #include "tools/crane_sim/inclinometer_410.hpp"
 #include "tools/crane_sim/io_module_401.hpp"
-#include "tools/crane_sim/sim_node.hpp"
+#include "tools/crane_sim/slave_side.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
 #include "tools/sim/sensors.hpp"
+#include "tools/sim/timeline.hpp"
 
 namespace antisway::crane_sim {
-
-struct SimButtonPress {
-  bool forward = true;
-  double press_s = 0.0;
-  double release_s = 0.0;
-};
-
-struct SimDisturbance {
-  double start_s = 0.0;
-  double end_s = std::numeric_limits<double>::infinity();
-  double force_n = 0.0;
-};
 
 enum class FaultKind { kSilent, kEmcy, kFrozenSensor, kDisconnected, kOutOfRange };
 enum class SimDevice { kDrive, kInclinometer, kIo };
@@ -81,7 +70,8 @@ struct FaultInjection {
   double slope_deg = 90.0;           // out_of_range: the slope reported
 };
 
-struct SimScenario {
+// The plant and the timeline are crane-scenario's (tools/sim/world_reader.hpp, timeline.hpp).
+struct SimScenario : sim::Timeline {
   sim::PlantParams plant;
   sim::PlantState initial_state;
   sim::SensorParams sensors;
@@ -90,13 +80,7 @@ struct SimScenario {
   DriveSettings drive;
   InclinometerSettings inclinometer;
   IoModuleSettings io;
-  std::vector<SimButtonPress> buttons;
-  std::vector<SimDisturbance> disturbances;
   std::vector<FaultInjection> faults;
-
-  bool forward_pressed(double t_s) const;
-  bool backward_pressed(double t_s) const;
-  double disturbance_n(double t_s) const;
 };
 
 // The paper's section V plant: cart 49.4 kg, payload 10 kg, rope 1.5 m, 10 Ns/m, Coulomb 150 N,

@@ -1,6 +1,7 @@
 // crane-scenario: runs the paper's section V scenario offline against the nonlinear crane and
 // writes the trace, the metrics and (with --plot) the figures; with --suite, the crane-family
 // suite.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "common/config/config_error.hpp"
+#include "daemon/app/run_command_line.hpp"
 #include "tools/scenario/scenario_runner.hpp"
 #include "tools/scenario/suite_command.hpp"
 
@@ -20,23 +22,6 @@ namespace {
 
 using antisway::control::SchemeKind;
 namespace sc = antisway::scenario;
-
-void usage() {
-  std::cerr
-      << "usage: crane-scenario [--config FILE] (--scheme mpc-pid|mpc|zv-pid|pid|antisway | --all) "
-         "--out DIR\n"
-         "                      [--estimator] [--plot]\n"
-         "       crane-scenario --suite CASE_DIR --out DIR [--traces] [--no-plot]\n"
-         "  --config FILE  scenario YAML (default: the paper's section V values)\n"
-         "  --scheme NAME  controller scheme to run\n"
-         "  --all          run all five schemes into DIR/<scheme>/ and write DIR/comparison.md\n"
-         "  --estimator    the controller sees the Kalman estimate from simulated noisy sensors\n"
-         "  --plot         write PNG figures (DIR/ or DIR/plots/) with /usr/bin/python3\n"
-         "  --suite DIR    every *.yaml case of DIR with every scheme (estimator, tuning: auto):\n"
-         "                 DIR/suite.md, suite.csv, worst_cases.png, traces/ of the worst cases\n"
-         "  --traces       with --suite: write the traces of every case, not only the worst\n"
-         "  --no-plot      with --suite: no figure\n";
-}
 
 int plot(const std::vector<std::string>& runs, const std::string& out) {
   std::string cmd = "/usr/bin/python3 " ANTISWAY_TOOLS_DIR "/plot_scenario.py --out '" + out + "'";
@@ -54,7 +39,7 @@ int table(const std::vector<std::string>& runs, const std::string& out_file) {
 void run_one(const sc::ScenarioFile& f, SchemeKind kind, bool estimator, const std::string& dir) {
   std::filesystem::create_directories(dir);
   const sc::RunResult r = sc::run_scenario(f, sc::RunOptions{kind, estimator});
-  sc::write_trace_csv(dir + "/trace.csv", r.trace);
+  antisway::ctl::write_trace_csv(dir + "/trace.csv", r.trace);
   sc::write_metrics_json(dir + "/metrics.json", r.metrics);
   std::cout << "== " << antisway::control::to_string(kind) << " -> " << dir << "\n"
             << sc::metrics_json(r.metrics);
@@ -69,48 +54,41 @@ void run_one(const sc::ScenarioFile& f, SchemeKind kind, bool estimator, const s
 int main(int argc, char** argv) {
   std::string config, out, scheme_name, suite;
   bool all = false, estimator = false, want_plot = false, all_traces = false, no_plot = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](std::string& v) {
-      if (i + 1 >= argc) {
-        std::cerr << "crane-scenario: " << a << " needs a value\n";
-        std::exit(2);
-      }
-      v = argv[++i];
-    };
-    if (a == "--config")
-      value(config);
-    else if (a == "--out")
-      value(out);
-    else if (a == "--scheme")
-      value(scheme_name);
-    else if (a == "--all")
-      all = true;
-    else if (a == "--estimator")
-      estimator = true;
-    else if (a == "--plot")
-      want_plot = true;
-    else if (a == "--suite")
-      value(suite);
-    else if (a == "--traces")
-      all_traces = true;
-    else if (a == "--no-plot")
-      no_plot = true;
-    else if (a == "--help" || a == "-h") {
-      usage();
-      return 0;
-    } else {
-      std::cerr << "crane-scenario: unknown argument '" << a << "'\n";
-      usage();
-      return 2;
-    }
+  CLI::App app{
+      "crane-scenario: the paper's section V scenario (or a scenario file) offline against the "
+      "nonlinear crane: trace, metrics and figures; with --suite, the crane-family suite",
+      "crane-scenario"};
+  app.set_version_flag("--version", std::string("crane-scenario ") + ANTISWAY_VERSION);
+  CLI::Option* config_opt =
+      app.add_option("--config", config, "scenario YAML (default: the paper's section V values)");
+  app.add_option("--out", out, "output directory")->required();
+  CLI::Option* scheme_opt =
+      app.add_option("--scheme", scheme_name, "controller scheme to run")
+          ->check(CLI::IsMember({"mpc-pid", "mpc", "zv-pid", "pid", "antisway"}));
+  CLI::Option* all_opt = app.add_flag(
+      "--all", all, "run all five schemes into DIR/<scheme>/ and write DIR/comparison.md");
+  CLI::Option* estimator_opt =
+      app.add_flag("--estimator", estimator,
+                   "the controller sees the Kalman estimate from simulated noisy sensors");
+  CLI::Option* plot_opt = app.add_flag(
+      "--plot", want_plot, "write PNG figures (DIR/ or DIR/plots/) with /usr/bin/python3");
+  CLI::Option* suite_opt = app.add_option(
+      "--suite", suite,
+      "every *.yaml case of DIR with every scheme (estimator, tuning: auto): DIR/suite.md, "
+      "suite.csv, worst_cases.png, traces/ of the worst cases");
+  app.add_flag("--traces", all_traces,
+               "with --suite: write the traces of every case, not only the worst");
+  app.add_flag("--no-plot", no_plot, "with --suite: no figure");
+  scheme_opt->excludes(all_opt);
+  for (CLI::Option* o : {config_opt, scheme_opt, all_opt, estimator_opt, plot_opt}) {
+    suite_opt->excludes(o);
+  }
+  if (const auto code = antisway::app::parse_command_line(app, argc, argv)) return *code;
+  if (suite.empty() && !all && scheme_name.empty()) {
+    std::fprintf(stderr, "crane-scenario: one of --scheme, --all or --suite is required\n");
+    return 2;
   }
   if (!suite.empty()) {
-    if (out.empty() || all || !scheme_name.empty() || !config.empty() || estimator || want_plot) {
-      std::cerr << "crane-scenario: --suite takes only --out, --traces and --no-plot\n";
-      usage();
-      return 2;
-    }
     try {
       return sc::suite_command(suite, out, all_traces, !no_plot, ANTISWAY_TOOLS_DIR);
     } catch (const antisway::config::ConfigError& e) {
@@ -120,10 +98,6 @@ int main(int argc, char** argv) {
       std::cerr << "crane-scenario: " << e.what() << "\n";
       return 1;
     }
-  }
-  if (out.empty() || (all == !scheme_name.empty())) {
-    usage();
-    return 2;
   }
   try {
     const sc::ScenarioFile f =

@@ -20,42 +20,61 @@ double median(std::vector<double> v) {
 
 // Cart travel from the release until |v| has stayed below at_rest_mps for at_rest_hold_s; searched
 // before the disturbance so that its push is not counted. Without a rest, the travel until then.
-double stop_distance(const std::vector<TraceRow>& tr, const MetricWindows& w) {
-  const auto release =
-      std::find_if(tr.begin(), tr.end(), [&](const TraceRow& r) { return r.t >= w.release_s; });
+double stop_distance(const std::vector<ctl::TraceRow>& tr, const MetricWindows& w) {
+  const auto release = std::find_if(tr.begin(), tr.end(),
+                                    [&](const ctl::TraceRow& r) { return r.t_s >= w.release_s; });
   if (release == tr.end()) return 0.0;
-  double rest_start_t = NAN, rest_start_x = release->cart_pos;
-  double last_x = release->cart_pos;
-  for (auto it = release; it != tr.end() && it->t < w.disturbance_s; ++it) {
-    last_x = it->cart_pos;
-    if (std::abs(it->cart_vel) < w.at_rest_mps) {
+  double rest_start_t = NAN, rest_start_x = release->cart_pos_m;
+  double last_x = release->cart_pos_m;
+  for (auto it = release; it != tr.end() && it->t_s < w.disturbance_s; ++it) {
+    last_x = it->cart_pos_m;
+    if (std::abs(it->cart_vel_mps) < w.at_rest_mps) {
       if (std::isnan(rest_start_t)) {
-        rest_start_t = it->t;
-        rest_start_x = it->cart_pos;
+        rest_start_t = it->t_s;
+        rest_start_x = it->cart_pos_m;
       }
-      if (it->t - rest_start_t >= w.at_rest_hold_s)
-        return std::abs(rest_start_x - release->cart_pos);
+      if (it->t_s - rest_start_t >= w.at_rest_hold_s)
+        return std::abs(rest_start_x - release->cart_pos_m);
     } else {
       rest_start_t = NAN;
     }
   }
-  return std::abs(last_x - release->cart_pos);
+  return std::abs(last_x - release->cart_pos_m);
 }
 
 }  // namespace
 
-double half_peak_to_peak_theta_rad(const std::vector<TraceRow>& tr, double from_s, double to_s) {
+MetricWindows metric_windows(const sim::Timeline& timeline, double reference_speed_mps,
+                             double duration_s) {
+  MetricWindows w;
+  w.speed_mps = reference_speed_mps;
+  if (!timeline.buttons.empty()) {
+    w.press_s = timeline.buttons.front().press_s;
+    w.release_s = timeline.buttons.front().release_s;
+  }
+  if (!timeline.disturbances.empty()) w.disturbance_s = timeline.disturbances.front().start_s;
+  w.tracking_from_s = w.press_s + 1.0;
+  w.tracking_to_s = w.release_s;
+  w.residual_from_s = w.release_s + 1.0;
+  w.residual_to_s = w.disturbance_s;
+  w.disturbance_residual_from_s = w.disturbance_s + 3.0;
+  w.disturbance_residual_to_s = duration_s;
+  return w;
+}
+
+double half_peak_to_peak_theta_rad(const std::vector<ctl::TraceRow>& tr, double from_s,
+                                   double to_s) {
   double lo = INFINITY, hi = -INFINITY;
   for (const auto& r : tr) {
-    if (r.t >= from_s && r.t <= to_s) {
-      lo = std::min(lo, r.theta);
-      hi = std::max(hi, r.theta);
+    if (r.t_s >= from_s && r.t_s <= to_s) {
+      lo = std::min(lo, r.theta_rad);
+      hi = std::max(hi, r.theta_rad);
     }
   }
   return hi >= lo ? 0.5 * (hi - lo) : 0.0;
 }
 
-Metrics compute_metrics(const std::vector<TraceRow>& tr, const MetricWindows& w,
+Metrics compute_metrics(const std::vector<ctl::TraceRow>& tr, const MetricWindows& w,
                         const std::vector<double>& solve_us) {
   if (tr.empty()) throw std::invalid_argument("compute_metrics: empty trace");
   Metrics m;
@@ -64,19 +83,20 @@ Metrics compute_metrics(const std::vector<TraceRow>& tr, const MetricWindows& w,
   double peak_vel = -INFINITY;
   m.rise_time_95_s = NAN;
   for (const auto& r : tr) {
-    m.max_abs_theta_deg = std::max(m.max_abs_theta_deg, std::abs(r.theta) * kDeg);
-    m.peak_force_n = std::max(m.peak_force_n, std::abs(r.force));
-    if (r.t >= w.press_s && r.t < w.release_s) {
-      peak_vel = std::max(peak_vel, r.payload_vel);
-      if (std::isnan(m.rise_time_95_s) && r.payload_vel >= 0.95 * w.speed_mps)
-        m.rise_time_95_s = r.t - w.press_s;
+    m.max_abs_theta_deg = std::max(m.max_abs_theta_deg, std::abs(r.theta_rad) * kDeg);
+    m.peak_force_n = std::max(m.peak_force_n, std::abs(r.force_N));
+    if (r.t_s >= w.press_s && r.t_s < w.release_s) {
+      peak_vel = std::max(peak_vel, r.payload_vel_mps);
+      if (std::isnan(m.rise_time_95_s) && r.payload_vel_mps >= 0.95 * w.speed_mps)
+        m.rise_time_95_s = r.t_s - w.press_s;
     }
-    if (r.t >= w.tracking_from_s && r.t < w.tracking_to_s) {
-      sq += (r.payload_vel - r.w) * (r.payload_vel - r.w);
+    if (r.t_s >= w.tracking_from_s && r.t_s < w.tracking_to_s) {
+      sq += (r.payload_vel_mps - r.w_mps) * (r.payload_vel_mps - r.w_mps);
       ++n_sq;
     }
-    if (r.t >= w.disturbance_s)
-      m.disturbance_peak_dev_mps = std::max(m.disturbance_peak_dev_mps, std::abs(r.payload_vel));
+    if (r.t_s >= w.disturbance_s)
+      m.disturbance_peak_dev_mps =
+          std::max(m.disturbance_peak_dev_mps, std::abs(r.payload_vel_mps));
   }
   m.overshoot_pct = std::max(0.0, (peak_vel - w.speed_mps) / w.speed_mps * 100.0);
   m.rms_vel_error_mps = n_sq > 0 ? std::sqrt(sq / n_sq) : 0.0;

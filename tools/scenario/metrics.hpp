@@ -4,7 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "tools/scenario/trace.hpp"
+#include "daemon/ctl/trace_csv.hpp"
+#include "tools/sim/timeline.hpp"
 
 namespace antisway::scenario {
 
@@ -19,6 +20,13 @@ struct MetricWindows {
   double at_rest_mps = 0.01;    // the cart has stopped once |v| stays below this...
   double at_rest_hold_s = 0.5;  // ...for this long
 };
+
+// The one window rule, for crane-scenario's runs and the lockstep runs against crane-sim alike:
+// the first press and release and the first disturbance of the timeline; tracking from 1 s after
+// the press to the release, residual sway from 1 s after the release to the disturbance, the
+// disturbance's residual from 3 s after it to the end of the run.
+MetricWindows metric_windows(const sim::Timeline& timeline, double reference_speed_mps,
+                             double duration_s);
 
 struct Metrics {
   double max_abs_theta_deg = 0;
@@ -35,9 +43,10 @@ struct Metrics {
 };
 
 // Half the peak-to-peak theta [rad] over the rows with from_s <= t <= to_s (0 when there are none).
-double half_peak_to_peak_theta_rad(const std::vector<TraceRow>& trace, double from_s, double to_s);
+double half_peak_to_peak_theta_rad(const std::vector<ctl::TraceRow>& trace, double from_s,
+                                   double to_s);
 
-Metrics compute_metrics(const std::vector<TraceRow>& trace, const MetricWindows& windows,
+Metrics compute_metrics(const std::vector<ctl::TraceRow>& trace, const MetricWindows& windows,
                         const std::vector<double>& solve_times_us);
 
 // Writes exactly the keys of Metrics (absent solve times as null).

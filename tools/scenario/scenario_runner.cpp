@@ -17,24 +17,6 @@
 
 namespace antisway::scenario {
 
-MetricWindows windows_for(const ScenarioFile& f) {
-  MetricWindows w;
-  const ScenarioConfig& s = f.scenario;
-  w.speed_mps = f.controller.reference_speed_mps;
-  if (!s.buttons.empty()) {
-    w.press_s = s.buttons.front().press_s;
-    w.release_s = s.buttons.front().release_s;
-  }
-  if (!s.disturbances.empty()) w.disturbance_s = s.disturbances.front().start_s;
-  w.tracking_from_s = w.press_s + 1.0;
-  w.tracking_to_s = w.release_s;
-  w.residual_from_s = w.release_s + 1.0;
-  w.residual_to_s = w.disturbance_s;
-  w.disturbance_residual_from_s = w.disturbance_s + 3.0;
-  w.disturbance_residual_to_s = s.duration_s;
-  return w;
-}
-
 namespace {
 
 control::State to_state(const sim::PlantState& p) {
@@ -94,6 +76,7 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
     if (scheme->uses_mpc() && k % per_plan == 0) {
       scheme->observe_disturbance_for_plan(d_hat);
       if (options.use_estimator) scheme->observe_rope_length_for_plan(rope.length_m());
+      if (options.on_plan) options.on_plan(x, w);
       const auto t0 = std::chrono::steady_clock::now();
       control::MpcPlan& target = options.plan_handover_ticks > 0 ? pending : plan;
       const control::SolveStatus status = scheme->plan(x, w, target);
@@ -120,8 +103,8 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
     scheme->observe_disturbance_for_tick(d_hat);
     const control::TickOutput out = scheme->tick(x, w, plan, substep++);
     const double d = f.scenario.disturbance_n(t);
-    r.trace.push_back(TraceRow{t, w, plant.payload_velocity_mps(), truth[0], truth[1], truth[2],
-                               truth[3], out.force_n, out.force_ff_n, d});
+    r.trace.push_back(ctl::TraceRow{t, w, plant.payload_velocity_mps(), truth[0], truth[1],
+                                    truth[2], truth[3], out.force_n, out.force_ff_n, d});
     plant.step(out.force_n, d, dt);
     if (options.use_estimator) {
       const sim::SensorReadings m = sensors.sample(plant.state());
@@ -136,7 +119,9 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
     }
   }
   if (rope.has_estimate()) r.rope_length_estimate_m = rope.length_m();
-  r.metrics = compute_metrics(r.trace, windows_for(f), r.solve_us);
+  r.metrics = compute_metrics(
+      r.trace, metric_windows(f.scenario, f.controller.reference_speed_mps, f.scenario.duration_s),
+      r.solve_us);
   return r;
 }
 

@@ -1,12 +1,13 @@
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <vector>
 
 #include "control/controller_scheme.hpp"
+#include "daemon/ctl/trace_csv.hpp"
 #include "tools/scenario/metrics.hpp"
 #include "tools/scenario/scenario_config.hpp"
-#include "tools/scenario/trace.hpp"
 
 namespace antisway::scenario {
 
@@ -18,10 +19,14 @@ struct RunOptions {
   // an MPC period still runs on the previous plan and the new one serves from the next tick on,
   // at its sub-step 1, as antiswayd's loop does: the offline run to compare a threaded daemon with.
   int plan_handover_ticks = 0;
+  // Called with the state and reference handed to every scheme.plan() (what the controller saw:
+  // the Kalman estimate with the estimator on), for tools that study the MPC's inputs
+  // (tools/perf/visited_states.hpp) without a second copy of this loop.
+  std::function<void(const control::State& x, double reference_mps)> on_plan = nullptr;
 };
 
 struct RunResult {
-  std::vector<TraceRow> trace;
+  std::vector<ctl::TraceRow> trace;
   std::vector<double> solve_us;  // wall time of every MPC solve (tools may use clocks)
   std::vector<int> solve_iterations;
   int solve_failures = 0;  // solves whose status was not optimal
@@ -31,9 +36,6 @@ struct RunResult {
   // swing never sufficed. The scheme does not use it yet.
   std::optional<double> rope_length_estimate_m;
 };
-
-// The metric windows implied by a scenario: alpha, first press and release, first disturbance.
-MetricWindows windows_for(const ScenarioFile& f);
 
 // Runs the scenario offline: the same controller objects as the daemon, stepped in sequence
 // (plan every MPC period, tick every PID period) against the nonlinear crane.

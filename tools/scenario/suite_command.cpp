@@ -14,7 +14,7 @@ void write_run_trace(const std::string& out, const SuiteCase& c, const SuiteSche
                      const SuiteRun& run) {
   const std::string dir = out + "/traces/" + c.name + "/" + s.name;
   std::filesystem::create_directories(dir);
-  write_trace_csv(dir + "/trace.csv", run.run.trace);
+  ctl::write_trace_csv(dir + "/trace.csv", run.run.trace);
 }
 
 }  // namespace

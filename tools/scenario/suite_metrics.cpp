@@ -51,14 +51,14 @@ double percentile(std::vector<double> v, double p) {
   return v[i - 1];
 }
 
-SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteTimeline& tl,
+SuiteMetrics compute_suite_metrics(const std::vector<ctl::TraceRow>& tr, const SuiteTimeline& tl,
                                    const std::vector<double>& solve_us, int solves_not_optimal) {
   if (tr.empty()) throw std::invalid_argument("compute_suite_metrics: empty trace");
   SuiteMetrics m;
-  const double release = std::isnan(tl.last_release_s()) ? tr.front().t : tl.last_release_s();
-  const double first_press = std::isnan(tl.first_press_s()) ? tr.front().t : tl.first_press_s();
+  const double release = std::isnan(tl.last_release_s()) ? tr.front().t_s : tl.last_release_s();
+  const double first_press = std::isnan(tl.first_press_s()) ? tr.front().t_s : tl.first_press_s();
   const double cut = tl.cut_s();
-  const double t_last = tr.back().t;
+  const double t_last = tr.back().t_s;
 
   // Residual swing.
   m.residual_from_s = release + tl.residual_delay_s;
@@ -72,13 +72,13 @@ SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteT
   double rest_from = kNaN;
   double last_t = release;
   for (const auto& r : tr) {
-    if (r.t < release) continue;
-    if (r.t >= cut) break;
-    last_t = r.t;
-    if (std::abs(r.cart_vel) >= tl.at_rest_mps)
+    if (r.t_s < release) continue;
+    if (r.t_s >= cut) break;
+    last_t = r.t_s;
+    if (std::abs(r.cart_vel_mps) >= tl.at_rest_mps)
       rest_from = kNaN;
     else if (std::isnan(rest_from))
-      rest_from = r.t;
+      rest_from = r.t_s;
   }
   m.stopped_s =
       !std::isnan(rest_from) && last_t - rest_from >= tl.at_rest_hold_s - 1e-9 ? rest_from : kNaN;
@@ -87,10 +87,10 @@ SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteT
   if (!std::isnan(m.stopped_s)) {
     double x_release = kNaN, x_rest = kNaN;
     for (const auto& r : tr) {
-      if (r.t < release) continue;
-      if (r.t >= cut) break;
-      if (std::isnan(x_release)) x_release = r.cart_pos;
-      x_rest = r.cart_pos;
+      if (r.t_s < release) continue;
+      if (r.t_s >= cut) break;
+      if (std::isnan(x_release)) x_release = r.cart_pos_m;
+      x_rest = r.cart_pos_m;
     }
     m.stop_distance_m = std::abs(x_rest - x_release);
     const double to = std::min({m.stopped_s + tl.pendulum_period_s(), cut, t_last});
@@ -103,15 +103,15 @@ SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteT
   double settled_from = release;
   double end = release;
   for (const auto& r : tr) {
-    if (r.t < release) continue;
-    if (r.t >= cut) break;
-    end = r.t;
-    const bool quiet = std::abs(r.cart_vel) < tl.at_rest_mps &&
-                       tl.rope_length_m * std::abs(std::sin(r.theta)) < tl.settled_swing_m;
+    if (r.t_s < release) continue;
+    if (r.t_s >= cut) break;
+    end = r.t_s;
+    const bool quiet = std::abs(r.cart_vel_mps) < tl.at_rest_mps &&
+                       tl.rope_length_m * std::abs(std::sin(r.theta_rad)) < tl.settled_swing_m;
     if (!quiet)
       settled_from = kNaN;
     else if (std::isnan(settled_from))
-      settled_from = r.t;
+      settled_from = r.t_s;
   }
   m.settling_s = !std::isnan(settled_from) && end - settled_from >= tl.at_rest_hold_s - 1e-9
                      ? settled_from - release
@@ -122,23 +122,23 @@ SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& tr, const SuiteT
   long n_sq = 0;
   double tv = 0.0;
   for (std::size_t k = 0; k < tr.size(); ++k) {
-    const TraceRow& r = tr[k];
-    if (r.t >= first_press && r.t <= release) {
-      m.peak_sway_deg = std::max(m.peak_sway_deg, std::abs(r.theta) * kDeg);
+    const ctl::TraceRow& r = tr[k];
+    if (r.t_s >= first_press && r.t_s <= release) {
+      m.peak_sway_deg = std::max(m.peak_sway_deg, std::abs(r.theta_rad) * kDeg);
     }
     const bool counted =
         std::any_of(tl.presses.begin(), tl.presses.end(), [&](const HeldInterval& p) {
-          return r.t >= p.press_s + tl.skip_after_press_s && r.t < p.release_s;
+          return r.t_s >= p.press_s + tl.skip_after_press_s && r.t_s < p.release_s;
         });
     if (counted) {
-      sq += (r.payload_vel - r.w) * (r.payload_vel - r.w);
+      sq += (r.payload_vel_mps - r.w_mps) * (r.payload_vel_mps - r.w_mps);
       ++n_sq;
     }
-    if (k > 0) tv += std::abs(r.force - tr[k - 1].force);
+    if (k > 0) tv += std::abs(r.force_N - tr[k - 1].force_N);
   }
   m.rms_speed_error_pct =
       n_sq > 0 ? 100.0 * std::sqrt(sq / static_cast<double>(n_sq)) / tl.speed_mps : kNaN;
-  const double duration = t_last - tr.front().t;
+  const double duration = t_last - tr.front().t_s;
   m.chatter_per_s = duration > 0.0 ? tv / duration / tl.force_limit_n : 0.0;
 
   if (!solve_us.empty()) {

@@ -6,7 +6,7 @@
 #include <optional>
 #include <vector>
 
-#include "tools/scenario/trace.hpp"
+#include "daemon/ctl/trace_csv.hpp"
 
 namespace antisway::scenario {
 
@@ -76,7 +76,7 @@ struct SuiteMetrics {
 };
 
 // Throws std::invalid_argument on an empty trace.
-SuiteMetrics compute_suite_metrics(const std::vector<TraceRow>& trace,
+SuiteMetrics compute_suite_metrics(const std::vector<ctl::TraceRow>& trace,
                                    const SuiteTimeline& timeline,
                                    const std::vector<double>& solve_us, int solves_not_optimal);
 

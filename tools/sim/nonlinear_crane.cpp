@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "control/payload_velocity.hpp"
+
 namespace antisway::sim {
 namespace {
 
@@ -212,8 +214,8 @@ void NonlinearCrane::step(double force_n, double disturbance_n, double dt_s) {
 }
 
 double NonlinearCrane::payload_velocity_mps() const {
-  // Horizontal velocity of the payload; the linear model's C (x' + l th') is its small-angle form.
-  return s_.cart_vel_mps + p_.crane.rope_length_m * std::cos(s_.theta_rad) * s_.theta_dot_rad_s;
+  return control::payload_velocity_mps(s_.cart_vel_mps, p_.crane.rope_length_m, s_.theta_rad,
+                                       s_.theta_dot_rad_s);
 }
 
 double NonlinearCrane::energy_j() const {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-namespace antisway::crane_sim {
+namespace antisway::drivers::canopen {
 
 enum class OdType : std::uint8_t {
   kBoolean,
@@ -110,4 +110,4 @@ class ObjectDictionary {
   WriteObserver observer_;
 };
 
-}  // namespace antisway::crane_sim
+}  // namespace antisway::drivers::canopen

@@ -1,5 +1,6 @@
-// The crane-sim SDO server against CiA 301 7.2.4.3: every request and response is a literal
-// 8-byte frame written out from the protocol tables, not produced by the code under test.
+// The SDO server (drivers/canopen, the slave side crane-sim runs on) against CiA 301 7.2.4.3: every
+// request and response is a literal 8-byte frame written out from the protocol tables, not produced
+// by the code under test.
 
 #include <gtest/gtest.h>
 
@@ -7,10 +8,10 @@
 #include <cstdint>
 #include <string>
 
-#include "tools/crane_sim/object_dictionary.hpp"
-#include "tools/crane_sim/sdo_server.hpp"
+#include "drivers/canopen/object_dictionary.hpp"
+#include "drivers/canopen/sdo_server.hpp"
 
-namespace antisway::crane_sim {
+namespace antisway::drivers::canopen {
 namespace {
 
 using Bytes = std::array<std::uint8_t, 8>;
@@ -198,4 +199,4 @@ TEST_F(SdoServerTest, ClientAbortAndMalformedFramesGetNoResponse) {
 }
 
 }  // namespace
-}  // namespace antisway::crane_sim
+}  // namespace antisway::drivers::canopen

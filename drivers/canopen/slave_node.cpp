@@ -1,4 +1,4 @@
-#include "tools/crane_sim/sim_node.hpp"
+#include "drivers/canopen/slave_node.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -7,9 +7,9 @@
 #include "drivers/canopen/emcy.hpp"
 #include "drivers/canopen/sdo_abort.hpp"
 
-namespace antisway::crane_sim {
+namespace antisway::drivers::canopen {
 
-namespace abort = drivers::canopen::sdo_abort;
+namespace abort = sdo_abort;
 namespace co = drivers::canopen;
 
 namespace {
@@ -22,12 +22,12 @@ constexpr std::uint16_t kTpdoCommBase = 0x1800, kTpdoMapBase = 0x1A00;
 constexpr std::uint8_t kErrorHistoryLength = 8;
 
 bool is_pdo_comm(std::uint16_t index) {
-  return (index >= kRpdoCommBase && index < kRpdoCommBase + SimNode::kPdoCount) ||
-         (index >= kTpdoCommBase && index < kTpdoCommBase + SimNode::kPdoCount);
+  return (index >= kRpdoCommBase && index < kRpdoCommBase + SlaveNode::kPdoCount) ||
+         (index >= kTpdoCommBase && index < kTpdoCommBase + SlaveNode::kPdoCount);
 }
 bool is_pdo_map(std::uint16_t index) {
-  return (index >= kRpdoMapBase && index < kRpdoMapBase + SimNode::kPdoCount) ||
-         (index >= kTpdoMapBase && index < kTpdoMapBase + SimNode::kPdoCount);
+  return (index >= kRpdoMapBase && index < kRpdoMapBase + SlaveNode::kPdoCount) ||
+         (index >= kTpdoMapBase && index < kTpdoMapBase + SlaveNode::kPdoCount);
 }
 bool is_tpdo_index(std::uint16_t index) { return index >= kTpdoCommBase; }
 std::uint16_t comm_index_of(std::uint16_t index) {
@@ -39,8 +39,8 @@ std::uint16_t map_index_of(std::uint16_t index) {
 
 }  // namespace
 
-SimNode::SimNode(CanBus& bus, NodeId node, const NodeIdentity& identity,
-                 const NodeCommSettings& comm)
+SlaveNode::SlaveNode(CanBus& bus, NodeId node, const NodeIdentity& identity,
+                     const NodeCommSettings& comm)
     : bus_(bus), id_(node), comm_(comm), sdo_(od_, node) {
   if (!co::is_valid_node_id(node)) {
     throw std::invalid_argument("node id " + std::to_string(node) + " is outside 1..127");
@@ -51,8 +51,8 @@ SimNode::SimNode(CanBus& bus, NodeId node, const NodeIdentity& identity,
   od_.set_write_observer([this](const OdEntry& e) { observe(e); });
 }
 
-void SimNode::add_communication_objects(const NodeIdentity& identity,
-                                        const NodeCommSettings& comm) {
+void SlaveNode::add_communication_objects(const NodeIdentity& identity,
+                                          const NodeCommSettings& comm) {
   using T = OdType;
   using A = OdAccess;
   od_.add(0x1000, 0, T::kUnsigned32, A::kRo, identity.device_type, "device type");
@@ -96,8 +96,8 @@ void SimNode::add_communication_objects(const NodeIdentity& identity,
   }
 }
 
-void SimNode::add_pdo_objects(std::uint16_t comm_index, std::uint16_t map_index, bool transmit,
-                              std::uint32_t default_cob_id) {
+void SlaveNode::add_pdo_objects(std::uint16_t comm_index, std::uint16_t map_index, bool transmit,
+                                std::uint32_t default_cob_id) {
   using T = OdType;
   using A = OdAccess;
   // TPDO: sub 1 COB-ID, 2 transmission type, 3 inhibit time (100 us), 5 event timer (ms); sub 4
@@ -116,8 +116,8 @@ void SimNode::add_pdo_objects(std::uint16_t comm_index, std::uint16_t map_index,
   }
 }
 
-void SimNode::define_pdo(bool transmit, unsigned pdo_number, std::uint8_t transmission_type,
-                         std::initializer_list<std::uint32_t> mapping, bool valid) {
+void SlaveNode::define_pdo(bool transmit, unsigned pdo_number, std::uint8_t transmission_type,
+                           std::initializer_list<std::uint32_t> mapping, bool valid) {
   if (setup_finished_ || pdo_number < 1 || pdo_number > kPdoCount ||
       mapping.size() > kMaxMappedObjects) {
     throw std::logic_error("define PDO: bad PDO number or mapping, or after finish_setup()");
@@ -135,24 +135,24 @@ void SimNode::define_pdo(bool transmit, unsigned pdo_number, std::uint8_t transm
   set_default(od_.at(map, 0), static_cast<std::int64_t>(mapping.size()));
 }
 
-void SimNode::define_tpdo(unsigned pdo_number, std::initializer_list<std::uint32_t> mapping,
-                          bool valid) {
+void SlaveNode::define_tpdo(unsigned pdo_number, std::initializer_list<std::uint32_t> mapping,
+                            bool valid) {
   define_pdo(true, pdo_number, comm_.tpdo_transmission_type, mapping, valid);
   OdEntry& timer = od_.at(static_cast<std::uint16_t>(kTpdoCommBase + pdo_number - 1), 5);
   timer.value = timer.default_value = comm_.tpdo_event_timer_ms;
 }
 
-void SimNode::define_rpdo(unsigned pdo_number, std::uint8_t transmission_type,
-                          std::initializer_list<std::uint32_t> mapping, bool valid) {
+void SlaveNode::define_rpdo(unsigned pdo_number, std::uint8_t transmission_type,
+                            std::initializer_list<std::uint32_t> mapping, bool valid) {
   define_pdo(false, pdo_number, transmission_type, mapping, valid);
 }
 
-void SimNode::finish_setup() {
+void SlaveNode::finish_setup() {
   setup_finished_ = true;
   rebuild_all_pdos();
 }
 
-void SimNode::rebuild_all_pdos() {
+void SlaveNode::rebuild_all_pdos() {
   for (unsigned n = 0; n < kPdoCount; ++n) {
     rpdos_[n].transmit = false;
     tpdos_[n].transmit = true;
@@ -164,7 +164,7 @@ void SimNode::rebuild_all_pdos() {
 }
 
 // Not in the 1 kHz path: runs when the master writes a PDO parameter.
-void SimNode::rebuild_pdo(PdoChannel& ch, std::uint16_t comm_index, std::uint16_t map_index) {
+void SlaveNode::rebuild_pdo(PdoChannel& ch, std::uint16_t comm_index, std::uint16_t map_index) {
   const auto cob = static_cast<std::uint32_t>(od_.at(comm_index, 1).value);
   ch.cob_id = cob & 0x7FFu;
   ch.transmission_type = static_cast<std::uint8_t>(od_.at(comm_index, 2).value);
@@ -194,17 +194,17 @@ void SimNode::rebuild_pdo(PdoChannel& ch, std::uint16_t comm_index, std::uint16_
   ch.length_error_reported = false;
 }
 
-std::uint32_t SimNode::tpdo_cob_id(unsigned pdo_number) const {
+std::uint32_t SlaveNode::tpdo_cob_id(unsigned pdo_number) const {
   const OdEntry* e = od_.find(static_cast<std::uint16_t>(kTpdoCommBase + pdo_number - 1), 1);
   return e ? static_cast<std::uint32_t>(e->value) : 0;
 }
 
-std::uint32_t SimNode::rpdo_cob_id(unsigned pdo_number) const {
+std::uint32_t SlaveNode::rpdo_cob_id(unsigned pdo_number) const {
   const OdEntry* e = od_.find(static_cast<std::uint16_t>(kRpdoCommBase + pdo_number - 1), 1);
   return e ? static_cast<std::uint32_t>(e->value) : 0;
 }
 
-std::uint32_t SimNode::validate(const OdEntry& e, std::int64_t value) {
+std::uint32_t SlaveNode::validate(const OdEntry& e, std::int64_t value) {
   if (is_pdo_comm(e.index) || is_pdo_map(e.index)) {
     if (const std::uint32_t code = validate_pdo_write(e, value)) return code;
   }
@@ -216,7 +216,7 @@ std::uint32_t SimNode::validate(const OdEntry& e, std::int64_t value) {
   return validate_write(e, value);
 }
 
-std::uint32_t SimNode::validate_pdo_write(const OdEntry& e, std::int64_t value) {
+std::uint32_t SlaveNode::validate_pdo_write(const OdEntry& e, std::int64_t value) {
   const bool transmit = is_tpdo_index(e.index);
   const std::uint16_t comm = comm_index_of(e.index);
   const std::uint16_t map = map_index_of(e.index);
@@ -264,7 +264,7 @@ std::uint32_t SimNode::validate_pdo_write(const OdEntry& e, std::int64_t value) 
   return 0;
 }
 
-void SimNode::observe(const OdEntry& e) {
+void SlaveNode::observe(const OdEntry& e) {
   if (is_pdo_comm(e.index) || is_pdo_map(e.index)) {
     const std::uint16_t comm = comm_index_of(e.index);
     const unsigned n = comm & 0x3u;
@@ -278,7 +278,7 @@ void SimNode::observe(const OdEntry& e) {
   on_object_written(e);
 }
 
-void SimNode::configure_heartbeats(std::uint64_t now_ns) {
+void SlaveNode::configure_heartbeats(std::uint64_t now_ns) {
   const auto period_ms = static_cast<std::uint64_t>(od_.at(0x1017, 0).value);
   const std::uint64_t period_ns = period_ms * 1'000'000u;
   if (period_ns != heartbeat_period_ns_) {
@@ -297,7 +297,7 @@ void SimNode::configure_heartbeats(std::uint64_t now_ns) {
   }
 }
 
-bool SimNode::send(const CanFrame& frame) {
+bool SlaveNode::send(const CanFrame& frame) {
   if (silent_ || disconnected_) {
     ++counters_.silent_drops;
     return false;
@@ -310,12 +310,12 @@ bool SimNode::send(const CanFrame& frame) {
   return true;
 }
 
-void SimNode::power_on(std::uint64_t now_ns) {
+void SlaveNode::power_on(std::uint64_t now_ns) {
   now_ns_ = now_ns;
   reset_communication(now_ns);
 }
 
-void SimNode::reset_communication(std::uint64_t now_ns) {
+void SlaveNode::reset_communication(std::uint64_t now_ns) {
   od_.restore_defaults(0x1000, 0x1FFF);
   rebuild_all_pdos();
   sdo_.reset();
@@ -328,7 +328,7 @@ void SimNode::reset_communication(std::uint64_t now_ns) {
   spdlog::info("node {}: boot-up, pre-operational", id_);
 }
 
-void SimNode::handle_nmt(const CanFrame& frame, std::uint64_t now_ns) {
+void SlaveNode::handle_nmt(const CanFrame& frame, std::uint64_t now_ns) {
   const auto cmd = co::parse_nmt_command(frame);
   if (!cmd || (cmd->node != co::kAllNodes && cmd->node != id_)) return;
   const NmtState before = nmt_state_;
@@ -360,7 +360,7 @@ void SimNode::handle_nmt(const CanFrame& frame, std::uint64_t now_ns) {
   }
 }
 
-void SimNode::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
+void SlaveNode::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
   now_ns_ = now_ns;
   if (disconnected_) {
     ++counters_.disconnected_drops;
@@ -392,7 +392,7 @@ void SimNode::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
   }
 }
 
-void SimNode::handle_rpdo(PdoChannel& ch, const CanFrame& frame) {
+void SlaveNode::handle_rpdo(PdoChannel& ch, const CanFrame& frame) {
   ++counters_.rpdos_received;
   std::span<std::int64_t> values(ch.values.data(), ch.mapping.size());
   const co::PdoStatus status = co::decode_pdo(ch.mapping, frame, values);
@@ -415,12 +415,12 @@ void SimNode::handle_rpdo(PdoChannel& ch, const CanFrame& frame) {
   }
 }
 
-void SimNode::commit_rpdo(PdoChannel& ch) {
+void SlaveNode::commit_rpdo(PdoChannel& ch) {
   for (std::size_t i = 0; i < ch.mapping.size(); ++i) ch.objects[i]->value = ch.values[i];
   ch.pending = false;
 }
 
-void SimNode::on_sync() {
+void SlaveNode::on_sync() {
   if (disconnected_) {
     ++counters_.disconnected_drops;
     return;
@@ -436,7 +436,7 @@ void SimNode::on_sync() {
   if (any) on_rpdo_committed();
 }
 
-bool SimNode::encode_tpdo(PdoChannel& ch, CanFrame& frame) {
+bool SlaveNode::encode_tpdo(PdoChannel& ch, CanFrame& frame) {
   for (std::size_t i = 0; i < ch.mapping.size(); ++i) ch.values[i] = ch.objects[i]->value;
   frame = CanFrame{};
   frame.id = ch.cob_id;
@@ -445,14 +445,14 @@ bool SimNode::encode_tpdo(PdoChannel& ch, CanFrame& frame) {
                         frame) == co::PdoStatus::kOk;
 }
 
-void SimNode::send_tpdo(PdoChannel& ch, const CanFrame& frame, std::uint64_t now_ns) {
+void SlaveNode::send_tpdo(PdoChannel& ch, const CanFrame& frame, std::uint64_t now_ns) {
   if (send(frame)) ++counters_.tpdos_sent;
   ch.last_frame = frame;
   ch.last_sent_ns = now_ns;
   ch.sent_once = true;
 }
 
-void SimNode::transmit_sync_pdos() {
+void SlaveNode::transmit_sync_pdos() {
   if (nmt_state_ != NmtState::kOperational || disconnected_) return;  // the SYNC never came
   for (PdoChannel& ch : tpdos_) {
     if (!ch.valid || ch.transmission_type > 240) continue;
@@ -468,7 +468,7 @@ void SimNode::transmit_sync_pdos() {
   }
 }
 
-void SimNode::poll(std::uint64_t now_ns) {
+void SlaveNode::poll(std::uint64_t now_ns) {
   now_ns_ = now_ns;
   if (heartbeat_period_ns_ != 0 && now_ns >= next_heartbeat_ns_ &&
       nmt_state_ != NmtState::kBootUp) {
@@ -500,11 +500,11 @@ void SimNode::poll(std::uint64_t now_ns) {
   }
 }
 
-void SimNode::on_heartbeat_lost(std::uint64_t /*now_ns*/) {
+void SlaveNode::on_heartbeat_lost(std::uint64_t /*now_ns*/) {
   send_emcy(0x8130, error_register::kCommunication);
 }
 
-void SimNode::record_error(std::uint16_t code) {
+void SlaveNode::record_error(std::uint16_t code) {
   // Newest first in sub 1, as CiA 301 describes the pre-defined error field.
   for (std::uint8_t s = kErrorHistoryLength; s > 1; --s) {
     od_.at(0x1003, s).value = od_.at(0x1003, static_cast<std::uint8_t>(s - 1)).value;
@@ -514,8 +514,8 @@ void SimNode::record_error(std::uint16_t code) {
   if (count.value < kErrorHistoryLength) ++count.value;
 }
 
-void SimNode::send_emcy(std::uint16_t code, std::uint8_t register_bits,
-                        const std::array<std::uint8_t, 5>& vendor) {
+void SlaveNode::send_emcy(std::uint16_t code, std::uint8_t register_bits,
+                          const std::array<std::uint8_t, 5>& vendor) {
   error_register_->value |= error_register::kGeneric | register_bits;
   record_error(code);
   if (nmt_state_ != NmtState::kPreOperational && nmt_state_ != NmtState::kOperational) return;
@@ -527,7 +527,7 @@ void SimNode::send_emcy(std::uint16_t code, std::uint8_t register_bits,
   spdlog::warn("node {}: EMCY 0x{:04X} ({})", id_, code, co::emcy_error_code_text(code));
 }
 
-void SimNode::send_error_reset() {
+void SlaveNode::send_error_reset() {
   error_register_->value = 0;
   if (nmt_state_ != NmtState::kPreOperational && nmt_state_ != NmtState::kOperational) return;
   const auto cob = static_cast<std::uint32_t>(od_.at(0x1014, 0).value);
@@ -537,4 +537,4 @@ void SimNode::send_error_reset() {
   if (send(f)) ++counters_.emcys_sent;
 }
 
-}  // namespace antisway::crane_sim
+}  // namespace antisway::drivers::canopen

@@ -14,9 +14,9 @@
 
 #include "drivers/can/can_frame.hpp"
 #include "drivers/canopen/cob_id.hpp"
-#include "tools/crane_sim/object_dictionary.hpp"
+#include "drivers/canopen/object_dictionary.hpp"
 
-namespace antisway::crane_sim {
+namespace antisway::drivers::canopen {
 
 struct SdoServerCounters {
   std::uint64_t requests = 0;
@@ -30,31 +30,29 @@ class SdoServer {
  public:
   static constexpr std::size_t kDefaultCapacity = 1024;
 
-  SdoServer(ObjectDictionary& od, drivers::canopen::NodeId node,
-            std::size_t capacity = kDefaultCapacity);
+  SdoServer(ObjectDictionary& od, NodeId node, std::size_t capacity = kDefaultCapacity);
 
   // Handles one frame received on the request COB-ID. Returns true and fills `response` when
   // the server answers.
-  bool on_request(const drivers::CanFrame& request, drivers::CanFrame& response);
+  bool on_request(const CanFrame& request, CanFrame& response);
   // Forgets a running transfer (NMT reset communication).
   void reset();
 
   const SdoServerCounters& counters() const { return counters_; }
-  drivers::canopen::NodeId node() const { return node_; }
+  NodeId node() const { return node_; }
 
  private:
   enum class State { kIdle, kDownloading, kUploading };
 
-  void on_initiate_download(const drivers::CanFrame& req, drivers::CanFrame& resp);
-  void on_download_segment(const drivers::CanFrame& req, drivers::CanFrame& resp);
-  void on_initiate_upload(const drivers::CanFrame& req, drivers::CanFrame& resp);
-  void on_upload_segment(const drivers::CanFrame& req, drivers::CanFrame& resp);
-  void make_abort(drivers::CanFrame& resp, std::uint16_t index, std::uint8_t subindex,
-                  std::uint32_t code);
-  void make_response(drivers::CanFrame& resp, std::uint8_t command);
+  void on_initiate_download(const CanFrame& req, CanFrame& resp);
+  void on_download_segment(const CanFrame& req, CanFrame& resp);
+  void on_initiate_upload(const CanFrame& req, CanFrame& resp);
+  void on_upload_segment(const CanFrame& req, CanFrame& resp);
+  void make_abort(CanFrame& resp, std::uint16_t index, std::uint8_t subindex, std::uint32_t code);
+  void make_response(CanFrame& resp, std::uint8_t command);
 
   ObjectDictionary& od_;
-  drivers::canopen::NodeId node_;
+  NodeId node_;
   std::vector<std::uint8_t> buffer_;
   State state_ = State::kIdle;
   std::uint16_t index_ = 0;
@@ -67,4 +65,4 @@ class SdoServer {
   SdoServerCounters counters_;
 };
 
-}  // namespace antisway::crane_sim
+}  // namespace antisway::drivers::canopen

@@ -1,4 +1,4 @@
-#include "tools/crane_sim/object_dictionary.hpp"
+#include "drivers/canopen/object_dictionary.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -7,9 +7,9 @@
 
 #include "drivers/canopen/sdo_abort.hpp"
 
-namespace antisway::crane_sim {
+namespace antisway::drivers::canopen {
 
-namespace abort = drivers::canopen::sdo_abort;
+namespace abort = sdo_abort;
 
 std::size_t od_type_size(OdType type) {
   switch (type) {
@@ -228,4 +228,4 @@ void ObjectDictionary::restore_defaults(std::uint16_t first_index, std::uint16_t
   }
 }
 
-}  // namespace antisway::crane_sim
+}  // namespace antisway::drivers::canopen

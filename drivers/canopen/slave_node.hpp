@@ -1,12 +1,14 @@
 #pragma once
-// One simulated CANopen slave node (CiA 301): the communication objects of its object
+// One CANopen slave node (CiA 301), the slave side of the stack that crane-sim's simulated
+// devices (tools/crane_sim) are built on: the communication objects of its object
 // dictionary, the SDO server, the NMT state machine with boot-up, the heartbeat producer
 // (0x1017), a heartbeat consumer (0x1016, for the master's heartbeat), EMCY (0x1014, 0x1001,
 // 0x1003), and four RPDOs and four TPDOs configured by 0x1400../0x1600.. and 0x1800../0x1A00..
 // that follow whatever mapping the master writes by SDO.
 //
-// The device profiles (drive, inclinometer, I/O module) derive from it, add their objects and
-// default PDOs in their constructor and then call finish_setup().
+// Device profiles (crane-sim's drive, inclinometer, I/O module) derive from it, add their objects
+// and default PDOs in their constructor and then call finish_setup(). Its fault injection
+// (silent, disconnected) is for simulated devices: a real node has no use for it.
 //
 // Time is an argument (ns, any monotonic origin). Frames go out through the CanBus the node was
 // given; a refused send is counted and dropped (a real node's full transmit queue). The per-SYNC
@@ -35,16 +37,11 @@
 #include "drivers/canopen/cob_id.hpp"
 #include "drivers/canopen/heartbeat.hpp"
 #include "drivers/canopen/nmt.hpp"
+#include "drivers/canopen/object_dictionary.hpp"
 #include "drivers/canopen/pdo.hpp"
-#include "tools/crane_sim/object_dictionary.hpp"
-#include "tools/crane_sim/sdo_server.hpp"
+#include "drivers/canopen/sdo_server.hpp"
 
-namespace antisway::crane_sim {
-
-using drivers::CanBus;
-using drivers::CanFrame;
-using drivers::canopen::NmtState;
-using drivers::canopen::NodeId;
+namespace antisway::drivers::canopen {
 
 struct NodeIdentity {
   std::uint32_t device_type = 0;  // 0x1000
@@ -93,15 +90,15 @@ struct NodeCounters {
   std::uint64_t syncs = 0;
 };
 
-class SimNode {
+class SlaveNode {
  public:
   static constexpr unsigned kPdoCount = 4;
   static constexpr unsigned kMaxMappedObjects = 8;
 
-  SimNode(CanBus& bus, NodeId node, const NodeIdentity& identity, const NodeCommSettings& comm);
-  virtual ~SimNode() = default;
-  SimNode(const SimNode&) = delete;
-  SimNode& operator=(const SimNode&) = delete;
+  SlaveNode(CanBus& bus, NodeId node, const NodeIdentity& identity, const NodeCommSettings& comm);
+  virtual ~SlaveNode() = default;
+  SlaveNode(const SlaveNode&) = delete;
+  SlaveNode& operator=(const SlaveNode&) = delete;
 
   // Power-on: sends the boot-up message and enters pre-operational.
   void power_on(std::uint64_t now_ns);
@@ -171,7 +168,7 @@ class SimNode {
     std::uint8_t transmission_type = 255;
     std::uint64_t inhibit_ns = 0;
     std::uint64_t event_timer_ns = 0;
-    drivers::canopen::PdoMapping mapping;
+    PdoMapping mapping;
     std::array<OdEntry*, kMaxMappedObjects> objects{};
     std::array<std::int64_t, kMaxMappedObjects> values{};
     unsigned sync_count = 0;
@@ -212,7 +209,7 @@ class SimNode {
   bool setup_finished_ = false;
   std::array<PdoChannel, kPdoCount> tpdos_{};
   std::array<PdoChannel, kPdoCount> rpdos_{};
-  drivers::canopen::HeartbeatConsumer master_heartbeat_;
+  HeartbeatConsumer master_heartbeat_;
   NodeId watched_master_ = 0;
   std::uint64_t heartbeat_period_ns_ = 0;
   std::uint64_t next_heartbeat_ns_ = 0;
@@ -221,4 +218,4 @@ class SimNode {
   OdEntry* error_register_ = nullptr;
 };
 
-}  // namespace antisway::crane_sim
+}  // namespace antisway::drivers::canopen
