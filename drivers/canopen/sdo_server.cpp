@@ -113,16 +113,21 @@ void SdoServer::on_initiate_download(const CanFrame& req, CanFrame& resp) {
   sdo::put_multiplexer(resp, index, sub);
 }
 
-void SdoServer::on_download_segment(const CanFrame& req, CanFrame& resp) {
-  if (state_ != State::kDownloading) {
+bool SdoServer::segment_in_sequence(State expected, const CanFrame& req, CanFrame& resp) {
+  if (state_ != expected) {
     make_abort(resp, index_, subindex_, abort::kCommandSpecifierInvalid);
-    return;
+    return false;
   }
-  const bool toggle = sdo::toggle(req.data[0]);
-  if (toggle != toggle_) {
+  if (sdo::toggle(req.data[0]) != toggle_) {
     make_abort(resp, index_, subindex_, abort::kToggleBitNotAlternated);
-    return;
+    return false;
   }
+  return true;
+}
+
+void SdoServer::on_download_segment(const CanFrame& req, CanFrame& resp) {
+  if (!segment_in_sequence(State::kDownloading, req, resp)) return;
+  const bool toggle = toggle_;
   const std::size_t n = sdo::segment_bytes(req.data[0]);
   const bool last = sdo::last_segment(req.data[0]);
   if (size_ + n > buffer_.size()) {
@@ -179,15 +184,8 @@ void SdoServer::on_initiate_upload(const CanFrame& req, CanFrame& resp) {
 }
 
 void SdoServer::on_upload_segment(const CanFrame& req, CanFrame& resp) {
-  if (state_ != State::kUploading) {
-    make_abort(resp, index_, subindex_, abort::kCommandSpecifierInvalid);
-    return;
-  }
-  const bool toggle = sdo::toggle(req.data[0]);
-  if (toggle != toggle_) {
-    make_abort(resp, index_, subindex_, abort::kToggleBitNotAlternated);
-    return;
-  }
+  if (!segment_in_sequence(State::kUploading, req, resp)) return;
+  const bool toggle = toggle_;
   const std::size_t n = std::min(sdo::kSegmentBytes, size_ - offset_);
   const bool last = offset_ + n == size_;
   make_response(resp, sdo::segment(sdo::scs::kUploadSegment, toggle, n, last));

@@ -48,6 +48,8 @@ class SdoServer {
   void on_download_segment(const CanFrame& req, CanFrame& resp);
   void on_initiate_upload(const CanFrame& req, CanFrame& resp);
   void on_upload_segment(const CanFrame& req, CanFrame& resp);
+  // A segment request of the running transfer with the expected toggle; else aborts (false).
+  bool segment_in_sequence(State expected, const CanFrame& req, CanFrame& resp);
   void make_abort(CanFrame& resp, std::uint16_t index, std::uint8_t subindex, std::uint32_t code);
   void make_response(CanFrame& resp, std::uint8_t command);
 
