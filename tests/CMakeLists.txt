@@ -52,6 +52,13 @@ if(TARGET antiswayctl)
   set_tests_properties(test_antiswayctl_cli PROPERTIES LABELS unit)
 endif()
 
+# crane-sim's and crane-scenario's command lines: help, version, every option, usage errors.
+if(TARGET crane-sim AND TARGET crane-scenario)
+  add_test(NAME test_tool_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_tool_cli.sh
+    $<TARGET_FILE:crane-sim> $<TARGET_FILE:crane-scenario> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_tool_cli PROPERTIES LABELS unit)
+endif()
+
 # The production daemon links no simulator and refers to no path of the source tree.
 if(TARGET antiswayd)
   add_test(NAME test_daemon_binary COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_daemon_binary.sh
