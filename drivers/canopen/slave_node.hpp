@@ -14,15 +14,8 @@
 // given; a refused send is counted and dropped (a real node's full transmit queue). The per-SYNC
 // path (RPDO commit, TPDO encode and send) does not allocate.
 //
-// PDO behaviour (CiA 301 7.5.2.35/36): a PDO is valid when bit 31 of its COB-ID is clear. The
-// mapping can only be changed while the PDO is invalid and sub-index 0 of the mapping is 0
-// (abort 0x06010000 otherwise), mapped objects must exist (0x06020000), be mappable in that
-// direction (0x06040041) and be mapped with their full length (0x06040043); the sum of a mapping
-// may not exceed 64 bits (0x06040042). The COB-ID of a valid PDO cannot be changed (0x06090030).
-// TPDO transmission types: 0 (synchronous, when the data changed), 1..240 (every n-th SYNC),
-// 254/255 (on change, paced by the inhibit time, and on the event timer). RPDOs of types 0..240
-// take effect at the next SYNC, 254/255 at once. A PDO of the wrong length is not used and
-// raises EMCY 0x8210 (too short) or 0x8220 (too long), once until a good one arrives.
+// The PDOs and their rules are the PDO engine's (slave_pdos.hpp); the node adds the EMCY for a
+// PDO of the wrong length and the NMT state they need (operational).
 //
 // Master heartbeat loss (0x1016): EMCY 0x8130, error register bit 4, then the error behaviour of
 // 0x1029 sub 1 (0: to pre-operational if operational, the CiA 301 default; 1: no change;
@@ -40,6 +33,7 @@
 #include "drivers/canopen/object_dictionary.hpp"
 #include "drivers/canopen/pdo.hpp"
 #include "drivers/canopen/sdo_server.hpp"
+#include "drivers/canopen/slave_pdos.hpp"
 
 namespace antisway::drivers::canopen {
 
@@ -92,9 +86,6 @@ struct NodeCounters {
 
 class SlaveNode {
  public:
-  static constexpr unsigned kPdoCount = 4;
-  static constexpr unsigned kMaxMappedObjects = 8;
-
   SlaveNode(CanBus& bus, NodeId node, const NodeIdentity& identity, const NodeCommSettings& comm);
   virtual ~SlaveNode() = default;
   SlaveNode(const SlaveNode&) = delete;
@@ -161,41 +152,14 @@ class SlaveNode {
   }
 
  private:
-  struct PdoChannel {
-    bool transmit = true;
-    bool valid = false;
-    std::uint32_t cob_id = 0;
-    std::uint8_t transmission_type = 255;
-    std::uint64_t inhibit_ns = 0;
-    std::uint64_t event_timer_ns = 0;
-    PdoMapping mapping;
-    std::array<OdEntry*, kMaxMappedObjects> objects{};
-    std::array<std::int64_t, kMaxMappedObjects> values{};
-    unsigned sync_count = 0;
-    bool pending = false;  // RPDO data waiting for the SYNC
-    bool length_error_reported = false;
-    bool sent_once = false;
-    std::uint64_t last_sent_ns = 0;
-    CanFrame last_frame{};
-  };
-
   void add_communication_objects(const NodeIdentity& identity, const NodeCommSettings& comm);
-  void add_pdo_objects(std::uint16_t comm_index, std::uint16_t map_index, bool transmit,
-                       std::uint32_t default_cob_id);
-  void define_pdo(bool transmit, unsigned pdo_number, std::uint8_t transmission_type,
-                  std::initializer_list<std::uint32_t> mapping, bool valid);
-  void rebuild_pdo(PdoChannel& channel, std::uint16_t comm_index, std::uint16_t map_index);
-  void rebuild_all_pdos();
   void configure_heartbeats(std::uint64_t now_ns);
   std::uint32_t validate(const OdEntry& entry, std::int64_t value);
-  std::uint32_t validate_pdo_write(const OdEntry& entry, std::int64_t value);
   void observe(const OdEntry& entry);
   void handle_nmt(const CanFrame& frame, std::uint64_t now_ns);
   void reset_communication(std::uint64_t now_ns);
-  void handle_rpdo(PdoChannel& channel, const CanFrame& frame);
-  void commit_rpdo(PdoChannel& channel);
-  bool encode_tpdo(PdoChannel& channel, CanFrame& frame);
-  void send_tpdo(PdoChannel& channel, const CanFrame& frame, std::uint64_t now_ns);
+  void send_tpdo(const CanFrame& frame);
+  void require_setup_not_finished() const;
   void record_error(std::uint16_t code);
 
   CanBus& bus_;
@@ -203,12 +167,11 @@ class SlaveNode {
   NodeCommSettings comm_;
   ObjectDictionary od_;
   SdoServer sdo_;
+  SlavePdos pdos_;
   NmtState nmt_state_ = NmtState::kBootUp;
   bool silent_ = false;
   bool disconnected_ = false;
   bool setup_finished_ = false;
-  std::array<PdoChannel, kPdoCount> tpdos_{};
-  std::array<PdoChannel, kPdoCount> rpdos_{};
   HeartbeatConsumer master_heartbeat_;
   NodeId watched_master_ = 0;
   std::uint64_t heartbeat_period_ns_ = 0;
