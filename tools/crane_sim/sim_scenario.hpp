@@ -4,7 +4,9 @@
 // forces, and faults to inject. Read strictly (config::Section): an unknown key or a value of
 // the wrong type or range is an error naming file:line:column:key, all of them at once.
 //
-// File layout (every key optional; absent keys keep paper_sim_scenario()'s values):
+// File layout (every key optional; absent keys keep paper_sim_scenario()'s values; plant, the
+// sensor channels and scenario are read as crane-scenario reads them, tools/sim/world_reader.hpp,
+// with the same limits, e.g. delay_samples <= 10000, max_substep_s in [1e-7, 1e-3]):
 //   plant:         cart_mass_kg, payload_mass_kg, rope_length_m, cart_viscous_friction_ns_per_m,
 //                  rope_damping_nms_per_rad, gravity_mps2, coulomb_static_n, coulomb_sliding_n,
 //                  stick_velocity_mps, max_substep_s

@@ -1,4 +1,7 @@
 #pragma once
+// crane-scenario's scenario: the controller's configuration and the simulated world it runs
+// against, from a YAML file read strictly. The plant, sensor channel and timeline sections are
+// crane-sim's too, read by the one reader with the one set of limits (tools/sim/world_reader.hpp).
 
 #include <string>
 #include <vector>
@@ -20,8 +23,9 @@ struct ScenarioConfig : sim::Timeline {
   unsigned seed = 1;
 };
 
-// A scenario file: the controller sections (see controller_config.hpp) plus plant, scenario,
-// sensors.
+// A scenario file: the controller sections (see controller_config.hpp) plus plant, scenario
+// (duration_s, seed, buttons, disturbances), sensors (per channel noise_std, delay_samples,
+// resolution, offset).
 struct ScenarioFile {
   std::string description;  // top-level `description`: what the case is and why (free text)
   config::ControllerConfig controller;
