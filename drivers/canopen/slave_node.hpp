@@ -1,26 +1,21 @@
 #pragma once
-// One simulated CANopen slave node (CiA 301): the communication objects of its object
+// One CANopen slave node (CiA 301), the slave side of the stack that crane-sim's simulated
+// devices (tools/crane_sim) are built on: the communication objects of its object
 // dictionary, the SDO server, the NMT state machine with boot-up, the heartbeat producer
 // (0x1017), a heartbeat consumer (0x1016, for the master's heartbeat), EMCY (0x1014, 0x1001,
 // 0x1003), and four RPDOs and four TPDOs configured by 0x1400../0x1600.. and 0x1800../0x1A00..
 // that follow whatever mapping the master writes by SDO.
 //
-// The device profiles (drive, inclinometer, I/O module) derive from it, add their objects and
-// default PDOs in their constructor and then call finish_setup().
+// Device profiles (crane-sim's drive, inclinometer, I/O module) derive from it, add their objects
+// and default PDOs in their constructor and then call finish_setup(). Its fault injection
+// (silent, disconnected) is for simulated devices: a real node has no use for it.
 //
 // Time is an argument (ns, any monotonic origin). Frames go out through the CanBus the node was
 // given; a refused send is counted and dropped (a real node's full transmit queue). The per-SYNC
 // path (RPDO commit, TPDO encode and send) does not allocate.
 //
-// PDO behaviour (CiA 301 7.5.2.35/36): a PDO is valid when bit 31 of its COB-ID is clear. The
-// mapping can only be changed while the PDO is invalid and sub-index 0 of the mapping is 0
-// (abort 0x06010000 otherwise), mapped objects must exist (0x06020000), be mappable in that
-// direction (0x06040041) and be mapped with their full length (0x06040043); the sum of a mapping
-// may not exceed 64 bits (0x06040042). The COB-ID of a valid PDO cannot be changed (0x06090030).
-// TPDO transmission types: 0 (synchronous, when the data changed), 1..240 (every n-th SYNC),
-// 254/255 (on change, paced by the inhibit time, and on the event timer). RPDOs of types 0..240
-// take effect at the next SYNC, 254/255 at once. A PDO of the wrong length is not used and
-// raises EMCY 0x8210 (too short) or 0x8220 (too long), once until a good one arrives.
+// The PDOs and their rules are the PDO engine's (slave_pdos.hpp); the node adds the EMCY for a
+// PDO of the wrong length and the NMT state they need (operational).
 //
 // Master heartbeat loss (0x1016): EMCY 0x8130, error register bit 4, then the error behaviour of
 // 0x1029 sub 1 (0: to pre-operational if operational, the CiA 301 default; 1: no change;
@@ -35,16 +30,12 @@
 #include "drivers/canopen/cob_id.hpp"
 #include "drivers/canopen/heartbeat.hpp"
 #include "drivers/canopen/nmt.hpp"
+#include "drivers/canopen/object_dictionary.hpp"
 #include "drivers/canopen/pdo.hpp"
-#include "tools/crane_sim/object_dictionary.hpp"
-#include "tools/crane_sim/sdo_server.hpp"
+#include "drivers/canopen/sdo_server.hpp"
+#include "drivers/canopen/slave_pdos.hpp"
 
-namespace antisway::crane_sim {
-
-using drivers::CanBus;
-using drivers::CanFrame;
-using drivers::canopen::NmtState;
-using drivers::canopen::NodeId;
+namespace antisway::drivers::canopen {
 
 struct NodeIdentity {
   std::uint32_t device_type = 0;  // 0x1000
@@ -93,15 +84,12 @@ struct NodeCounters {
   std::uint64_t syncs = 0;
 };
 
-class SimNode {
+class SlaveNode {
  public:
-  static constexpr unsigned kPdoCount = 4;
-  static constexpr unsigned kMaxMappedObjects = 8;
-
-  SimNode(CanBus& bus, NodeId node, const NodeIdentity& identity, const NodeCommSettings& comm);
-  virtual ~SimNode() = default;
-  SimNode(const SimNode&) = delete;
-  SimNode& operator=(const SimNode&) = delete;
+  SlaveNode(CanBus& bus, NodeId node, const NodeIdentity& identity, const NodeCommSettings& comm);
+  virtual ~SlaveNode() = default;
+  SlaveNode(const SlaveNode&) = delete;
+  SlaveNode& operator=(const SlaveNode&) = delete;
 
   // Power-on: sends the boot-up message and enters pre-operational.
   void power_on(std::uint64_t now_ns);
@@ -164,41 +152,14 @@ class SimNode {
   }
 
  private:
-  struct PdoChannel {
-    bool transmit = true;
-    bool valid = false;
-    std::uint32_t cob_id = 0;
-    std::uint8_t transmission_type = 255;
-    std::uint64_t inhibit_ns = 0;
-    std::uint64_t event_timer_ns = 0;
-    drivers::canopen::PdoMapping mapping;
-    std::array<OdEntry*, kMaxMappedObjects> objects{};
-    std::array<std::int64_t, kMaxMappedObjects> values{};
-    unsigned sync_count = 0;
-    bool pending = false;  // RPDO data waiting for the SYNC
-    bool length_error_reported = false;
-    bool sent_once = false;
-    std::uint64_t last_sent_ns = 0;
-    CanFrame last_frame{};
-  };
-
   void add_communication_objects(const NodeIdentity& identity, const NodeCommSettings& comm);
-  void add_pdo_objects(std::uint16_t comm_index, std::uint16_t map_index, bool transmit,
-                       std::uint32_t default_cob_id);
-  void define_pdo(bool transmit, unsigned pdo_number, std::uint8_t transmission_type,
-                  std::initializer_list<std::uint32_t> mapping, bool valid);
-  void rebuild_pdo(PdoChannel& channel, std::uint16_t comm_index, std::uint16_t map_index);
-  void rebuild_all_pdos();
   void configure_heartbeats(std::uint64_t now_ns);
   std::uint32_t validate(const OdEntry& entry, std::int64_t value);
-  std::uint32_t validate_pdo_write(const OdEntry& entry, std::int64_t value);
   void observe(const OdEntry& entry);
   void handle_nmt(const CanFrame& frame, std::uint64_t now_ns);
   void reset_communication(std::uint64_t now_ns);
-  void handle_rpdo(PdoChannel& channel, const CanFrame& frame);
-  void commit_rpdo(PdoChannel& channel);
-  bool encode_tpdo(PdoChannel& channel, CanFrame& frame);
-  void send_tpdo(PdoChannel& channel, const CanFrame& frame, std::uint64_t now_ns);
+  void send_tpdo(const CanFrame& frame);
+  void require_setup_not_finished() const;
   void record_error(std::uint16_t code);
 
   CanBus& bus_;
@@ -206,13 +167,12 @@ class SimNode {
   NodeCommSettings comm_;
   ObjectDictionary od_;
   SdoServer sdo_;
+  SlavePdos pdos_;
   NmtState nmt_state_ = NmtState::kBootUp;
   bool silent_ = false;
   bool disconnected_ = false;
   bool setup_finished_ = false;
-  std::array<PdoChannel, kPdoCount> tpdos_{};
-  std::array<PdoChannel, kPdoCount> rpdos_{};
-  drivers::canopen::HeartbeatConsumer master_heartbeat_;
+  HeartbeatConsumer master_heartbeat_;
   NodeId watched_master_ = 0;
   std::uint64_t heartbeat_period_ns_ = 0;
   std::uint64_t next_heartbeat_ns_ = 0;
@@ -221,4 +181,4 @@ class SimNode {
   OdEntry* error_register_ = nullptr;
 };
 
-}  // namespace antisway::crane_sim
+}  // namespace antisway::drivers::canopen
