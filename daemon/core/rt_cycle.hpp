@@ -1,18 +1,24 @@
 #pragma once
 // One tick of the daemon's 1 kHz loop, with time passed in (no thread, no clock inside), so the
-// same code runs in the real-time thread, in lockstep tests and offline:
-//   1. drain the received frames: CiA 402 drive, CiA 410 inclinometer, CiA 401 buttons,
-//      heartbeats (and their timeouts), EMCY;
-//   2. estimate the state (Kalman: drive position/velocity + inclinometer theta);
+// same code runs in the real-time thread, in lockstep tests and offline. RtCycle owns the bus
+// side and only orchestrates; the rules live in its parts:
+//   1. drain the received frames; route_frame (drivers/canopen/frame_router) names each one's
+//      service: heartbeats (and their timeouts) and EMCYs go to the FaultMonitor, PDOs to the
+//      CiA 402 drive, CiA 410 inclinometer and CiA 401 buttons; the bus watch, the buttons and
+//      the operator's stop / fault reset go to the FaultMonitor too;
+//   2. the axis estimates its state (AxisController::estimate); the FaultMonitor checks the
+//      inclinometer (stale, out of range, frozen);
 //   3. the supervisor's command for this tick (controlword, whether the scheme runs, whether the
 //      buttons drive the reference), the operator reference (6);
-//   4. publish the state snapshot; take the newest MPC plan (PlanSelector: fresh or shifted);
-//   5. scheme.tick() with the plan's age as sub-step;
-//   6. guard: a non-finite set-point never reaches the bus (zero force, controlled stop request);
-//   7. frames a full transmit queue (ENOBUFS) kept from the last tick, in order; then RPDO1
+//   4. publish the state snapshot;
+//   5. the axis runs its scheme on the newest MPC plan, or the fallback (AxisController::update);
+//      a non-finite set-point never reaches the bus (zero force, controlled stop request);
+//   6. frames a full transmit queue (ENOBUFS) kept from the last tick, in order; then RPDO1
 //      (CST: target torque from the force; CSV: target velocity from the velocity reference and
 //      torque offset from the feedforward), SYNC and the master heartbeat when due.
-// Failures it reacts to itself (the fault table of the README):
+// The FaultMonitor's decisions (fault, controlled stop, NMT start, fallback, buttons lost) are
+// applied here, in the order the rules give them. Failures the loop reacts to itself (the fault
+// table of the README):
 //  - the inclinometer silent (heartbeat or PDOs), frozen (InclinometerWatch) or out of range:
 //    latched; the open-loop fallback (rate-limited, ZV-shaped reference into the velocity loop)
 //    takes over bumplessly, and per `on_inclinometer_fault` the operator goes on driving on it
@@ -38,14 +44,15 @@
 #include "control/fallback_scheme.hpp"
 #include "control/rope_length_estimator.hpp"
 #include "control/state_estimator.hpp"
+#include "daemon/core/axis_controller.hpp"
 #include "daemon/core/bus_watch.hpp"
 #include "daemon/core/core_events.hpp"
 #include "daemon/core/estimator_handover.hpp"
+#include "daemon/core/fault_monitor.hpp"
 #include "daemon/core/inclinometer_watch.hpp"
 #include "daemon/core/plan_selector.hpp"
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/supervisor.hpp"
-#include "daemon/core/sync_answers.hpp"
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/tx_retry_queue.hpp"
 #include "drivers/canopen/heartbeat.hpp"
@@ -55,19 +62,6 @@
 #include "drivers/devices/operator_inputs.hpp"
 
 namespace antisway::core {
-
-// Which state the controller gets.
-enum class StateSource : std::uint8_t {
-  kKalman,    // the Kalman estimate of all four states (default)
-  kMeasured,  // measured position, velocity and theta; only theta_dot (never measured) estimated
-};
-
-// What the loop does when the inclinometer fails (safety.on_inclinometer_fault).
-enum class InclinometerFaultReaction : std::uint8_t {
-  kZvOpenLoop,      // the operator finishes the motion on the open-loop fallback (degraded)
-  kControlledStop,  // a controlled stop on the open-loop fallback, then the drive disabled
-};
-const char* to_string(InclinometerFaultReaction reaction);
 
 struct HeartbeatWatchEntry {
   drivers::canopen::NodeId node = 0;
@@ -96,55 +90,32 @@ struct RtCycleConfig {
   std::uint64_t feedback_forgive_ticks = 5;
 };
 
-struct RtCycleCounters {
+// The axis's counters (AxisCounters: plans, estimator, feedback freshness, non-finite
+// set-points, degraded ticks) and the loop's own.
+struct RtCycleCounters : AxisCounters {
   std::uint64_t ticks = 0;
   std::uint64_t frames_received = 0;
   std::uint64_t unclaimed_frames = 0;
   std::uint64_t malformed_frames = 0;
   std::uint64_t rpdo_sent = 0, syncs_sent = 0, heartbeats_sent = 0;
   std::uint64_t send_failures = 0;
-  std::uint64_t nonfinite_caught = 0;
   std::uint64_t saturated_setpoints = 0;
-  std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0;
-  // Plans taken, and those of them that reached the loop later than the tick after their first
-  // tick (one tick is the MPC thread's routine hand-over; inline plans come on their own tick).
-  std::uint64_t plans_taken = 0, late_plans_taken = 0;
   std::uint64_t emcys = 0;
-  std::uint64_t estimator_resets = 0;
-  std::uint64_t estimator_retunes = 0;  // Kalman filters taken over for another rope
-  // Ticks without both drive TPDOs of the last SYNC (none new, or only an earlier SYNC's): the
-  // estimate predicted only.
-  std::uint64_t stale_feedback_ticks = 0;
-  // Of those, the ticks on which answers came that could not be used: an earlier SYNC's, or one
-  // TPDO of the pair (a slow drive or machine, a lost frame).
-  std::uint64_t old_feedback_ticks = 0;
-  // Times the answer count started again from the present (a drive TPDO taken as lost).
-  std::uint64_t feedback_recounts = 0;
-  std::uint64_t degraded_ticks = 0;
   std::uint64_t both_buttons_ticks = 0;
 };
 
 // The loop's view of what is wrong, for `antiswayctl status` (any thread reads it through
-// RtCycle::health()). Texts are string literals.
-struct CycleHealth {
+// RtCycle::health()). Texts are string literals. The fault monitor's part (FaultStatus:
+// inclinometer failed, buttons lost, bus state and reason, last EMCY, fault resets), then the
+// axis's and the bus side's.
+struct CycleHealth : FaultStatus {
   bool degraded = false;  // the open-loop fallback drives (no sway feedback)
   const char* degraded_reason = "";
-  bool inclinometer_failed = false;  // latched until a fault reset finds it healthy
-  const char* inclinometer_reason = "";
-  bool buttons_lost = false;  // buttons read released (I/O module lost or not re-armed)
-  const char* buttons_reason = "";
-  drivers::BusState bus_state = drivers::BusState::kErrorActive;
   unsigned bus_recovery_attempts = 0;
-  const char* bus_reason = "";
-  std::uint16_t last_emcy_code = 0;
-  std::uint8_t last_emcy_node = 0;
-  const char* last_emcy_text = "";
   std::uint64_t tx_queued = 0, tx_retried = 0, tx_dropped = 0;
-  std::uint64_t fault_resets_accepted = 0, fault_resets_refused = 0;
-  const char* last_fault_reset = "";  // the answer to the last fault reset request
-  double rope_configured_m = 0.0;     // the controller's model
-  double rope_estimated_m = 0.0;      // RopeLengthEstimator's last estimate; 0: none yet
-  double rope_filter_m = 0.0;         // the rope the Kalman filter runs with (configured first)
+  double rope_configured_m = 0.0;  // the controller's model
+  double rope_estimated_m = 0.0;   // RopeLengthEstimator's last estimate; 0: none yet
+  double rope_filter_m = 0.0;      // the rope the Kalman filter runs with (configured first)
   // The last heartbeat of each node the loop watches: its NMT state byte (kNoHeartbeat before
   // the first) and its time on the loop's clock (0 before the first).
   static constexpr std::uint8_t kNoHeartbeat = 0xFF;
@@ -199,7 +170,9 @@ class RtCycle {
   // Before the loop runs: take over Kalman filters retuned for the rope found from the swing
   // (EstimatorRetuner on the MPC thread), with the estimate as it stands; the fallback's ZV
   // shaper is retuned with them while it does not drive.
-  void set_estimator_handover(EstimatorHandover* handover) { estimator_handover_ = handover; }
+  void set_estimator_handover(EstimatorHandover* handover) {
+    axis_.set_estimator_handover(handover);
+  }
   CycleHealth health() const noexcept { return health_.read(); }
   // The RT thread reports a late wake-up (goes to the event sink).
   void note_overrun(std::int64_t now_ns, std::uint64_t missed_periods, std::int64_t late_ns);
@@ -214,31 +187,30 @@ class RtCycle {
   drivers::Cia410Inclinometer& inclinometer() { return inclinometer_; }
   const drivers::canopen::HeartbeatConsumer& heartbeats() const { return heartbeats_; }
   drivers::ButtonState buttons() const { return buttons_; }
-  bool estimate_started() const { return estimate_started_; }
+  bool estimate_started() const { return axis_.started(); }
 
  private:
   void push(EventKind kind, std::int64_t now_ns, const char* reason, std::uint32_t code = 0,
             std::uint8_t node = 0, double a = 0.0, double b = 0.0) noexcept;
+  void apply(const FaultDecision& d, std::int64_t now_ns);
   void on_heartbeat_event(const drivers::canopen::HeartbeatEvent& e, std::int64_t now_ns);
+  void on_emcy_frame(const drivers::CanFrame& frame, std::int64_t now_ns);
+  bool claimed_by_devices(const drivers::CanFrame& frame, std::int64_t now_ns);
   void check_heartbeats(std::int64_t now_ns);
-  control::State estimate(std::int64_t now_ns);
-  void take_retuned_estimator();
-  void send(const drivers::CanFrame& frame, std::int64_t now_ns);
   void watch_bus(std::int64_t now_ns);
-  void handle_fault_reset(std::int64_t now_ns);
-  void inclinometer_failed(std::int64_t now_ns, const char* reason);
-  void lose_buttons(std::int64_t now_ns, const char* reason);
   drivers::ButtonState read_buttons(std::uint64_t now_ns);
+  void handle_fault_reset(std::int64_t now_ns);
+  void publish_snapshot(std::int64_t now_ns, const control::State& x, double reference_mps,
+                        SupervisorState state);
+  void log_axis(const AxisOutput& out, std::int64_t now_ns);
+  void transmit(const SupervisorCommand& cmd, const AxisOutput& out, std::int64_t now_ns);
+  void send(const drivers::CanFrame& frame, std::int64_t now_ns);
   void publish_health();
 
   RtCycleConfig config_;
   drivers::CanBus& bus_;
-  control::ControllerScheme& scheme_;
-  control::StateEstimator* estimator_;  // the daemon's, or one retuned for the rope
-  EstimatorHandover* estimator_handover_ = nullptr;
   Supervisor& supervisor_;
   SnapshotSink& snapshots_;
-  PlanSource& plans_;
   EventSink& events_;
   drivers::OperatorInputs* external_buttons_;
 
@@ -248,38 +220,21 @@ class RtCycle {
   drivers::canopen::HeartbeatConsumer heartbeats_;
   drivers::canopen::SyncProducer sync_;
   drivers::canopen::HeartbeatProducer master_heartbeat_;
-  PlanSelector plan_selector_;
-  InclinometerWatch inclinometer_watch_;
-  control::RopeLengthEstimator rope_;
   BusWatch bus_watch_;
   drivers::TxRetryQueue tx_;
-  control::FallbackScheme* fallback_ = nullptr;
+  FaultMonitor monitor_;
+  AxisController axis_;
   rt::Seqlock<CycleHealth> health_;
   CycleHealth h_{};  // the loop's copy, published each tick
 
   std::atomic<bool> stop_requested_{false};
   std::atomic<const char*> stop_reason_{"stop requested (signal)"};
   std::atomic<bool> fault_reset_requested_{false};
-  bool io_lost_ = false;
-  std::array<bool, 128> operational_seen_{};  // per node id: operational since commissioning
-  bool drive_rebooted_ = false;
-  const char* fallback_pending_ = nullptr;  // engage the fallback on the next scheme tick
-  bool restart_scheme_ = false;             // after a fault reset
-  double force_average_n_ = 0.0;            // the set-point force, averaged over about 0.2 s
-  bool buttons_armed_ = false;              // armed once both buttons are seen released
-  bool both_pressed_ = false;
   bool tx_full_reported_ = false;
   bool send_failing_ = false;
   std::uint64_t tick_ = 0;
-  bool estimate_started_ = false;
-  bool theta_fresh_ = false;  // a slope arrived since the last tick
-  bool scheme_ran_ = false;   // the scheme has ticked (its at-rest rule means something)
-  SyncAnswers sync_answers_;
-  bool last_plan_expired_ = false;
-  PlanChoice last_plan_choice_ = PlanChoice::kNone;
   bool last_saturated_ = false;
   drivers::ButtonState buttons_{};
-  double last_force_n_ = 0.0;
   RtCycleOutput output_{};
   RtCycleCounters counters_{};
 };

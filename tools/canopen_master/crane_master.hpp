@@ -2,11 +2,12 @@
 // A small CANopen master for scripted checks of the crane's three nodes (CiA 402 drive, CiA 410
 // inclinometer, CiA 401 I/O module) on any CanBus: the in-process bus in the integration test,
 // SocketCanBus("vcan0") in the vcan tests, against crane-sim. It only wires the drivers/ parts
-// together: commissioning plans from one configuration, a frame dispatcher that feeds every
-// received frame to the device drivers, the heartbeat consumer and the EMCY decoder and counts
-// (and logs) what nobody claims or what is malformed, and one communication cycle (RPDO1, SYNC,
-// master heartbeat). It is not the daemon: no threads, no real-time care; time comes from a
-// clock function so the in-process test can run on simulated time.
+// together: commissioning plans from one configuration, a frame dispatcher that routes every
+// received frame (route_frame, as the daemon's loop does) to the device drivers, the heartbeat
+// consumer and the EMCY decoder and counts (and logs) what nobody claims or what is malformed,
+// and one communication cycle (RPDO1, SYNC, master heartbeat). It is not the daemon: no threads, no
+// real-time care; time comes from a clock function so the in-process test can run on simulated
+// time.
 //
 // Header-only on purpose: tools/CMakeLists.txt (not ours) has no glob for tools/canopen_master.
 
@@ -22,6 +23,7 @@
 #include "drivers/can/can_bus.hpp"
 #include "drivers/canopen/cob_id.hpp"
 #include "drivers/canopen/emcy.hpp"
+#include "drivers/canopen/frame_router.hpp"
 #include "drivers/canopen/heartbeat.hpp"
 #include "drivers/canopen/nmt.hpp"
 #include "drivers/canopen/sync.hpp"
@@ -187,30 +189,18 @@ class CraneMaster {
   void dispatch(const drivers::CanFrame& frame) {
     const std::uint64_t now = clock_();
     ++counters_.frames;
-    if (frame.extended) return unknown(frame);
+    const co::RoutedFrame routed = co::route_frame(frame);
+    switch (routed.service) {
+      case co::FrameService::kExtended:
+        return unknown(frame);
+      case co::FrameService::kErrorControl:
+        return on_error_control(frame, now);
+      case co::FrameService::kEmcy:
+        return on_emcy(frame, now);
+      default:  // PDOs (their COB-IDs are configurable), then SDO responses and the rest
+        break;
+    }
     const std::uint32_t id = frame.id;
-    if (id >= 0x701 && id <= 0x77F) {
-      const std::uint64_t before = heartbeats_.malformed_frames();
-      if (auto e = heartbeats_.on_frame(frame, now)) {
-        log_heartbeat(*e);
-        heartbeat_events_.push_back(*e);
-      }
-      if (heartbeats_.malformed_frames() != before) ++counters_.heartbeat_malformed;
-      return;
-    }
-    if (id >= 0x081 && id <= 0x0FF) {
-      const co::EmcyDecodeResult r = co::decode_emcy(frame);
-      if (r.status == co::EmcyDecodeStatus::kOk) {
-        co::Emcy e = r.emcy;
-        if (e.timestamp_ns == 0) e.timestamp_ns = now;
-        spdlog::warn("master: {}", co::describe(e));
-        emcys_.push_back(e);
-      } else {
-        ++counters_.emcy_malformed;
-        spdlog::warn("master: malformed EMCY on 0x{:03X}: {}", id, r.reason);
-      }
-      return;
-    }
     switch (drive_.on_frame(frame, now)) {
       case drivers::DriveFrameStatus::kTpdo1:
         ++counters_.drive_tpdo1;
@@ -251,7 +241,7 @@ class CraneMaster {
       case drivers::InputFrameStatus::kNotForThisDevice:
         break;
     }
-    if (id >= 0x581 && id <= 0x5FF) {
+    if (routed.service == co::FrameService::kSdoResponse) {
       ++counters_.sdo_outside_transfer;
       spdlog::warn("master: SDO response on 0x{:03X} while no transfer runs", id);
       return;
@@ -313,6 +303,28 @@ class CraneMaster {
   std::uint64_t now() const { return clock_(); }
 
  private:
+  void on_error_control(const drivers::CanFrame& frame, std::uint64_t now) {
+    const std::uint64_t before = heartbeats_.malformed_frames();
+    if (auto e = heartbeats_.on_frame(frame, now)) {
+      log_heartbeat(*e);
+      heartbeat_events_.push_back(*e);
+    }
+    if (heartbeats_.malformed_frames() != before) ++counters_.heartbeat_malformed;
+  }
+
+  void on_emcy(const drivers::CanFrame& frame, std::uint64_t now) {
+    const co::EmcyDecodeResult r = co::decode_emcy(frame);
+    if (r.status == co::EmcyDecodeStatus::kOk) {
+      co::Emcy e = r.emcy;
+      if (e.timestamp_ns == 0) e.timestamp_ns = now;
+      spdlog::warn("master: {}", co::describe(e));
+      emcys_.push_back(e);
+    } else {
+      ++counters_.emcy_malformed;
+      spdlog::warn("master: malformed EMCY on 0x{:03X}: {}", frame.id, r.reason);
+    }
+  }
+
   void unknown(const drivers::CanFrame& frame) {
     ++counters_.unknown_cob_id;
     spdlog::warn("master: frame on unknown COB-ID 0x{:03X} (DLC {}) ignored", frame.id, frame.len);

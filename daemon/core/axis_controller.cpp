@@ -1,0 +1,215 @@
+#include "daemon/core/axis_controller.hpp"
+
+#include <cmath>
+
+namespace antisway::core {
+
+namespace {
+// Exponential average over about 200 ticks (0.2 s at 1 kHz).
+constexpr double kForceAverageWeight = 1.0 / 200.0;
+}  // namespace
+
+AxisController::AxisController(const AxisControllerConfig& config,
+                               control::ControllerScheme& scheme,
+                               control::StateEstimator& estimator, PlanSource& plans)
+    : config_(config),
+      scheme_(scheme),
+      estimator_(&estimator),
+      plans_(plans),
+      plan_selector_(config.plan),
+      inclinometer_watch_(config.inclinometer_watch),
+      rope_(config.rope),
+      sync_answers_(config.feedback_forgive_ticks),
+      rope_filter_m_(config.rope.nominal_length_m) {}
+
+void AxisController::set_fallback(control::FallbackScheme* fallback) {
+  fallback_ = fallback;
+  if (fallback_) fallback_->reset(control::State::Zero());
+}
+
+void AxisController::take_retuned_estimator() {
+  if (handover_ == nullptr) return;
+  double rope_m = 0.0;
+  control::StateEstimator* fresh = handover_->take(estimator_, rope_m);
+  if (fresh == nullptr) return;
+  // take() made it adopt the estimate (same configuration but the rope: the same augmented
+  // state, so that cannot throw) before it gave the old filter back.
+  estimator_ = fresh;
+  ++counters_.estimator_retunes;
+  rope_filter_m_ = rope_m;
+  if (fallback_ != nullptr && !degraded_) fallback_->retune_rope(rope_m);
+}
+
+const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
+  const drivers::DriveFeedback& fb = in.drive;
+  const drivers::InclinometerReading& theta = in.theta;
+  measured_velocity_mps_ = fb.velocity_mps;
+  estimate_.restarted = false;
+  const bool sample = slope_fresh_ && theta.ok();
+  slope_fresh_ = false;
+  inclinometer_watch_.update(in.now_ns, sample, theta.angle_rad, fb.velocity_mps);
+  estimate_.inclinometer_frozen = inclinometer_watch_.frozen();
+  // A failed inclinometer is not believed again before the operator's fault reset.
+  const bool theta_usable = theta.ok() && !in.inclinometer_failed && !inclinometer_watch_.frozen();
+  const bool theta_new = sample && theta_usable;
+  // The measured angle, not the estimate: the filter's prediction assumes the configured rope.
+  if (theta_new) rope_.update(fb.velocity_mps, theta.angle_rad);
+  // Whether the newest TPDO1 and TPDO2 answer the last SYNC, once per tick.
+  const bool drive_current = sync_answers_.current();
+  counters_.feedback_recounts = sync_answers_.forgiven();
+  take_retuned_estimator();
+  if (!estimate_.started) {
+    if (!fb.have_status || !fb.have_position || !theta.ok()) {
+      estimate_.state = control::State::Zero();
+      return estimate_;
+    }
+    estimator_->reset(control::State(fb.position_m, fb.velocity_mps, theta.angle_rad, 0.0));
+    estimate_.started = true;
+  } else {
+    // The torque actual of the last TPDO2 is the force the drive applied over the period that
+    // just ended (also when it limited, ramped or coasted); without it, the force the loop
+    // commanded for that period.
+    estimator_->predict(drive_current ? fb.force_n : last_force_n_);
+    // A tick without both of the drive's TPDOs of the last SYNC predicts only: none new (late
+    // or lost on the bus), or only an earlier SYNC's. An answer a period old taken for the
+    // present is worse than none: its position is v T behind, which the filter (position noise
+    // of micrometres) reads as a real error and turns into a jump of the velocity estimate. In
+    // the loaded test VM, where the simulated drive's answers sometimes straddle two ticks, that
+    // jump made the PID command full force back and forth at a steady 1 m/s.
+    if (drive_current) {
+      estimator_->correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
+    } else {
+      ++counters_.stale_feedback_ticks;
+      counters_.old_feedback_ticks += sync_answers_.answered();
+    }
+  }
+  control::State x = estimator_->state();
+  if (!x.allFinite()) {
+    ++counters_.estimator_resets;
+    estimate_.restarted = true;
+    x = control::State(fb.position_m, fb.velocity_mps, theta.ok() ? theta.angle_rad : 0.0, 0.0);
+    estimator_->reset(x);
+  }
+  if (config_.state_source == StateSource::kMeasured) {
+    x[control::kCartPos] = fb.position_m;
+    x[control::kCartVel] = fb.velocity_mps;
+    if (theta_usable) x[control::kTheta] = theta.angle_rad;
+  }
+  estimate_.state = x;
+  return estimate_;
+}
+
+AxisOutput AxisController::update(const AxisDemand& in) {
+  AxisOutput o;
+  const control::State& x = estimate_.state;
+  SelectedPlan& selected = o.plan;
+  if (scheme_.uses_mpc()) {
+    PlanMessage message;
+    if (plans_.take(message)) {
+      if (plan_selector_.offer(message)) {
+        ++counters_.plans_taken;
+        counters_.late_plans_taken += in.tick > message.first_tick + 1;
+      } else {
+        o.plan_rejected = true;
+        o.rejected_status = message.status;
+      }
+    }
+    selected = plan_selector_.select(in.tick, x);
+    o.plan_choice_changed = selected.choice != last_plan_choice_;
+    last_plan_choice_ = selected.choice;
+    counters_.shifted_plan_ticks += selected.choice == PlanChoice::kShifted;
+    counters_.expired_plan_ticks += selected.choice == PlanChoice::kExpired;
+    last_plan_expired_ = selected.choice == PlanChoice::kExpired;
+    if (last_plan_expired_ && fallback_ && !degraded_ && in.run_scheme && estimate_.started) {
+      fallback_pending_ = "no usable MPC plan";
+      o.stop_request = "no usable MPC plan: controlled stop on the open-loop fallback";
+    }
+  } else {
+    static const control::MpcPlan kNoPlan{};
+    selected.plan = &kNoPlan;
+  }
+
+  const control::TickOutput out = run_scheme(in, selected, o);
+
+  // Nothing non-finite goes to the drive.
+  const bool csv = config_.drive_mode == drivers::cia402::Mode::kCyclicSynchronousVelocity;
+  double force = csv ? out.force_ff_n : out.force_n;
+  double velocity = csv ? out.cart_velocity_reference_mps : 0.0;
+  if (!in.run_scheme || !estimate_.started) velocity = 0.0;
+  if (!std::isfinite(force) || !std::isfinite(velocity)) {
+    ++counters_.nonfinite_caught;
+    o.nonfinite = true;
+    o.nonfinite_force_n = force;
+    o.nonfinite_velocity_mps = velocity;
+    force = 0.0;
+    velocity = measured_velocity_mps_;  // CSV: no velocity step; the stop brings it down
+  }
+  o.force_n = force;
+  o.velocity_reference_mps = velocity;
+  o.force_ff_n = std::isfinite(out.force_ff_n) ? out.force_ff_n : 0.0;
+  last_force_n_ = force;
+  if (in.run_scheme) {
+    force_average_n_ += (force - force_average_n_) * kForceAverageWeight;
+  } else {
+    force_average_n_ = 0.0;
+  }
+  return o;
+}
+
+control::TickOutput AxisController::run_scheme(const AxisDemand& in, const SelectedPlan& selected,
+                                               AxisOutput& o) {
+  control::TickOutput out{0.0, 0.0, 0.0};
+  if (!in.run_scheme || !estimate_.started) return out;
+  const control::State& x = estimate_.state;
+  if (fallback_pending_ && !degraded_) {
+    // From where the cart is (the old scheme's reference may already be far ahead of it, e.g.
+    // an MPC braking hard), with the force that held it lately (its 0.2 s average): taking over
+    // the last force of such a transient would go on braking at that rate.
+    const bool was_driving = !restart_scheme_;
+    fallback_->engage(x, x[control::kCartVel], was_driving ? force_average_n_ : 0.0);
+    degraded_ = true;
+    degraded_reason_ = fallback_pending_;
+    o.fallback_engaged = fallback_pending_;
+    restart_scheme_ = false;
+  }
+  fallback_pending_ = nullptr;
+  if (restart_scheme_) {
+    scheme_.reset_loop(x);  // after a fault reset: at rest, from the measured state
+    restart_scheme_ = false;
+  }
+  if (degraded_) {
+    static const control::MpcPlan kNoFallbackPlan{};
+    out = fallback_->tick(x, in.reference_mps, kNoFallbackPlan, 0);
+    ++counters_.degraded_ticks;
+  } else {
+    scheme_.observe_disturbance_for_tick(estimator_->force_disturbance_n());
+    out = scheme_.tick(x, in.reference_mps, *selected.plan, selected.substep);
+    scheme_ran_ = true;
+  }
+  return out;
+}
+
+void AxisController::restart_after_fault_reset(bool inclinometer_cleared,
+                                               const char* inclinometer_reason) {
+  if (inclinometer_cleared) {
+    degraded_ = false;
+    degraded_reason_ = "";
+    inclinometer_watch_.reset();
+  } else if (degraded_) {
+    degraded_ = false;  // engaged again, at rest, on the first tick that runs a scheme
+    fallback_pending_ = inclinometer_reason;
+  }
+  restart_scheme_ = true;
+}
+
+std::optional<bool> AxisController::scheme_at_rest() const {
+  // The open-loop fallback has none: the supervisor's own rule then.
+  if (degraded_ || !scheme_ran_) return std::nullopt;
+  return scheme_.at_rest();
+}
+
+double AxisController::force_disturbance_n() const {
+  return estimate_.started ? estimator_->force_disturbance_n() : 0.0;
+}
+
+}  // namespace antisway::core

@@ -1,0 +1,223 @@
+#include "daemon/core/fault_monitor.hpp"
+
+namespace antisway::core {
+
+namespace co = drivers::canopen;
+
+namespace {
+// A fault reset needs the drive's statusword of the last few cycles (its PDOs flow again).
+constexpr std::int64_t kFreshStatusNs = 50'000'000;
+}  // namespace
+
+const char* to_string(InclinometerFaultReaction reaction) {
+  switch (reaction) {
+    case InclinometerFaultReaction::kZvOpenLoop:
+      return "zv_open_loop";
+    case InclinometerFaultReaction::kControlledStop:
+      return "controlled_stop";
+  }
+  return "unknown";
+}
+
+FaultDecision FaultMonitor::on_heartbeat(const co::HeartbeatEvent& e, bool commissioned) {
+  FaultDecision d;
+  if (!commissioned) return d;
+  // Leaving operational counts only after the node was seen operational since commissioning
+  // (a heartbeat sent before the NMT start still says pre-operational).
+  bool& was_operational = operational_seen_[e.node & 0x7F];
+  const bool now_operational = e.state && *e.state == co::NmtState::kOperational;
+  const bool lost = e.kind == co::HeartbeatEventKind::kTimeout;
+  const bool rebooted = e.kind == co::HeartbeatEventKind::kBootUp;
+  const bool left_operational = e.kind == co::HeartbeatEventKind::kStateChanged && e.state &&
+                                *e.state != co::NmtState::kOperational && was_operational;
+  if (rebooted) was_operational = false;
+  if (now_operational) was_operational = true;
+  const bool is_io = config_.io_node != 0 && e.node == config_.io_node;
+  if (is_io && e.kind == co::HeartbeatEventKind::kRecovered) io_lost_ = false;  // then re-arm
+  if (!lost && !rebooted && !left_operational) return d;
+  if (left_operational && *e.state == co::NmtState::kPreOperational) {
+    // CiA 301 0x1029: a node drops to pre-operational on a communication error (e.g. the
+    // master's heartbeat missing during a bus-off). The master starts it again so that its
+    // PDOs flow; the fault below stays latched until the operator's reset.
+    d.send_nmt_start = true;
+    d.nmt_start_node = e.node;
+  }
+  if (e.node == config_.drive_node) {
+    if (rebooted) drive_rebooted_ = true;
+    d.fault = lost       ? "drive heartbeat lost"
+              : rebooted ? "drive rebooted (boot-up message)"
+                         : "drive left NMT operational";
+  } else if (e.node == config_.inclinometer_node) {
+    const FaultDecision failed =
+        fail_inclinometer(lost       ? "inclinometer heartbeat lost"
+                          : rebooted ? "inclinometer rebooted (boot-up message)"
+                                     : "inclinometer left NMT operational");
+    d.inclinometer_failed = failed.inclinometer_failed;
+    d.controlled_stop = failed.controlled_stop;
+  } else if (is_io) {
+    io_lost_ = true;
+    d.buttons_lost = lose_buttons(lost       ? "I/O module heartbeat lost"
+                                  : rebooted ? "I/O module rebooted (boot-up message)"
+                                             : "I/O module left NMT operational");
+  } else {
+    d.controlled_stop = lost       ? "heartbeat of a watched node lost"
+                        : rebooted ? "a watched node rebooted"
+                                   : "a watched node left NMT operational";
+  }
+  return d;
+}
+
+FaultDecision FaultMonitor::fail_inclinometer(const char* reason) {
+  FaultDecision d;
+  if (status_.inclinometer_failed) return d;
+  status_.inclinometer_failed = true;
+  status_.inclinometer_reason = reason;
+  d.inclinometer_failed = reason;
+  if (!fallback_present_ ||
+      config_.on_inclinometer_fault == InclinometerFaultReaction::kControlledStop) {
+    d.controlled_stop = reason;
+  }
+  return d;
+}
+
+const char* FaultMonitor::lose_buttons(const char* reason) {
+  buttons_armed_ = false;
+  if (status_.buttons_lost) return nullptr;
+  status_.buttons_lost = true;
+  status_.buttons_reason = reason;
+  return reason;
+}
+
+FaultDecision FaultMonitor::on_emcy(const co::Emcy& emcy, bool commissioned) {
+  FaultDecision d;
+  if (emcy.is_error_reset()) return d;
+  status_.last_emcy_code = emcy.error_code;
+  status_.last_emcy_node = emcy.node;
+  status_.last_emcy_text = co::emcy_error_code_text(emcy.error_code);
+  if (!commissioned) return d;
+  if (emcy.node == config_.drive_node) {
+    d.fault = "EMCY from the drive";
+  } else {
+    d.controlled_stop = "EMCY from a sensor node";
+  }
+  return d;
+}
+
+FaultDecision FaultMonitor::check_inclinometer(drivers::InclinometerStatus status, bool frozen,
+                                               bool estimate_started, bool commissioned) {
+  if (!estimate_started || !commissioned || status_.inclinometer_failed) return {};
+  if (status != drivers::InclinometerStatus::kOk) {
+    return fail_inclinometer(status == drivers::InclinometerStatus::kStale
+                                 ? "inclinometer stale (no slope PDO in time)"
+                                 : "inclinometer out of range");
+  }
+  if (frozen) {
+    return fail_inclinometer("inclinometer frozen (value unchanged while the cart accelerates)");
+  }
+  return {};
+}
+
+FaultDecision FaultMonitor::on_bus(BusAction action, drivers::BusState state, const char* reason) {
+  status_.bus_state = state;
+  FaultDecision d;
+  switch (action) {
+    case BusAction::kNone:
+    case BusAction::kAttemptRecovery:  // the caller asks the bus; nothing to decide
+      return d;
+    case BusAction::kControlledStop:
+      d.controlled_stop = reason;
+      break;
+    case BusAction::kFault:
+      d.fault = reason;
+      break;
+    case BusAction::kRecovered:
+      // Nodes that dropped to pre-operational while the bus was off (their master heartbeat
+      // consumer timed out) process PDOs again; the fault stays latched for the operator.
+      d.send_nmt_start = true;
+      d.nmt_start_node = 0;
+      break;
+  }
+  status_.bus_reason = reason;
+  d.bus_event = true;
+  return d;
+}
+
+ButtonsDecision FaultMonitor::on_buttons(const ButtonInputs& in) {
+  ButtonsDecision d;
+  if (io_lost_) return d;  // lose_buttons() ran when the module's heartbeat said so
+  if (in.health != drivers::InputHealth::kOk) {
+    // No data yet at start-up is not a loss; anything after the buttons were armed is.
+    if (buttons_armed_) {
+      d.lost = lose_buttons(in.health == drivers::InputHealth::kStale
+                                ? "button inputs stale (no PDO or sample in time)"
+                            : in.health == drivers::InputHealth::kReadError
+                                ? "button inputs read error"
+                                : "button inputs have no data");
+    }
+    return d;
+  }
+  if (in.both_pressed) {
+    d.both_pressed = true;
+    d.both_pressed_began = !both_pressed_;
+    both_pressed_ = true;
+    buttons_armed_ = false;  // both released first, then a single button counts again
+    return d;
+  }
+  both_pressed_ = false;
+  if (!buttons_armed_) {
+    // Presses count again only after both buttons were seen released (a button held while
+    // the inputs were away, or at start-up, does not start the cart).
+    if (in.sample.forward || in.sample.backward) return d;
+    buttons_armed_ = true;
+    status_.buttons_lost = false;
+    status_.buttons_reason = "";
+  }
+  d.buttons = in.sample;
+  return d;
+}
+
+const char* FaultMonitor::fault_reset_refusal(const FaultResetInputs& in) const {
+  if (in.drive_heartbeat_missing) return "the drive's heartbeat is still missing";
+  if (!in.drive_have_status || in.drive_status_age_ns >= kFreshStatusNs)
+    return "no fresh statusword from the drive (its PDOs are missing)";
+  if (drive_rebooted_) {
+    return "the drive rebooted since commissioning (its PDO set-up is gone): restart antiswayd";
+  }
+  if (status_.bus_state == drivers::BusState::kBusOff ||
+      status_.bus_state == drivers::BusState::kDown) {
+    return "the CAN bus is still bus-off or down";
+  }
+  if (!in.inclinometer_healthy &&
+      (!fallback_present_ ||
+       config_.on_inclinometer_fault == InclinometerFaultReaction::kControlledStop)) {
+    return "the inclinometer still fails";
+  }
+  return nullptr;
+}
+
+FaultResetAnswer FaultMonitor::answer_fault_reset(const char* refused, bool inclinometer_healthy) {
+  FaultResetAnswer a;
+  if (refused) {
+    ++status_.fault_resets_refused;
+    status_.last_fault_reset = refused;
+    a.text = refused;
+    return a;
+  }
+  ++status_.fault_resets_accepted;
+  status_.last_fault_reset = "accepted: enabling the drive again";
+  a.accepted = true;
+  a.text = status_.last_fault_reset;
+  if (inclinometer_healthy) {
+    status_.inclinometer_failed = false;
+    status_.inclinometer_reason = "";
+    a.inclinometer_cleared = true;
+  }
+  buttons_armed_ = false;  // a button held through the fault does not start the cart
+  // Nodes that dropped to pre-operational on the master's lost heartbeat (CiA 301 0x1029)
+  // process PDOs again; for operational nodes the command changes nothing.
+  a.decision.send_nmt_start = true;
+  a.decision.nmt_start_node = 0;
+  return a;
+}
+
+}  // namespace antisway::core

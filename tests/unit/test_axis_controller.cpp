@@ -1,0 +1,307 @@
+// AxisController without a bus: the test hands it drive feedback and inclinometer readings as
+// plain values and checks what it would send to the drive. The scheme is a test double with a
+// fixed output, so the expected forces are hand-computed: the loop averages the set-point force
+// exponentially with weight 1/200 per tick, so after n ticks of a constant F the average is
+// F (1 - 0.995^n), which the open-loop fallback's first tick takes over.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "alloc_counter_hooks.cpp"  // test-only allocator hooks, once per executable
+#include "common/rt/alloc_counter.hpp"
+#include "daemon/config/controller_config.hpp"
+#include "daemon/config/daemon_config.hpp"
+#include "daemon/core/axis_controller.hpp"
+#include "daemon/core/daemon_assembly.hpp"
+
+namespace antisway::core {
+namespace {
+
+constexpr std::int64_t kMs = 1'000'000;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A scheme whose output the test sets; it counts its restarts.
+class FixedOutputScheme final : public control::ControllerScheme {
+ public:
+  control::SchemeKind kind() const override { return control::SchemeKind::kPid; }
+  bool uses_mpc() const override { return false; }
+  control::SolveStatus plan(const control::State&, double, control::MpcPlan&) override {
+    return control::SolveStatus::kNotSolved;
+  }
+  control::TickOutput tick(const control::State&, double, const control::MpcPlan&, int) override {
+    ++ticks;
+    return output;
+  }
+  void reset(const control::State&) override { ++resets; }
+  control::TickOutput output{0.0, 0.0, 0.0};
+  int ticks = 0, resets = 0;
+};
+
+class NoPlans final : public PlanSource {
+ public:
+  bool take(PlanMessage&) noexcept override { return false; }
+};
+
+struct AxisRig {
+  explicit AxisRig(drivers::cia402::Mode mode = drivers::cia402::Mode::kCyclicSynchronousTorque)
+      : cc(config::paper_controller_config()),
+        estimator(cc.estimator),
+        axis(axis_config(mode), scheme, estimator, plans) {}
+  AxisControllerConfig axis_config(drivers::cia402::Mode mode) const {
+    AxisControllerConfig c;
+    c.drive_mode = mode;
+    c.plan.model = cc.scheme.mpc.model;
+    c.rope.nominal_length_m = cc.scheme.mpc.model.rope_length_m;
+    return c;
+  }
+  // One tick with the drive's pair of TPDOs answering the last SYNC: feedback at `position_m`,
+  // `velocity_mps`, torque actual `force_n`, and a fresh slope `theta_rad`.
+  AxisOutput tick(bool run, double reference_mps = 0.0, double position_m = 0.0,
+                  double velocity_mps = 0.0, double theta_rad = 0.0, double force_n = 0.0) {
+    ++k;
+    axis.sync_sent();
+    axis.drive_answered(SyncAnswers::Channel::kTpdo1);
+    axis.drive_answered(SyncAnswers::Channel::kTpdo2);
+    axis.slope_arrived();
+    AxisMeasurements m;
+    m.now_ns = k * kMs;
+    m.drive.have_status = m.drive.have_position = true;
+    m.drive.statusword = 0x1637;
+    m.drive.position_m = position_m;
+    m.drive.velocity_mps = velocity_mps;
+    m.drive.force_n = force_n;
+    m.theta.status = drivers::InclinometerStatus::kOk;
+    m.theta.angle_rad = theta_rad;
+    m.inclinometer_failed = inclinometer_failed;
+    last_estimate = axis.estimate(m);
+    return axis.update({m.now_ns, static_cast<std::uint64_t>(k), reference_mps, run});
+  }
+
+  const config::ControllerConfig cc;
+  FixedOutputScheme scheme;
+  control::StateEstimator estimator;
+  NoPlans plans;
+  AxisController axis;
+  AxisEstimate last_estimate;
+  bool inclinometer_failed = false;
+  std::int64_t k = 0;
+};
+
+TEST(AxisController, EstimationStartsOnTheFirstCompleteFeedback) {
+  AxisRig rig;
+  AxisMeasurements m;
+  m.now_ns = kMs;
+  m.drive.have_status = true;  // no TPDO2 (position) yet
+  m.theta.status = drivers::InclinometerStatus::kOk;
+  m.theta.angle_rad = 0.02;
+  EXPECT_FALSE(rig.axis.estimate(m).started);
+  rig.scheme.output = {20.0, 0.0, 0.5};
+  AxisOutput out = rig.axis.update({kMs, 1, 1.0, true});
+  EXPECT_EQ(out.force_n, 0.0) << "no force before the estimate runs";
+  EXPECT_EQ(rig.scheme.ticks, 0);
+
+  m.now_ns = 2 * kMs;
+  m.drive.have_position = true;
+  m.drive.position_m = 0.25;
+  m.drive.velocity_mps = 0.1;
+  const AxisEstimate& e = rig.axis.estimate(m);
+  ASSERT_TRUE(e.started);
+  // It starts from the measurements themselves, theta_dot (never measured) at 0.
+  EXPECT_DOUBLE_EQ(e.state[control::kCartPos], 0.25);
+  EXPECT_DOUBLE_EQ(e.state[control::kCartVel], 0.1);
+  EXPECT_DOUBLE_EQ(e.state[control::kTheta], 0.02);
+  EXPECT_DOUBLE_EQ(e.state[control::kThetaDot], 0.0);
+  out = rig.axis.update({2 * kMs, 2, 1.0, true});
+  EXPECT_EQ(out.force_n, 20.0);
+  EXPECT_EQ(rig.scheme.ticks, 1);
+}
+
+// CST sends the scheme's force; CSV its velocity reference with the feedforward as torque
+// offset; without the supervisor's run_scheme both are zero.
+TEST(AxisController, DriveModeChoosesWhatGoesToTheDrive) {
+  AxisRig cst;
+  cst.scheme.output = {20.0, 5.0, 0.7};
+  AxisOutput out = cst.tick(true);
+  EXPECT_EQ(out.force_n, 20.0);
+  EXPECT_EQ(out.velocity_reference_mps, 0.0);
+  EXPECT_EQ(out.force_ff_n, 5.0);
+  AxisRig csv(drivers::cia402::Mode::kCyclicSynchronousVelocity);
+  csv.scheme.output = {20.0, 5.0, 0.7};
+  out = csv.tick(true);
+  EXPECT_EQ(out.force_n, 5.0);
+  EXPECT_EQ(out.velocity_reference_mps, 0.7);
+  out = csv.tick(false);
+  EXPECT_EQ(out.force_n, 0.0);
+  EXPECT_EQ(out.velocity_reference_mps, 0.0);
+}
+
+TEST(AxisController, ANonFiniteSetPointNeverLeavesTheAxis) {
+  AxisRig rig(drivers::cia402::Mode::kCyclicSynchronousVelocity);
+  rig.scheme.output = {0.0, kNaN, 0.7};
+  const AxisOutput out = rig.tick(true, 0.0, 0.0, 0.4);
+  EXPECT_TRUE(out.nonfinite);
+  EXPECT_EQ(out.force_n, 0.0);
+  EXPECT_EQ(out.velocity_reference_mps, 0.4) << "CSV: the measured velocity, no step";
+  EXPECT_EQ(out.force_ff_n, 0.0);
+  EXPECT_EQ(rig.axis.counters().nonfinite_caught, 1u);
+  EXPECT_EQ(rig.axis.last_force_n(), 0.0);
+}
+
+// The filter guards its inputs (a non-finite force or position is skipped), but absurd finite
+// readings (a corrupted position near DBL_MAX) overflow its arithmetic: the estimate turns
+// non-finite, and the axis restarts the filter from that tick's measurements.
+TEST(AxisController, ANonFiniteEstimateRestartsTheFilterFromTheMeasurements) {
+  AxisRig rig;
+  for (int i = 0; i < 10; ++i) rig.tick(false);
+  EXPECT_FALSE(rig.last_estimate.restarted);
+  constexpr double kHuge = 1.7e308;
+  int ticks = 0;
+  while (!rig.last_estimate.restarted && ticks < 10) {
+    rig.tick(false, 0.0, kHuge, -kHuge, 0.01);
+    ++ticks;
+  }
+  ASSERT_TRUE(rig.last_estimate.restarted) << "no overflow in " << ticks << " ticks";
+  EXPECT_EQ(rig.axis.counters().estimator_resets, 1u);
+  EXPECT_EQ(rig.last_estimate.state[control::kCartPos], kHuge);
+  EXPECT_EQ(rig.last_estimate.state[control::kCartVel], -kHuge);
+  EXPECT_DOUBLE_EQ(rig.last_estimate.state[control::kTheta], 0.01);
+  EXPECT_EQ(rig.last_estimate.state[control::kThetaDot], 0.0);
+  EXPECT_TRUE(rig.estimator.state().allFinite()) << "the filter itself was reset";
+}
+
+TEST(AxisController, TheFallbackTakesOverBumplesslyWhenTheInclinometerFailed) {
+  AxisRig rig;
+  const config::DaemonConfig daemon_defaults;
+  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
+  rig.axis.set_fallback(fallback.get());
+  constexpr double kForceN = 20.0;
+  constexpr int kTicks = 1000;
+  rig.scheme.output = {kForceN, 0.0, 0.0};
+  for (int i = 0; i < kTicks; ++i) rig.tick(true);
+  EXPECT_FALSE(rig.axis.degraded());
+
+  rig.axis.request_fallback("inclinometer heartbeat lost");
+  const int scheme_ticks = rig.scheme.ticks;
+  AxisOutput out = rig.tick(true);
+  ASSERT_NE(out.fallback_engaged, nullptr);
+  EXPECT_STREQ(out.fallback_engaged, "inclinometer heartbeat lost");
+  EXPECT_TRUE(rig.axis.degraded());
+  EXPECT_STREQ(rig.axis.degraded_reason(), "inclinometer heartbeat lost");
+  EXPECT_EQ(rig.scheme.ticks, scheme_ticks) << "the fallback drives, not the scheme";
+  // 20 N (1 - 0.995^1000) = 19.867 N: the force of the last 0.2 s, not a step.
+  EXPECT_NEAR(out.force_n, kForceN * (1.0 - std::pow(0.995, kTicks)), 1e-9);
+  EXPECT_FALSE(rig.axis.scheme_at_rest().has_value()) << "the fallback has no at-rest rule";
+  out = rig.tick(true);
+  EXPECT_EQ(out.fallback_engaged, nullptr) << "engaged once";
+  EXPECT_EQ(rig.axis.counters().degraded_ticks, 2u);
+}
+
+// Told while the scheme does not run (the supervisor stopped it): pending until it runs; the
+// force average restarts at 0 while it does not, so the fallback starts from no force.
+TEST(AxisController, TheFallbackWaitsForTheSchemeToRun) {
+  AxisRig rig;
+  const config::DaemonConfig daemon_defaults;
+  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
+  rig.axis.set_fallback(fallback.get());
+  rig.scheme.output = {20.0, 0.0, 0.0};
+  for (int i = 0; i < 500; ++i) rig.tick(true);
+  rig.axis.request_fallback("no usable MPC plan");
+  AxisOutput out = rig.tick(false);
+  EXPECT_EQ(out.fallback_engaged, nullptr);
+  EXPECT_FALSE(rig.axis.degraded());
+  out = rig.tick(true);
+  EXPECT_STREQ(out.fallback_engaged, "no usable MPC plan");
+  EXPECT_NEAR(out.force_n, 0.0, 1e-9);
+}
+
+TEST(AxisController, AfterAFaultResetTheSchemeRestartsAndTheFallbackFromRest) {
+  AxisRig rig;
+  const config::DaemonConfig daemon_defaults;
+  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
+  rig.axis.set_fallback(fallback.get());
+  rig.scheme.output = {20.0, 0.0, 0.0};
+  for (int i = 0; i < 300; ++i) rig.tick(true);
+  rig.axis.request_fallback("inclinometer frozen");
+  rig.tick(true);
+  ASSERT_TRUE(rig.axis.degraded());
+
+  // The inclinometer still fails: the fallback engages again, now from rest (no force).
+  rig.axis.restart_after_fault_reset(false, "inclinometer frozen");
+  EXPECT_FALSE(rig.axis.degraded());
+  AxisOutput out = rig.tick(true);
+  EXPECT_STREQ(out.fallback_engaged, "inclinometer frozen");
+  EXPECT_NEAR(out.force_n, 0.0, 1e-9);
+  EXPECT_EQ(rig.scheme.resets, 0);
+
+  // Healthy again: the scheme drives, restarted at rest.
+  rig.axis.restart_after_fault_reset(true, "");
+  EXPECT_FALSE(rig.axis.degraded());
+  EXPECT_STREQ(rig.axis.degraded_reason(), "");
+  out = rig.tick(true);
+  EXPECT_EQ(out.fallback_engaged, nullptr);
+  EXPECT_EQ(rig.scheme.resets, 1);
+  EXPECT_EQ(out.force_n, 20.0);
+}
+
+// Without a fallback the axis cannot degrade: a request changes nothing.
+TEST(AxisController, WithoutAFallbackARequestChangesNothing) {
+  AxisRig rig;
+  rig.scheme.output = {20.0, 0.0, 0.0};
+  rig.axis.request_fallback("inclinometer out of range");
+  const AxisOutput out = rig.tick(true);
+  EXPECT_EQ(out.fallback_engaged, nullptr);
+  EXPECT_FALSE(rig.axis.degraded());
+  EXPECT_EQ(out.force_n, 20.0);
+}
+
+// A filter retuned for another rope (EstimatorRetuner on the MPC thread) is taken over with the
+// estimate as it stands; the fallback's shaper follows while the fallback does not drive.
+TEST(AxisController, ARetunedFilterIsTakenOverWithTheEstimate) {
+  AxisRig rig;
+  const config::DaemonConfig daemon_defaults;
+  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
+  rig.axis.set_fallback(fallback.get());
+  EstimatorHandover handover(&rig.estimator);
+  rig.axis.set_estimator_handover(&handover);
+  for (int i = 0; i < 50; ++i) rig.tick(false, 0.0, 0.1, 0.0, 0.01);
+  const control::State before = rig.estimator.state();
+
+  control::EstimatorConfig longer = rig.cc.estimator;
+  longer.model.rope_length_m = 2.0;
+  auto filter = std::make_unique<control::StateEstimator>(longer);
+  control::StateEstimator* offered = filter.get();
+  ASSERT_TRUE(handover.offer(filter, 2.0));
+  // The take-over happens before this tick's prediction, so the new filter continues from the
+  // old one's estimate: its first predict/correct starts where the old filter stood.
+  rig.tick(false, 0.0, 0.1, 0.0, 0.01);
+  EXPECT_EQ(rig.axis.counters().estimator_retunes, 1u);
+  EXPECT_DOUBLE_EQ(rig.axis.rope_filter_m(), 2.0);
+  EXPECT_DOUBLE_EQ(fallback->rope_length_m(), 2.0);
+  EXPECT_NEAR(offered->state()[control::kCartPos], before[control::kCartPos], 1e-3);
+  EXPECT_NEAR(offered->state()[control::kTheta], before[control::kTheta], 1e-3);
+  EXPECT_DOUBLE_EQ(rig.estimator.state()[control::kCartPos], before[control::kCartPos])
+      << "the old filter is left as it was at the hand-over";
+}
+
+TEST(AxisController, EstimateAndUpdateAllocateNothing) {
+  if (rt::alloc_counter::coverage() == rt::alloc_counter::Coverage::kNone) GTEST_SKIP();
+  AxisRig rig(drivers::cia402::Mode::kCyclicSynchronousVelocity);
+  const config::DaemonConfig daemon_defaults;
+  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
+  rig.axis.set_fallback(fallback.get());
+  rig.scheme.output = {20.0, 5.0, 0.5};
+  std::uint64_t allocations = 0;
+  for (int i = 0; i < 2000; ++i) {
+    if (i == 1000) rig.axis.request_fallback("inclinometer stale (no slope PDO in time)");
+    rt::alloc_counter::Scope scope;
+    rig.tick(true, 0.5, 0.0005 * i, 0.5, 0.0);
+    allocations += scope.allocations();
+  }
+  EXPECT_TRUE(rig.axis.degraded());
+  EXPECT_EQ(allocations, 0u);
+}
+
+}  // namespace
+}  // namespace antisway::core
