@@ -79,11 +79,19 @@ struct AxisRig {
     return axis.update({m.now_ns, static_cast<std::uint64_t>(k), reference_mps, run});
   }
 
+  // The daemon's open-loop fallback with the default `safety` settings.
+  control::FallbackScheme& add_fallback() {
+    fallback = make_fallback(cc, config::DaemonConfig{}.safety);
+    axis.set_fallback(fallback.get());
+    return *fallback;
+  }
+
   const config::ControllerConfig cc;
   FixedOutputScheme scheme;
   control::StateEstimator estimator;
   NoPlans plans;
   AxisController axis;
+  std::unique_ptr<control::FallbackScheme> fallback;
   AxisEstimate last_estimate;
   bool inclinometer_failed = false;
   std::int64_t k = 0;
@@ -173,9 +181,7 @@ TEST(AxisController, ANonFiniteEstimateRestartsTheFilterFromTheMeasurements) {
 
 TEST(AxisController, TheFallbackTakesOverBumplesslyWhenTheInclinometerFailed) {
   AxisRig rig;
-  const config::DaemonConfig daemon_defaults;
-  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
-  rig.axis.set_fallback(fallback.get());
+  rig.add_fallback();
   constexpr double kForceN = 20.0;
   constexpr int kTicks = 1000;
   rig.scheme.output = {kForceN, 0.0, 0.0};
@@ -202,9 +208,7 @@ TEST(AxisController, TheFallbackTakesOverBumplesslyWhenTheInclinometerFailed) {
 // force average restarts at 0 while it does not, so the fallback starts from no force.
 TEST(AxisController, TheFallbackWaitsForTheSchemeToRun) {
   AxisRig rig;
-  const config::DaemonConfig daemon_defaults;
-  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
-  rig.axis.set_fallback(fallback.get());
+  rig.add_fallback();
   rig.scheme.output = {20.0, 0.0, 0.0};
   for (int i = 0; i < 500; ++i) rig.tick(true);
   rig.axis.request_fallback("no usable MPC plan");
@@ -218,9 +222,7 @@ TEST(AxisController, TheFallbackWaitsForTheSchemeToRun) {
 
 TEST(AxisController, AfterAFaultResetTheSchemeRestartsAndTheFallbackFromRest) {
   AxisRig rig;
-  const config::DaemonConfig daemon_defaults;
-  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
-  rig.axis.set_fallback(fallback.get());
+  rig.add_fallback();
   rig.scheme.output = {20.0, 0.0, 0.0};
   for (int i = 0; i < 300; ++i) rig.tick(true);
   rig.axis.request_fallback("inclinometer frozen");
@@ -260,9 +262,7 @@ TEST(AxisController, WithoutAFallbackARequestChangesNothing) {
 // estimate as it stands; the fallback's shaper follows while the fallback does not drive.
 TEST(AxisController, ARetunedFilterIsTakenOverWithTheEstimate) {
   AxisRig rig;
-  const config::DaemonConfig daemon_defaults;
-  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
-  rig.axis.set_fallback(fallback.get());
+  control::FallbackScheme& fallback = rig.add_fallback();
   EstimatorHandover handover(&rig.estimator);
   rig.axis.set_estimator_handover(&handover);
   for (int i = 0; i < 50; ++i) rig.tick(false, 0.0, 0.1, 0.0, 0.01);
@@ -278,7 +278,7 @@ TEST(AxisController, ARetunedFilterIsTakenOverWithTheEstimate) {
   rig.tick(false, 0.0, 0.1, 0.0, 0.01);
   EXPECT_EQ(rig.axis.counters().estimator_retunes, 1u);
   EXPECT_DOUBLE_EQ(rig.axis.rope_filter_m(), 2.0);
-  EXPECT_DOUBLE_EQ(fallback->rope_length_m(), 2.0);
+  EXPECT_DOUBLE_EQ(fallback.rope_length_m(), 2.0);
   EXPECT_NEAR(offered->state()[control::kCartPos], before[control::kCartPos], 1e-3);
   EXPECT_NEAR(offered->state()[control::kTheta], before[control::kTheta], 1e-3);
   EXPECT_DOUBLE_EQ(rig.estimator.state()[control::kCartPos], before[control::kCartPos])
@@ -288,9 +288,7 @@ TEST(AxisController, ARetunedFilterIsTakenOverWithTheEstimate) {
 TEST(AxisController, EstimateAndUpdateAllocateNothing) {
   if (rt::alloc_counter::coverage() == rt::alloc_counter::Coverage::kNone) GTEST_SKIP();
   AxisRig rig(drivers::cia402::Mode::kCyclicSynchronousVelocity);
-  const config::DaemonConfig daemon_defaults;
-  auto fallback = make_fallback(rig.cc, daemon_defaults.safety);
-  rig.axis.set_fallback(fallback.get());
+  rig.add_fallback();
   rig.scheme.output = {20.0, 5.0, 0.5};
   std::uint64_t allocations = 0;
   for (int i = 0; i < 2000; ++i) {
