@@ -1,7 +1,6 @@
 #include "daemon/core/rt_cycle.hpp"
 
 #include <array>
-#include <cmath>
 #include <span>
 #include <stdexcept>
 
