@@ -11,10 +11,12 @@ constexpr double kForceAverageWeight = 1.0 / 200.0;
 
 AxisController::AxisController(const AxisControllerConfig& config,
                                control::ControllerScheme& scheme,
-                               control::StateEstimator& estimator, PlanSource& plans)
+                               control::StateEstimator& estimator, SnapshotSink& snapshots,
+                               PlanSource& plans)
     : config_(config),
       scheme_(scheme),
       estimator_(&estimator),
+      snapshots_(snapshots),
       plans_(plans),
       plan_selector_(config.plan),
       inclinometer_watch_(config.inclinometer_watch),
@@ -43,7 +45,7 @@ void AxisController::take_retuned_estimator() {
 const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
   const drivers::DriveFeedback& fb = in.drive;
   const drivers::InclinometerReading& theta = in.theta;
-  measured_velocity_mps_ = fb.velocity_mps;
+  measured_ = in;
   estimate_.restarted = false;
   const bool sample = slope_fresh_ && theta.ok();
   slope_fresh_ = false;
@@ -99,19 +101,41 @@ const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
   return estimate_;
 }
 
+void AxisController::publish_snapshot(const AxisDemand& in) {
+  StateSnapshot snap;
+  snap.tick = in.tick;
+  snap.time_ns = in.now_ns;
+  snap.estimate_valid = estimate_.started;
+  for (int i = 0; i < 4; ++i) snap.state[static_cast<std::size_t>(i)] = estimate_.state[i];
+  snap.reference_mps = in.reference_mps;
+  snap.force_n = last_force_n_;
+  snap.force_disturbance_n = force_disturbance_n();
+  snap.rope_length_m = rope_.length_m();
+  snap.measured_position_m = measured_.drive.position_m;
+  snap.measured_velocity_mps = measured_.drive.velocity_mps;
+  snap.measured_theta_rad = measured_.theta.angle_rad;
+  snap.theta_ok = measured_.theta.ok();
+  snap.forward = in.forward;
+  snap.backward = in.backward;
+  snap.statusword = measured_.drive.statusword;
+  snap.supervisor = in.supervisor;
+  snapshots_.publish(snap);
+}
+
 AxisOutput AxisController::update(const AxisDemand& in) {
+  // The snapshot first: an inline MPC answers it with this tick's plan.
+  publish_snapshot(in);
   AxisOutput o;
   const control::State& x = estimate_.state;
   SelectedPlan& selected = o.plan;
   if (scheme_.uses_mpc()) {
-    PlanMessage message;
-    if (plans_.take(message)) {
-      if (plan_selector_.offer(message)) {
+    if (plans_.take(plan_in_)) {
+      if (plan_selector_.offer(plan_in_)) {
         ++counters_.plans_taken;
-        counters_.late_plans_taken += in.tick > message.first_tick + 1;
+        counters_.late_plans_taken += in.tick > plan_in_.first_tick + 1;
       } else {
         o.plan_rejected = true;
-        o.rejected_status = message.status;
+        o.rejected_status = plan_in_.status;
       }
     }
     selected = plan_selector_.select(in.tick, x);
@@ -142,7 +166,7 @@ AxisOutput AxisController::update(const AxisDemand& in) {
     o.nonfinite_force_n = force;
     o.nonfinite_velocity_mps = velocity;
     force = 0.0;
-    velocity = measured_velocity_mps_;  // CSV: no velocity step; the stop brings it down
+    velocity = measured_.drive.velocity_mps;  // CSV: no velocity step; the stop brings it down
   }
   o.force_n = force;
   o.velocity_reference_mps = velocity;

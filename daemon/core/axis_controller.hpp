@@ -9,8 +9,9 @@
 // the hoist is a second instance.
 //
 // A tick is two calls, because the supervisor's command needs this tick's estimate:
-//   estimate(measurements) -> the state;   [fault rules, supervisor step, snapshot]
-//   update(demand)         -> force / velocity reference for the drive.
+//   estimate(measurements) -> the state;   [fault rules, supervisor step]
+//   update(demand)         -> the state snapshot to the axis's MPC, the newest plan from it,
+//                             force / velocity reference for the drive.
 // What the caller logs comes back in the results (no event sink here). Neither call allocates,
 // locks, logs or throws. The scheme is reset by its owner before the loop starts (its MPC side
 // may run on another thread), so the axis never resets it but after a fault reset.
@@ -71,6 +72,9 @@ struct AxisDemand {
   std::uint64_t tick = 0;  // the loop's tick count (plans belong to ticks)
   double reference_mps = 0.0;
   bool run_scheme = false;  // the supervisor's command: otherwise zero set-points
+  // For the snapshot only (the MPC side reports them): the buttons and the supervisor's state.
+  bool forward = false, backward = false;
+  SupervisorState supervisor = SupervisorState::kStartUp;
 };
 
 struct AxisOutput {
@@ -111,8 +115,9 @@ class AxisController {
  public:
   // The references must outlive the axis. Throws std::invalid_argument for a bad plan selector,
   // inclinometer watch, rope estimator or SyncAnswers configuration.
+  // `snapshots` and `plans` are this axis's side of its MPC hand-over.
   AxisController(const AxisControllerConfig& config, control::ControllerScheme& scheme,
-                 control::StateEstimator& estimator, PlanSource& plans);
+                 control::StateEstimator& estimator, SnapshotSink& snapshots, PlanSource& plans);
 
   // Before the loop runs (see RtCycle::set_fallback / set_estimator_handover).
   void set_fallback(control::FallbackScheme* fallback);
@@ -156,12 +161,14 @@ class AxisController {
 
  private:
   void take_retuned_estimator();
+  void publish_snapshot(const AxisDemand& in);
   control::TickOutput run_scheme(const AxisDemand& in, const SelectedPlan& selected, AxisOutput& o);
 
   AxisControllerConfig config_;
   control::ControllerScheme& scheme_;
   control::StateEstimator* estimator_;  // the daemon's, or one retuned for the rope
   EstimatorHandover* handover_ = nullptr;
+  SnapshotSink& snapshots_;
   PlanSource& plans_;
   control::FallbackScheme* fallback_ = nullptr;
   PlanSelector plan_selector_;
@@ -169,8 +176,10 @@ class AxisController {
   control::RopeLengthEstimator rope_;
   SyncAnswers sync_answers_;
 
+  // take()'s buffer, kept so that a tick does not clear a whole plan (kilobytes) on its stack.
+  PlanMessage plan_in_{};
   AxisEstimate estimate_{};
-  double measured_velocity_mps_ = 0.0;  // the drive's, this tick
+  AxisMeasurements measured_{};  // this tick's
   double rope_filter_m_ = 0.0;
   bool slope_fresh_ = false;                // a slope arrived since the last tick
   const char* fallback_pending_ = nullptr;  // engage the fallback on the next scheme tick

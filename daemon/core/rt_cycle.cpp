@@ -45,7 +45,6 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
     : config_(config),
       bus_(bus),
       supervisor_(supervisor),
-      snapshots_(snapshots),
       events_(events),
       external_buttons_(external_buttons),
       drive_(make_drive(config, scheme)),
@@ -56,7 +55,7 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
       bus_watch_(config.bus_watch),
       tx_(config.tx_retry_capacity),
       monitor_(monitor_config(config, external_buttons != nullptr)),
-      axis_(axis_config(config), scheme, estimator, plans) {
+      axis_(axis_config(config), scheme, estimator, snapshots, plans) {
   for (const HeartbeatWatchEntry& w : config.heartbeat_watches) {
     heartbeats_.watch(w.node, w.timeout_ns);
   }
@@ -278,12 +277,12 @@ void RtCycle::tick(std::int64_t now_ns) {
                                                      config_.reference_speed_mps)
                        : 0.0;
 
-  // 4. Snapshot out (the MPC plans from it), 5. the axis on the newest plan.
-  publish_snapshot(now_ns, x, w, cmd.state);
-  const AxisOutput out = axis_.update({now_ns, tick_, w, cmd.run_scheme});
+  // 4. The axis: its snapshot out (the MPC plans from it), the scheme on the newest plan.
+  const AxisOutput out = axis_.update(
+      {now_ns, tick_, w, cmd.run_scheme, buttons_.forward, buttons_.backward, cmd.state});
   log_axis(out, now_ns);
 
-  // 6. Process data, SYNC, heartbeat.
+  // 5. Process data, SYNC, heartbeat.
   transmit(cmd, out, now_ns);
   output_.tick = tick_;
   output_.state = supervisor_.state();
@@ -295,30 +294,6 @@ void RtCycle::tick(std::int64_t now_ns) {
   ++tick_;
   ++counters_.ticks;
   publish_health();
-}
-
-void RtCycle::publish_snapshot(std::int64_t now_ns, const control::State& x, double reference_mps,
-                               SupervisorState state) {
-  const drivers::DriveFeedback& fb = drive_.feedback();
-  const drivers::InclinometerReading theta = inclinometer_.read(static_cast<std::uint64_t>(now_ns));
-  StateSnapshot snap;
-  snap.tick = tick_;
-  snap.time_ns = now_ns;
-  snap.estimate_valid = axis_.started();
-  for (int i = 0; i < 4; ++i) snap.state[static_cast<std::size_t>(i)] = x[i];
-  snap.reference_mps = reference_mps;
-  snap.force_n = axis_.last_force_n();
-  snap.force_disturbance_n = axis_.force_disturbance_n();
-  snap.rope_length_m = axis_.rope_length_m();
-  snap.measured_position_m = fb.position_m;
-  snap.measured_velocity_mps = fb.velocity_mps;
-  snap.measured_theta_rad = theta.angle_rad;
-  snap.theta_ok = theta.ok();
-  snap.forward = buttons_.forward;
-  snap.backward = buttons_.backward;
-  snap.statusword = fb.statusword;
-  snap.supervisor = state;
-  snapshots_.publish(snap);
 }
 
 // The axis's news in the order it happened: the plan, the stop it asks for, the fallback taking

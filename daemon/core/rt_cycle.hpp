@@ -10,10 +10,10 @@
 //      inclinometer (stale, out of range, frozen);
 //   3. the supervisor's command for this tick (controlword, whether the scheme runs, whether the
 //      buttons drive the reference), the operator reference (6);
-//   4. publish the state snapshot;
-//   5. the axis runs its scheme on the newest MPC plan, or the fallback (AxisController::update);
-//      a non-finite set-point never reaches the bus (zero force, controlled stop request);
-//   6. frames a full transmit queue (ENOBUFS) kept from the last tick, in order; then RPDO1
+//   4. the axis publishes its state snapshot, runs its scheme on the newest MPC plan, or the
+//      fallback (AxisController::update); a non-finite set-point never reaches the bus (zero
+//      force, controlled stop request);
+//   5. frames a full transmit queue (ENOBUFS) kept from the last tick, in order; then RPDO1
 //      (CST: target torque from the force; CSV: target velocity from the velocity reference and
 //      torque offset from the feedforward), SYNC and the master heartbeat when due.
 // The FaultMonitor's decisions (fault, controlled stop, NMT start, fallback, buttons lost) are
@@ -200,8 +200,6 @@ class RtCycle {
   void watch_bus(std::int64_t now_ns);
   drivers::ButtonState read_buttons(std::uint64_t now_ns);
   void handle_fault_reset(std::int64_t now_ns);
-  void publish_snapshot(std::int64_t now_ns, const control::State& x, double reference_mps,
-                        SupervisorState state);
   void log_axis(const AxisOutput& out, std::int64_t now_ns);
   void transmit(const SupervisorCommand& cmd, const AxisOutput& out, std::int64_t now_ns);
   void send(const drivers::CanFrame& frame, std::int64_t now_ns);
@@ -210,7 +208,6 @@ class RtCycle {
   RtCycleConfig config_;
   drivers::CanBus& bus_;
   Supervisor& supervisor_;
-  SnapshotSink& snapshots_;
   EventSink& events_;
   drivers::OperatorInputs* external_buttons_;
 

@@ -44,11 +44,21 @@ class NoPlans final : public PlanSource {
   bool take(PlanMessage&) noexcept override { return false; }
 };
 
+class LastSnapshot final : public SnapshotSink {
+ public:
+  void publish(const StateSnapshot& snapshot) noexcept override {
+    last = snapshot;
+    ++count;
+  }
+  StateSnapshot last{};
+  int count = 0;
+};
+
 struct AxisRig {
   explicit AxisRig(drivers::cia402::Mode mode = drivers::cia402::Mode::kCyclicSynchronousTorque)
       : cc(config::paper_controller_config()),
         estimator(cc.estimator),
-        axis(axis_config(mode), scheme, estimator, plans) {}
+        axis(axis_config(mode), scheme, estimator, snapshots, plans) {}
   AxisControllerConfig axis_config(drivers::cia402::Mode mode) const {
     AxisControllerConfig c;
     c.drive_mode = mode;
@@ -89,6 +99,7 @@ struct AxisRig {
   const config::ControllerConfig cc;
   FixedOutputScheme scheme;
   control::StateEstimator estimator;
+  LastSnapshot snapshots;
   NoPlans plans;
   AxisController axis;
   std::unique_ptr<control::FallbackScheme> fallback;
@@ -124,6 +135,49 @@ TEST(AxisController, EstimationStartsOnTheFirstCompleteFeedback) {
   out = rig.axis.update({2 * kMs, 2, 1.0, true});
   EXPECT_EQ(out.force_n, 20.0);
   EXPECT_EQ(rig.scheme.ticks, 1);
+}
+
+// The MPC plans from the snapshot: this tick's estimate and measurements, the force sent on the
+// previous tick, the operator's reference and buttons and the supervisor's state as given.
+TEST(AxisController, TheSnapshotCarriesThisTicksEstimateAndTheLastForce) {
+  AxisRig rig;
+  rig.scheme.output = {12.5, 0.0, 0.0};
+  rig.tick(true, 0.0, 0.2, 0.0, 0.01);
+  EXPECT_EQ(rig.snapshots.last.force_n, 0.0) << "nothing sent before the first tick";
+  AxisMeasurements m;
+  m.now_ns = 7 * kMs;
+  m.drive.have_status = m.drive.have_position = true;
+  m.drive.statusword = 0x1637;
+  m.drive.position_m = 0.2;
+  m.drive.velocity_mps = 0.05;
+  m.theta.status = drivers::InclinometerStatus::kOk;
+  m.theta.angle_rad = 0.01;
+  const control::State x = rig.axis.estimate(m).state;
+  AxisDemand d;
+  d.now_ns = 7 * kMs;
+  d.tick = 6;
+  d.reference_mps = 1.0;
+  d.run_scheme = true;
+  d.forward = true;
+  d.supervisor = SupervisorState::kOperating;
+  rig.axis.update(d);
+  const StateSnapshot& s = rig.snapshots.last;
+  EXPECT_EQ(rig.snapshots.count, 2);
+  EXPECT_EQ(s.tick, 6u);
+  EXPECT_EQ(s.time_ns, 7 * kMs);
+  EXPECT_TRUE(s.estimate_valid);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(s.state[static_cast<std::size_t>(i)], x[i]);
+  EXPECT_EQ(s.force_n, 12.5);
+  EXPECT_EQ(s.reference_mps, 1.0);
+  EXPECT_EQ(s.measured_position_m, 0.2);
+  EXPECT_EQ(s.measured_velocity_mps, 0.05);
+  EXPECT_EQ(s.measured_theta_rad, 0.01);
+  EXPECT_TRUE(s.theta_ok);
+  EXPECT_TRUE(s.forward);
+  EXPECT_FALSE(s.backward);
+  EXPECT_EQ(s.statusword, 0x1637);
+  EXPECT_EQ(s.supervisor, SupervisorState::kOperating);
+  EXPECT_DOUBLE_EQ(s.rope_length_m, 1.5) << "the configured rope until one is estimated";
 }
 
 // CST sends the scheme's force; CSV its velocity reference with the feedforward as torque
