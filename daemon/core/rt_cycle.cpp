@@ -87,9 +87,12 @@ void RtCycle::note_overrun(std::int64_t now_ns, std::uint64_t missed_periods,
        static_cast<double>(late_ns));
 }
 
+// The fallback is armed before the stop is requested, so that the stop runs on it; the events
+// keep the order of the rules (the NMT start's send failure, if any, before the fault).
 void RtCycle::apply(const FaultDecision& d, std::int64_t now_ns) {
-  if (d.send_nmt_start)
+  if (d.send_nmt_start) {
     send(co::nmt_command_frame(co::NmtCommand::kStart, d.nmt_start_node), now_ns);
+  }
   if (d.fault) supervisor_.fault(now_ns, d.fault);
   if (d.inclinometer_failed) axis_.request_fallback(d.inclinometer_failed);
   if (d.buttons_lost) push(EventKind::kButtonsLost, now_ns, d.buttons_lost);
