@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git clang libclang-rt-14-dev systemd
   libeigen3-dev coinor-libipopt-dev libspdlog-dev libyaml-cpp-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
   libboost-dev libsystemd-dev libgpiod-dev
   python3-matplotlib python3-numpy python3-scipy python3-yaml
   can-utils iproute2 qemu-system-x86 busybox-static cpio

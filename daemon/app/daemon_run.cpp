@@ -21,6 +21,7 @@
 
 #include "control/state_estimator.hpp"
 #include "daemon/app/event_log.hpp"
+#include "daemon/app/loop_stats_json.hpp"
 #include "daemon/app/trace_ring.hpp"
 #include "daemon/config/can_plans.hpp"
 #include "daemon/core/daemon_assembly.hpp"
@@ -208,52 +209,21 @@ ctl::FaultResetResult fault_reset(const DaemonThreads& threads, core::RtCycle& c
 
 void write_loop_stats_json(const std::string& dir, const DaemonThreads& threads, double period_s) {
   std::filesystem::create_directories(dir);
-  {
-    const LoopPublic loop = threads.loop_public();
-    const ctl::MemoryStatistics memory = threads.memory_statistics();
-    std::string json =
-        "{\"ticks\":" + std::to_string(loop.ticks) +
-        ",\"overruns\":" + std::to_string(loop.overruns) +
-        ",\"realtime_scheduling\":" + (threads.realtime_scheduling() ? "true" : "false") +
-        ",\"period_ns\":" + std::to_string(std::llround(period_s * 1e9)) +
-        ",\"setup_ns\":" + std::to_string(threads.setup_ns()) +
-        ",\"first_second_max_latency_ns\":" +
-        std::to_string(threads.first_second_max_latency_ns()) +
-        ",\"first_second_overruns\":" + std::to_string(threads.first_second_overruns()) +
-        ",\"later_max_latency_ns\":" + std::to_string(threads.later_max_latency_ns());
-    auto histogram = [&json](const char* name, const rt::HistogramSnapshot& h) {
-      char head[256];
-      std::snprintf(head, sizeof head,
-                    ",\"%s\":{\"count\":%llu,\"min\":%lld,\"p50\":%lld,\"p99\":%lld,"
-                    "\"p99_9\":%lld,\"max\":%lld,\"mean\":%.1f,\"bins\":[",
-                    name, static_cast<unsigned long long>(h.count()),
-                    static_cast<long long>(h.min_ns()), static_cast<long long>(h.p50_ns()),
-                    static_cast<long long>(h.p99_ns()), static_cast<long long>(h.p999_ns()),
-                    static_cast<long long>(h.max_ns()), h.mean_ns());
-      json += head;
-      bool first = true;
-      for (std::size_t b = 0; b < rt::HistogramSnapshot::kBuckets; ++b) {
-        if (h.bucket_count(b) == 0) continue;
-        const std::int64_t upper = b == rt::HistogramSnapshot::kOverflowBucket
-                                       ? -1
-                                       : rt::HistogramSnapshot::bucket_upper_ns(b);
-        json += (first ? "[" : ",[") + std::to_string(rt::HistogramSnapshot::bucket_lower_ns(b)) +
-                "," + std::to_string(upper) + "," + std::to_string(h.bucket_count(b)) + "]";
-        first = false;
-      }
-      json += "]}";
-    };
-    histogram("wakeup_latency_ns", threads.wakeup_latency());
-    histogram("tick_compute_ns", threads.tick_compute());
-    json += ",\"memory\":{\"rt_thread_minor_faults_since_settle\":" +
-            std::to_string(memory.rt_thread_minor_faults_since_settle) +
-            ",\"settle_ticks\":" + std::to_string(DaemonThreads::kSettleTicks) +
-            ",\"process_minor_faults\":" + std::to_string(memory.process_minor_faults) +
-            ",\"process_major_faults\":" + std::to_string(memory.process_major_faults) +
-            ",\"rss_bytes\":" + std::to_string(memory.rss_bytes) +
-            ",\"locked_bytes\":" + std::to_string(memory.locked_bytes) + "}}\n";
-    write_text_file(dir + "/loop_stats.json", json);
-  }
+  const LoopPublic loop = threads.loop_public();
+  LoopStats stats;
+  stats.ticks = loop.ticks;
+  stats.overruns = loop.overruns;
+  stats.realtime_scheduling = threads.realtime_scheduling();
+  stats.period_ns = std::llround(period_s * 1e9);
+  stats.setup_ns = threads.setup_ns();
+  stats.first_second_max_latency_ns = threads.first_second_max_latency_ns();
+  stats.first_second_overruns = threads.first_second_overruns();
+  stats.later_max_latency_ns = threads.later_max_latency_ns();
+  stats.wakeup_latency = threads.wakeup_latency();
+  stats.tick_compute = threads.tick_compute();
+  stats.memory = threads.memory_statistics();
+  stats.settle_ticks = DaemonThreads::kSettleTicks;
+  write_text_file(dir + "/loop_stats.json", loop_stats_json(stats));
 }
 
 void write_estimate_trace(const std::string& dir, const TraceRing& ring,

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -51,14 +52,11 @@ std::string fresh_dir(const std::string& name) {
   return p.string();
 }
 
-// The flat JSON object write_metrics_json writes: numbers (null for absent values).
+// The flat JSON object write_metrics_json writes: its numbers (absent values are null: left out).
 std::map<std::string, double> read_metrics(const std::string& path) {
   std::map<std::string, double> out;
-  const std::string text = read_file(path);
-  const std::regex entry("\"([a-z_0-9]+)\"\\s*:\\s*(-?[0-9.eE+-]+)");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), entry);
-       it != std::sregex_iterator(); ++it) {
-    out[(*it)[1]] = std::stod((*it)[2]);
+  for (const auto& [key, value] : nlohmann::json::parse(read_file(path)).items()) {
+    if (value.is_number()) out[key] = value.get<double>();
   }
   return out;
 }

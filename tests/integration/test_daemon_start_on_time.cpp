@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <regex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 
@@ -46,10 +46,10 @@ std::int64_t machine_max_latency_ns(double seconds) {
   return worst;
 }
 
-std::int64_t json_int(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (!std::regex_search(json, m, std::regex("\"" + key + "\":(-?[0-9]+)"))) return -1;
-  return std::stoll(m[1].str());
+// A top-level integer of loop_stats.json; -1 when it is missing or not an integer.
+std::int64_t json_int(const nlohmann::json& json, const std::string& key) {
+  const auto it = json.find(key);
+  return it != json.end() && it->is_number_integer() ? it->get<std::int64_t>() : -1;
 }
 
 TEST(DaemonStartOnTime, NoTickOfTheFirstSecondLaterThanTheMachinesOwnLatencyAllows) {
@@ -66,7 +66,7 @@ TEST(DaemonStartOnTime, NoTickOfTheFirstSecondLaterThanTheMachinesOwnLatencyAllo
   ASSERT_EQ(daemon.wait(120'000), 0) << read_file(dir + "/antiswayd.log");
   const std::int64_t after_ns = machine_max_latency_ns(2.0);
 
-  const std::string stats = read_file(dir + "/out/loop_stats.json");
+  const nlohmann::json stats = nlohmann::json::parse(read_file(dir + "/out/loop_stats.json"));
   const std::int64_t first_second_ns = json_int(stats, "first_second_max_latency_ns");
   const std::int64_t setup_ns = json_int(stats, "setup_ns");
   ASSERT_GE(first_second_ns, 0) << stats;

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -22,7 +23,6 @@
 
 #include "daemon/ctl/control_client.hpp"
 #include "daemon/ctl/control_server.hpp"
-#include "daemon/ctl/json_reader.hpp"
 
 namespace antisway::ctl {
 namespace {
@@ -152,19 +152,18 @@ TEST(ControlServer, StatusRepliesWithTheSnapshotAsJson) {
   EXPECT_EQ(f.status_calls, 1);
   ASSERT_FALSE(reply.empty());
   EXPECT_EQ(reply.back(), '\n');
-  const JsonValue json = JsonValue::parse(reply);
-  EXPECT_EQ(json.at("version", "").as_int64("version"), 1);
-  EXPECT_EQ(json.at("supervisor", "").at("state", "").as_string(""), "operating");
-  EXPECT_EQ(json.at("supervisor", "").at("reason", "").as_string(""), "operator pressed right");
-  const auto& faults = json.at("faults", "").as_array("");
+  const nlohmann::json json = nlohmann::json::parse(reply);
+  EXPECT_EQ(json.at("version"), 1);
+  EXPECT_EQ(json.at("supervisor").at("state"), "operating");
+  EXPECT_EQ(json.at("supervisor").at("reason"), "operator pressed right");
+  const nlohmann::json& faults = json.at("faults");
   ASSERT_EQ(faults.size(), 1u);
-  EXPECT_EQ(faults[0].at("code", "").as_uint64(""), 0x8130u);
-  EXPECT_EQ(json.at("loop", "").at("ticks", "").as_uint64(""), 42000u);
-  EXPECT_EQ(json.at("loop", "").at("wakeup_latency_ns", "").at("p99_9", "").as_int64(""), 55000);
-  EXPECT_EQ(json.at("bus", "").at("tx_queue_full", "").as_uint64(""), 9u);
-  EXPECT_EQ(json.at("nodes", "").at("drive", "").at("cia402", "").as_string(""),
-            "operation-enabled");
-  EXPECT_EQ(json.at("scheme", "").as_string(""), "mpc-pid");
+  EXPECT_EQ(faults[0].at("code"), 0x8130u);
+  EXPECT_EQ(json.at("loop").at("ticks"), 42000u);
+  EXPECT_EQ(json.at("loop").at("wakeup_latency_ns").at("p99_9"), 55000);
+  EXPECT_EQ(json.at("bus").at("tx_queue_full"), 9u);
+  EXPECT_EQ(json.at("nodes").at("drive").at("cia402"), "operation-enabled");
+  EXPECT_EQ(json.at("scheme"), "mpc-pid");
 }
 
 TEST(ControlServer, TraceRepliesWithCsvRowsOfTheRequestedSpan) {

@@ -1,11 +1,11 @@
-// DaemonStatus JSON: exact text for a hand-built status, escaping, parsing (round trip, foreign
-// whitespace and escapes, errors naming the key) and the terminal text.
+// DaemonStatus JSON: exact text for a hand-built status, escaping, parsing (a hand-written text,
+// round trip, foreign whitespace and escapes, 64-bit integers, errors naming the key) and the
+// terminal text.
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 #include <string>
 
-#include "daemon/ctl/json_reader.hpp"
 #include "daemon/ctl/status.hpp"
 
 namespace antisway::ctl {
@@ -55,32 +55,64 @@ DaemonStatus sample_status() {
   return s;
 }
 
-TEST(StatusJson, ExactTextForAHandBuiltStatus) {
-  const std::string expected =
-      R"({"version":1,"scheme":"mpc-pid","uptime_s":3723.500,)"
-      R"("supervisor":{"state":"fault","reason":"drive heartbeat lost"},)"
-      R"("degraded":"inclinometer frozen",)"
-      R"("last_fault_reset":"the drive's heartbeat is still missing",)"
-      R"("faults":[{"code":33072,"text":"heartbeat lost: drive"},)"
-      R"({"code":7,"text":"inclinometer \"stale\""}],)"
-      R"("loop":{"ticks":123456789012,"overruns":3,)"
-      R"("wakeup_latency_ns":{"p50":12000,"p99":40000,"p99_9":80000,"max":120000},)"
-      R"("tick_compute_ns":{"p50":5000,"p99":9000,"p99_9":15000,"max":31000}},)"
-      R"("memory":{"rt_thread_minor_faults_since_settle":0,"process_minor_faults":4321,)"
-      R"("process_major_faults":6,"rss_bytes":14155776,"locked_bytes":12582912},)"
-      R"("mpc":{"solver":"active-set","last_solve_ns":1234567,"last_status":"optimal",)"
-      R"("solves":500,"fallbacks":2},)"
-      R"("rope":{"configured_m":1.500,"estimated_m":1.833,"filter_m":1.790},)"
-      R"("bus":{"interface":"can0","state":"error-active","tx_frames":1000,"rx_frames":3000,)"
-      R"("tx_queue_full":4,"error_frames":5,"tx_retried":3,"tx_dropped":1,)"
-      R"("recovery_attempts":2},)"
-      R"("nodes":{"drive":{"present":true,"node_id":1,"nmt":"operational",)"
-      R"("heartbeat_age_ns":12000000,"cia402":"operation-enabled"},)"
-      R"("inclinometer":{"present":true,"node_id":2,"nmt":"pre-operational",)"
-      R"("heartbeat_age_ns":-1,"cia402":""},)"
-      R"("io":{"present":false,"node_id":0,"nmt":"","heartbeat_age_ns":-1,"cia402":""}}})"
-      "\n";
-  EXPECT_EQ(to_json(sample_status()), expected);
+// sample_status() as JSON, written by hand (seconds and metres to three decimals).
+const std::string kSampleJson =
+    R"({"version":1,"scheme":"mpc-pid","uptime_s":3723.5,)"
+    R"("supervisor":{"state":"fault","reason":"drive heartbeat lost"},)"
+    R"("degraded":"inclinometer frozen",)"
+    R"("last_fault_reset":"the drive's heartbeat is still missing",)"
+    R"("faults":[{"code":33072,"text":"heartbeat lost: drive"},)"
+    R"({"code":7,"text":"inclinometer \"stale\""}],)"
+    R"("loop":{"ticks":123456789012,"overruns":3,)"
+    R"("wakeup_latency_ns":{"p50":12000,"p99":40000,"p99_9":80000,"max":120000},)"
+    R"("tick_compute_ns":{"p50":5000,"p99":9000,"p99_9":15000,"max":31000}},)"
+    R"("memory":{"rt_thread_minor_faults_since_settle":0,"process_minor_faults":4321,)"
+    R"("process_major_faults":6,"rss_bytes":14155776,"locked_bytes":12582912},)"
+    R"("mpc":{"solver":"active-set","last_solve_ns":1234567,"last_status":"optimal",)"
+    R"("solves":500,"fallbacks":2},)"
+    R"("rope":{"configured_m":1.5,"estimated_m":1.833,"filter_m":1.79},)"
+    R"("bus":{"interface":"can0","state":"error-active","tx_frames":1000,"rx_frames":3000,)"
+    R"("tx_queue_full":4,"error_frames":5,"tx_retried":3,"tx_dropped":1,)"
+    R"("recovery_attempts":2},)"
+    R"("nodes":{"drive":{"present":true,"node_id":1,"nmt":"operational",)"
+    R"("heartbeat_age_ns":12000000,"cia402":"operation-enabled"},)"
+    R"("inclinometer":{"present":true,"node_id":2,"nmt":"pre-operational",)"
+    R"("heartbeat_age_ns":-1,"cia402":""},)"
+    R"("io":{"present":false,"node_id":0,"nmt":"","heartbeat_age_ns":-1,"cia402":""}}})"
+    "\n";
+
+TEST(StatusJson, ExactTextForAHandBuiltStatus) { EXPECT_EQ(to_json(sample_status()), kSampleJson); }
+
+TEST(StatusJson, ParsesAHandWrittenText) {
+  const DaemonStatus s = parse_status_json(kSampleJson);
+  EXPECT_EQ(s.scheme.view(), "mpc-pid");
+  EXPECT_DOUBLE_EQ(s.uptime_s, 3723.5);
+  EXPECT_EQ(s.supervisor_state.view(), "fault");
+  EXPECT_EQ(s.supervisor_reason.view(), "drive heartbeat lost");
+  EXPECT_EQ(s.degraded.view(), "inclinometer frozen");
+  ASSERT_EQ(s.fault_count, 2u);
+  EXPECT_EQ(s.faults[0].code, 33072u);
+  EXPECT_EQ(s.faults[1].code, 7u);
+  EXPECT_EQ(s.faults[1].text.view(), "inclinometer \"stale\"");
+  EXPECT_EQ(s.loop.ticks, 123456789012ULL);
+  EXPECT_EQ(s.loop.wakeup_latency.p50_ns, 12000);
+  EXPECT_EQ(s.loop.wakeup_latency.max_ns, 120000);
+  EXPECT_EQ(s.loop.tick_compute.p99_ns, 9000);
+  EXPECT_EQ(s.memory.rss_bytes, 14155776u);
+  EXPECT_EQ(s.mpc.last_status.view(), "optimal");
+  EXPECT_EQ(s.mpc.solves, 500u);
+  EXPECT_DOUBLE_EQ(s.rope.configured_m, 1.5);
+  EXPECT_DOUBLE_EQ(s.rope.estimated_m, 1.833);
+  EXPECT_DOUBLE_EQ(s.rope.filter_m, 1.79);
+  EXPECT_EQ(s.bus.interface.view(), "can0");
+  EXPECT_EQ(s.bus.rx_frames, 3000u);
+  EXPECT_EQ(s.bus.recovery_attempts, 2u);
+  EXPECT_TRUE(s.drive.present);
+  EXPECT_EQ(s.drive.node_id, 1);
+  EXPECT_EQ(s.drive.nmt_state.view(), "operational");
+  EXPECT_EQ(s.inclinometer.heartbeat_age_ns, -1);
+  EXPECT_EQ(s.inclinometer.cia402_state.view(), "");
+  EXPECT_FALSE(s.io.present);
 }
 
 TEST(StatusJson, EscapesQuotesBackslashesAndControlCharacters) {
@@ -176,11 +208,61 @@ TEST(StatusJson, ErrorsNameTheKey) {
   EXPECT_THROW(parse_status_json("{} trailing"), std::runtime_error);
 }
 
-TEST(JsonReader, ReadsSixtyFourBitIntegersExactly) {
-  const JsonValue v = JsonValue::parse(R"({"a":18446744073709551615,"b":-9223372036854775808})");
-  EXPECT_EQ(v.at("a", "").as_uint64("a"), 18446744073709551615ULL);
-  EXPECT_EQ(v.at("b", "").as_int64("b"), INT64_MIN);
-  EXPECT_THROW(v.at("b", "").as_uint64("b"), std::runtime_error);
+// Replaces the first `from` in `text` by `to` (the test fails when `from` is missing).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+// The error parse_status_json throws for `json`, or "accepted".
+std::string parse_error(const std::string& json) {
+  try {
+    parse_status_json(json);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(StatusJson, ReadsSixtyFourBitIntegersExactly) {
+  const DaemonStatus s = parse_status_json(
+      replaced(replaced(kSampleJson, R"("ticks":123456789012)", R"("ticks":18446744073709551615)"),
+               R"("heartbeat_age_ns":-1,"cia402":"")",
+               R"("heartbeat_age_ns":-9223372036854775808,"cia402":"")"));
+  EXPECT_EQ(s.loop.ticks, 18446744073709551615ULL);
+  EXPECT_EQ(s.inclinometer.heartbeat_age_ns, INT64_MIN);
+}
+
+TEST(StatusJson, WrongTypesAndRangesNameTheKey) {
+  struct Case {
+    std::string from, to, key;
+  };
+  const Case cases[] = {
+      {R"("ticks":123456789012)", R"("ticks":-1)", "loop.ticks"},
+      {R"("ticks":123456789012)", R"("ticks":1.5)", "loop.ticks"},
+      {R"("p99_9":80000)", R"("p99_9":9223372036854775808)", "loop.wakeup_latency_ns.p99_9"},
+      {R"("scheme":"mpc-pid")", R"("scheme":7)", "scheme"},
+      {R"("uptime_s":3723.5)", R"("uptime_s":"soon")", "uptime_s"},
+      {R"("present":true)", R"("present":1)", "nodes.drive.present"},
+      {R"("node_id":2)", R"("node_id":128)", "nodes.inclinometer.node_id"},
+      {R"("code":7)", R"("code":4294967296)", "faults[1].code"},
+      {R"("supervisor":{)", R"("supervisor":[],"x":{)", "supervisor"},
+      {R"("faults":[)", R"("faults":{"n":0},"x":[)", "faults"},
+      {R"("degraded":"inclinometer frozen")", R"("degraded":["inclinometer frozen"])", "degraded"},
+  };
+  for (const Case& c : cases) {
+    const std::string error = parse_error(replaced(kSampleJson, c.from, c.to));
+    EXPECT_NE(error.find(c.key + " "), std::string::npos) << c.to << ": " << error;
+  }
+}
+
+TEST(StatusJson, MalformedTextIsAnError) {
+  EXPECT_NE(parse_error(kSampleJson.substr(0, kSampleJson.size() / 2)).find("parse error"),
+            std::string::npos);
+  EXPECT_NE(parse_error("{} trailing").find("parse error"), std::string::npos);
+  EXPECT_NE(parse_error("[1,2]").find("the status should be an object"), std::string::npos);
+  EXPECT_NE(parse_error("{}").find("missing key version"), std::string::npos);
 }
 
 TEST(FixedText, TruncatesWithoutSplittingUtf8) {
