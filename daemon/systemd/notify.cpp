@@ -1,33 +1,14 @@
 #include "daemon/systemd/notify.hpp"
 
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <unistd.h>
+#include <systemd/sd-daemon.h>
 
-#include <cerrno>
-#include <charconv>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 
 namespace antisway::systemd {
 namespace {
-
-std::optional<std::chrono::microseconds> watchdog_from_environment() {
-  const char* usec = std::getenv("WATCHDOG_USEC");
-  if (usec == nullptr) return std::nullopt;
-  if (const char* pid = std::getenv("WATCHDOG_PID"); pid != nullptr) {
-    long value = 0;
-    const auto [end, ec] = std::from_chars(pid, pid + std::strlen(pid), value);
-    if (ec != std::errc() || *end != '\0' || value != static_cast<long>(::getpid())) {
-      return std::nullopt;  // the watchdog belongs to another process (e.g. our parent)
-    }
-  }
-  unsigned long long value = 0;
-  const auto [end, ec] = std::from_chars(usec, usec + std::strlen(usec), value);
-  if (ec != std::errc() || *end != '\0' || value == 0) return std::nullopt;
-  return std::chrono::microseconds(value);
-}
 
 std::string one_line(std::string_view text) {
   std::string out(text);
@@ -40,67 +21,23 @@ std::string one_line(std::string_view text) {
 }  // namespace
 
 Notifier Notifier::from_environment() {
+  Notifier n;
   const char* socket = std::getenv("NOTIFY_SOCKET");
-  if (socket == nullptr || *socket == '\0') return Notifier();
-  return Notifier(socket, watchdog_from_environment());
-}
-
-Notifier::Notifier(const std::string& socket_address,
-                   std::optional<std::chrono::microseconds> watchdog)
-    : watchdog_(watchdog) {
-  if (socket_address.empty() || (socket_address[0] != '/' && socket_address[0] != '@')) {
-    error_ = "NOTIFY_SOCKET '" + socket_address +
-             "' is neither an absolute path nor an abstract socket (@name); notifications off";
-    return;
-  }
-  if (socket_address.size() >= sizeof(sockaddr_un::sun_path)) {
-    error_ = "NOTIFY_SOCKET '" + socket_address + "' is too long; notifications off";
-    return;
-  }
-  address_ = socket_address;
-  if (address_[0] == '@') address_[0] = '\0';
-  fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) error_ = std::string("socket(AF_UNIX, SOCK_DGRAM): ") + std::strerror(errno);
-}
-
-Notifier::~Notifier() {
-  if (fd_ >= 0) ::close(fd_);
-}
-
-Notifier::Notifier(Notifier&& other) noexcept
-    : fd_(other.fd_),
-      address_(std::move(other.address_)),
-      watchdog_(other.watchdog_),
-      error_(std::move(other.error_)) {
-  other.fd_ = -1;
-}
-
-Notifier& Notifier::operator=(Notifier&& other) noexcept {
-  if (this != &other) {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = other.fd_;
-    address_ = std::move(other.address_);
-    watchdog_ = other.watchdog_;
-    error_ = std::move(other.error_);
-    other.fd_ = -1;
-  }
-  return *this;
+  n.enabled_ = socket != nullptr && *socket != '\0';
+  // > 0: enabled and ours; 0: off or another process's; < 0: a malformed WATCHDOG_USEC/PID.
+  std::uint64_t usec = 0;
+  if (sd_watchdog_enabled(0, &usec) > 0) n.watchdog_ = std::chrono::microseconds(usec);
+  return n;
 }
 
 bool Notifier::notify(std::string_view state) {
-  if (fd_ < 0) return false;
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  std::memcpy(addr.sun_path, address_.data(), address_.size());
-  // Abstract addresses are not NUL-terminated: their length is part of the address.
-  const auto length = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + address_.size() +
-                                             (address_[0] == '\0' ? 0 : 1));
-  for (;;) {
-    const ssize_t n = ::sendto(fd_, state.data(), state.size(), MSG_NOSIGNAL,
-                               reinterpret_cast<const sockaddr*>(&addr), length);
-    if (n >= 0) return true;
-    if (errno != EINTR) return false;
-  }
+  if (!enabled_) return false;
+  const int r = sd_notify(0, std::string(state).c_str());
+  if (r > 0) return true;
+  const char* socket = std::getenv("NOTIFY_SOCKET");
+  error_ = "sd_notify to NOTIFY_SOCKET '" + std::string(socket != nullptr ? socket : "") +
+           "': " + (r < 0 ? std::strerror(-r) : "NOTIFY_SOCKET is no longer set");
+  return false;
 }
 
 bool Notifier::ready(std::string_view text) {

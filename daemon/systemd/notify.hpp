@@ -1,9 +1,9 @@
-// systemd service notifications (sd_notify(3) protocol) without libsystemd: datagrams of
-// "KEY=VALUE\n" lines sent to the AF_UNIX socket named by $NOTIFY_SOCKET (a path, or "@name" for
-// the abstract namespace). Every call is a no-op returning false when $NOTIFY_SOCKET is unset,
-// i.e. when the daemon does not run under a Type=notify unit.
+// systemd service notifications: libsystemd's sd_notify(3) to the socket named by $NOTIFY_SOCKET,
+// and the watchdog period from sd_watchdog_enabled(3). Every call is a no-op returning false when
+// $NOTIFY_SOCKET is unset, i.e. when the daemon does not run under a Type=notify unit.
 //
-// Thread-safe: each notification is one sendto() on a socket opened at construction.
+// One thread (the daemon's main thread, never the RT loop) calls it: a notification is a
+// socket(), sendmsg() and close() inside libsystemd.
 #pragma once
 
 #include <chrono>
@@ -17,19 +17,13 @@ class Notifier {
  public:
   // Disabled: every call is a no-op.
   Notifier() = default;
-  // Reads NOTIFY_SOCKET, WATCHDOG_USEC and WATCHDOG_PID (the watchdog is ours only when
-  // WATCHDOG_PID is unset or names this process). An unusable NOTIFY_SOCKET leaves the notifier
-  // disabled, with the reason in error().
+  // Enabled when NOTIFY_SOCKET is set. The watchdog (WATCHDOG_USEC) is ours only when
+  // WATCHDOG_PID is unset or names this process.
   static Notifier from_environment();
-  // For tests and explicit set-ups: `socket_address` as NOTIFY_SOCKET would give it.
-  Notifier(const std::string& socket_address, std::optional<std::chrono::microseconds> watchdog);
-  ~Notifier();
-  Notifier(Notifier&& other) noexcept;
-  Notifier& operator=(Notifier&& other) noexcept;
-  Notifier(const Notifier&) = delete;
-  Notifier& operator=(const Notifier&) = delete;
 
-  bool enabled() const noexcept { return fd_ >= 0; }
+  bool enabled() const noexcept { return enabled_; }
+  // Why the last notification could not be sent (e.g. an unusable NOTIFY_SOCKET); empty when
+  // every one was.
   const std::string& error() const noexcept { return error_; }
 
   // The service is up (commissioning done): READY=1, with STATUS= when `text` is not empty.
@@ -42,7 +36,7 @@ class Notifier {
   bool stopping(std::string_view text = {});
   // EXTEND_TIMEOUT_USEC: more time for a long start-up step (e.g. commissioning).
   bool extend_timeout(std::chrono::microseconds more);
-  // Sends `state` as is (one or more "KEY=VALUE" lines).
+  // Sends `state` as is (one or more "KEY=VALUE" lines); true once systemd's socket has it.
   bool notify(std::string_view state);
 
   // WatchdogSec= as passed by systemd; nullopt when the watchdog is off or not ours.
@@ -51,8 +45,7 @@ class Notifier {
   std::optional<std::chrono::microseconds> watchdog_ping_period() const noexcept;
 
  private:
-  int fd_ = -1;
-  std::string address_;  // sockaddr_un.sun_path bytes (leading NUL for abstract)
+  bool enabled_ = false;
   std::optional<std::chrono::microseconds> watchdog_;
   std::string error_;
 };

@@ -1,5 +1,6 @@
 // The sd_notify(3) protocol: a fake NOTIFY_SOCKET (an AF_UNIX datagram socket, by path and in the
-// abstract namespace) receives exactly the datagrams systemd expects.
+// abstract namespace) receives exactly the datagrams systemd expects, and the watchdog is read
+// from the environment systemd sets.
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <sys/socket.h>
@@ -78,10 +79,17 @@ class EnvironmentGuard {
   }
 };
 
+// The notifier the daemon gets under a unit whose NOTIFY_SOCKET is `address`.
+Notifier notifier_for(const std::string& address) {
+  ::setenv("NOTIFY_SOCKET", address.c_str(), 1);
+  return Notifier::from_environment();
+}
+
 TEST(SdNotify, SendsReadyStatusWatchdogAndStoppingDatagrams) {
+  EnvironmentGuard guard;
   const std::string path = temp_socket_path();
   FakeNotifySocket systemd(path);
-  Notifier n(path, std::nullopt);
+  Notifier n = notifier_for(path);
   ASSERT_TRUE(n.enabled()) << n.error();
 
   EXPECT_TRUE(n.status("commissioning: drive SDO 3/12"));
@@ -103,8 +111,9 @@ TEST(SdNotify, SendsReadyStatusWatchdogAndStoppingDatagrams) {
 
 TEST(SdNotify, AbstractNamespaceAddress) {
   const std::string address = "@antisway-notify-test-" + std::to_string(::getpid());
+  EnvironmentGuard guard;
   FakeNotifySocket systemd(address);
-  Notifier n(address, std::nullopt);
+  Notifier n = notifier_for(address);
   ASSERT_TRUE(n.enabled()) << n.error();
   EXPECT_TRUE(n.ready());
   EXPECT_EQ(systemd.receive(), "READY=1");
@@ -162,17 +171,18 @@ TEST(SdNotify, EverythingIsANoOpWithoutNotifySocket) {
   EXPECT_FALSE(n.stopping());
 }
 
-TEST(SdNotify, UnusableAddressDisablesWithAReason) {
-  const Notifier relative("run/notify", std::nullopt);
-  EXPECT_FALSE(relative.enabled());
-  EXPECT_NE(relative.error().find("absolute path"), std::string::npos) << relative.error();
-  const Notifier too_long("/" + std::string(200, 'a'), std::nullopt);
-  EXPECT_FALSE(too_long.enabled());
-  EXPECT_NE(too_long.error().find("too long"), std::string::npos);
+TEST(SdNotify, UnusableAddressFailsWithAReason) {
+  EnvironmentGuard guard;
+  for (const std::string& address : {std::string("run/notify"), "/" + std::string(200, 'a')}) {
+    Notifier n = notifier_for(address);
+    EXPECT_FALSE(n.ready()) << address;
+    EXPECT_NE(n.error().find("NOTIFY_SOCKET '" + address + "'"), std::string::npos) << n.error();
+  }
 }
 
 TEST(SdNotify, SendingToAVanishedSocketFailsQuietly) {
-  Notifier n(temp_socket_path() + ".gone", std::nullopt);
+  EnvironmentGuard guard;
+  Notifier n = notifier_for(temp_socket_path() + ".gone");
   ASSERT_TRUE(n.enabled());
   EXPECT_FALSE(n.ready());
 }
