@@ -88,6 +88,17 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vcan/CMakeLists.txt)
   add_subdirectory(vcan)
 endif()
 
+# The perf tools' and vcan-calibrate's command lines (CLI11): --help, --version, usage errors.
+if(TARGET perf_scaling AND TARGET vcan-calibrate)
+  add_test(NAME test_tool_command_lines
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_tool_command_lines.sh ${PROJECT_VERSION}
+      perf_scaling=$<TARGET_FILE:perf_scaling>
+      perf_robustness_sweep=$<TARGET_FILE:perf_robustness_sweep>
+      perf_solve_distribution=$<TARGET_FILE:perf_solve_distribution>
+      vcan-calibrate=$<TARGET_FILE:vcan-calibrate>)
+  set_tests_properties(test_tool_command_lines PROPERTIES LABELS unit)
+endif()
+
 # libFuzzer targets (clang): cmake --preset fuzz, or tools/fuzz.sh SECONDS.
 if(ANTISWAY_FUZZ)
   add_subdirectory(fuzz)

@@ -22,6 +22,7 @@ expect() {
 gone="$work/no-daemon.sock"
 expect 0 'Subcommands:' --help
 expect 0 'fault-reset' --help
+expect 0 '^antiswayctl [0-9]+\.[0-9]+' --version
 # --socket before and after the command: both reach for the socket (1: not running), not usage (2).
 expect 1 "antiswayd is not running or the socket path is wrong: $gone" --socket "$gone" status
 expect 1 "antiswayd is not running or the socket path is wrong: $gone" status --socket "$gone"

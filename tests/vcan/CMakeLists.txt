@@ -46,6 +46,6 @@ endforeach()
 
 # The calibration run by tools/vcan/run-calibrated.sh before the vcan tests (not a test itself).
 add_executable(vcan-calibrate ${CMAKE_CURRENT_SOURCE_DIR}/vcan_calibrate.cpp)
-target_link_libraries(vcan-calibrate PRIVATE antisway_all antisway_warnings)
+target_link_libraries(vcan-calibrate PRIVATE antisway_all CLI11::CLI11 antisway_warnings)
 target_compile_definitions(vcan-calibrate PRIVATE ANTISWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  ANTISWAY_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  ANTISWAY_BINARY_DIR="${PROJECT_BINARY_DIR}" ANTISWAY_VERSION="${PROJECT_VERSION}")

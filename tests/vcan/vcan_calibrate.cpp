@@ -11,10 +11,11 @@
 // (--out FILE) for tools/vcan/run-calibrated.sh, and a table on stdout. When no cycle holds, the
 // slowest is chosen and the table says so.
 //
-//   vcan-calibrate [--out FILE] [--seconds S] [--cycles-ms 1,2,5,10]
+//   vcan-calibrate [--out FILE] [--seconds S] [--cycles-ms 1,2,5,10] (--help, --version)
 
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/app/run_command_line.hpp"
 #include "tests/vcan/vcan_cycle.hpp"
 #include "tests/vcan/vcan_harness.hpp"
 
@@ -133,22 +135,26 @@ Measurement measure(double cycle, double seconds, const std::string& work) {
 int main(int argc, char** argv) {
   std::string out;
   double seconds = 3.0;
-  std::vector<double> cycles = {0.001, 0.002, 0.005, 0.010};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) {
-      out = argv[++i];
-    } else if (a == "--seconds" && i + 1 < argc) {
-      seconds = std::stod(argv[++i]);
-    } else if (a == "--cycles-ms" && i + 1 < argc) {
-      cycles.clear();
-      std::istringstream list(argv[++i]);
-      for (std::string ms; std::getline(list, ms, ',');) cycles.push_back(std::stod(ms) * 1e-3);
-    } else {
-      std::fprintf(stderr,
-                   "usage: vcan-calibrate [--out FILE] [--seconds S] [--cycles-ms 1,2,5,10]\n");
+  std::vector<double> cycles_ms = {1, 2, 5, 10};
+  CLI::App app{"vcan-calibrate: the control cycle this machine sustains for the daemon on vcan0",
+               "vcan-calibrate"};
+  app.set_version_flag("--version", std::string("vcan-calibrate ") + ANTISWAY_VERSION);
+  app.add_option("--out", out, "write the choice as KEY=VALUE lines to this file");
+  app.add_option("--seconds", seconds, "loop time per cycle, s (default 3)");
+  app.add_option("--cycles-ms", cycles_ms, "cycles to try, fastest first (default 1,2,5,10)")
+      ->delimiter(',');
+  if (const auto code = antisway::app::parse_command_line(app, argc, argv)) return *code;
+  if (!(seconds > 0.0)) {
+    std::fprintf(stderr, "vcan-calibrate: --seconds must be positive\n");
+    return 2;
+  }
+  std::vector<double> cycles;
+  for (const double ms : cycles_ms) {
+    if (!(ms > 0.0)) {
+      std::fprintf(stderr, "vcan-calibrate: --cycles-ms needs positive milliseconds\n");
       return 2;
     }
+    cycles.push_back(ms * 1e-3);
   }
   const std::string work = binary_dir() + "/tests/vcan/work/calibrate";
   std::filesystem::remove_all(work);

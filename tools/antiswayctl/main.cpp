@@ -53,6 +53,7 @@ std::size_t count_lines(std::string_view text) {
 int run(int argc, char** argv) {
   CLI::App app{"antiswayctl: talks to antiswayd over its control socket", "antiswayctl"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("antiswayctl ") + ANTISWAY_VERSION);
   std::string socket_path = antisway::ctl::kDefaultSocketPath;
   if (const char* env = std::getenv("ANTISWAYD_SOCKET"); env != nullptr && *env != '\0') {
     socket_path = env;
@@ -76,7 +77,7 @@ int run(int argc, char** argv) {
   for (CLI::App* sub : {status, trace, fault_reset}) sub->fallthrough();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
+  } catch (const CLI::Success& e) {  // --help, --version
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // CLI11 calls a misspelt command a missing one: name it.

@@ -4,7 +4,9 @@
 // objects (run_scenario constructs scheme, plant and sensors per run). Two slices, one heat-map
 // each: mass x rope at Coulomb 150 N, and Coulomb x rope at the paper's 49.4 kg.
 //
-// Usage: perf_robustness_sweep [--threads N] [--csv sweep.csv]. Prints a Markdown section.
+// Usage: perf_robustness_sweep [--threads N] [--csv sweep.csv] (--help, --version). Prints a
+// Markdown section.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -15,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/app/run_command_line.hpp"
 #include "tools/perf/quantiles.hpp"
 #include "tools/scenario/scenario_runner.hpp"
 
@@ -76,17 +79,12 @@ const char* name_of(control::SchemeKind k) { return control::to_string(k).data()
 int main(int argc, char** argv) {
   int threads = 2;
   std::string csv_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc) {
-      threads = std::atoi(argv[++i]);
-    } else if (a == "--csv" && i + 1 < argc) {
-      csv_path = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: %s [--threads N] [--csv sweep.csv]\n", argv[0]);
-      return 2;
-    }
-  }
+  CLI::App app{"perf_robustness_sweep: the paper's scenario over plant mass, rope and friction",
+               "perf_robustness_sweep"};
+  app.set_version_flag("--version", std::string("perf_robustness_sweep ") + ANTISWAY_VERSION);
+  app.add_option("--threads", threads, "worker threads (default 2)");
+  app.add_option("--csv", csv_path, "also write one row per point to this CSV file");
+  if (const auto code = antisway::app::parse_command_line(app, argc, argv)) return *code;
   if (threads < 1) {
     std::fprintf(stderr, "--threads must be at least 1\n");
     return 2;

@@ -9,7 +9,8 @@
 // sees every 25th state once (25 solves, warm-started from the previous one of those). Condensing
 // is timed as a whole MpcCondenser construction, repeated.
 //
-// Usage: perf_scaling [--csv scaling.csv]. Prints a Markdown section on stdout.
+// Usage: perf_scaling [--csv scaling.csv] (--help, --version). Prints a Markdown section on stdout.
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -20,6 +21,7 @@
 #include "control/ipopt_qp_solver.hpp"
 #include "control/mpc.hpp"
 #include "control/mpc_condenser.hpp"
+#include "daemon/app/run_command_line.hpp"
 #include "tools/perf/quantiles.hpp"
 
 namespace {
@@ -94,15 +96,11 @@ void replay(const MpcCondenser& condenser, Solver& solver, const std::vector<Inp
 
 int main(int argc, char** argv) {
   std::string csv_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--csv" && i + 1 < argc) {
-      csv_path = argv[++i];
-    } else {
-      std::fprintf(stderr, "usage: %s [--csv scaling.csv]\n", argv[0]);
-      return 2;
-    }
-  }
+  CLI::App app{"perf_scaling: condensing and solve time against N_P x N_C, both solvers",
+               "perf_scaling"};
+  app.set_version_flag("--version", std::string("perf_scaling ") + ANTISWAY_VERSION);
+  app.add_option("--csv", csv_path, "also write one row per size to this CSV file");
+  if (const auto code = antisway::app::parse_command_line(app, argc, argv)) return *code;
   std::ofstream csv;
   if (!csv_path.empty()) {
     csv.open(csv_path);

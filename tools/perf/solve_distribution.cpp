@@ -19,12 +19,13 @@
 // the per-state minimum of the two passes keeps that and drops one-off interruptions).
 //
 // Usage: perf_solve_distribution [--runs N] [--csv per_solve.csv] [--no-rt] [--no-ipopt]
-// Prints one Markdown section on stdout.
+// (--help, --version). Prints one Markdown section on stdout.
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -37,6 +38,7 @@
 #include "control/active_set_qp_solver.hpp"
 #include "control/mpc.hpp"
 #include "control/mpc_condenser.hpp"
+#include "daemon/app/run_command_line.hpp"
 #include "tools/perf/quantiles.hpp"
 #include "tools/perf/visited_states.hpp"
 #include "tools/scenario/scenario_config.hpp"
@@ -126,29 +128,23 @@ void print_ratio(const Series& num, const Series& den) {
 
 int main(int argc, char** argv) {
   int runs = 20;
-  bool realtime = true;
-  bool with_ipopt = true;
+  bool no_rt = false;
+  bool no_ipopt = false;
   std::string csv_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--runs" && i + 1 < argc) {
-      runs = std::atoi(argv[++i]);
-    } else if (a == "--csv" && i + 1 < argc) {
-      csv_path = argv[++i];
-    } else if (a == "--no-rt") {
-      realtime = false;
-    } else if (a == "--no-ipopt") {
-      with_ipopt = false;
-    } else {
-      std::fprintf(stderr, "usage: %s [--runs N] [--csv per_solve.csv] [--no-rt] [--no-ipopt]\n",
-                   argv[0]);
-      return 2;
-    }
-  }
+  CLI::App app{"perf_solve_distribution: MPC solve times over the states the paper's runs visit",
+               "perf_solve_distribution"};
+  app.set_version_flag("--version", std::string("perf_solve_distribution ") + ANTISWAY_VERSION);
+  app.add_option("--runs", runs, "scenario runs to record (default 20)");
+  app.add_option("--csv", csv_path, "also write one row per solve to this CSV file");
+  app.add_flag("--no-rt", no_rt, "time the active-set passes at normal priority, memory unlocked");
+  app.add_flag("--no-ipopt", no_ipopt, "leave Ipopt out (its passes take minutes)");
+  if (const auto code = antisway::app::parse_command_line(app, argc, argv)) return *code;
   if (runs < 1) {
     std::fprintf(stderr, "--runs must be at least 1\n");
     return 2;
   }
+  bool realtime = !no_rt;
+  const bool with_ipopt = !no_ipopt;
 
   constexpr int kMpcPriority = 70;  // the daemon's rt.mpc_priority
   bool memory_locked = false;
