@@ -1,4 +1,6 @@
 // Heap-allocation counter for tests that check the RT loop allocates nothing.
+// Hand-written: a test asserts on its own thread's count in-process; heap profilers (heaptrack,
+// valgrind's massif) watch a whole process from outside and cannot fail a test.
 //
 // This part only holds the counters. The hooks that feed them replace the allocator and must live
 // in test executables only: #include "alloc_counter_hooks.cpp" (tests/unit/) in exactly one

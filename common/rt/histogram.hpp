@@ -1,4 +1,6 @@
 // Fixed-bucket latency histogram, written by one thread (the RT loop), read by others.
+// Hand-written: no Debian package has a C or C++ HDR histogram (bookworm packages HdrHistogram's
+// Go and Java ports only), and this one records without allocating or read-modify-writes.
 //
 // Buckets: 1 us wide below 1 ms, 10 us wide below 10 ms, 100 us wide below 100 ms, then one
 // overflow bucket. record() is wait-free and allocation-free (relaxed loads and stores of atomics,

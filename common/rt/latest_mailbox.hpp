@@ -1,4 +1,6 @@
 // Latest-value mailbox for one writer thread and one reader thread: a triple buffer.
+// Hand-written: Boost.Lockfree has queues only, and liburcu's RCU needs a fresh object per update
+// and a grace period before an old one is reused: allocation or waiting on the 1 kHz path.
 //
 // Which primitive the daemon uses for what:
 //  - State snapshot RT -> MPC and plan MPC -> RT: LatestMailbox (this file). Both sides are

@@ -1,4 +1,6 @@
 // Seqlock: one writer, any number of readers, for a small trivially copyable T.
+// Hand-written: Concurrency Kit's ck_sequence (libck-dev) copies the value with plain loads and
+// fences, a data race under the C++ memory model that ThreadSanitizer reports; this one does not.
 //
 // The writer is wait-free; a reader retries while a write is in progress, so readers must not be
 // threads that can preempt the writer on its CPU (see latest_mailbox.hpp for which primitive the

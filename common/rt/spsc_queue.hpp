@@ -1,7 +1,8 @@
 // Bounded single-producer/single-consumer queue for RT events (RT loop -> logging thread).
-// A thin wrapper over Boost.Lockfree's spsc_queue with compile-time capacity: the ring lives inside
-// the object, so push() never allocates, never blocks, and is wait-free. A push into a full queue
-// drops the new item and counts it, because the RT loop must not wait for the logger.
+// A thin wrapper over Boost.Lockfree's spsc_queue (the library does the work; the wrapper adds the
+// drop count) with compile-time capacity: the ring lives inside the object, so push() never
+// allocates, never blocks, and is wait-free. A push into a full queue drops the new item and
+// counts it, because the RT loop must not wait for the logger.
 #pragma once
 
 #include <atomic>
