@@ -1,3 +1,7 @@
+// The MPC's real-time QP solver: an exact dense dual active-set method, warm-started.
+// Contract: solves QpSolver's dense convex QP (units are the caller's); the MPC thread calls
+// solve(); all workspace is sized at construction, so solve() allocates nothing. Pure: no I/O,
+// threads or clocks (the iteration cap bounds a solve, not a timer).
 #pragma once
 
 #include <Eigen/Dense>

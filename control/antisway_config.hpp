@@ -1,3 +1,6 @@
+// The antisway scheme's settings (SchemeConfig::antisway): what it adds to MPC-PID.
+// Contract: plain values in SI units (N, s, m, rad) with their defaults; read once when the
+// scheme is built (make_antisway_scheme). No behaviour here.
 #pragma once
 
 #include "control/at_rest.hpp"
@@ -17,9 +20,9 @@ struct AntiswayConfig {
   // While stopping (operator reference 0) the plan weighs the load's swing energy, written as the
   // payload speed it makes at the bottom of the swing (l theta_dot and l wn theta), this many
   // times a payload-speed error: lambda_1 = q l^2, lambda_theta = q (l wn)^2. q = 1: swing and
-  // speed are one energy. Larger q (3, 10, 100 were tried in the suite) looked better on the
-  // residual swing only because the plan then avoids any swing by letting the cart coast: from 3
-  // on some cases, from 10 on nearly all, the cart never comes to rest after the release.
+  // speed are one energy. Larger q (3, 10, 100 in the suite) scores better on the residual
+  // swing only because the plan then avoids any swing by letting the cart coast: from 3 on some
+  // cases, from 10 on nearly all, the cart never comes to rest after the release.
   double stop_swing_weight = 1.0;
   // The stopping plan's terminal penalty (OcpSettings::terminal_weight): at stop_terminal_share of
   // the prediction horizon, with stop_terminal_weight times N_P, i.e. the end state counts as much

@@ -1,3 +1,8 @@
+// The antisway scheme: MPC-PID with the estimated unmodelled force cancelled at 1 kHz, a stop
+// that weighs the swing, and a hold once cart and load are still.
+// Contract: ControllerScheme's: tick() on the RT thread never allocates; plan() and after_plan()
+// on the MPC thread allocate only to condense the plans again for a rope found from the swing;
+// no I/O, threads or clocks. The free functions after the factory are the scheme's rules.
 #pragma once
 
 #include <memory>
@@ -5,6 +10,13 @@
 #include "control/controller_scheme.hpp"
 
 namespace antisway::control {
+
+// MPC-PID with (README, "antisway"): the unmodelled force cancelled at 1 kHz, a second MPC that
+// weighs the swing while the operator reference is 0, and the at-rest rule that holds once cart
+// and load are still. Throws std::invalid_argument on an inconsistent configuration.
+std::unique_ptr<ControllerScheme> make_antisway_scheme(const SchemeConfig& config);
+
+// The scheme's rules (tested one by one in tests/unit/test_antisway_scheme.cpp).
 
 // The force the velocity loop adds to cancel the estimated unmodelled force d: d enters the
 // model like the drive force (x' = A x + B (u + d)), so the drive adds -d, limited to
@@ -29,10 +41,5 @@ struct StopWeights {
   double sway_angle = 0.0;
 };
 StopWeights stop_weights(const CraneParams& model, double swing_weight);
-
-// MPC-PID with (README, "antisway"): the unmodelled force cancelled at 1 kHz, a second MPC that
-// weighs the swing while the operator reference is 0, and the at-rest rule that holds once cart
-// and load are still. Throws std::invalid_argument on an inconsistent configuration.
-std::unique_ptr<ControllerScheme> make_antisway_scheme(const SchemeConfig& config);
 
 }  // namespace antisway::control

@@ -1,3 +1,6 @@
+// The at-rest rule: when the antisway scheme stops damping and holds the crane.
+// Contract: metres, m/s, seconds; update() once per PID period from the RT thread's tick(); no
+// allocation, I/O or clock (time is the number of updates times period_s).
 #pragma once
 
 namespace antisway::control {

@@ -1,3 +1,7 @@
+// controller.tuning: auto: the controller's gains, horizons and weights from the model, the limits
+// and the two periods, by one fixed rule.
+// Contract: SI units as named; a pure function, called once when the configuration is read
+// (daemon/config, crane-scenario); never on the RT path.
 #pragma once
 
 #include "control/crane_params.hpp"

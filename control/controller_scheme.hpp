@@ -1,3 +1,8 @@
+// The controller schemes (mpc, mpc-pid, zv-pid, pid, antisway) behind one interface, split the
+// way the daemon runs them: plan() per MPC period, tick() per PID period.
+// Contract: SI units (N, m/s, s, rad); make_scheme() allocates; tick() (RT thread) never does;
+// plan() and after_plan() (MPC thread) only where a scheme says so (antisway's new rope, Ipopt
+// offline); each side keeps its own state; no I/O, threads or clocks (time counts ticks).
 #pragma once
 
 #include <memory>
@@ -45,8 +50,8 @@ struct SchemeConfig {
 struct TickOutput {
   double force_n = 0.0;     // total force command (feedforward + feedback), saturated
   double force_ff_n = 0.0;  // the MPC feedforward part (u_bar_1), 0 without MPC
-  double cart_velocity_reference_mps =
-      0.0;  // the velocity loop's setpoint (NaN when there is none)
+  // The velocity loop's setpoint (NaN when there is none).
+  double cart_velocity_reference_mps = 0.0;
 };
 
 // A controller scheme split the way the daemon runs it: plan() every MPC period (MPC thread),

@@ -1,3 +1,7 @@
+// The crane's linear model: equation (1) linearised (x' = A x + B u) and its zero-order-hold
+// discretisation.
+// Contract: SI units; state x = (cart position m, cart velocity m/s, sway rad, sway rate rad/s),
+// input u the force on the cart (N). Pure functions on fixed-size Eigen types: no allocation.
 #pragma once
 
 #include <Eigen/Dense>

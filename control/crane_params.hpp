@@ -1,3 +1,5 @@
+// The crane's physical parameters (equation (1) of the paper) and hardware limits (10)-(11).
+// Contract: plain values in SI units with the paper's crane as defaults; the state indices.
 #pragma once
 
 namespace antisway::control {

@@ -1,3 +1,7 @@
+// The degraded scheme: open-loop ZV-shaped anti-sway for when there is no usable sway
+// measurement or MPC plan.
+// Contract: m/s, m/s^2, N; a ControllerScheme (tick() on the RT thread, no allocation after
+// construction, no I/O, threads or clocks); engage() and retune_rope() on the RT thread too.
 #pragma once
 
 #include "control/controller_scheme.hpp"

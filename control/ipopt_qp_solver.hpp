@@ -1,3 +1,7 @@
+// The reference QP solver: QpSolver on Ipopt (interior point), for cross-checking the
+// active-set solver offline.
+// Contract: same problem as QpSolver; Ipopt allocates inside every solve, so never the RT
+// thread's or the MPC deadline's solver; no threads or clocks of its own; Ipopt prints nothing.
 #pragma once
 
 #include <Eigen/Dense>

@@ -1,5 +1,8 @@
+// The paper's MPC: the OCP (7)-(9) condensed once, solved every MPC period from the current
+// state, the plan (forces and predicted cart velocities) handed to the velocity loop.
+// Contract: SI units (N, m/s, s); step() on the MPC thread; no allocation after construction with
+// the active-set solver (Ipopt allocates); no I/O, threads or clocks.
 #pragma once
-// CONTRACT (written before the implementation; the implementer may extend, not break, it).
 
 #include <Eigen/Dense>
 #include <array>
@@ -32,8 +35,8 @@ struct MpcConfig {
   double force_reference_ns_per_m = 0.0;
   QpSolverKind solver = QpSolverKind::kActiveSet;
   int max_iterations = 100;  // iteration cap of the chosen solver
-  double substep_period_s =
-      0.001;  // PID period: the plan gives the predicted cart velocity per sub-step
+  // PID period: the plan gives the predicted cart velocity per sub-step.
+  double substep_period_s = 0.001;
 };
 
 // What one MPC solve produces. Trivially copyable so it can go through a lock-free mailbox.

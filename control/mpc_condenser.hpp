@@ -1,3 +1,7 @@
+// The OCP (7)-(9) condensed into a dense QP over the force moves, and its per-step data.
+// Contract: SI units, forces scaled to kN inside the QP (kForceScaleN); construction allocates
+// (start-up, or the MPC thread when the rope changes); update() allocates nothing when the
+// vectors have the right sizes. No I/O, threads or clocks.
 #pragma once
 
 #include <Eigen/Dense>

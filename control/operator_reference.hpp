@@ -1,3 +1,5 @@
+// Equation (6): the operator's two buttons as a payload velocity reference (m/s).
+// Contract: constexpr, pure; the RT loop calls it every tick.
 #pragma once
 
 namespace antisway::control {

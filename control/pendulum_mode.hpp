@@ -1,3 +1,5 @@
+// The payload's sway mode under a stiff cart velocity loop: natural frequency and damping ratio.
+// Contract: rad/s and a ratio, from CraneParams; a pure function, no allocation.
 #pragma once
 
 #include "control/crane_params.hpp"

@@ -1,5 +1,8 @@
+// The velocity loop: a discrete ISA-form PID with derivative filter, saturation and
+// back-calculation anti-windup that counts the feedforward.
+// Contract: N and m/s; update() once per PID period on the RT thread; no allocation, I/O, threads
+// or clocks (the period is configured, not measured).
 #pragma once
-// CONTRACT (written before the implementation; the implementer may extend, not break, it).
 
 namespace antisway::control {
 

@@ -1,3 +1,6 @@
+// A late MPC plan standing in for the one that did not come: its sequence shifted by whole MPC
+// periods and its sub-step velocities predicted again.
+// Contract: SI units; the daemon's plan selector calls it on the RT thread; no allocation.
 #pragma once
 
 #include "control/crane_model.hpp"

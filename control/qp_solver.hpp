@@ -1,5 +1,7 @@
+// The dense convex QP the MPC solves, the solver interface and the solve status.
+// Contract: H, G and the bounds fixed at construction, g, lbA, ubA per solve; z carries the warm
+// start in and the solution out. Implementations say whether solve() allocates.
 #pragma once
-// CONTRACT (written before the implementation; the implementer may extend, not break, it).
 
 #include <Eigen/Dense>
 

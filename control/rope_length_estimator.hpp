@@ -1,3 +1,7 @@
+// The rope length from the swing itself (least squares on the filtered pendulum equation), for
+// cranes without a hook-height sensor.
+// Contract: m, m/s, rad, s; update() once per period on the RT thread (core::RtCycle), O(1), no
+// allocation after construction, no I/O, threads or clocks.
 #pragma once
 
 #include <vector>

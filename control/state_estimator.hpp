@@ -1,5 +1,8 @@
+// The loop's state estimate: a steady-state Kalman filter on the discrete model, with the
+// inclinometer's delay and the unmodelled force as states.
+// Contract: SI units; predict() and correct() once per period on the RT thread; no allocation
+// after construction (gains computed there), no I/O, threads or clocks.
 #pragma once
-// CONTRACT (written before the implementation; the implementer may extend, not break, it).
 
 #include <memory>
 

@@ -1,3 +1,7 @@
+// Time-optimal swing-free stops of a cart carrying a pendulum, and the stop time the antisway
+// scheme plans with.
+// Contract: m/s, m/s^2, rad/s, s; pure functions, no allocation (the MPC thread calls them when
+// the operator releases the button).
 #pragma once
 
 namespace antisway::control {

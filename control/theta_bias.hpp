@@ -1,3 +1,8 @@
+// The inclinometer's slow bias (mounting offset, constant push), from the pendulum's own equation
+// of motion over one pendulum period.
+// Contract: rad, rad/s, m/s, s; ThetaBiasEstimator::update() once per period on the thread that
+// owns it (the antisway scheme keeps one for tick() and one for plan()); ring buffers allocated
+// at construction only; no I/O, threads or clocks.
 #pragma once
 
 #include <vector>
@@ -15,9 +20,9 @@ namespace antisway::control {
 // bias b leaves dth and dth' unchanged, so b = <th_meas> - <th_true>. Over one pendulum period the
 // swing itself averages out and the estimate holds while the cart drives, brakes or stands still.
 // No model constant is fitted: l, g, mp, Cp from the model, T its pendulum period. The estimate is
-// limited to +-max_rad and is 0 until the first full window. (An estimate from a shorter window
-// after a start was tried: it followed the Kalman filter's own start transient, which does not
-// obey the pendulum's balance, and moved the cart more at the start than no estimate.)
+// limited to +-max_rad and is 0 until the first full window (a shorter window after a start would
+// follow the Kalman filter's own start transient, which does not obey the pendulum's balance, and
+// move the cart more at the start than no estimate does).
 // The swing rate's estimate gets the same treatment by kinematics alone: the mean of the true
 // th' over the window is dth / T, so its bias is <th'_est> - dth / T (an estimator that is fed a
 // biased angle it cannot reconcile with its model keeps a constant th' error; limited to

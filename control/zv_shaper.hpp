@@ -1,10 +1,17 @@
+// Zero-vibration (ZV) input shaper: the operator reference convolved with two impulses that
+// cancel one damped pendulum mode.
+// Contract: rad/s, s; update() once per period on the RT thread; the delay line is sized at
+// construction (max_delay_s leaves room for retune()), so update() and retune() do not allocate;
+// no I/O, threads or clocks.
 #pragma once
-// CONTRACT (written before the implementation; the implementer may extend, not break, it).
 
 #include <cstddef>
 #include <vector>
 
 namespace antisway::control {
+
+// Half the damped period, pi / (wn sqrt(1 - zeta^2)): the second impulse's delay (unrounded).
+double zv_delay_s(double natural_frequency_rad_s, double damping_ratio);
 
 // Zero-vibration input shaper: two impulses A1 = 1/(1+K), A2 = K/(1+K), K =
 // exp(-zeta*pi/sqrt(1-zeta^2)), the second delayed by half the damped period. The delay line is
@@ -15,9 +22,6 @@ namespace antisway::control {
 // at most about A2 * wd * period_s / 2 of the unshaped one (0.07 % for the paper's crane at 1 ms).
 // delay_s() is the rounded delay that is applied, exact_delay_s() the theoretical one. Throws
 // std::invalid_argument for wn <= 0, zeta outside [0, 1), period_s <= 0 (or non-finite).
-// Half the damped period, pi / (wn sqrt(1 - zeta^2)): the second impulse's delay (unrounded).
-double zv_delay_s(double natural_frequency_rad_s, double damping_ratio);
-
 class ZvShaper {
  public:
   // max_delay_s: room for retune() to a slower mode without allocating (at least the delay of
