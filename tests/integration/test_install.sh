@@ -88,7 +88,7 @@ $got_deb"
   [ -x "$work/control/postinst" ] || fail "postinst is not executable"
   grep -q "systemd-sysusers antisway.conf" "$work/control/postinst" || fail "postinst runs no systemd-sysusers"
   depends=$(dpkg-deb -f "$deb" Depends)
-  for lib in libyaml-cpp libspdlog libipopt systemd; do
+  for lib in libyaml-cpp libspdlog libipopt libsystemd0 systemd; do
     grep -q "$lib" <<<"$depends" || fail "Depends lacks $lib: $depends"
   done
 fi
