@@ -55,7 +55,8 @@ std::string fresh_dir(const std::string& name) {
 // The flat JSON object write_metrics_json writes: its numbers (absent values are null: left out).
 std::map<std::string, double> read_metrics(const std::string& path) {
   std::map<std::string, double> out;
-  for (const auto& [key, value] : nlohmann::json::parse(read_file(path)).items()) {
+  const nlohmann::json metrics = nlohmann::json::parse(read_file(path));
+  for (const auto& [key, value] : metrics.items()) {
     if (value.is_number()) out[key] = value.get<double>();
   }
   return out;
