@@ -273,7 +273,10 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
   const std::int64_t started_ns = monotonic_ns();
   if (options.plant) options.plant->power_on(started_ns);
   supervisor.begin_commissioning(monotonic_ns());
-  notifier.status("commissioning");
+  // The first notification finds an unusable NOTIFY_SOCKET (libsystemd checks it on sending).
+  if (!notifier.status("commissioning") && notifier.enabled()) {
+    spdlog::warn("sd_notify: {}", notifier.error());
+  }
   std::vector<drivers::CommissioningReport> reports;
   const bool commissioned = commission_nodes(config, bus, options.plant, reports);
   supervisor.commissioning_finished(
