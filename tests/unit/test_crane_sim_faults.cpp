@@ -269,7 +269,7 @@ TEST_F(CraneSimFaults, TraceHoldsTheTruePlantPerStepAndWritesCsv) {
   EXPECT_EQ(cells[0], "0.001000");
   EXPECT_NEAR(std::stod(cells[3]), truth[0].theta_rad, 1e-9);
   EXPECT_EQ(cells[5], "300");
-  EXPECT_EQ(cells[6], "operation enabled");
+  EXPECT_EQ(cells[6], "Operation enabled");
   EXPECT_EQ(cells[7], "sync");
   EXPECT_EQ(cells[8], "0");
   int n = 1;

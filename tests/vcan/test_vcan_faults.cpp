@@ -505,13 +505,13 @@ TEST_F(VcanFaults, DriveHeartbeatLostFaultsAndTheDriveStopsByItself) {
   // The drive left Operation enabled by itself (the daemon's commands no longer reach it).
   std::size_t drive_stop = trace_.size();
   for (std::size_t i = inject; i < trace_.size(); ++i) {
-    if (trace_[i].state != "operation enabled") {
+    if (trace_[i].state != "Operation enabled") {
       drive_stop = i;
       break;
     }
   }
   ASSERT_LT(drive_stop, trace_.size()) << "the drive never left Operation enabled";
-  EXPECT_EQ(trace_[drive_stop].state, "fault");
+  EXPECT_EQ(trace_[drive_stop].state, "Fault");
   const SimRow& end = trace_.back();
   EXPECT_LT(std::abs(end.v), 0.01) << "the cart has not stopped";
   const double v0 = trace_[inject].v;
@@ -575,13 +575,13 @@ TEST_F(VcanFaults, SigkillOfTheDaemonTheDriveStopsOnTheLostMasterHeartbeat) {
   expect_cruising_at(kill);
   std::size_t drive_stop = trace_.size();
   for (std::size_t i = kill; i < trace_.size(); ++i) {
-    if (trace_[i].state != "operation enabled") {
+    if (trace_[i].state != "Operation enabled") {
       drive_stop = i;
       break;
     }
   }
   ASSERT_LT(drive_stop, trace_.size());
-  EXPECT_EQ(trace_[drive_stop].state, "fault");
+  EXPECT_EQ(trace_[drive_stop].state, "Fault");
   EXPECT_EQ(trace_[drive_stop].trigger, "free-run");
   const SimRow& end = trace_.back();
   EXPECT_LT(std::abs(end.v), 0.01);
@@ -646,10 +646,10 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
   // The cart coasts to rest; the stop ends where the drive leaves Fault (the operator's reset),
   // or where the trace ends.
   std::size_t fault_row = inject;
-  while (fault_row + 1 < trace_.size() && trace_[fault_row].state != "fault") ++fault_row;
+  while (fault_row + 1 < trace_.size() && trace_[fault_row].state != "Fault") ++fault_row;
   EXPECT_LE(trace_[fault_row].t, kFaultAtS + 2.0 * cycle_s());  // the drive faulted at once
   std::size_t stop = fault_row;
-  while (stop + 1 < trace_.size() && trace_[stop + 1].state == "fault") ++stop;
+  while (stop + 1 < trace_.size() && trace_[stop + 1].state == "Fault") ++stop;
   EXPECT_LT(std::abs(trace_[stop].v), 0.01);
   const double v0 = trace_[inject].v;
   const double stop_m = trace_[stop].x - trace_[inject].x;
@@ -675,7 +675,7 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
             nullptr)
       << "the drive never showed Operation enabled after the reset";
   EXPECT_TRUE(ready) << "not ready after antiswayctl fault-reset: " << log_;
-  EXPECT_EQ(trace_.back().state, "operation enabled");
+  EXPECT_EQ(trace_.back().state, "Operation enabled");
 }
 
 // 3. Inclinometer faults. Default (safety.on_inclinometer_fault: zv_open_loop): the operator
@@ -791,7 +791,7 @@ class VcanInclinometerFaults : public VcanFaults {
       EXPECT_LT(stop_m, limit_m);
       EXPECT_NE(log_.find("operating -> stopping"), std::string::npos) << log_;
       // ... and the drive disabled at the end.
-      EXPECT_NE(end.state, "operation enabled");
+      EXPECT_NE(end.state, "Operation enabled");
       EXPECT_LT(trace_[rel].v, 0.9 * v0) << "no stop before the operator released the button";
     } else {
       // The operator kept driving after the fault, then stopped by releasing the button.
@@ -807,7 +807,7 @@ class VcanInclinometerFaults : public VcanFaults {
       EXPECT_NE(lower(log_).find("degraded"), std::string::npos) << log_;
       EXPECT_NE(lower(json_before_release).find("degraded"), std::string::npos)
           << "status while degraded: " << json_before_release;
-      EXPECT_EQ(end.state, "operation enabled") << "degraded, not stopped: the drive stays on";
+      EXPECT_EQ(end.state, "Operation enabled") << "degraded, not stopped: the drive stays on";
     }
     // Residual sway: an open-loop stop cannot see, so cannot remove, the sway there was when the
     // inclinometer failed (the amplitude over the 0.5 s before: 0.4-0.8 deg while cruising in the

@@ -34,28 +34,6 @@ std::int64_t clamp_to(double v, std::int64_t lo, std::int64_t hi) {
 
 }  // namespace
 
-const char* to_string(Cia402State state) {
-  switch (state) {
-    case Cia402State::kNotReadyToSwitchOn:
-      return "not ready to switch on";
-    case Cia402State::kSwitchOnDisabled:
-      return "switch on disabled";
-    case Cia402State::kReadyToSwitchOn:
-      return "ready to switch on";
-    case Cia402State::kSwitchedOn:
-      return "switched on";
-    case Cia402State::kOperationEnabled:
-      return "operation enabled";
-    case Cia402State::kQuickStopActive:
-      return "quick stop active";
-    case Cia402State::kFaultReactionActive:
-      return "fault reaction active";
-    case Cia402State::kFault:
-      return "fault";
-  }
-  return "?";
-}
-
 Drive402::Drive402(CanBus& bus, const DriveSettings& s, const NodeIdentity& identity,
                    const NodeCommSettings& comm)
     : SlaveNode(bus, s.node, identity, comm), settings_(s) {
@@ -258,6 +236,8 @@ void Drive402::update_statusword() {
       break;
     case Cia402State::kFault:
       sw |= 0x0008;
+      break;
+    case Cia402State::kUnknown:  // the master's name for a statusword it cannot decode
       break;
   }
   if (torque_limited_ &&

@@ -54,6 +54,7 @@
 
 #include <cstdint>
 
+#include "drivers/devices/cia402_state.hpp"
 #include "tools/crane_sim/slave_side.hpp"
 #include "tools/sim/sensors.hpp"
 
@@ -78,18 +79,9 @@ struct DriveSettings {
   std::int8_t initial_mode = 10;
 };
 
-enum class Cia402State {
-  kNotReadyToSwitchOn,
-  kSwitchOnDisabled,
-  kReadyToSwitchOn,
-  kSwitchedOn,
-  kOperationEnabled,
-  kQuickStopActive,
-  kFaultReactionActive,
-  kFault,
-};
-
-const char* to_string(Cia402State state);
+// The CiA 402 state machine's states, the master's own vocabulary (its to_string too).
+using Cia402State = drivers::cia402::State;
+using drivers::cia402::to_string;
 
 namespace cia402 {
 inline constexpr std::int8_t kModeCsv = 9;
