@@ -18,6 +18,8 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+# JSON off the real-time path: the status, loop_stats.json, crane-scenario's metrics.json.
+find_package(nlohmann_json CONFIG REQUIRED)
 
 add_library(antisway_warnings INTERFACE)
 # -Wno-restrict: GCC 12 reports false -Wrestrict on std::string concatenation at -O3 (GCC PR 105329).

@@ -1,5 +1,5 @@
-# nlohmann-json: the status and loop_stats.json (off the RT path); libsystemd: sd_notify(3).
-find_package(nlohmann_json CONFIG REQUIRED)
+# nlohmann-json (found at the top): the status and loop_stats.json (off the RT path);
+# libsystemd: sd_notify(3).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 antisway_module(antisway_daemon_core ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp RECURSE EXCLUDE "/daemon/main\\.cpp$"

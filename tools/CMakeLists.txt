@@ -1,7 +1,7 @@
 antisway_module(antisway_sim ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp LAYER tools
   DEPS antisway_control antisway_common yaml-cpp)
 antisway_module(antisway_scenario ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cpp EXCLUDE ".*/main\\.cpp$"
-  LAYER tools DEPS antisway_sim antisway_daemon_core)
+  LAYER tools DEPS antisway_sim antisway_daemon_core nlohmann_json::nlohmann_json)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/main.cpp)
   add_executable(crane-scenario scenario/main.cpp)
   target_link_libraries(crane-scenario PRIVATE antisway_scenario CLI11::CLI11 antisway_warnings)

@@ -83,6 +83,36 @@ TEST(Metrics, JsonHasExactlyTheKeysAndNullWithoutMpc) {
   EXPECT_EQ(colons, 11u);
 }
 
+// The file's text for values set by hand: six significant digits, the keys in this order, a
+// metric without a window (NaN) and the absent MPC figures as null.
+TEST(Metrics, JsonTextForHandSetValues) {
+  antisway::scenario::Metrics m;
+  m.max_abs_theta_deg = 12.75213;
+  m.residual_sway_deg = 0.8091654;
+  m.overshoot_pct = 9.0;
+  m.rise_time_95_s = 0.713;
+  m.rms_vel_error_mps = 0.02024951;
+  m.disturbance_peak_dev_mps = std::nan("");
+  m.disturbance_residual_sway_deg = 0.0;
+  m.stop_distance_m = 1234567.0;
+  m.peak_force_n = 1000.0;
+  m.mpc_solve_us_max = 61.775;
+  EXPECT_EQ(antisway::scenario::metrics_json(m),
+            "{\n"
+            "  \"max_abs_theta_deg\": 12.7521,\n"
+            "  \"residual_sway_deg\": 0.809165,\n"
+            "  \"overshoot_pct\": 9.0,\n"
+            "  \"rise_time_95_s\": 0.713,\n"
+            "  \"rms_vel_error_mps\": 0.0202495,\n"
+            "  \"disturbance_peak_dev_mps\": null,\n"
+            "  \"disturbance_residual_sway_deg\": 0.0,\n"
+            "  \"stop_distance_m\": 1234570.0,\n"
+            "  \"peak_force_n\": 1000.0,\n"
+            "  \"mpc_solve_us_median\": null,\n"
+            "  \"mpc_solve_us_max\": 61.775\n"
+            "}\n");
+}
+
 TEST(Trace, CsvRoundTrip) {
   const auto tr = synthetic_trace();
   const std::string path = "/tmp/antisway_trace_test.csv";

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <stdexcept>
 
@@ -113,26 +114,30 @@ Metrics compute_metrics(const std::vector<ctl::TraceRow>& tr, const MetricWindow
 }
 
 std::string metrics_json(const Metrics& m) {
-  auto num = [](double v) {
-    if (!std::isfinite(v)) return std::string("null");
+  // Six significant digits, as the figures are quoted; not finite (a metric with no window) or
+  // absent (no MPC) is null.
+  const auto num = [](double v) -> nlohmann::ordered_json {
+    if (!std::isfinite(v)) return nullptr;
     char b[64];
     std::snprintf(b, sizeof b, "%.6g", v);
-    return std::string(b);
+    return std::strtod(b, nullptr);
   };
-  auto opt = [&](const std::optional<double>& v) { return v ? num(*v) : std::string("null"); };
-  std::string s = "{\n";
-  s += "  \"max_abs_theta_deg\": " + num(m.max_abs_theta_deg) + ",\n";
-  s += "  \"residual_sway_deg\": " + num(m.residual_sway_deg) + ",\n";
-  s += "  \"overshoot_pct\": " + num(m.overshoot_pct) + ",\n";
-  s += "  \"rise_time_95_s\": " + num(m.rise_time_95_s) + ",\n";
-  s += "  \"rms_vel_error_mps\": " + num(m.rms_vel_error_mps) + ",\n";
-  s += "  \"disturbance_peak_dev_mps\": " + num(m.disturbance_peak_dev_mps) + ",\n";
-  s += "  \"disturbance_residual_sway_deg\": " + num(m.disturbance_residual_sway_deg) + ",\n";
-  s += "  \"stop_distance_m\": " + num(m.stop_distance_m) + ",\n";
-  s += "  \"peak_force_n\": " + num(m.peak_force_n) + ",\n";
-  s += "  \"mpc_solve_us_median\": " + opt(m.mpc_solve_us_median) + ",\n";
-  s += "  \"mpc_solve_us_max\": " + opt(m.mpc_solve_us_max) + "\n}\n";
-  return s;
+  const auto opt = [&](const std::optional<double>& v) -> nlohmann::ordered_json {
+    return v ? num(*v) : nlohmann::ordered_json(nullptr);
+  };
+  nlohmann::ordered_json j;
+  j["max_abs_theta_deg"] = num(m.max_abs_theta_deg);
+  j["residual_sway_deg"] = num(m.residual_sway_deg);
+  j["overshoot_pct"] = num(m.overshoot_pct);
+  j["rise_time_95_s"] = num(m.rise_time_95_s);
+  j["rms_vel_error_mps"] = num(m.rms_vel_error_mps);
+  j["disturbance_peak_dev_mps"] = num(m.disturbance_peak_dev_mps);
+  j["disturbance_residual_sway_deg"] = num(m.disturbance_residual_sway_deg);
+  j["stop_distance_m"] = num(m.stop_distance_m);
+  j["peak_force_n"] = num(m.peak_force_n);
+  j["mpc_solve_us_median"] = opt(m.mpc_solve_us_median);
+  j["mpc_solve_us_max"] = opt(m.mpc_solve_us_max);
+  return j.dump(2) + "\n";
 }
 
 void write_metrics_json(const std::string& path, const Metrics& m) {
