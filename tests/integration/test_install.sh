@@ -62,6 +62,20 @@ if grep -rlF -e "$src" -e "$build" "$stage" >"$work/refs"; then
   fail "files referring to the source or build tree: $(cat "$work/refs")"
 fi
 
+# The installed programs link no simulator code and load nothing from the build tree; the
+# operator client needs neither the solver nor the bus drivers.
+for bin in antiswayd antiswayctl; do
+  symbols=$(nm -C "$stage/usr/bin/$bin" | grep -E 'antisway::(crane_sim|scenario|sim)::' | head -3 || true)
+  [ -z "$symbols" ] || fail "installed $bin links simulator code: $symbols"
+  libs=$(ldd "$stage/usr/bin/$bin") || fail "ldd $bin: $libs"
+  if grep -F -e "$src" -e "$build" -e "not found" <<<"$libs" >"$work/ldd-$bin"; then
+    fail "installed $bin loads from the build tree or misses a library: $(cat "$work/ldd-$bin")"
+  fi
+done
+if grep -qE 'libipopt|libgpiod|libyaml-cpp' <<<"$(ldd "$stage/usr/bin/antiswayctl")"; then
+  fail "antiswayctl loads the solver, GPIO or YAML library: $(ldd "$stage/usr/bin/antiswayctl")"
+fi
+
 # Another prefix: the unit follows it, the configuration goes to PREFIX/etc.
 opt=$work/opt
 DESTDIR=$opt cmake --install "$build" --prefix /opt/antisway >/dev/null
