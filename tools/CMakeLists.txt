@@ -15,11 +15,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/crane_sim/CMakeLists.txt)
 endif()
 
 # antiswayd-sim: the daemon's code on the in-process bus with crane-sim as the plant.
-add_subdirectory(antiswayd_sim)
+# antiswayctl and antiswayd-sim land in build/<preset>/tools/ beside crane-scenario (their CMake
+# directories are *.dir, so that build/release/tools/antiswayctl is the program, not a folder).
+add_subdirectory(antiswayd_sim antiswayd_sim.dir)
 
 # antiswayctl: the daemon's command-line client (status, trace, fault-reset over its Unix socket).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/antiswayctl/CMakeLists.txt)
-  add_subdirectory(antiswayctl)
+  add_subdirectory(antiswayctl antiswayctl.dir)
 endif()
 
 # Performance tools of the report (tools/perf/report.sh): solve distribution, scaling, robustness sweep.

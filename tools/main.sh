@@ -15,7 +15,7 @@ cmake --preset release
 cmake --build --preset release
 
 echo "== antiswayd-sim: the daemon's code drives the simulated crane for 15 s in real time"
-build/release/tools/antiswayd_sim/antiswayd-sim --config config/sim/daemon-sim.yaml --duration 15 \
+build/release/tools/antiswayd-sim --config config/sim/daemon-sim.yaml --duration 15 \
   --control-socket "${TMPDIR:-/tmp}/antiswayd-main-$$.sock" --out "$out/daemon"
 # The daemon's own scheme (config/sim/daemon-sim.yaml: antisway); loop_stats.json marks it antiswayd's.
 /usr/bin/python3 tools/plot_scenario.py --out "$out/daemon" --label antisway "$out/daemon"

@@ -40,7 +40,7 @@ constexpr double kRadToDeg = 57.29577951308232;
 
 std::string antiswayd() { return std::string(ANTISWAY_BINARY_DIR) + "/daemon/antiswayd"; }
 std::string antiswayd_sim() {
-  return std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayd_sim/antiswayd-sim";
+  return std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayd-sim";
 }
 std::string source(const std::string& rel) { return std::string(ANTISWAY_SOURCE_DIR) + "/" + rel; }
 
@@ -279,7 +279,7 @@ void signal_while_moving_stops_without_sway(int signal_number, const std::string
   // few producer periods (100 ms, 0x1017) old (the status is assembled on the main thread).
   {
     const std::string status_path = dir + "/status.json";
-    Process ctl({std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayctl/antiswayctl", "--socket",
+    Process ctl({std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayctl", "--socket",
                  dir + "/antiswayd.sock", "status", "--json"},
                 status_path);
     ASSERT_EQ(ctl.wait(20'000), 0) << read_file(status_path);

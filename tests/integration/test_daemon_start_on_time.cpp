@@ -59,7 +59,7 @@ TEST(DaemonStartOnTime, NoTickOfTheFirstSecondLaterThanTheMachinesOwnLatencyAllo
   std::filesystem::create_directories(dir);
   const std::int64_t before_ns = machine_max_latency_ns(2.0);
   Process daemon(
-      {std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayd_sim/antiswayd-sim", "--config",
+      {std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayd-sim", "--config",
        std::string(ANTISWAY_SOURCE_DIR) + "/config/sim/daemon-sim.yaml", "--duration", "4",
        "--control-socket", dir + "/antiswayd.sock", "--out", dir + "/out"},
       dir + "/antiswayd.log");

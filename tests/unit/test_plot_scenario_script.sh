@@ -37,7 +37,7 @@ fail() {
   echo "FAIL: $1"
   failures=$((failures + 1))
 }
-# The daemon's run gets its scheme as --label, as antiswayd-sim passes it.
+# The daemon's run gets its scheme as --label, as tools/main.sh passes it.
 status=0
 /usr/bin/python3 "$root/tools/plot_scenario.py" --out "$work/plots" --print-events --print-labels \
   --label antisway "$work/daemon-run" "$work/folder-b" >"$work/stdout" 2>"$work/stderr" || status=$?

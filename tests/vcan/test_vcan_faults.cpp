@@ -78,7 +78,7 @@ constexpr double kInclinometerStaleS = 1.0;
 constexpr double kFaultAtS = 4.0;  // config/sim/faults/*.yaml
 
 std::string antiswayd_path() { return binary_dir() + "/daemon/antiswayd"; }
-std::string antiswayctl_path() { return binary_dir() + "/tools/antiswayctl/antiswayctl"; }
+std::string antiswayctl_path() { return binary_dir() + "/tools/antiswayctl"; }
 // The drive faults (rows 1, 2, 4) are about the drive's and the daemon's reactions, not the
 // controller: they run the ZV-shaped reference (zv-pid; in CSV the drive follows it), which the
 // loop computes per tick, so that in lockstep it does not depend on the VM's timing at all. The

@@ -11,7 +11,7 @@
 #          [--out DIR] [--markdown FILE] [--phases "idle loaded alone"]
 #   --duration S     seconds of the daemon's scenario per phase (default 20; its controlled stop
 #                    adds a few seconds, which cyclictest covers too)
-#   --antiswayd PATH default build/release/tools/antiswayd_sim/antiswayd-sim
+#   --antiswayd PATH default build/release/tools/antiswayd-sim
 #   --config FILE    the daemon configuration (default config/sim/daemon-sim.yaml); the loop's
 #                    priority and CPU are its rt.loop_priority / rt.loop_cpu (or their defaults in
 #                    daemon/config/daemon_config.hpp), and cyclictest gets the same
@@ -23,7 +23,7 @@ set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 DURATION=20
-ANTISWAYD="$ROOT/build/release/tools/antiswayd_sim/antiswayd-sim"
+ANTISWAYD="$ROOT/build/release/tools/antiswayd-sim"
 CONFIG="$ROOT/config/sim/daemon-sim.yaml"
 OUT="$ROOT/out/perf/rt"
 MARKDOWN="$ROOT/docs/perf/rt_vs_cyclictest.md"
