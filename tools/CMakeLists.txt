@@ -17,6 +17,12 @@ endif()
 # antiswayd-sim: the daemon's code on the in-process bus with crane-sim as the plant.
 # antiswayctl and antiswayd-sim land in build/<preset>/tools/ beside crane-scenario (their CMake
 # directories are *.dir, so that build/release/tools/antiswayctl is the program, not a folder).
+# A build tree from before that has folders where the programs go now: remove them.
+foreach(_old antiswayctl antiswayd_sim)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/${_old})
+    file(REMOVE_RECURSE ${CMAKE_CURRENT_BINARY_DIR}/${_old})
+  endif()
+endforeach()
 add_subdirectory(antiswayd_sim antiswayd_sim.dir)
 
 # antiswayctl: the daemon's command-line client (status, trace, fault-reset over its Unix socket).
