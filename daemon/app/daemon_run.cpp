@@ -440,7 +440,7 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
       last_ping_ns = now;
     }
     if (duration_ticks > 0 && threads.ticks() >= duration_ticks) {
-      request_stop("--duration reached", "stop requested (--duration reached)");
+      request_stop("run duration reached", "stop requested (run duration reached)");
     }
     if (state == SupervisorState::kStopped && (stop_requested || options.plant)) {
       // Stopped without being asked (a node's trouble requested the stop): not a clean exit.

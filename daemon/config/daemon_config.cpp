@@ -78,6 +78,15 @@ void read_control(Section s, ControlSocketConfig& c) {
 
 }  // namespace
 
+void read_daemon_sections(Section& root, DaemonConfig& c) {
+  read_can_config(root, c.can);
+  read_rt(root.child("rt"), c.rt);
+  read_safety(root.child("safety"), c.safety);
+  read_logging(root.child("logging"), c.logging);
+  read_trace(root.child("trace"), c.trace);
+  read_control(root.child("control"), c.control);
+}
+
 DaemonConfig load_daemon_config(const std::string& path) {
   DaemonConfig c;
   c.controller = paper_controller_config();
@@ -89,12 +98,7 @@ DaemonConfig load_daemon_config(const std::string& path) {
   log.throw_if_any();
   Section root(log, doc, "");
   read_controller_config(root, c.controller);
-  read_can_config(root, c.can);
-  read_rt(root.child("rt"), c.rt);
-  read_safety(root.child("safety"), c.safety);
-  read_logging(root.child("logging"), c.logging);
-  read_trace(root.child("trace"), c.trace);
-  read_control(root.child("control"), c.control);
+  read_daemon_sections(root, c);
   root.finish();
 
   // Across sections.

@@ -64,6 +64,12 @@ struct DaemonConfig {
 // Loads and cross-checks a daemon configuration; throws ConfigError listing every issue.
 DaemonConfig load_daemon_config(const std::string& path);
 
+// The top-level sections only the daemon has (can, drive, ..., control), and a reader of them
+// for another program's file (crane-scenario reading the daemon's own file checks them too).
+inline constexpr const char* kDaemonOnlySections[] = {
+    "can", "drive", "inclinometer", "buttons", "rt", "safety", "logging", "trace", "control"};
+void read_daemon_sections(Section& root, DaemonConfig& c);
+
 // What a configuration implies, for `antiswayd --check-config`: pendulum period, discrete model
 // poles, bus load at the configured bit rate, MPC budget (measured solves against the period).
 std::string describe_daemon_config(const DaemonConfig& c);

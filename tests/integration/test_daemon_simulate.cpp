@@ -39,9 +39,7 @@ using vcan_test::read_file;
 constexpr double kRadToDeg = 57.29577951308232;
 
 std::string antiswayd() { return std::string(ANTISWAY_BINARY_DIR) + "/daemon/antiswayd"; }
-std::string antiswayd_sim() {
-  return std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayd-sim";
-}
+std::string antiswayd_sim() { return std::string(ANTISWAY_BINARY_DIR) + "/tools/antiswayd-sim"; }
 std::string source(const std::string& rel) { return std::string(ANTISWAY_SOURCE_DIR) + "/" + rel; }
 
 std::string fresh_dir(const std::string& name) {
@@ -218,7 +216,7 @@ TEST(DaemonSimulate, TheDefaultSchemeAntiswayMatchesItsOfflineRunWithinFivePerce
   // The end of --duration says so (it once said "stop requested (signal)"), the stop's phases
   // are not transitions of the state to itself, and the nodes reaching operational on a normal
   // start are no warning (overruns on a loaded machine may be).
-  EXPECT_NE(log.find("-> stopping: stop requested (--duration reached)"), std::string::npos);
+  EXPECT_NE(log.find("-> stopping: stop requested (run duration reached)"), std::string::npos);
   EXPECT_EQ(log.find("(signal)"), std::string::npos) << log;
   EXPECT_EQ(log.find("stopping -> stopping"), std::string::npos) << log;
   EXPECT_FALSE(std::regex_search(log, std::regex("warning: [^\n]*heartbeat of node"))) << log;
@@ -347,6 +345,39 @@ TEST(DaemonSimulate, SigtermWhileMovingStopsWithoutSwayDisablesTheDriveAndExitsZ
 
 TEST(DaemonSimulate, SigintWhileMovingStopsWithoutSwayDisablesTheDriveAndExitsZero) {
   signal_while_moving_stops_without_sway(SIGINT, "SIGINT");
+}
+
+// Without --duration the run is the scenario's scenario.duration_s, then the controlled stop:
+// the README's simulated run ends by itself with its trace and exit 0.
+TEST(DaemonSimulate, WithoutDurationTheRunEndsAtTheScenariosEnd) {
+  require_binary();
+  const std::string dir = fresh_dir("scenario_end");
+  const std::string scenario_path = dir + "/short.yaml";
+  {
+    std::string text = read_file(source("config/sim/paper.yaml"));
+    text =
+        std::regex_replace(text, std::regex("scenario:\\s*\\n"), "scenario:\n  duration_s: 3.0\n");
+    text = std::regex_replace(text, std::regex("disturbances:\\s*\\n\\s*- \\{[^}]*\\}[^\\n]*"),
+                              "disturbances: []");
+    text = std::regex_replace(text, std::regex("press_s: 1.0, release_s: 6.0"),
+                              "press_s: 0.5, release_s: 1.5");
+    ASSERT_NE(text.find("duration_s: 3.0"), std::string::npos) << text;
+    ASSERT_NE(text.find("release_s: 1.5"), std::string::npos) << text;
+    std::ofstream(scenario_path) << text;
+  }
+  const std::string log_path = dir + "/antiswayd.log";
+  Process daemon({antiswayd_sim(), "--config", source("config/sim/daemon-sim.yaml"), "--scenario",
+                  scenario_path, "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
+                 log_path);
+  const int status = daemon.wait(120'000);
+  const std::string log = read_file(log_path);
+  ASSERT_EQ(status, 0) << log;
+  EXPECT_NE(log.find("running the scenario's 3 s"), std::string::npos) << log;
+  EXPECT_NE(log.find("stop requested (run duration reached)"), std::string::npos) << log;
+  EXPECT_NE(log.find("stopping -> stopped: drive disabled at rest"), std::string::npos) << log;
+  // One row per SYNC of the scenario's 3 s.
+  const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/trace.csv");
+  EXPECT_NEAR(static_cast<double>(trace.size()), 3000.0, 5.0);
 }
 
 TEST(DaemonCheckConfig, BrokenFileReportsEveryErrorWithLineAndKeyAndExitsTwo) {

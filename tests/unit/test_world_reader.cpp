@@ -73,6 +73,8 @@ const Case kCases[] = {
     {"scenario:\n  disturbances: [{start_s: 2}]\n", "scenario.disturbances[0].force_n"},
     {"scenario:\n  disturbances: [{start_s: 2, end_s: 1, force_n: 10}]\n",
      "scenario.disturbances[0].end_s"},
+    {"scenario:\n  duration_s: 8\n", nullptr},
+    {"scenario:\n  duration_s: 0\n", "scenario.duration_s"},
 };
 
 TEST(WorldReader, BothFileKindsAcceptAndRefuseAtTheSameLimitsNamingTheKey) {
@@ -93,7 +95,8 @@ TEST(WorldReader, BothFileKindsReadTheSameTimeline) {
   const char* yaml =
       "scenario:\n"
       "  buttons: [{direction: backward, press_s: 2, release_s: 3.5}]\n"
-      "  disturbances: [{start_s: 4, end_s: 5, force_n: -20}]\n";
+      "  disturbances: [{start_s: 4, end_s: 5, force_n: -20}]\n"
+      "  duration_s: 7.5\n";
   const scenario::ScenarioFile f =
       scenario::load_scenario_file(write_temp("world_reader_timeline_scenario.yaml", yaml));
   const crane_sim::SimScenario s =
@@ -106,7 +109,22 @@ TEST(WorldReader, BothFileKindsReadTheSameTimeline) {
     EXPECT_FALSE(t->backward_pressed(3.5));
     EXPECT_EQ(t->disturbance_n(4.0), -20.0);
     EXPECT_EQ(t->disturbance_n(5.0), 0.0);
+    EXPECT_EQ(t->duration_s, 7.5);
   }
+}
+
+// crane-scenario reads the daemon's own file: its CAN and real-time sections are checked with the
+// daemon's reader (a misspelt key there is still an error naming it) and not used.
+TEST(WorldReader, CraneScenarioReadsTheDaemonsOwnFile) {
+  for (const char* file : {"/config/antiswayd.yaml", "/config/sim/daemon-sim.yaml"}) {
+    const scenario::ScenarioFile f =
+        scenario::load_scenario_file(std::string(ANTISWAY_SOURCE_DIR) + file);
+    EXPECT_TRUE(f.daemon_sections_ignored) << file;
+  }
+  EXPECT_FALSE(scenario::load_scenario_file(std::string(ANTISWAY_SOURCE_DIR) + "/config/paper.yaml")
+                   .daemon_sections_ignored);
+  const std::string s = scenario_issues("can:\n  bitrate_bpz: 1000000\n");
+  EXPECT_NE(s.find("can.bitrate_bpz"), std::string::npos) << s;
 }
 
 }  // namespace

@@ -156,7 +156,12 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
   spdlog::info("simulating the crane of {} on the in-process bus (lockstep on SYNC)", path);
 
   const double pid_period_s = config.controller.scheme.pid.period_s;
-  const double run_s = opt.duration_s.value_or(0.0);
+  // Without --duration the run is the scenario's (its scenario.duration_s), then the stop.
+  const double run_s = opt.duration_s.value_or(scenario.duration_s);
+  if (!opt.duration_s) {
+    spdlog::info("running the scenario's {:g} s (scenario.duration_s of {}), then stopping", run_s,
+                 path);
+  }
   // Room for the run plus the controlled stop after it.
   SimulatedCrane plant(sim, static_cast<std::size_t>(
                                 (run_s + config.safety.stop_max_duration_s + 10.0) / pid_period_s));
@@ -169,7 +174,7 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
     return result.all_read_back() ? 0 : 1;
   }
   as::app::RunOptions run;
-  run.duration_s = opt.duration_s;
+  run.duration_s = run_s;
   run.control_socket =
       opt.control_socket.empty() ? default_control_socket(opt.out_dir) : opt.control_socket;
   if (!opt.out_dir.empty()) std::filesystem::create_directories(opt.out_dir);
@@ -180,9 +185,7 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
   run.plant = &plant;
   if (!opt.out_dir.empty()) {
     run.after_run = [&](const as::app::DaemonThreads& threads, const as::app::TraceRing&) {
-      const double ticks = static_cast<double>(threads.loop_public().ticks);
-      const double duration = run_s > 0.0 ? run_s : ticks * pid_period_s;
-      return write_outputs(opt.out_dir, threads, plant.rows(), duration, scenario, config);
+      return write_outputs(opt.out_dir, threads, plant.rows(), run_s, scenario, config);
     };
   }
   return as::app::run_daemon(config, *bus, run);

@@ -24,7 +24,8 @@
 //                  initial_mode (0, 9, 10)
 //   inclinometer:  resolution_mdeg (1, 10, 100, 1000)
 //   io:            forward_bit, backward_bit, external_buttons_cob_id (0 = off)
-//   scenario:      buttons: [{direction: forward|backward, press_s, release_s}],
+//   scenario:      duration_s (antiswayd-sim's run without --duration; default 15),
+//                  buttons: [{direction: forward|backward, press_s, release_s}],
 //                  disturbances: [{start_s, end_s, force_n}]
 //   faults:        [{at_s, until_s, node: drive|inclinometer|io,
 //                    kind: silent|emcy|frozen|disconnected|out_of_range, code, error_register,

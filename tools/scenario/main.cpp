@@ -102,6 +102,11 @@ int main(int argc, char** argv) {
   try {
     const sc::ScenarioFile f =
         config.empty() ? sc::paper_scenario() : sc::load_scenario_file(config);
+    if (f.daemon_sections_ignored) {
+      std::cerr << "crane-scenario: " << config
+                << ": the daemon's sections (can, drive, rt, safety, ...) are checked and not used "
+                   "offline; the plant is the paper's unless the file has plant and scenario\n";
+    }
     if (all) {
       std::vector<std::string> runs;
       for (SchemeKind k : {SchemeKind::kMpcPid, SchemeKind::kMpc, SchemeKind::kZvPid,

@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include "daemon/config/daemon_config.hpp"
 #include "tools/sim/world_reader.hpp"
 
 namespace antisway::scenario {
@@ -48,7 +49,6 @@ void read_sensors(Section s, sim::SensorParams& p) {
 }
 
 void read_scenario(Section s, ScenarioConfig& c) {
-  s.number("duration_s", c.duration_s, Range::positive());
   int seed = static_cast<int>(c.seed);
   if (s.integer("seed", seed, Range::closed(0, 2147483647))) c.seed = static_cast<unsigned>(seed);
   sim::read_timeline(s, c);
@@ -65,6 +65,15 @@ ScenarioFile load_scenario_file(const std::string& path) {
   Section root(log, doc, "");
   root.text("description", f.description);
   config::read_controller_config(root, f.controller);
+  // The daemon's own file runs offline too: its CAN, real-time and safety sections are checked
+  // as antiswayd checks them, and not used.
+  for (const char* section : config::kDaemonOnlySections) {
+    if (!root.has(section)) continue;
+    config::DaemonConfig unused;
+    config::read_daemon_sections(root, unused);
+    f.daemon_sections_ignored = true;
+    break;
+  }
   sim::read_plant(root.child("plant"), f.scenario.plant);
   read_scenario(root.child("scenario"), f.scenario);
   read_sensors(root.child("sensors"), f.scenario.sensors);

@@ -18,7 +18,6 @@ namespace antisway::scenario {
 // The timeline (buttons, disturbances) is the one crane-sim's files have (tools/sim/timeline.hpp).
 struct ScenarioConfig : sim::Timeline {
   sim::PlantParams plant;
-  double duration_s = 15.0;
   sim::SensorParams sensors;
   unsigned seed = 1;
 };
@@ -28,6 +27,7 @@ struct ScenarioConfig : sim::Timeline {
 // resolution, offset).
 struct ScenarioFile {
   std::string description;  // top-level `description`: what the case is and why (free text)
+  bool daemon_sections_ignored = false;  // the daemon's file: can, rt, ... checked, not used
   config::ControllerConfig controller;
   ScenarioConfig scenario;
 };

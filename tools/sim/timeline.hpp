@@ -1,8 +1,8 @@
 #pragma once
 // The operator's and the world's timeline of a simulated run, shared by crane-scenario's files
 // and crane-sim's: button presses (forward or backward, held from press_s to release_s) and
-// external force steps on the cart (start_s to end_s). Times are simulated seconds from the
-// first step; a press or a force is active on [start, end).
+// external force steps on the cart (start_s to end_s), and the run's length. Times are simulated
+// seconds from the first step; a press or a force is active on [start, end).
 
 #include <limits>
 #include <vector>
@@ -24,6 +24,9 @@ struct DisturbanceStep {
 struct Timeline {
   std::vector<ButtonPress> buttons;
   std::vector<DisturbanceStep> disturbances;
+  // How long the run lasts (the paper's section V: 15 s); antiswayd-sim ends its run there when
+  // no --duration is given.
+  double duration_s = 15.0;
 
   bool forward_pressed(double t_s) const;
   bool backward_pressed(double t_s) const;

@@ -37,6 +37,7 @@ void read_channel_noise_and_delay(Section& s, SensorChannelParams& c) {
 }
 
 void read_timeline(Section& s, Timeline& t) {
+  s.number("duration_s", t.duration_s, Range::positive());
   if (s.has("buttons")) t.buttons.clear();
   for (Section b : s.list("buttons")) {
     ButtonPress press;

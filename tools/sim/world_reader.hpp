@@ -9,8 +9,8 @@
 //             rope_damping_nms_per_rad, gravity_mps2, coulomb_static_n, coulomb_sliding_n,
 //             stick_velocity_mps, max_substep_s
 //   channel:  noise_std, delay_samples
-//   timeline: buttons: [{direction: forward|backward, press_s, release_s}],
-//             disturbances: [{start_s, end_s (default: forever), force_n}]
+//   timeline: duration_s (default 15), buttons: [{direction: forward|backward, press_s,
+//             release_s}], disturbances: [{start_s, end_s (default: forever), force_n}]
 
 #include "common/config/yaml_section.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
