@@ -27,7 +27,7 @@ namespace co = drivers::canopen;
 
 namespace {
 
-constexpr std::uint32_t kPdoInvalidBit = 0x80000000u;
+using drivers::kPdoInvalidBit;
 // A COB-ID object is compared on its valid bit and the 11-bit identifier: bit 30 (RTR allowed)
 // is the device's own, and a device may report it either way.
 constexpr std::uint32_t kCobIdMask = kPdoInvalidBit | 0x7FFu;
@@ -127,13 +127,10 @@ bool CommissionCheckResult::all_read_back() const {
 std::vector<ReadBack> expected_objects(const drivers::NodeCommissioning& plan) {
   std::vector<ReadBack> out;
   for (const drivers::PdoCommissioning& pdo : plan.pdos) {
-    const bool tpdo = pdo.direction == drivers::PdoDirection::kTpdo;
-    const std::string name = (tpdo ? "TPDO" : "RPDO") + std::to_string(pdo.number);
-    const auto comm = static_cast<std::uint16_t>((tpdo ? 0x1800 : 0x1400) + pdo.number - 1);
-    const auto map = static_cast<std::uint16_t>((tpdo ? 0x1A00 : 0x1600) + pdo.number - 1);
-    const std::uint32_t id = pdo.cob_id != 0 ? (pdo.cob_id & ~kPdoInvalidBit)
-                             : tpdo          ? co::tpdo_cob_id(pdo.number, plan.node)
-                                             : co::rpdo_cob_id(pdo.number, plan.node);
+    const std::string name = drivers::pdo_name(pdo);
+    const std::uint16_t comm = drivers::communication_index(pdo);
+    const std::uint16_t map = drivers::mapping_index(pdo);
+    const std::uint32_t id = drivers::pdo_cob_id(pdo, plan.node);
     out.push_back(object(plan, comm, 1, pdo.enabled ? id : id | kPdoInvalidBit,
                          name + (pdo.enabled ? " COB-ID" : " COB-ID (invalid: unused)"),
                          kCobIdMask));

@@ -7,6 +7,8 @@ namespace antisway::core {
 namespace {
 // Exponential average over about 200 ticks (0.2 s at 1 kHz).
 constexpr double kForceAverageWeight = 1.0 / 200.0;
+// What a scheme without MPC, and the open-loop fallback, are ticked with.
+const control::MpcPlan kNoPlan{};
 }  // namespace
 
 AxisController::AxisController(const AxisControllerConfig& config,
@@ -149,7 +151,6 @@ AxisOutput AxisController::update(const AxisDemand& in) {
       o.stop_request = "no usable MPC plan: controlled stop on the open-loop fallback";
     }
   } else {
-    static const control::MpcPlan kNoPlan{};
     selected.plan = &kNoPlan;
   }
 
@@ -202,8 +203,7 @@ control::TickOutput AxisController::run_scheme(const AxisDemand& in, const Selec
     restart_scheme_ = false;
   }
   if (degraded_) {
-    static const control::MpcPlan kNoFallbackPlan{};
-    out = fallback_->tick(x, in.reference_mps, kNoFallbackPlan, 0);
+    out = fallback_->tick(x, in.reference_mps, kNoPlan, 0);
     ++counters_.degraded_ticks;
   } else {
     scheme_.observe_disturbance_for_tick(estimator_->force_disturbance_n());

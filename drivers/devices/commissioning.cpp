@@ -12,8 +12,6 @@ namespace co = canopen;
 
 namespace {
 
-constexpr std::uint32_t kPdoInvalidBit = 0x80000000u;
-
 std::string hex(std::uint32_t value, int digits) {
   char buf[16];
   std::snprintf(buf, sizeof(buf), "0x%0*X", digits, static_cast<unsigned>(value));
@@ -27,10 +25,11 @@ std::string object_name(std::uint16_t index, std::uint8_t subindex) {
   return buf;
 }
 
+}  // namespace
+
 std::string pdo_name(const PdoCommissioning& pdo) {
   return (pdo.direction == PdoDirection::kTpdo ? "TPDO" : "RPDO") + std::to_string(pdo.number);
 }
-
 std::uint16_t communication_index(const PdoCommissioning& pdo) {
   return static_cast<std::uint16_t>((pdo.direction == PdoDirection::kTpdo ? 0x1800 : 0x1400) +
                                     pdo.number - 1);
@@ -44,6 +43,8 @@ std::uint32_t pdo_cob_id(const PdoCommissioning& pdo, co::NodeId node) {
   return pdo.direction == PdoDirection::kTpdo ? co::tpdo_cob_id(pdo.number, node)
                                               : co::rpdo_cob_id(pdo.number, node);
 }
+
+namespace {
 
 // One node's run: an SDO client and the report, with the message formats in one place.
 class Run {

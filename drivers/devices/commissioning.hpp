@@ -107,6 +107,15 @@ struct CommissioningReport {
   std::optional<std::uint32_t> value(std::uint16_t index, std::uint8_t subindex) const;
 };
 
+// CiA 301's layout of a PDO: its communication object (0x1400 / 0x1800 + n - 1), its mapping
+// object (0x1600 / 0x1A00 + n - 1), and the COB-ID commissioning gives it (the plan's, else the
+// predefined one for the node), without the valid bit; bit 31 set = PDO not valid.
+inline constexpr std::uint32_t kPdoInvalidBit = 0x80000000u;
+std::string pdo_name(const PdoCommissioning& pdo);  // "TPDO2"
+std::uint16_t communication_index(const PdoCommissioning& pdo);
+std::uint16_t mapping_index(const PdoCommissioning& pdo);
+std::uint32_t pdo_cob_id(const PdoCommissioning& pdo, canopen::NodeId node);
+
 // Problems with the plan itself (node id, PDO numbers, mapping size, sizes), all at once;
 // empty if it can be run.
 std::vector<std::string> check_plan(const NodeCommissioning& plan);
