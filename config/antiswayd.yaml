@@ -170,6 +170,8 @@ safety:
   fault_quick_stop_timeout_s: 5.0       # on a fault the drive's quick stop runs at most this long, then voltage off
   bus_recovery_first_s: 0.1             # bus-off: first recovery attempt after this, then doubling ...
   bus_recovery_max_s: 5.0               # ... up to this interval
+  overspeed_margin_mps: 0.1             # measured cart speed beyond limits.cart_velocity_* by more
+  overspeed_hold_s: 0.005               #   than this, this long: fault, the drive's quick stop
 
 logging:
   level: info                           # trace | debug | info | warn | error (to the journal via stderr)

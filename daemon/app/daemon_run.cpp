@@ -137,6 +137,26 @@ ctl::DaemonStatus make_status(const DaemonThreads& threads, const core::CycleHea
   s.rope.configured_m = health.rope_configured_m;
   s.rope.estimated_m = health.rope_estimated_m;
   s.rope.filter_m = health.rope_filter_m;
+  const core::JogReport& jog = health.jog;
+  s.jog.id = jog.id;
+  if (jog.id > 0) s.jog.phase.assign(core::to_string(jog.phase));
+  s.jog.reason.assign(jog.reason ? jog.reason : "");
+  s.jog.drive_mode.assign(config.can.drive.mode == drivers::cia402::Mode::kCyclicSynchronousVelocity
+                              ? "velocity"
+                              : "torque");
+  s.jog.speed_mps = jog.speed_mps;
+  s.jog.distance_m = jog.distance_m;
+  s.jog.elapsed_s = jog.elapsed_s;
+  s.jog.travel_m = jog.travel_m;
+  s.jog.mean_velocity_mps = jog.mean_velocity_mps;
+  s.jog.initial_sway_rad = jog.initial_sway_rad;
+  s.jog.expected_sway_rad = jog.expected_sway_rad;
+  s.jog.sway_peak_rad = jog.sway_peak_rad;
+  s.jog.sway_correlation = jog.sway_correlation;
+  s.jog.theta_samples = jog.theta_samples;
+  s.jog.drive_disabled = jog.drive_disabled;
+  s.jog.invert_direction = config.can.drive.scaling.invert_direction;
+  s.jog.invert_sign = config.can.inclinometer.invert_sign;
   s.uptime_s = static_cast<double>(monotonic_ns() - started_ns) * 1e-9;
   return s;
 }
@@ -205,6 +225,33 @@ ctl::FaultResetResult fault_reset(const DaemonThreads& threads, core::RtCycle& c
     }
   }
   return {false, "the loop did not answer within 0.5 s"};
+}
+
+// `antiswayctl jog`: the loop starts or refuses it within a tick or two; the jog itself then runs
+// for seconds and its report is in the status.
+ctl::JogStartResult start_jog(const DaemonThreads& threads, core::RtCycle& cycle,
+                              const ctl::JogCommand& command, std::uint32_t& last_id) {
+  const SupervisorState state = threads.state();
+  if (state != SupervisorState::kReady) {
+    return {false, 0,
+            std::string("the supervisor is ") + core::to_string(state) +
+                "; a jog starts only from ready (drive enabled, crane at rest, no button pressed)"};
+  }
+  const std::uint32_t id = ++last_id;
+  cycle.request_jog({id, command.speed_mps, command.distance_m});
+  for (int i = 0; i < 500; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const core::JogReport r = cycle.health().jog;
+    if (r.id != id || r.phase == core::JogPhase::kNone) continue;
+    if (r.phase == core::JogPhase::kRefused) return {false, id, r.reason};
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "%.3f m %s at %.3f m/s, anti-sway off (antiswayctl status shows its progress)",
+                  command.distance_m, command.speed_mps < 0 ? "backward" : "forward",
+                  std::abs(command.speed_mps));
+    return {true, id, text};
+  }
+  return {false, id, "the loop did not answer within 0.5 s"};
 }
 
 }  // namespace
@@ -361,6 +408,12 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
       return trace.newest(static_cast<std::size_t>(std::max(0.0, seconds / pid_period_s)));
     };
     handlers.fault_reset = [&] { return fault_reset(threads, cycle); };
+    handlers.jog = [&, last_jog_id = std::uint32_t{0}](const ctl::JogCommand& c) mutable {
+      return start_jog(threads, cycle, c, last_jog_id);
+    };
+    so.jog.max_speed_mps =
+        std::min(cycle_config.jog.max_speed_mps, cycle_config.jog.cart_velocity_limit_mps);
+    so.jog.max_distance_m = cycle_config.jog.max_distance_m;
     try {
       server = std::make_unique<ctl::ControlServer>(so, handlers);
       for (const std::string& w : server->warnings()) spdlog::warn("control socket: {}", w);
@@ -442,7 +495,11 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
     if (duration_ticks > 0 && threads.ticks() >= duration_ticks) {
       request_stop("run duration reached", "stop requested (run duration reached)");
     }
-    if (state == SupervisorState::kStopped && (stop_requested || options.plant)) {
+    // The simulated run ends at a stop nobody asked for, but not at the end of a jog that
+    // disabled the drive: its report is for antiswayctl to read, and the run goes on to its end.
+    const bool stopped_by_jog = cycle.health().jog.drive_disabled;
+    if (state == SupervisorState::kStopped &&
+        (stop_requested || (options.plant && !stopped_by_jog))) {
       // Stopped without being asked (a node's trouble requested the stop): not a clean exit.
       if (!stop_requested) {
         spdlog::error("stopped without a stop request: {}", threads.loop_public().reason);

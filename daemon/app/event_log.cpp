@@ -92,6 +92,10 @@ EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns) {
     case EventKind::kButtonsLost:
       return {EventSeverity::kError,
               fmt::format("t={:.3f} s buttons read as released: {}", t, reason)};
+    case EventKind::kJog:
+      return {EventSeverity::kInfo,
+              fmt::format("t={:.3f} s jog {} ({:+.3f} m/s, {:.3f} m): {}", t, e.code, e.value_a,
+                          e.value_b, reason)};
     case EventKind::kSendRetried:
       return {EventSeverity::kWarning,
               fmt::format("t={:.3f} s {:.0f} frame(s) kept after a full transmit queue sent a "

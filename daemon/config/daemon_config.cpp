@@ -50,6 +50,8 @@ void read_safety(Section s, SafetyConfig& c) {
   s.number("fault_quick_stop_timeout_s", c.fault_quick_stop_timeout_s, Range::positive());
   s.number("bus_recovery_first_s", c.bus_recovery_first_s, Range::closed(0.001, 60.0));
   s.number("bus_recovery_max_s", c.bus_recovery_max_s, Range::closed(0.001, 600.0));
+  s.number("overspeed_margin_mps", c.overspeed_margin_mps, Range::closed(0.0, 5.0));
+  s.number("overspeed_hold_s", c.overspeed_hold_s, Range::closed(0.0, 1.0));
   if (c.bus_recovery_max_s < c.bus_recovery_first_s) {
     s.error("bus_recovery_max_s", "must be at least bus_recovery_first_s");
   }

@@ -35,6 +35,10 @@ struct SafetyConfig {
   double fault_quick_stop_timeout_s = 5.0;  // fault with the drive enabled: quick stop this long
   double bus_recovery_first_s = 0.1;        // bus-off: first recovery attempt, then doubling
   double bus_recovery_max_s = 5.0;          // ... up to this interval
+  // The measured cart speed beyond limits.cart_velocity_*_mps by more than this, for longer than
+  // overspeed_hold_s, is a fault (the drive's quick stop), whatever the scheme or mode.
+  double overspeed_margin_mps = 0.1;
+  double overspeed_hold_s = 0.005;
 };
 
 struct LoggingConfig {

@@ -56,6 +56,7 @@ const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
   // A failed inclinometer is not believed again before the operator's fault reset.
   const bool theta_usable = theta.ok() && !in.inclinometer_failed && !inclinometer_watch_.frozen();
   const bool theta_new = sample && theta_usable;
+  estimate_.theta_new = theta_new;
   // The measured angle, not the estimate: the filter's prediction assumes the configured rope.
   if (theta_new) rope_.update(fb.velocity_mps, theta.angle_rad);
   // Whether the newest TPDO1 and TPDO2 answer the last SYNC, once per tick.

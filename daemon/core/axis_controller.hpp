@@ -64,6 +64,7 @@ struct AxisEstimate {
   bool started = false;    // false until the first complete feedback (then the state is zero)
   bool restarted = false;  // the estimate was not finite: restarted from the measurements
   bool inclinometer_frozen = false;
+  bool theta_new = false;  // a usable inclinometer sample arrived for this tick
 };
 
 // What the axis is asked to do this tick.
@@ -141,6 +142,9 @@ class AxisController {
   // inclinometer believed again the fallback is left (and its frozen watch forgotten), else a
   // fallback that drove is engaged again (for `inclinometer_reason`).
   void restart_after_fault_reset(bool inclinometer_cleared, const char* inclinometer_reason);
+  // Something else drove the cart (the bring-up jog): the scheme restarts at rest from the
+  // measured state on the next tick that runs it.
+  void restart_scheme() { restart_scheme_ = true; }
 
   // For the supervisor: the running scheme's at-rest rule (none while the fallback drives or
   // before the scheme ticked), and whether the plan expired on the last tick.

@@ -44,6 +44,8 @@ const char* to_string(EventKind kind) {
       return "buttons lost";
     case EventKind::kSendRetried:
       return "send retried";
+    case EventKind::kJog:
+      return "jog";
   }
   return "unknown event";
 }

@@ -29,6 +29,8 @@ enum class EventKind : std::uint8_t {
   kFaultReset,         // the operator's fault reset: accepted or refused (reason)
   kButtonsLost,        // the buttons read released: their source is gone (reason)
   kSendRetried,        // frames kept after ENOBUFS went out a tick later (value_a: frames)
+  kJog,                // the bring-up jog started, was refused or ended (code: its id; value_a:
+                       // speed m/s, value_b: distance m; reason: what happened)
 };
 
 const char* to_string(EventKind kind);

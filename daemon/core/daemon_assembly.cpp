@@ -46,6 +46,21 @@ RtCycleConfig make_rt_cycle_config(const config::CanConfig& can,
   // estimate's prediction alone (a few millimetres at the paper's accelerations).
   c.feedback_forgive_ticks =
       static_cast<std::uint64_t>(std::max(2L, std::lround(0.05 / s.pid.period_s)));
+  // The jog: the model's crane and limits; in torque mode the velocity loop's gains act on the
+  // speed's magnitude, without the derivative (the magnitude has a kink at zero).
+  c.jog.rope_length_m = s.mpc.model.rope_length_m;
+  c.jog.gravity_mps2 = s.mpc.model.gravity_mps2;
+  c.jog.moving_mass_kg = s.mpc.model.cart_mass_kg + s.mpc.model.payload_mass_kg;
+  c.jog.cart_velocity_limit_mps =
+      std::min(s.mpc.limits.cart_velocity_max_mps, -s.mpc.limits.cart_velocity_min_mps);
+  c.jog.speed_loop = s.pid;
+  c.jog.speed_loop.td_s = 0.0;
+  c.jog.speed_loop.output_min = s.mpc.limits.force_min_n;
+  c.jog.speed_loop.output_max = s.mpc.limits.force_max_n;
+  c.speed_guard.velocity_min_mps = s.mpc.limits.cart_velocity_min_mps;
+  c.speed_guard.velocity_max_mps = s.mpc.limits.cart_velocity_max_mps;
+  c.speed_guard.force_min_n = s.mpc.limits.force_min_n;
+  c.speed_guard.force_max_n = s.mpc.limits.force_max_n;
   return c;
 }
 
@@ -66,6 +81,9 @@ void apply_safety(const config::SafetyConfig& safety, RtCycleConfig& cycle) {
   cycle.bus_watch.first_recovery_s = safety.bus_recovery_first_s;
   cycle.bus_watch.max_recovery_s = safety.bus_recovery_max_s;
   cycle.plan.max_shift_periods = safety.max_plan_age_periods;
+  cycle.jog.at_rest_velocity_mps = safety.at_rest_velocity_mps;
+  cycle.speed_guard.margin_mps = safety.overspeed_margin_mps;
+  cycle.speed_guard.hold_s = safety.overspeed_hold_s;
 }
 
 void apply_safety(const config::SafetyConfig& safety, SupervisorConfig& supervisor) {

@@ -16,6 +16,9 @@ namespace cia402 = drivers::cia402;
 
 namespace {
 
+// A velocity actual older than this is not judged by the speed guard.
+constexpr std::int64_t kFreshFeedbackNs = 50'000'000;
+
 drivers::Cia402Drive make_drive(const RtCycleConfig& c, const control::ControllerScheme& scheme) {
   if (c.drive.mode == cia402::Mode::kCyclicSynchronousVelocity &&
       scheme.kind() == control::SchemeKind::kMpc) {
@@ -29,6 +32,12 @@ drivers::Cia402Drive make_drive(const RtCycleConfig& c, const control::Controlle
 FaultMonitorConfig monitor_config(const RtCycleConfig& c, bool external_buttons) {
   return {c.drive.node, c.inclinometer.node, external_buttons ? co::NodeId{0} : c.inputs.node,
           c.on_inclinometer_fault};
+}
+
+JogConfig jog_config(const RtCycleConfig& c) {
+  JogConfig j = c.jog;
+  j.drive_mode = c.drive.mode;
+  return j;
 }
 
 AxisControllerConfig axis_config(const RtCycleConfig& c) {
@@ -55,7 +64,9 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
       bus_watch_(config.bus_watch),
       tx_(config.tx_retry_capacity),
       monitor_(monitor_config(config, external_buttons != nullptr)),
-      axis_(axis_config(config), scheme, estimator, snapshots, plans) {
+      axis_(axis_config(config), scheme, estimator, snapshots, plans),
+      jog_(jog_config(config)),
+      speed_guard_(config.speed_guard) {
   for (const HeartbeatWatchEntry& w : config.heartbeat_watches) {
     heartbeats_.watch(w.node, w.timeout_ns);
   }
@@ -234,6 +245,7 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
   const FaultResetAnswer a = monitor_.answer_fault_reset(refused, in.inclinometer_healthy);
   push(EventKind::kFaultReset, now_ns, a.text);
   if (!a.accepted) return;
+  speed_guard_.rearm();
   axis_.restart_after_fault_reset(a.inclinometer_cleared, monitor_.inclinometer_reason());
   apply(a.decision, now_ns);
 }
@@ -262,6 +274,8 @@ void RtCycle::tick(std::int64_t now_ns) {
                                     supervisor_.commissioned()),
         now_ns);
   const control::State x = est.state;
+  check_speed(now_ns, fb);
+  handle_jog_request(now_ns, fb, x);
 
   // 3. Supervisor and reference.
   SupervisorTick in;
@@ -281,9 +295,10 @@ void RtCycle::tick(std::int64_t now_ns) {
                        : 0.0;
 
   // 4. The axis: its snapshot out (the MPC plans from it), the scheme on the newest plan.
-  const AxisOutput out = axis_.update(
+  AxisOutput out = axis_.update(
       {now_ns, tick_, w, cmd.run_scheme, buttons_.forward, buttons_.backward, cmd.state});
   log_axis(out, now_ns);
+  run_jog(now_ns, cmd, fb, theta, est.theta_new, out);
 
   // 5. Process data, SYNC, heartbeat.
   transmit(cmd, out, now_ns);
@@ -297,6 +312,87 @@ void RtCycle::tick(std::int64_t now_ns) {
   ++tick_;
   ++counters_.ticks;
   publish_health();
+}
+
+// Whatever the scheme does: the drive's measured speed beyond the limit and its margin is a fault
+// (the supervisor quick-stops the drive). Only a fresh answer counts (a silent drive is the
+// heartbeat's and the feedback watch's business).
+void RtCycle::check_speed(std::int64_t now_ns, const drivers::DriveFeedback& fb) {
+  if (!supervisor_.commissioned() || !fb.have_status) return;
+  const bool fresh = now_ns - static_cast<std::int64_t>(fb.status_time_ns) < kFreshFeedbackNs;
+  if (const char* reason = speed_guard_.check(now_ns, fb.velocity_mps, fresh)) {
+    supervisor_.fault(now_ns, reason);
+  }
+}
+
+// A jog request from the control socket: started when the supervisor is ready and the jog's own
+// checks pass, else refused; either way health().jog answers for its id.
+void RtCycle::handle_jog_request(std::int64_t now_ns, const drivers::DriveFeedback& fb,
+                                 const control::State& x) {
+  const std::uint32_t id = jog_requested_id_.load(std::memory_order_acquire);
+  if (id == jog_handled_id_) return;
+  jog_handled_id_ = id;
+  const JogRequest request = jog_request_.read();
+  JogMeasurement at;
+  at.now_ns = now_ns;
+  at.position_m = fb.position_m;
+  at.velocity_mps = fb.velocity_mps;
+  at.theta_rad = x[control::kTheta];
+  at.theta_dot_rad_s = x[control::kThetaDot];
+  const char* refused = nullptr;
+  if (!fb.have_status || !fb.have_position || !axis_.started()) {
+    refused = "no drive feedback yet";
+  } else {
+    refused = jog_.refusal(request, at);
+  }
+  if (!refused && (buttons_.forward || buttons_.backward)) refused = "a travel button is pressed";
+  if (!refused && supervisor_.begin_jog(now_ns, refused)) {
+    jog_.start(request, at);
+  } else {
+    jog_.refuse(request, refused);
+  }
+  jog_event(now_ns);
+}
+
+// The jog's set-point replaces the scheme's (which the supervisor does not run while jogging).
+void RtCycle::run_jog(std::int64_t now_ns, const SupervisorCommand& cmd,
+                      const drivers::DriveFeedback& fb, const drivers::InclinometerReading& theta,
+                      bool theta_new, AxisOutput& out) {
+  if (!jog_.active()) return;
+  if (!cmd.jog) {  // a stop, a fault or the drive ended it
+    jog_.abort(now_ns, "the supervisor left the jog (stop request, fault or drive)");
+    axis_.restart_scheme();
+    jog_event(now_ns);
+    return;
+  }
+  if (buttons_.forward || buttons_.backward) {
+    jog_.abort(now_ns, "a travel button was pressed");
+    supervisor_.end_jog(now_ns, "jog aborted: a travel button was pressed", false);
+    axis_.restart_scheme();
+    jog_event(now_ns);
+    out.force_n = out.force_ff_n = out.velocity_reference_mps = 0.0;
+    return;
+  }
+  JogMeasurement m;
+  m.now_ns = now_ns;
+  m.position_m = fb.position_m;
+  m.velocity_mps = fb.velocity_mps;
+  m.theta_rad = theta.angle_rad;
+  m.theta_new = theta_new;
+  const JogSetpoint sp = jog_.tick(m);
+  out.force_n = sp.force_n;
+  out.force_ff_n = 0.0;
+  out.velocity_reference_mps = sp.velocity_mps;
+  if (sp.finished) {
+    supervisor_.end_jog(now_ns, jog_.report().reason, !sp.return_to_ready);
+    axis_.restart_scheme();
+    jog_event(now_ns);
+  }
+}
+
+void RtCycle::jog_event(std::int64_t now_ns) {
+  const JogReport& r = jog_.report();
+  push(EventKind::kJog, now_ns, r.reason, r.id, 0, r.speed_mps, r.distance_m);
 }
 
 // The axis's news in the order it happened: the plan, the stop it asks for, the fallback taking
@@ -334,6 +430,17 @@ void RtCycle::transmit(const SupervisorCommand& cmd, const AxisOutput& out, std:
     }
     if (tx_.pending() == 0) tx_full_reported_ = false;
   }
+  // The last clamp, for every mode (scheme, fallback, stop, jog).
+  bool clamped_velocity = false, clamped_force = false;
+  velocity = speed_guard_.clamp_velocity(velocity, clamped_velocity);
+  force = speed_guard_.clamp_force(force, clamped_force);
+  const bool clamped = clamped_velocity || clamped_force;
+  if (clamped) ++counters_.clamped_setpoints;
+  if (clamped && !last_clamped_) {
+    push(EventKind::kSetpointSaturated, now_ns, "set-point clipped to the configured limits", 0, 0,
+         force, velocity);
+  }
+  last_clamped_ = clamped;
   if (cmd.cyclic) {
     drivers::CanFrame rpdo;
     drivers::CommandStatus status = drive_.encode_rpdo1(controlword, force, velocity, rpdo);
@@ -415,6 +522,7 @@ void RtCycle::publish_health() {
   h_.drive_heartbeat = heartbeat_of(drive_.node());
   h_.inclinometer_heartbeat = heartbeat_of(config_.inclinometer.node);
   if (!external_buttons_) h_.io_heartbeat = heartbeat_of(config_.inputs.node);
+  h_.jog = jog_.report();
   health_.write(h_);
 }
 

@@ -50,7 +50,9 @@
 #include "daemon/core/estimator_handover.hpp"
 #include "daemon/core/fault_monitor.hpp"
 #include "daemon/core/inclinometer_watch.hpp"
+#include "daemon/core/jog_session.hpp"
 #include "daemon/core/plan_selector.hpp"
+#include "daemon/core/speed_guard.hpp"
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "drivers/can/can_bus.hpp"
@@ -88,6 +90,10 @@ struct RtCycleConfig {
   // Ticks of drive answers that keep arriving one SYNC behind before the loop takes it for a lost
   // frame and counts from the present again (SyncAnswers).
   std::uint64_t feedback_forgive_ticks = 5;
+  // The bring-up jog (antiswayctl jog); its drive mode is the drive's.
+  JogConfig jog;
+  // Speed supervision and the last clamp of every set-point (limits, safety.overspeed_*).
+  SpeedGuardConfig speed_guard;
 };
 
 // The axis's counters (AxisCounters: plans, estimator, feedback freshness, non-finite
@@ -102,6 +108,7 @@ struct RtCycleCounters : AxisCounters {
   std::uint64_t saturated_setpoints = 0;
   std::uint64_t emcys = 0;
   std::uint64_t both_buttons_ticks = 0;
+  std::uint64_t clamped_setpoints = 0;  // set-points clipped to the configured limits
 };
 
 // The loop's view of what is wrong, for `antiswayctl status` (any thread reads it through
@@ -124,6 +131,7 @@ struct CycleHealth : FaultStatus {
     std::uint64_t last_heartbeat_ns = 0;
   };
   NodeHeartbeat drive_heartbeat, inclinometer_heartbeat, io_heartbeat;
+  JogReport jog{};  // the last jog asked for (id 0: none yet)
 };
 
 // What the last tick did.
@@ -164,6 +172,12 @@ class RtCycle {
   void request_fault_reset() noexcept {
     fault_reset_requested_.store(true, std::memory_order_relaxed);
   }
+  // One thread (the control socket's): the bring-up jog; the next tick starts or refuses it and
+  // health().jog answers for `request.id` (a new id each time, > 0).
+  void request_jog(const JogRequest& request) noexcept {
+    jog_request_.write(request);
+    jog_requested_id_.store(request.id, std::memory_order_release);
+  }
   // Before the loop runs: the open-loop fallback for a failed inclinometer or MPC. Its reset()
   // is called here; engage() when it takes over.
   void set_fallback(control::FallbackScheme* fallback);
@@ -200,6 +214,12 @@ class RtCycle {
   void watch_bus(std::int64_t now_ns);
   drivers::ButtonState read_buttons(std::uint64_t now_ns);
   void handle_fault_reset(std::int64_t now_ns);
+  void check_speed(std::int64_t now_ns, const drivers::DriveFeedback& fb);
+  void handle_jog_request(std::int64_t now_ns, const drivers::DriveFeedback& fb,
+                          const control::State& x);
+  void run_jog(std::int64_t now_ns, const SupervisorCommand& cmd, const drivers::DriveFeedback& fb,
+               const drivers::InclinometerReading& theta, bool theta_new, AxisOutput& out);
+  void jog_event(std::int64_t now_ns);
   void log_axis(const AxisOutput& out, std::int64_t now_ns);
   void transmit(const SupervisorCommand& cmd, const AxisOutput& out, std::int64_t now_ns);
   void send(const drivers::CanFrame& frame, std::int64_t now_ns);
@@ -227,6 +247,12 @@ class RtCycle {
   std::atomic<bool> stop_requested_{false};
   std::atomic<const char*> stop_reason_{"stop requested (signal)"};
   std::atomic<bool> fault_reset_requested_{false};
+  JogSession jog_;
+  SpeedGuard speed_guard_;
+  bool last_clamped_ = false;
+  rt::Seqlock<JogRequest> jog_request_;
+  std::atomic<std::uint32_t> jog_requested_id_{0};
+  std::uint32_t jog_handled_id_ = 0;
   bool tx_full_reported_ = false;
   bool send_failing_ = false;
   std::uint64_t tick_ = 0;

@@ -25,6 +25,8 @@ const char* to_string(SupervisorState state) {
       return "stopped";
     case SupervisorState::kFault:
       return "fault";
+    case SupervisorState::kJogging:
+      return "jogging";
   }
   return "unknown";
 }
@@ -134,6 +136,7 @@ void Supervisor::request_stop(std::int64_t now_ns, const char* reason) {
   switch (state_) {
     case SupervisorState::kReady:
     case SupervisorState::kOperating:
+    case SupervisorState::kJogging:
       if (events_) events_->push(e);
       enter(SupervisorState::kStopping, now_ns, reason);
       break;
@@ -158,6 +161,7 @@ void Supervisor::fault_after_stop(std::int64_t now_ns, const char* reason) {
   switch (state_) {
     case SupervisorState::kReady:
     case SupervisorState::kOperating:
+    case SupervisorState::kJogging:
       fault_after_stop_ = reason;
       request_stop(now_ns, reason);
       return;
@@ -172,7 +176,8 @@ void Supervisor::fault_after_stop(std::int64_t now_ns, const char* reason) {
 void Supervisor::force_not_finite(std::int64_t now_ns) {
   nonfinite_this_tick_ = true;
   ++nonfinite_ticks_;
-  if (state_ == SupervisorState::kReady || state_ == SupervisorState::kOperating) {
+  if (state_ == SupervisorState::kReady || state_ == SupervisorState::kOperating ||
+      state_ == SupervisorState::kJogging) {
     request_stop(now_ns, "non-finite force command");
   } else if (state_ == SupervisorState::kStopping && stop_phase_ == StopPhase::kControlled &&
              nonfinite_ticks_ > config_.max_nonfinite_ticks_in_stop) {
@@ -194,6 +199,26 @@ bool Supervisor::operator_fault_reset(std::int64_t now_ns, const char*& refused_
   resting_ = false;
   enter(SupervisorState::kCommissioning, now_ns, "operator fault reset: enabling the drive again");
   return true;
+}
+
+bool Supervisor::begin_jog(std::int64_t now_ns, const char*& refused_reason) {
+  if (state_ != SupervisorState::kReady) {
+    refused_reason =
+        "the supervisor is not ready (drive enabled, crane at rest, no button pressed)";
+    return false;
+  }
+  enter(SupervisorState::kJogging, now_ns, "bring-up jog: anti-sway off");
+  return true;
+}
+
+void Supervisor::end_jog(std::int64_t now_ns, const char* reason, bool quick_stop) {
+  if (state_ != SupervisorState::kJogging) return;
+  if (!quick_stop) {
+    enter(SupervisorState::kReady, now_ns, reason);
+    return;
+  }
+  enter(SupervisorState::kStopping, now_ns, reason);
+  enter_stop_phase(StopPhase::kQuickStop, now_ns, reason);
 }
 
 std::uint16_t Supervisor::fault_controlword(const SupervisorTick& in) const {
@@ -337,6 +362,9 @@ SupervisorCommand Supervisor::step(const SupervisorTick& in) {
       }
       break;
     }
+    case SupervisorState::kJogging:
+      drive_failed(in, true);
+      break;
     case SupervisorState::kStopping:
       step_stopping(in);
       break;
@@ -379,6 +407,10 @@ SupervisorCommand Supervisor::step(const SupervisorTick& in) {
       break;
     case SupervisorState::kFault:
       c.controlword = fault_controlword(in);
+      break;
+    case SupervisorState::kJogging:
+      c.jog = true;
+      c.controlword = cw::kEnableOperation;
       break;
   }
   // On the tick that enters Ready the sequencer's last command is Enable operation already.

@@ -38,6 +38,7 @@ enum class SupervisorState : std::uint8_t {
   kStopping,
   kStopped,
   kFault,
+  kJogging,  // the bring-up jog (JogSession) moves the cart, anti-sway off; from and to kReady
 };
 const char* to_string(SupervisorState state);
 
@@ -90,6 +91,7 @@ struct SupervisorCommand {
   bool cyclic = false;              // send RPDO1 + SYNC (after commissioning)
   bool run_scheme = false;          // the controller's force; otherwise zero set-points
   bool operator_reference = false;  // buttons drive the reference; otherwise it is 0
+  bool jog = false;                 // the jog's set-point goes to the drive (run_scheme false)
   std::uint16_t controlword = drivers::cia402::controlword::kDisableVoltage;
   SupervisorState state = SupervisorState::kStartUp;
 };
@@ -116,6 +118,11 @@ class Supervisor {
   // enable sequence to kReady. The caller checks first that the cause is gone (nodes alive, bus
   // up). Returns false, with the reason, in any other state or before commissioning.
   bool operator_fault_reset(std::int64_t now_ns, const char*& refused_reason);
+  // The bring-up jog: only from kReady (drive enabled, crane at rest, no button pressed); false
+  // with the reason otherwise. end_jog() goes back to kReady, or (`quick_stop`) through the
+  // drive's quick stop to kStopped, so that a scheme never runs on feedback the jog found wrong.
+  bool begin_jog(std::int64_t now_ns, const char*& refused_reason);
+  void end_jog(std::int64_t now_ns, const char* reason, bool quick_stop);
 
   SupervisorCommand step(const SupervisorTick& in);
 

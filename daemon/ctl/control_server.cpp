@@ -21,7 +21,8 @@ namespace {
 
 constexpr std::size_t kReadChunk = 512;
 constexpr std::size_t kReplyChunkBytes = 64 * 1024;  // trace rows are formatted this much at a time
-constexpr const char* kCommands = "commands: status, trace SECONDS, fault-reset";
+constexpr const char* kCommands =
+    "commands: status, trace SECONDS, fault-reset, jog AXIS SPEED DISTANCE";
 
 std::string errno_text(int err) {
   const char* name = strerrorname_np(err);
@@ -299,6 +300,17 @@ void ControlServer::answer(Client& c, std::string_view line, Clock::time_point n
       const FaultResetResult result = handlers_.fault_reset();
       c.reply = result.accepted ? "ok: " + result.message + "\n"
                                 : "error: fault reset refused: " + result.message + "\n";
+    } else if (command == "jog") {
+      auto parsed = parse_jog_arguments(argument, options_.jog);
+      if (const std::string* error = std::get_if<std::string>(&parsed)) {
+        c.reply = "error: " + *error + "\n";
+      } else if (!handlers_.jog) {
+        c.reply = "error: jog is not available in this daemon\n";
+      } else {
+        const JogStartResult r = handlers_.jog(std::get<JogCommand>(parsed));
+        c.reply = r.accepted ? "ok: jog " + std::to_string(r.id) + " started: " + r.message + "\n"
+                             : "error: jog refused: " + r.message + "\n";
+      }
     } else if (command == "status" || command == "fault-reset") {
       c.reply = "error: " + std::string(command) + " takes no argument; " + kCommands + "\n";
     } else if (command.empty()) {

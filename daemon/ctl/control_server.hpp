@@ -5,6 +5,8 @@
 //   status           -> the DaemonStatus JSON (one object and a newline)
 //   trace SECONDS    -> CSV: kTraceCsvHeader, then the last SECONDS of trace rows
 //   fault-reset      -> "ok: <message>" or "error: fault reset refused: <message>"
+//   jog AXIS SPEED DISTANCE -> "ok: jog N started: <message>" or "error: jog refused: <message>"
+//                       (the bring-up jog, daemon/ctl/jog_request.hpp; its report is in status)
 //   anything else    -> "error: ..." (one line)
 // Every error reply is one line starting with "error: ".
 //
@@ -25,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/ctl/jog_request.hpp"
 #include "daemon/ctl/status.hpp"
 #include "daemon/ctl/trace_csv.hpp"
 
@@ -40,6 +43,7 @@ struct ControlServerOptions {
   std::chrono::milliseconds client_timeout{2000};
   std::size_t max_clients = 4;  // more are answered "error: busy" and closed at once
   double max_trace_seconds = 600.0;
+  JogLimits jog;
 };
 
 struct FaultResetResult {
@@ -52,6 +56,8 @@ struct ControlHandlers {
   // Rows of the last `seconds` seconds, oldest first.
   std::function<std::vector<TraceRow>(double seconds)> trace;
   std::function<FaultResetResult()> fault_reset;
+  // Optional: without it `jog` is answered "not available".
+  std::function<JogStartResult(const JogCommand&)> jog;
 };
 
 class ControlServer {

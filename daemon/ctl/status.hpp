@@ -110,6 +110,22 @@ struct RopeStatus {
   double filter_m = 0.0;
 };
 
+// The last bring-up jog (`antiswayctl jog`, core::JogReport) and the configuration's signs it
+// is judged against. id 0: no jog asked for since the daemon started.
+struct JogStatus {
+  std::uint32_t id = 0;
+  ShortText phase;       // "moving", "settling", "done", "aborted", "refused"
+  LongText reason;       // why it was refused or aborted, or how it ended
+  ShortText drive_mode;  // "torque" (CST) or "velocity" (CSV)
+  double speed_mps = 0.0, distance_m = 0.0, elapsed_s = 0.0;
+  double travel_m = 0.0, mean_velocity_mps = 0.0;
+  double initial_sway_rad = 0.0, expected_sway_rad = 0.0, sway_peak_rad = 0.0;
+  double sway_correlation = 0.0;
+  std::uint32_t theta_samples = 0;
+  bool drive_disabled = false;                         // it ended with the drive's quick stop
+  bool invert_direction = false, invert_sign = false;  // drive.scaling / inclinometer keys
+};
+
 struct DaemonStatus {
   static constexpr std::size_t kMaxFaults = 8;
   static constexpr int kJsonVersion = 1;
@@ -129,6 +145,7 @@ struct DaemonStatus {
   LongText last_fault_reset;  // the answer to the last `antiswayctl fault-reset`
   ShortText scheme;           // "mpc-pid", "mpc", "zv-pid", "pid", "antisway"
   RopeStatus rope;
+  JogStatus jog;
   double uptime_s = 0.0;
 
   // Appends a fault; returns false (and keeps the first kMaxFaults) when the list is full.

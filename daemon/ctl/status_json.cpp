@@ -12,6 +12,11 @@
 //  "bus":{"interface":"can0","state":"error-active","tx_frames":N,"rx_frames":N,
 //         "tx_queue_full":N,"error_frames":N,"tx_retried":N,"tx_dropped":N,
 //         "recovery_attempts":N},
+//  "jog":{"id":N (0: none yet),"phase":"done","reason":"...","drive_mode":"torque",
+//         "speed_mps":0.05,"distance_m":0.05,"elapsed_s":..,"travel_m":..,"mean_velocity_mps":..,
+//         "initial_sway_rad":..,"expected_sway_rad":..,"sway_peak_rad":..,"sway_correlation":..,
+//         "theta_samples":N,"drive_disabled":false,"invert_direction":false,"invert_sign":false}
+//         (its numbers at full precision: the sway is a fraction of a degree),
 //  "nodes":{"drive":{"present":true,"node_id":1,"nmt":"operational","heartbeat_age_ns":N,
 //                    "cia402":"operation-enabled"},"inclinometer":{...},"io":{...}}}
 // Seconds and metres keep three decimals (milliseconds, millimetres).
@@ -173,6 +178,24 @@ std::string to_json(const DaemonStatus& s) {
        {{"configured_m", thousandths(s.rope.configured_m)},
         {"estimated_m", thousandths(s.rope.estimated_m)},
         {"filter_m", thousandths(s.rope.filter_m)}}},
+      {"jog",
+       {{"id", s.jog.id},
+        {"phase", text(s.jog.phase.view())},
+        {"reason", text(s.jog.reason.view())},
+        {"drive_mode", text(s.jog.drive_mode.view())},
+        {"speed_mps", s.jog.speed_mps},
+        {"distance_m", s.jog.distance_m},
+        {"elapsed_s", s.jog.elapsed_s},
+        {"travel_m", s.jog.travel_m},
+        {"mean_velocity_mps", s.jog.mean_velocity_mps},
+        {"initial_sway_rad", s.jog.initial_sway_rad},
+        {"expected_sway_rad", s.jog.expected_sway_rad},
+        {"sway_peak_rad", s.jog.sway_peak_rad},
+        {"sway_correlation", s.jog.sway_correlation},
+        {"theta_samples", s.jog.theta_samples},
+        {"drive_disabled", s.jog.drive_disabled},
+        {"invert_direction", s.jog.invert_direction},
+        {"invert_sign", s.jog.invert_sign}}},
       {"bus",
        {{"interface", text(s.bus.interface.view())},
         {"state", text(s.bus.state.view())},
@@ -245,6 +268,25 @@ DaemonStatus parse_status_json(std::string_view json) {
   s.rope.configured_m = rope.number("configured_m");
   s.rope.estimated_m = rope.number("estimated_m");
   s.rope.filter_m = rope.number("filter_m");
+
+  const ObjectReader jog = root.object("jog");
+  s.jog.id = static_cast<std::uint32_t>(jog.u64_at_most("id", UINT32_MAX));
+  jog.read(s.jog.phase, "phase");
+  jog.read(s.jog.reason, "reason");
+  jog.read(s.jog.drive_mode, "drive_mode");
+  s.jog.speed_mps = jog.number("speed_mps");
+  s.jog.distance_m = jog.number("distance_m");
+  s.jog.elapsed_s = jog.number("elapsed_s");
+  s.jog.travel_m = jog.number("travel_m");
+  s.jog.mean_velocity_mps = jog.number("mean_velocity_mps");
+  s.jog.initial_sway_rad = jog.number("initial_sway_rad");
+  s.jog.expected_sway_rad = jog.number("expected_sway_rad");
+  s.jog.sway_peak_rad = jog.number("sway_peak_rad");
+  s.jog.sway_correlation = jog.number("sway_correlation");
+  s.jog.theta_samples = static_cast<std::uint32_t>(jog.u64_at_most("theta_samples", UINT32_MAX));
+  s.jog.drive_disabled = jog.boolean("drive_disabled");
+  s.jog.invert_direction = jog.boolean("invert_direction");
+  s.jog.invert_sign = jog.boolean("invert_sign");
 
   const ObjectReader bus = root.object("bus");
   bus.read(s.bus.interface, "interface");

@@ -139,6 +139,15 @@ std::string to_text(const DaemonStatus& s) {
               : std::string()) +
          "\n";
 
+  if (s.jog.id > 0) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "jog:      %u %s: %s (travel %+.4f m, sway correlation %+.2f; antiswayctl jog "
+                  "prints the verdict)\n",
+                  s.jog.id, std::string(s.jog.phase.view()).c_str(),
+                  std::string(s.jog.reason.view()).c_str(), s.jog.travel_m, s.jog.sway_correlation);
+    out += line;
+  }
   out += "nodes:\n";
   out += node_line("drive         ", s.drive);
   out += node_line("inclinometer  ", s.inclinometer);

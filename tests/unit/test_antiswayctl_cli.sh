@@ -37,5 +37,15 @@ expect 2 'seconds is required' trace --socket "$gone"
 expect 2 'timeout needs a positive number of seconds' --timeout -1 status
 expect 2 'seconds needs a positive number of seconds' trace --seconds 0 --socket "$gone"
 expect 2 'not expected: extra' fault-reset extra --socket "$gone"
+# The jog: the operator's confirmation is needed (stdin here is not a terminal), a negative speed is
+# a backward jog (a value, not an option), and its options are checked before the socket is used.
+expect 2 "jog needs the operator's confirmation: run it at a terminal, or pass --yes" \
+  jog --axis trolley --speed 0.05 --distance 0.05 --socket "$gone" </dev/null
+expect 1 "$gone" jog --axis trolley --speed -0.05 --distance 0.05 --yes --socket "$gone"
+expect 2 'axis' jog --axis bridge --speed 0.05 --distance 0.05 --yes --socket "$gone"
+expect 2 'distance is required' jog --axis trolley --speed 0.05 --yes --socket "$gone"
+expect 2 'speed needs a non-zero speed' jog --axis trolley --speed 0 --distance 0.05 --yes
+expect 2 'distance needs a positive distance' jog --axis trolley --speed 0.05 --distance -1 --yes
+expect 2 'observed' jog --axis trolley --speed 0.05 --distance 0.05 --yes --observed maybe
 [ "$failures" -eq 0 ] && echo "test_antiswayctl_cli: every case as expected"
 exit "$failures"

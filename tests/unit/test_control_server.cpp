@@ -227,12 +227,47 @@ TEST(ControlServer, FaultResetCallsTheHandler) {
   EXPECT_EQ(f.fault_resets, 2);
 }
 
+TEST(ControlServer, JogPassesTheParsedCommandAndAnswersWithItsId) {
+  TempDir dir;
+  Fixture f;
+  ControlHandlers h = f.handlers();
+  JogCommand asked;
+  int jogs = 0;
+  h.jog = [&](const JogCommand& c) {
+    asked = c;
+    ++jogs;
+    return c.speed_mps > 0 ? JogStartResult{true, 4, "0.050 m forward"}
+                           : JogStartResult{false, 5, "a travel button is pressed"};
+  };
+  ControlServerOptions o = options_for(dir);
+  o.jog.max_speed_mps = 0.1;
+  ControlServer server(o, h);
+  EXPECT_EQ(request(server, "jog trolley 0.05 0.05"), "ok: jog 4 started: 0.050 m forward\n");
+  EXPECT_EQ(asked.axis, "trolley");
+  EXPECT_DOUBLE_EQ(asked.speed_mps, 0.05);
+  EXPECT_DOUBLE_EQ(asked.distance_m, 0.05);
+  EXPECT_EQ(request(server, "jog trolley -0.05 0.05"),
+            "error: jog refused: a travel button is pressed\n");
+  // The server's own limits, before the daemon is asked.
+  EXPECT_EQ(request(server, "jog trolley 0.2 0.05"),
+            "error: the jog's |speed| must be above 0 and at most 0.1 m/s\n");
+  EXPECT_EQ(request(server, "jog hoist 0.05 0.05"),
+            "error: unknown axis 'hoist' (this daemon drives: trolley)\n");
+  EXPECT_EQ(jogs, 2);
+  // Without a handler the command is known but not available.
+  TempDir other;
+  ControlServer plain(options_for(other), f.handlers());
+  EXPECT_EQ(request(plain, "jog trolley 0.05 0.05"),
+            "error: jog is not available in this daemon\n");
+}
+
 TEST(ControlServer, UnknownCommandGetsAClearErrorAndServingGoesOn) {
   TempDir dir;
   Fixture f;
   ControlServer server(options_for(dir), f.handlers());
   EXPECT_EQ(request(server, "reboot"),
-            "error: unknown command 'reboot'; commands: status, trace SECONDS, fault-reset\n");
+            "error: unknown command 'reboot'; commands: status, trace SECONDS, fault-reset, jog "
+            "AXIS SPEED DISTANCE\n");
   EXPECT_TRUE(request(server, "").starts_with("error: empty request"));
   EXPECT_TRUE(request(server, "  status  \r").starts_with("{\"version\":1"));  // CRLF, spaces
 }

@@ -113,6 +113,18 @@ TEST(Metrics, JsonTextForHandSetValues) {
             "}\n");
 }
 
+// The legends of the plots name the scheme and the estimator from these two keys.
+TEST(Metrics, JsonWithTheRunsLabelStartsWithSchemeAndEstimator) {
+  antisway::scenario::Metrics m;
+  m.max_abs_theta_deg = 1.5;
+  const antisway::scenario::RunLabel with{"mpc-pid", true}, without{"zv-pid", false};
+  EXPECT_TRUE(antisway::scenario::metrics_json(m, &with).starts_with(
+      "{\n  \"scheme\": \"mpc-pid\",\n  \"estimator\": \"kalman\",\n"
+      "  \"max_abs_theta_deg\": 1.5,\n"));
+  EXPECT_TRUE(antisway::scenario::metrics_json(m, &without)
+                  .starts_with("{\n  \"scheme\": \"zv-pid\",\n  \"estimator\": \"none\",\n"));
+}
+
 TEST(Trace, CsvRoundTrip) {
   const auto tr = synthetic_trace();
   const std::string path = "/tmp/antisway_trace_test.csv";

@@ -51,6 +51,21 @@ DaemonStatus sample_status() {
   s.inclinometer.heartbeat_age_ns = -1;
   s.scheme.assign("mpc-pid");
   s.rope = {1.5, 1.8326, 1.79};
+  s.jog.id = 3;
+  s.jog.phase.assign("done");
+  s.jog.reason.assign("done");
+  s.jog.drive_mode.assign("torque");
+  s.jog.speed_mps = -0.05;
+  s.jog.distance_m = 0.05;
+  s.jog.elapsed_s = 1.75;
+  s.jog.travel_m = -0.0497;
+  s.jog.mean_velocity_mps = -0.0499;
+  s.jog.initial_sway_rad = 0.0001;
+  s.jog.expected_sway_rad = 0.0129;
+  s.jog.sway_peak_rad = 0.0125;
+  s.jog.sway_correlation = 0.97;
+  s.jog.theta_samples = 170;
+  s.jog.invert_direction = true;
   s.uptime_s = 3723.5;
   return s;
 }
@@ -71,6 +86,11 @@ const std::string kSampleJson =
     R"("mpc":{"solver":"active-set","last_solve_ns":1234567,"last_status":"optimal",)"
     R"("solves":500,"fallbacks":2},)"
     R"("rope":{"configured_m":1.5,"estimated_m":1.833,"filter_m":1.79},)"
+    R"("jog":{"id":3,"phase":"done","reason":"done","drive_mode":"torque","speed_mps":-0.05,)"
+    R"("distance_m":0.05,"elapsed_s":1.75,"travel_m":-0.0497,"mean_velocity_mps":-0.0499,)"
+    R"("initial_sway_rad":0.0001,"expected_sway_rad":0.0129,"sway_peak_rad":0.0125,)"
+    R"("sway_correlation":0.97,"theta_samples":170,"drive_disabled":false,)"
+    R"("invert_direction":true,"invert_sign":false},)"
     R"("bus":{"interface":"can0","state":"error-active","tx_frames":1000,"rx_frames":3000,)"
     R"("tx_queue_full":4,"error_frames":5,"tx_retried":3,"tx_dropped":1,)"
     R"("recovery_attempts":2},)"
@@ -162,6 +182,17 @@ TEST(StatusJson, RoundTripKeepsEveryField) {
   EXPECT_DOUBLE_EQ(out.rope.configured_m, 1.5);
   EXPECT_DOUBLE_EQ(out.rope.estimated_m, 1.833);  // JSON keeps millimetres
   EXPECT_DOUBLE_EQ(out.rope.filter_m, 1.79);
+  EXPECT_EQ(out.jog.id, 3u);
+  EXPECT_EQ(out.jog.phase.view(), "done");
+  EXPECT_EQ(out.jog.drive_mode.view(), "torque");
+  EXPECT_DOUBLE_EQ(out.jog.speed_mps, -0.05);
+  EXPECT_DOUBLE_EQ(out.jog.travel_m, -0.0497);  // full precision: a fraction of a degree
+  EXPECT_DOUBLE_EQ(out.jog.initial_sway_rad, 0.0001);
+  EXPECT_DOUBLE_EQ(out.jog.sway_correlation, 0.97);
+  EXPECT_EQ(out.jog.theta_samples, 170u);
+  EXPECT_FALSE(out.jog.drive_disabled);
+  EXPECT_TRUE(out.jog.invert_direction);
+  EXPECT_FALSE(out.jog.invert_sign);
   EXPECT_DOUBLE_EQ(out.uptime_s, 3723.5);
 }
 
@@ -310,6 +341,11 @@ TEST(StatusText, ShowsStateFaultsPercentilesAndNodes) {
                       "1.79 m\n"),
             std::string::npos)
       << text;
+  EXPECT_NE(text.find("jog:      3 done: done (travel -0.0497 m, sway correlation +0.97; "
+                      "antiswayctl jog prints the verdict)\n"),
+            std::string::npos)
+      << text;
+  EXPECT_EQ(to_text(DaemonStatus{}).find("jog:"), std::string::npos);  // none asked for
   DaemonStatus no_estimate = sample_status();
   no_estimate.rope.estimated_m = 0.0;
   EXPECT_NE(to_text(no_estimate)

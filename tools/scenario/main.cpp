@@ -40,7 +40,8 @@ void run_one(const sc::ScenarioFile& f, SchemeKind kind, bool estimator, const s
   std::filesystem::create_directories(dir);
   const sc::RunResult r = sc::run_scenario(f, sc::RunOptions{kind, estimator});
   antisway::ctl::write_trace_csv(dir + "/trace.csv", r.trace);
-  sc::write_metrics_json(dir + "/metrics.json", r.metrics);
+  const sc::RunLabel label{std::string(antisway::control::to_string(kind)), estimator};
+  sc::write_metrics_json(dir + "/metrics.json", r.metrics, &label);
   std::cout << "== " << antisway::control::to_string(kind) << " -> " << dir << "\n"
             << sc::metrics_json(r.metrics);
   if (r.solve_failures > 0) {

@@ -113,7 +113,7 @@ Metrics compute_metrics(const std::vector<ctl::TraceRow>& tr, const MetricWindow
   return m;
 }
 
-std::string metrics_json(const Metrics& m) {
+std::string metrics_json(const Metrics& m, const RunLabel* label) {
   // Six significant digits, as the figures are quoted; not finite (a metric with no window) or
   // absent (no MPC) is null.
   const auto num = [](double v) -> nlohmann::ordered_json {
@@ -126,6 +126,10 @@ std::string metrics_json(const Metrics& m) {
     return v ? num(*v) : nlohmann::ordered_json(nullptr);
   };
   nlohmann::ordered_json j;
+  if (label != nullptr) {
+    j["scheme"] = label->scheme;
+    j["estimator"] = label->estimator ? "kalman" : "none";
+  }
   j["max_abs_theta_deg"] = num(m.max_abs_theta_deg);
   j["residual_sway_deg"] = num(m.residual_sway_deg);
   j["overshoot_pct"] = num(m.overshoot_pct);
@@ -140,10 +144,10 @@ std::string metrics_json(const Metrics& m) {
   return j.dump(2) + "\n";
 }
 
-void write_metrics_json(const std::string& path, const Metrics& m) {
+void write_metrics_json(const std::string& path, const Metrics& m, const RunLabel* label) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) throw std::runtime_error("cannot write metrics file " + path);
-  const std::string s = metrics_json(m);
+  const std::string s = metrics_json(m, label);
   std::fputs(s.c_str(), f);
   if (std::fclose(f) != 0) throw std::runtime_error("error writing metrics file " + path);
 }

@@ -49,8 +49,15 @@ double half_peak_to_peak_theta_rad(const std::vector<ctl::TraceRow>& trace, doub
 Metrics compute_metrics(const std::vector<ctl::TraceRow>& trace, const MetricWindows& windows,
                         const std::vector<double>& solve_times_us);
 
-// Writes exactly the keys of Metrics (absent solve times as null).
-void write_metrics_json(const std::string& path, const Metrics& m);
-std::string metrics_json(const Metrics& m);
+// What ran, for the plots' legends (tools/scenario_io.py reads "scheme" and "estimator").
+struct RunLabel {
+  std::string scheme;      // control::to_string of the scheme
+  bool estimator = false;  // the controller saw the Kalman estimate of simulated sensors
+};
+
+// Writes exactly the keys of Metrics (absent solve times as null), after the run's label when
+// one is given.
+void write_metrics_json(const std::string& path, const Metrics& m, const RunLabel* label = nullptr);
+std::string metrics_json(const Metrics& m, const RunLabel* label = nullptr);
 
 }  // namespace antisway::scenario
