@@ -157,7 +157,15 @@ safety:
   max_plan_age_periods: 3               # MPC periods the shifted previous plan may stand in, then a controlled stop
   ipopt_deadline_s: 0.020               # with mpc.solver ipopt: a slower solve is discarded
   stop_max_duration_s: 10.0             # a controlled stop that takes longer ends in quick stop
-  enable_timeout_s: 2.0                 # after commissioning the drive must reach Operation enabled within this
+  # The drive's CiA 402 sequences, in seconds whatever the cycle; a wait that runs out names the
+  # state it waited for and the statusword last seen (a drive that answers late needs more):
+  enable_timeout_s: 2.0                 # after commissioning (or fault-reset) the whole enable sequence, fault resets included
+  enable_step_timeout_s: 1.0            # each state on the way (Switch on disabled, Ready to switch on, ...) gives way within this
+  fault_reset_low_s: 0.01               # controlword bit 7 low at least this long before each reset edge
+  fault_reset_timeout_s: 0.5            # bit 7 then held high until the drive leaves Fault, at most this
+  fault_reset_attempts: 3               # reset edges before the fault counts as persisting
+  quick_stop_timeout_s: 5.0             # a stop that falls back to the drive's quick stop: at most this long, then voltage off
+  disable_timeout_s: 1.0                # disable voltage: the drive must leave Operation enabled / Quick stop active within this, else fault
   at_rest_sway_deg: 2.0                 # a stopped load whose sway amplitude is below this counts as at rest
   at_rest_velocity_mps: 0.01            # and the cart below this speed
   # Inclinometer silent, frozen or out of range: zv_open_loop = the operator finishes the motion on

@@ -284,7 +284,8 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
       commissioned ? "all nodes commissioned" : "SDO commissioning failed");
   if (!commissioned) {
     notifier.status("commissioning failed");
-    events.drain([](const core::CoreEvent& e) { spdlog::error("{}", describe_event(e, 0).text); });
+    // Each at its own level: "start-up -> commissioning" stays info, the failure is the error.
+    events.drain([](const core::CoreEvent& e) { log_event_line(describe_event(e, 0)); });
     return 1;
   }
 

@@ -290,21 +290,7 @@ void DaemonThreads::mpc_loop() {
 
 void DaemonThreads::drain_events() {
   events_.drain([this](const core::CoreEvent& e) {
-    const EventLine line = describe_event(e, origin_ns_.load(std::memory_order_relaxed));
-    switch (line.severity) {
-      case EventSeverity::kDebug:
-        spdlog::debug("{}", line.text);
-        break;
-      case EventSeverity::kInfo:
-        spdlog::info("{}", line.text);
-        break;
-      case EventSeverity::kWarning:
-        spdlog::warn("{}", line.text);
-        break;
-      case EventSeverity::kError:
-        spdlog::error("{}", line.text);
-        break;
-    }
+    log_event_line(describe_event(e, origin_ns_.load(std::memory_order_relaxed)));
   });
 }
 

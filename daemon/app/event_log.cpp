@@ -1,6 +1,7 @@
 #include "daemon/app/event_log.hpp"
 
 #include <spdlog/fmt/fmt.h>
+#include <spdlog/spdlog.h>
 
 #include <string>
 
@@ -104,6 +105,23 @@ EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns) {
   }
   return {EventSeverity::kWarning,
           fmt::format("t={:.3f} s {}: {}", t, core::to_string(e.kind), reason)};
+}
+
+void log_event_line(const EventLine& line) {
+  switch (line.severity) {
+    case EventSeverity::kDebug:
+      spdlog::debug("{}", line.text);
+      return;
+    case EventSeverity::kInfo:
+      spdlog::info("{}", line.text);
+      return;
+    case EventSeverity::kWarning:
+      spdlog::warn("{}", line.text);
+      return;
+    case EventSeverity::kError:
+      spdlog::error("{}", line.text);
+      return;
+  }
 }
 
 }  // namespace antisway::app

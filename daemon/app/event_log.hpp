@@ -17,4 +17,8 @@ struct EventLine {
 // `t0_ns` is the loop's time origin: the line starts with the event's time relative to it.
 EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns);
 
+// To spdlog at the line's own severity (a fault later in the same run does not raise the level
+// of the normal transitions before it).
+void log_event_line(const EventLine& line);
+
 }  // namespace antisway::app

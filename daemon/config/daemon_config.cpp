@@ -16,6 +16,12 @@ namespace antisway::config {
 
 namespace {
 
+std::string format_seconds(double s) {
+  std::ostringstream o;
+  o << s << " s";
+  return o.str();
+}
+
 void read_rt(Section s, RtConfig& r) {
   s.integer("loop_priority", r.loop_priority, Range::closed(1, 99));
   s.integer("mpc_priority", r.mpc_priority, Range::closed(1, 99));
@@ -31,11 +37,37 @@ void read_rt(Section s, RtConfig& r) {
   s.finish();
 }
 
+// The timeouts of the drive's CiA 402 sequences (core::SupervisorConfig, EnableSequencer).
+void read_drive_sequences(Section& s, SafetyConfig& c) {
+  const Range timeout = Range::closed(0.001, 600.0);
+  s.number("enable_timeout_s", c.enable_timeout_s, timeout);
+  s.number("enable_step_timeout_s", c.enable_step_timeout_s, timeout);
+  s.number("fault_reset_low_s", c.fault_reset_low_s, Range::closed(0.001, 1.0));
+  s.number("fault_reset_timeout_s", c.fault_reset_timeout_s, timeout);
+  s.integer("fault_reset_attempts", c.fault_reset_attempts, Range::closed(1, 10));
+  s.number("quick_stop_timeout_s", c.quick_stop_timeout_s, timeout);
+  s.number("disable_timeout_s", c.disable_timeout_s, timeout);
+  // The whole sequence bounds its parts: shorter, it would cut a step or a reset short.
+  if (c.enable_timeout_s < c.enable_step_timeout_s) {
+    s.error("enable_timeout_s", "must be at least enable_step_timeout_s (" +
+                                    format_seconds(c.enable_step_timeout_s) +
+                                    "): the whole enable sequence includes each of its steps");
+  }
+  const double resets_s = c.fault_reset_attempts * (c.fault_reset_low_s + c.fault_reset_timeout_s);
+  if (c.enable_timeout_s < resets_s) {
+    s.error("enable_timeout_s",
+            "must be at least fault_reset_attempts x (fault_reset_low_s + fault_reset_timeout_s) "
+            "(" +
+                format_seconds(resets_s) +
+                "): the whole enable sequence includes its fault resets");
+  }
+}
+
 void read_safety(Section s, SafetyConfig& c) {
   s.integer("max_plan_age_periods", c.max_plan_age_periods, Range::closed(1, 100));
   s.number("ipopt_deadline_s", c.ipopt_deadline_s, Range::positive());
   s.number("stop_max_duration_s", c.stop_max_duration_s, Range::positive());
-  s.number("enable_timeout_s", c.enable_timeout_s, Range::positive());
+  read_drive_sequences(s, c);
   s.number("at_rest_sway_deg", c.at_rest_sway_deg, Range::closed(0.01, 30.0));
   s.number("at_rest_velocity_mps", c.at_rest_velocity_mps, Range::positive());
   const std::vector<std::string> reactions{"zv_open_loop", "controlled_stop"};

@@ -23,8 +23,16 @@ struct SafetyConfig {
   double ipopt_deadline_s =
       0.020;  // an Ipopt solve slower than this is discarded (shifted plan used)
   double stop_max_duration_s = 10.0;  // a controlled stop longer than this ends in quick stop
-  double enable_timeout_s = 2.0;      // commissioning done -> the drive must show Operation enabled
-  double at_rest_sway_deg = 2.0;      // sway amplitude below which a stopped load counts as at rest
+  // The drive's CiA 402 sequences, in seconds whatever the cycle (each names, when it runs out,
+  // the state it waited for and the statusword last seen):
+  double enable_timeout_s = 2.0;       // the whole enable sequence, fault resets included
+  double enable_step_timeout_s = 1.0;  // each state on the way must give way to the next
+  double fault_reset_low_s = 0.01;     // controlword bit 7 low at least this before each edge
+  double fault_reset_timeout_s = 0.5;  // bit 7 held high until the drive leaves Fault, at most this
+  int fault_reset_attempts = 3;        // reset edges before the fault counts as persisting
+  double quick_stop_timeout_s = 5.0;   // a stop's quick stop at most this long, then voltage off
+  double disable_timeout_s = 1.0;  // disable voltage: the drive shows it within this, else fault
+  double at_rest_sway_deg = 2.0;   // sway amplitude below which a stopped load counts as at rest
   double at_rest_velocity_mps = 0.01;  // cart speed below which it counts as at rest
   // Inclinometer silent, frozen or out of range: "zv_open_loop" (the operator finishes the
   // motion on the ZV-shaped open-loop reference, degraded) or "controlled_stop".

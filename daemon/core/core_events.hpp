@@ -39,8 +39,9 @@ struct CoreEvent {
   std::uint8_t node = 0;
   std::uint8_t from = 0, to = 0;  // kStateChange
   std::uint32_t code = 0;
-  // Always a string literal (static storage), so the record stays trivially copyable and the
-  // logging thread may read it at any later time.
+  // A string literal (static storage), or a text the supervisor composed once and never changes
+  // (core::OnceTexts, alive as long as the supervisor), so the record stays trivially copyable
+  // and the logging thread may read it at any later time.
   const char* reason = "";
   double value_a = 0.0, value_b = 0.0;
 };

@@ -70,7 +70,13 @@ void apply_safety(const config::SafetyConfig& safety, RtCycleConfig& cycle) {
 
 void apply_safety(const config::SafetyConfig& safety, SupervisorConfig& supervisor) {
   supervisor.stop_timeout_s = safety.stop_max_duration_s;
-  supervisor.enable_timeout_s = safety.enable_timeout_s;
+  supervisor.enable.sequence_timeout_s = safety.enable_timeout_s;
+  supervisor.enable.step_timeout_s = safety.enable_step_timeout_s;
+  supervisor.enable.fault_reset_low_s = safety.fault_reset_low_s;
+  supervisor.enable.fault_reset_timeout_s = safety.fault_reset_timeout_s;
+  supervisor.enable.max_fault_resets = static_cast<unsigned>(safety.fault_reset_attempts);
+  supervisor.quick_stop_timeout_s = safety.quick_stop_timeout_s;
+  supervisor.disable_timeout_s = safety.disable_timeout_s;
   supervisor.at_rest_sway_amplitude_rad = safety.at_rest_sway_deg * std::numbers::pi / 180.0;
   supervisor.at_rest_velocity_mps = safety.at_rest_velocity_mps;
   supervisor.fault_quick_stop_timeout_s = safety.fault_quick_stop_timeout_s;

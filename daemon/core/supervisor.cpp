@@ -1,6 +1,7 @@
 #include "daemon/core/supervisor.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -57,16 +58,27 @@ void require_positive(double value, const char* name) {
 
 Supervisor::Supervisor(const SupervisorConfig& config, EventSink* events)
     : config_(config), events_(events), sequencer_(config.enable) {
+  std::snprintf(enabled_reason_.data(), enabled_reason_.size(), "drive in %s",
+                cia402::to_string(cia402::State::kOperationEnabled));
   require_positive(config.at_rest_velocity_mps, "at_rest_velocity_mps");
   require_positive(config.at_rest_sway_amplitude_rad, "at_rest_sway_amplitude_rad");
   require_positive(config.pendulum_omega_rad_s, "pendulum_omega_rad_s");
   require_positive(config.at_rest_hold_s, "at_rest_hold_s");
-  require_positive(config.enable_timeout_s, "enable_timeout_s");
   require_positive(config.stop_timeout_s, "stop_timeout_s");
   require_positive(config.disable_timeout_s, "disable_timeout_s");
   require_positive(config.quick_stop_timeout_s, "quick_stop_timeout_s");
   require_positive(config.plan_expired_quick_stop_s, "plan_expired_quick_stop_s");
   require_positive(config.fault_quick_stop_timeout_s, "fault_quick_stop_timeout_s");
+}
+
+const char* Supervisor::wait_reason(const char* fallback, const char* what, double timeout_s,
+                                    const SupervisorTick& in, const char* then) {
+  return texts_.compose(fallback, [&](char* out, std::size_t size) {
+    char last[64];
+    cia402::format_statusword(last, sizeof last,
+                              in.have_drive_status ? std::optional(in.statusword) : std::nullopt);
+    std::snprintf(out, size, "%s within %g s (%s)%s", what, timeout_s, last, then);
+  });
 }
 
 void Supervisor::enter(SupervisorState next, std::int64_t now_ns, const char* reason) {
@@ -122,8 +134,7 @@ void Supervisor::commissioning_finished(std::int64_t now_ns, bool ok, const char
     return;
   }
   commissioned_ = true;
-  commissioned_ns_ = now_ns;
-  sequencer_.reset();
+  sequencer_.reset();  // its timeouts start with the loop's first step
 }
 
 void Supervisor::request_stop(std::int64_t now_ns, const char* reason) {
@@ -189,8 +200,7 @@ bool Supervisor::operator_fault_reset(std::int64_t now_ns, const char*& refused_
     refused_reason = "the nodes were never commissioned: restart antiswayd";
     return false;
   }
-  sequencer_.reset();
-  commissioned_ns_ = now_ns;  // the enable timeout starts again
+  sequencer_.reset();  // the enable timeouts start again
   resting_ = false;
   enter(SupervisorState::kCommissioning, now_ns, "operator fault reset: enabling the drive again");
   return true;
@@ -237,7 +247,14 @@ bool Supervisor::drive_failed(const SupervisorTick& in, bool enabled_expected) {
     return true;
   }
   if (enabled_expected && cia402::decode_state(in.statusword) != cia402::State::kOperationEnabled) {
-    enter(SupervisorState::kFault, in.now_ns, "drive left Operation enabled");
+    const char* reason =
+        texts_.compose("drive left Operation enabled", [&](char* out, std::size_t size) {
+          char last[64];
+          cia402::format_statusword(last, sizeof last, in.statusword);
+          std::snprintf(out, size, "drive left %s (%s)",
+                        cia402::to_string(cia402::State::kOperationEnabled), last);
+        });
+    enter(SupervisorState::kFault, in.now_ns, reason);
     return true;
   }
   return false;
@@ -248,17 +265,18 @@ SupervisorCommand Supervisor::step_commissioning(const SupervisorTick& in) {
   c.cyclic = commissioned_;
   c.controlword = cw::kDisableVoltage;
   if (!commissioned_) return c;
-  if (in.now_ns - commissioned_ns_ > to_ns(config_.enable_timeout_s)) {
-    enter(SupervisorState::kFault, in.now_ns, "drive did not reach Operation enabled in time");
-    return c;
-  }
-  if (!in.have_drive_status) return c;
-  const cia402::EnableSequencer::Step s = sequencer_.next(in.statusword);
+  const cia402::EnableSequencer::Step s = sequencer_.next(
+      in.now_ns, in.have_drive_status ? std::optional(in.statusword) : std::nullopt);
   c.controlword = s.controlword;
   if (s.progress == cia402::EnableSequencer::Progress::kOperationEnabled) {
-    enter(SupervisorState::kReady, in.now_ns, "drive in Operation enabled");
-  } else if (s.progress == cia402::EnableSequencer::Progress::kFaultPersists) {
-    enter(SupervisorState::kFault, in.now_ns, "drive fault persists after fault resets");
+    enter(SupervisorState::kReady, in.now_ns, enabled_reason_.data());
+  } else if (s.progress == cia402::EnableSequencer::Progress::kFailed) {
+    const char* reason = texts_.compose(
+        "drive did not complete the enable sequence", [&](char* out, std::size_t size) {
+          cia402::format_failure(out, size, sequencer_.failure(),
+                                 sequencer_.options().max_fault_resets);
+        });
+    enter(SupervisorState::kFault, in.now_ns, reason);
   }
   return c;
 }
@@ -296,17 +314,25 @@ SupervisorCommand Supervisor::step_stopping(const SupervisorTick& in) {
   } else if (stop_phase_ == StopPhase::kQuickStop) {
     if (drive == cia402::State::kSwitchOnDisabled) {
       enter(SupervisorState::kStopped, in.now_ns, "quick stop ended: drive disabled");
-    } else if ((drive == cia402::State::kQuickStopActive &&
-                std::abs(in.cart_velocity_mps) < config_.at_rest_velocity_mps) ||
-               in_phase_ns > to_ns(config_.quick_stop_timeout_s)) {
+    } else if (drive == cia402::State::kQuickStopActive &&
+               std::abs(in.cart_velocity_mps) < config_.at_rest_velocity_mps) {
       enter_stop_phase(StopPhase::kDisabling, in.now_ns, "quick stop done: disabling");
+    } else if (in_phase_ns >= to_ns(config_.quick_stop_timeout_s)) {
+      enter_stop_phase(
+          StopPhase::kDisabling, in.now_ns,
+          wait_reason("quick stop not done in time: disabling", "drive did not end its quick stop",
+                      config_.quick_stop_timeout_s, in, ": disabling voltage"));
     }
   } else if (stop_phase_ == StopPhase::kDisabling) {
     if (in.have_drive_status && drive != cia402::State::kOperationEnabled &&
         drive != cia402::State::kQuickStopActive) {
       enter(SupervisorState::kStopped, in.now_ns, "drive disabled at rest");
-    } else if (in_phase_ns > to_ns(config_.disable_timeout_s)) {
-      enter(SupervisorState::kFault, in.now_ns, "drive did not disable");
+    } else if (in_phase_ns >= to_ns(config_.disable_timeout_s)) {
+      char what[64];
+      std::snprintf(what, sizeof what, "drive did not reach '%s'",
+                    cia402::to_string(cia402::State::kSwitchOnDisabled));
+      enter(SupervisorState::kFault, in.now_ns,
+            wait_reason("drive did not disable", what, config_.disable_timeout_s, in));
     }
   }
   return {};

@@ -2,7 +2,10 @@
 // The daemon's supervisor: a pure state machine (no I/O, no clock, no allocation) over
 //   start-up -> commissioning -> ready -> operating <-> ready -> stopping -> stopped, and fault.
 //  - commissioning: SDO plans run (outside the loop); once they succeeded the loop sends process
-//    data and the CiA 402 EnableSequencer brings the drive to Operation enabled -> ready.
+//    data and the CiA 402 EnableSequencer brings the drive to Operation enabled -> ready. Each
+//    wait for the drive (a step of the enable sequence, a fault reset, the quick stop, the
+//    disable) has a timeout in seconds, whatever the tick rate; one that runs out names the state
+//    awaited and the statusword last seen.
 //  - ready: drive enabled, the scheme holds the cart at zero velocity (reference 0).
 //  - operating: a button is pressed, the operator reference (6) drives the cart; back to ready
 //    once no button is pressed and the crane is at rest.
@@ -22,10 +25,12 @@
 // decides (degraded open-loop motion, buttons read released, or a controlled stop).
 // Every transition goes to the event sink with its reason (a string literal).
 
+#include <array>
 #include <cstdint>
 #include <optional>
 
 #include "daemon/core/core_events.hpp"
+#include "daemon/core/once_texts.hpp"
 #include "drivers/devices/cia402_state.hpp"
 
 namespace antisway::core {
@@ -56,17 +61,17 @@ struct SupervisorConfig {
   double at_rest_sway_amplitude_rad = 0.035;  // 2 deg
   double pendulum_omega_rad_s = 2.557;        // sqrt(g / l) of the crane (l = 1.5 m)
   double at_rest_hold_s = 0.5;
-  double enable_timeout_s = 2.0;              // commissioning done -> Operation enabled
   double stop_timeout_s = 20.0;               // controlled stop -> quick stop
-  double disable_timeout_s = 1.0;             // disable command -> drive shows it
+  double disable_timeout_s = 1.0;             // disable voltage -> the drive shows it, else fault
   double quick_stop_timeout_s = 5.0;          // quick stop -> disable voltage regardless
   unsigned max_nonfinite_ticks_in_stop = 10;  // consecutive, then quick stop
   double plan_expired_quick_stop_s = 0.5;     // plans missing this long while stopping
   double fault_quick_stop_timeout_s = 5.0;    // fault with the drive enabled: quick stop this long
-  // Fault resets: bit 7 held 100 cycles (0.1 s at 1 kHz) per attempt, so that a drive (or a bus)
-  // that answers late is not declared faulty after a few milliseconds.
-  drivers::cia402::EnableSequencer::Options enable{
-      .max_fault_resets = 3, .fault_reset_low_cycles = 1, .fault_reset_high_cycles = 100};
+  // The enable sequence after commissioning or the operator's fault reset, in seconds whatever
+  // the tick rate (EnableSequencer): each state of the way within step_timeout_s, the whole
+  // within sequence_timeout_s, a fault-reset edge held until the drive leaves Fault, at most
+  // fault_reset_timeout_s, max_fault_resets times.
+  drivers::cia402::EnableSequencer::Options enable{};
 };
 
 // What the loop knows each tick.
@@ -135,13 +140,17 @@ class Supervisor {
   SupervisorCommand step_commissioning(const SupervisorTick& in);
   SupervisorCommand step_stopping(const SupervisorTick& in);
 
+  // A reason naming a wait for the drive that ran out: "<what> within <timeout_s> s (last
+  // statusword 0x.... '<state>')<then>"; `fallback` once the texts are used up.
+  const char* wait_reason(const char* fallback, const char* what, double timeout_s,
+                          const SupervisorTick& in, const char* then = "");
+
   SupervisorConfig config_;
   EventSink* events_;
   drivers::cia402::EnableSequencer sequencer_;
   SupervisorState state_ = SupervisorState::kStartUp;
   StopPhase stop_phase_ = StopPhase::kNone;
   bool commissioned_ = false;
-  std::int64_t commissioned_ns_ = 0;
   std::int64_t phase_since_ns_ = 0;
   bool resting_ = false;
   std::int64_t rest_since_ns_ = 0;
@@ -154,6 +163,10 @@ class Supervisor {
   const char* last_reason_ = "";
   std::int64_t last_transition_ns_ = 0;
   unsigned transitions_ = 0;
+  // The CiA 402 state names in fixed reasons come from drivers' to_string.
+  std::array<char, 48> enabled_reason_{};  // "drive in Operation enabled"
+  // Failures are latched until the operator resets: 32 texts are many resets' worth.
+  OnceTexts<32, 160> texts_;
 };
 
 }  // namespace antisway::core

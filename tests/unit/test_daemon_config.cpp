@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "daemon/config/daemon_config.hpp"
+#include "daemon/core/daemon_assembly.hpp"
+#include "daemon/core/supervisor.hpp"
 
 namespace {
 
@@ -124,6 +126,70 @@ TEST(DaemonConfig, EveryErrorAtOnceAcrossSections) {
   EXPECT_NE(std::find(keys.begin(), keys.end(), "mpc.control_horizon"), keys.end());
   EXPECT_NE(std::find(keys.begin(), keys.end(), "bogus"), keys.end());
   EXPECT_EQ(issues.size(), 5u);
+}
+
+// The drive's CiA 402 sequences are timed in seconds from the safety section, into the
+// supervisor's configuration as the daemon builds it.
+TEST(DaemonConfig, TheDriveSequenceTimeoutsReachTheSupervisor) {
+  const std::string path = write_temp(
+      "safety:\n  enable_timeout_s: 4.0\n  enable_step_timeout_s: 1.5\n"
+      "  fault_reset_low_s: 0.02\n  fault_reset_timeout_s: 0.8\n  fault_reset_attempts: 2\n"
+      "  quick_stop_timeout_s: 3.0\n  disable_timeout_s: 2.5\n");
+  const DaemonConfig c = load_daemon_config(path);
+  std::remove(path.c_str());
+  antisway::core::SupervisorConfig s;
+  antisway::core::apply_safety(c.safety, s);
+  EXPECT_DOUBLE_EQ(s.enable.sequence_timeout_s, 4.0);
+  EXPECT_DOUBLE_EQ(s.enable.step_timeout_s, 1.5);
+  EXPECT_DOUBLE_EQ(s.enable.fault_reset_low_s, 0.02);
+  EXPECT_DOUBLE_EQ(s.enable.fault_reset_timeout_s, 0.8);
+  EXPECT_EQ(s.enable.max_fault_resets, 2u);
+  EXPECT_DOUBLE_EQ(s.quick_stop_timeout_s, 3.0);
+  EXPECT_DOUBLE_EQ(s.disable_timeout_s, 2.5);
+  // The template's values are the defaults.
+  const DaemonConfig t = load_daemon_config(source("config/antiswayd.yaml"));
+  antisway::core::SupervisorConfig from_template, defaults;
+  antisway::core::apply_safety(t.safety, from_template);
+  EXPECT_DOUBLE_EQ(from_template.enable.step_timeout_s, defaults.enable.step_timeout_s);
+  EXPECT_DOUBLE_EQ(from_template.enable.sequence_timeout_s, defaults.enable.sequence_timeout_s);
+  EXPECT_DOUBLE_EQ(from_template.enable.fault_reset_timeout_s,
+                   defaults.enable.fault_reset_timeout_s);
+  EXPECT_DOUBLE_EQ(from_template.disable_timeout_s, defaults.disable_timeout_s);
+  EXPECT_DOUBLE_EQ(from_template.quick_stop_timeout_s, defaults.quick_stop_timeout_s);
+}
+
+TEST(DaemonConfig, DriveSequenceTimeoutsOutOfRangeNameTheirKey) {
+  const auto issues = issues_of(
+      "safety:\n  fault_reset_attempts: 0\n  disable_timeout_s: 0\n"
+      "  fault_reset_low_s: 2.0\n");
+  std::vector<std::string> keys;
+  for (const auto& i : issues) {
+    keys.push_back(i.key);
+    if (i.key == "safety.disable_timeout_s") {
+      EXPECT_EQ(i.line, 3);
+    }
+  }
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"safety.disable_timeout_s", "safety.fault_reset_attempts",
+                                      "safety.fault_reset_low_s"}));
+}
+
+// The whole enable sequence cannot be shorter than one of its steps, nor than its fault resets.
+TEST(DaemonConfig, TheEnableTimeoutMustHoldItsStepsAndResets) {
+  auto step = issues_of("safety:\n  enable_timeout_s: 1.6\n  enable_step_timeout_s: 2.0\n");
+  ASSERT_EQ(step.size(), 1u);
+  EXPECT_EQ(step[0].key, "safety.enable_timeout_s");
+  EXPECT_EQ(step[0].line, 2);
+  EXPECT_NE(step[0].message.find("enable_step_timeout_s (2 s)"), std::string::npos)
+      << step[0].message;
+  // 3 x (0.01 + 1.0) s = 3.03 s of resets in a 2 s sequence.
+  auto resets = issues_of("safety:\n  fault_reset_timeout_s: 1.0\n");
+  ASSERT_EQ(resets.size(), 1u);
+  EXPECT_EQ(resets[0].key, "safety.enable_timeout_s");
+  EXPECT_NE(resets[0].message.find("(3.03 s)"), std::string::npos) << resets[0].message;
+  EXPECT_TRUE(
+      issues_of("safety:\n  enable_timeout_s: 3.1\n  fault_reset_timeout_s: 1.0\n").empty());
 }
 
 TEST(DaemonConfig, DescribeReportsWhatTheConfigurationImplies) {

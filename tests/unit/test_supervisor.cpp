@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "daemon/app/event_log.hpp"
 #include "daemon/core/supervisor.hpp"
 
 namespace antisway::core {
@@ -40,7 +42,8 @@ class SupervisorTest : public ::testing::Test {
   static SupervisorConfig config() {
     SupervisorConfig c;
     c.at_rest_hold_s = 0.010;  // 10 ticks
-    c.enable_timeout_s = 0.1;
+    c.enable.sequence_timeout_s = 0.1;
+    c.enable.step_timeout_s = 0.05;
     c.stop_timeout_s = 1.0;
     c.disable_timeout_s = 0.05;
     c.quick_stop_timeout_s = 0.5;
@@ -127,7 +130,27 @@ TEST_F(SupervisorTest, DriveThatNeverEnablesIsAFault) {
     tick(kSwitchOnDisabled);
   }
   EXPECT_EQ(sup_.state(), SupervisorState::kFault);
-  EXPECT_EQ(last_reason(), "drive did not reach Operation enabled in time");
+  EXPECT_EQ(last_reason(),
+            "drive did not reach 'Ready to switch on' within 0.05 s (last statusword 0x0250 "
+            "'Switch on disabled')");
+  // 50 ms after the first step (the first tick after commissioning).
+  EXPECT_EQ(sup_.last_transition_ns(), 51 * kMs);
+}
+
+// No TPDO at all: the whole sequence's timeout, 0.1 s after the loop's first step.
+TEST_F(SupervisorTest, DriveWithoutStatuswordFaultsAtTheEnableTimeout) {
+  sup_.begin_commissioning(now_);
+  sup_.commissioning_finished(now_, true, "ok");
+  for (int i = 0; i < 150 && sup_.state() == SupervisorState::kCommissioning; ++i) {
+    now_ += kMs;
+    SupervisorTick in;
+    in.now_ns = now_;
+    EXPECT_EQ(sup_.step(in).controlword, cw::kDisableVoltage);
+  }
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);
+  EXPECT_EQ(last_reason(),
+            "drive did not reach 'Operation enabled' within 0.1 s (no statusword received)");
+  EXPECT_EQ(sup_.last_transition_ns(), 101 * kMs);
 }
 
 TEST_F(SupervisorTest, ButtonStartsOperatingAndRestReturnsToReady) {
@@ -270,7 +293,80 @@ TEST_F(SupervisorTest, DriveLeavingOperationEnabledIsAFault) {
   to_ready();
   tick(kSwitchOnDisabled);
   EXPECT_EQ(sup_.state(), SupervisorState::kFault);
-  EXPECT_EQ(last_reason(), "drive left Operation enabled");
+  EXPECT_EQ(last_reason(),
+            "drive left Operation enabled (last statusword 0x0250 'Switch on disabled')");
+}
+
+// A drive that answers late still shows Operation enabled a while after disable voltage: it is
+// waited for (disable_timeout_s, 50 ms here) and the stop ends cleanly.
+TEST_F(SupervisorTest, ASlowDriveThatDisablesWithinTheTimeoutEndsStopped) {
+  to_ready();
+  sup_.request_stop(now_, "stop requested (signal)");
+  for (int i = 0; i < 12 && sup_.stop_phase() != StopPhase::kDisabling; ++i)
+    tick(kOperationEnabled);
+  ASSERT_EQ(sup_.stop_phase(), StopPhase::kDisabling);
+  for (int i = 0; i < 48; ++i) {
+    EXPECT_EQ(tick(kOperationEnabled).controlword, cw::kDisableVoltage);
+  }
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopping);
+  tick(kSwitchOnDisabled);
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopped);
+  EXPECT_EQ(last_reason(), "drive disabled at rest");
+}
+
+TEST_F(SupervisorTest, ADriveThatDoesNotDisableFaultsNamingItsStatusword) {
+  to_ready();
+  sup_.request_stop(now_, "stop requested (signal)");
+  for (int i = 0; i < 12 && sup_.stop_phase() != StopPhase::kDisabling; ++i)
+    tick(kOperationEnabled);
+  ASSERT_EQ(sup_.stop_phase(), StopPhase::kDisabling);
+  const std::int64_t disabling_ns = sup_.last_transition_ns();
+  for (int i = 0; i < 100 && sup_.state() == SupervisorState::kStopping; ++i) {
+    tick(kOperationEnabled);
+  }
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);
+  EXPECT_EQ(sup_.last_transition_ns() - disabling_ns, 50 * kMs);
+  EXPECT_EQ(last_reason(),
+            "drive did not reach 'Switch on disabled' within 0.05 s (last statusword 0x0237 "
+            "'Operation enabled')");
+}
+
+TEST_F(SupervisorTest, AQuickStopThatDoesNotEndDisablesVoltageNamingTheStatusword) {
+  to_ready();
+  sup_.request_stop(now_, "stop requested (signal)");
+  for (int i = 0; i < 1002 && sup_.stop_phase() != StopPhase::kQuickStop; ++i) {
+    tick(kOperationEnabled, false, 0.5);
+  }
+  ASSERT_EQ(sup_.stop_phase(), StopPhase::kQuickStop);
+  const std::int64_t quick_stop_ns = sup_.last_transition_ns();
+  for (int i = 0; i < 1000 && sup_.stop_phase() == StopPhase::kQuickStop; ++i) {
+    tick(kQuickStopActive, false, 0.5);  // still moving: not done
+  }
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kDisabling);
+  EXPECT_EQ(sup_.last_transition_ns() - quick_stop_ns, 500 * kMs);
+  EXPECT_EQ(last_reason(),
+            "drive did not end its quick stop within 0.5 s (last statusword 0x0217 'Quick stop "
+            "active'): disabling voltage");
+}
+
+// A reason that names a statusword is written once and kept: the log thread and the status may
+// read it at any later time. After 32 of them the fixed text stands in.
+TEST_F(SupervisorTest, ComposedReasonsStayAsWrittenAndRunOutToTheFixedText) {
+  sup_.begin_commissioning(now_);
+  sup_.commissioning_finished(now_, true, "ok");
+  std::vector<const char*> reasons;
+  const char* refused = "";
+  for (int failure = 0; failure < 33; ++failure) {
+    while (sup_.state() == SupervisorState::kCommissioning) tick(kSwitchOnDisabled);
+    reasons.push_back(sup_.last_reason());
+    ASSERT_TRUE(sup_.operator_fault_reset(now_, refused)) << refused;
+  }
+  const std::string first =
+      "drive did not reach 'Ready to switch on' within 0.05 s (last statusword 0x0250 'Switch on "
+      "disabled')";
+  for (int i = 0; i < 32; ++i) EXPECT_EQ(reasons[static_cast<std::size_t>(i)], first) << i;
+  EXPECT_NE(reasons[0], reasons[31]);  // each its own text
+  EXPECT_STREQ(reasons[32], "drive did not complete the enable sequence");
 }
 
 TEST_F(SupervisorTest, FaultWithTheDriveStillEnabledQuickStopsItThenDisablesVoltage) {
@@ -355,9 +451,39 @@ TEST_F(SupervisorTest, EveryTransitionIsAnEventWithItsReason) {
   EXPECT_EQ(sup_.transitions(), 4u);
 }
 
+// The log words each event by its own kind and states: the transitions of a run whose disable
+// then fails stay info, only the fault is an error.
+TEST_F(SupervisorTest, TransitionsBeforeAFailedStepStayInfoInTheLog) {
+  to_ready();
+  sup_.request_stop(now_, "stop requested (signal)");
+  for (int i = 0; i < 200 && sup_.state() == SupervisorState::kStopping; ++i) {
+    tick(kOperationEnabled);
+  }
+  ASSERT_EQ(sup_.state(), SupervisorState::kFault);
+  std::vector<std::pair<app::EventSeverity, std::string>> lines;
+  for (const CoreEvent& e : sink_.events) {
+    const app::EventLine l = app::describe_event(e, 0);
+    lines.emplace_back(l.severity, l.text);
+  }
+  ASSERT_EQ(lines.size(), 6u);
+  for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
+    EXPECT_EQ(lines[i].first, app::EventSeverity::kInfo) << lines[i].second;
+  }
+  EXPECT_EQ(lines.back().first, app::EventSeverity::kError);
+  EXPECT_NE(lines[1].second.find("commissioning -> ready: drive in Operation enabled"),
+            std::string::npos)
+      << lines[1].second;
+  EXPECT_NE(lines.back().second.find("fault: drive did not reach 'Switch on disabled'"),
+            std::string::npos)
+      << lines.back().second;
+}
+
 TEST(SupervisorConfigTest, RejectsNonPositiveTimes) {
   SupervisorConfig c;
   c.at_rest_hold_s = 0.0;
+  EXPECT_THROW(Supervisor{c}, std::invalid_argument);
+  c = {};
+  c.enable.fault_reset_timeout_s = 0.0;
   EXPECT_THROW(Supervisor{c}, std::invalid_argument);
 }
 

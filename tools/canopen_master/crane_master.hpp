@@ -279,9 +279,11 @@ class CraneMaster {
     return out;
   }
 
-  // The controlword the enable sequencer wants for the latest statusword.
+  // The controlword the enable sequencer wants for the latest statusword, at the master's time.
   drivers::cia402::EnableSequencer::Step enable_step() {
-    return sequencer_.next(drive_.feedback().statusword);
+    const drivers::DriveFeedback& fb = drive_.feedback();
+    return sequencer_.next(static_cast<std::int64_t>(clock_()),
+                           fb.have_status ? std::optional(fb.statusword) : std::nullopt);
   }
 
   bool send(const drivers::CanFrame& f) {

@@ -125,8 +125,28 @@ void Drive402::enter(Cia402State next) {
   update_statusword();
 }
 
-void Drive402::evaluate_controlword() {
+void Drive402::note_controlword() {
   const auto cw = static_cast<std::uint16_t>(controlword_->value);
+  if (settings_.never_answers) return;
+  if (!(settings_.answer_delay_s > 0.0)) {
+    followed_cw_ = cw;
+    return;
+  }
+  if (arrived_.empty() ? cw != followed_cw_ : cw != arrived_.back().second) {
+    arrived_.emplace_back(drive_time_ns_, cw);
+  }
+}
+
+void Drive402::follow_controlword() {
+  const std::int64_t delay_ns = std::llround(settings_.answer_delay_s * 1e9);
+  while (!arrived_.empty() && arrived_.front().first + delay_ns <= drive_time_ns_) {
+    followed_cw_ = arrived_.front().second;
+    arrived_.pop_front();
+  }
+}
+
+void Drive402::evaluate_controlword() {
+  const std::uint16_t cw = followed_cw_;
   const bool reset_edge = (cw & kCwFaultReset) && !(previous_controlword_ & kCwFaultReset);
   previous_controlword_ = cw;
   if (state_ == Cia402State::kFault || state_ == Cia402State::kFaultReactionActive) {
@@ -193,7 +213,7 @@ void Drive402::evaluate_controlword() {
 
 void Drive402::update_statusword() {
   std::uint16_t sw = kSwVoltageEnabled | kSwRemote;
-  const auto cw = static_cast<std::uint16_t>(controlword_->value);
+  const std::uint16_t cw = followed_cw_;
   const bool halted = cw & kCwHalt;
   const double window_mps = static_cast<double>(velocity_window_->value) / increments_per_m_;
   const bool at_rest = std::abs(measured_velocity_mps_) <= window_mps;
@@ -281,8 +301,9 @@ double Drive402::ramp_toward_zero(double decel_mps2, double dt_s) {
 
 double Drive402::compute_force_n(const sim::SensorReadings& readings, double dt_s) {
   measured_velocity_mps_ = readings.cart_vel_mps;
+  follow_controlword();
   evaluate_controlword();
-  const auto cw = static_cast<std::uint16_t>(controlword_->value);
+  const std::uint16_t cw = followed_cw_;
   const double n_per_permille = newton_per_permille();
   double force = 0.0;
   torque_limited_ = false;
@@ -314,6 +335,7 @@ double Drive402::compute_force_n(const sim::SensorReadings& readings, double dt_
   }
   force_n_ = force;
   torque_actual_->value = clamp_to(force / n_per_permille, -32768, 32767);
+  drive_time_ns_ += std::llround(dt_s * 1e9);
   return force;
 }
 
@@ -338,6 +360,7 @@ void Drive402::raise_fault(std::uint16_t code, std::uint8_t register_bits) {
 
 void Drive402::on_rpdo_committed() {
   mode_display_->value = mode_->value;
+  note_controlword();
   evaluate_controlword();
 }
 
@@ -349,6 +372,8 @@ void Drive402::on_heartbeat_lost(std::uint64_t /*now_ns*/) {
 void Drive402::on_reset_application() {
   state_ = Cia402State::kNotReadyToSwitchOn;
   previous_controlword_ = 0;
+  arrived_.clear();
+  followed_cw_ = 0;
   integral_n_ = 0.0;
   ramp_active_ = false;
   force_n_ = 0.0;
@@ -360,6 +385,7 @@ void Drive402::on_reset_application() {
 
 void Drive402::on_object_written(const OdEntry& entry) {
   if (entry.index == 0x6060) mode_display_->value = entry.value;  // the switch is immediate
+  if (entry.index == 0x6040) note_controlword();
   if (entry.index == 0x6040 || entry.index == 0x6060) evaluate_controlword();
 }
 

@@ -53,6 +53,8 @@
 // with 0 the drive is disabled at once.
 
 #include <cstdint>
+#include <deque>
+#include <utility>
 
 #include "drivers/devices/cia402_state.hpp"
 #include "tools/crane_sim/slave_side.hpp"
@@ -77,6 +79,12 @@ struct DriveSettings {
   double quick_stop_deceleration_mps2 = 5.0;
   double velocity_window_mps = 0.01;
   std::int8_t initial_mode = 10;
+  // A drive that answers late: its state machine (and halt) follows each controlword only this
+  // long after it arrived, on the drive's own clock (its loop steps); 0 = at once. With
+  // never_answers it ignores the controlword altogether (it stays in Switch on disabled, or in
+  // Fault), while its statusword still goes out.
+  double answer_delay_s = 0.0;
+  bool never_answers = false;
 };
 
 // The CiA 402 state machine's states, the master's own vocabulary (its to_string too).
@@ -116,6 +124,9 @@ class Drive402 final : public SlaveNode {
 
  private:
   void evaluate_controlword();
+  // The controlword as it arrived (RPDO or SDO), and the one the state machine follows now.
+  void note_controlword();
+  void follow_controlword();
   void enter(Cia402State state);
   void update_statusword();
   double velocity_loop(double reference_mps, double measured_mps, double feedforward_n,
@@ -127,6 +138,10 @@ class Drive402 final : public SlaveNode {
   double increments_per_m_ = 1.0;
   Cia402State state_ = Cia402State::kNotReadyToSwitchOn;
   std::uint16_t previous_controlword_ = 0;
+  std::int64_t drive_time_ns_ = 0;  // the drive's own clock: its loop steps
+  std::deque<std::pair<std::int64_t, std::uint16_t>>
+      arrived_;  // (time, controlword), not followed yet
+  std::uint16_t followed_cw_ = 0;
   double integral_n_ = 0.0;  // the PI's integral term
   double ramp_reference_mps_ = 0.0;
   bool ramp_active_ = false;

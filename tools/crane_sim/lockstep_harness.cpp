@@ -119,7 +119,13 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
 
   rt::SpscQueue<core::CoreEvent, 4096> queue;
   core::QueueEventSink<rt::SpscQueue<core::CoreEvent, 4096>> events(queue);
-  auto drain = [&] { queue.drain([&](const core::CoreEvent& e) { result.events.push_back(e); }); };
+  auto drain = [&] {
+    queue.drain([&](const core::CoreEvent& e) {
+      core::CoreEvent kept = e;
+      kept.reason = result.reason_texts->emplace_back(e.reason ? e.reason : "").c_str();
+      result.events.push_back(kept);
+    });
+  };
   core::SupervisorConfig supervisor_config = o.supervisor;
   const control::CraneParams& model = o.controller.scheme.mpc.model;
   supervisor_config.pendulum_omega_rad_s = std::sqrt(model.gravity_mps2 / model.rope_length_m);

@@ -17,6 +17,7 @@
 // step and the force the daemon commanded for it, like crane-scenario's trace.
 
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -92,6 +93,11 @@ struct LockstepResult {
   std::optional<double> ready_at_s;  // crane-sim time when the supervisor reached ready
   std::vector<ctl::TraceRow> trace;
   std::vector<core::CoreEvent> events;
+  // The events' reasons, copied (a reason the supervisor composed, with a statusword in it, ends
+  // with the run's supervisor): events[i].reason points in here, and copies of the result share
+  // it.
+  std::shared_ptr<std::deque<std::string>> reason_texts =
+      std::make_shared<std::deque<std::string>>();
   core::SupervisorState final_state = core::SupervisorState::kStartUp;
   std::uint16_t final_statusword = 0;  // the drive's statusword as the daemon last saw it
   core::RtCycleCounters counters;
