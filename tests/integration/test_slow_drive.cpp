@@ -12,12 +12,14 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "daemon/app/event_log.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "drivers/devices/cia402_state.hpp"
 #include "tests/common/paper_at_cycle.hpp"
+#include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
 #include "tools/scenario/scenario_runner.hpp"
 
@@ -31,8 +33,9 @@ using core::SupervisorState;
 
 constexpr double kAnswerDelayS = 0.3;
 
-// The paper's crane at `cycle_s`, with a short press (1.0 to 1.5 s) and no disturbance, and a
-// controlled stop requested at 2.5 s.
+// The paper's crane at `cycle_s` and its button timeline (forward from 1 s), no disturbance, and
+// a controlled stop requested at 3 s while the cart cruises at 1 m/s (test_daemon_lockstep's
+// stop).
 crane_sim::LockstepOptions short_run(double cycle_s) {
   const double base_s = scenario::paper_scenario().controller.scheme.pid.period_s;
   const scenario::ScenarioFile f = test::paper_scenario_at_cycle(cycle_s);
@@ -41,11 +44,10 @@ crane_sim::LockstepOptions short_run(double cycle_s) {
   o.scheme = control::SchemeKind::kMpcPid;
   o.sim.period_s = cycle_s;
   o.sim.sensors = sim::at_sample_period(o.sim.sensors, base_s, cycle_s);
-  o.sim.buttons = {{true, 1.0, 1.5}};
   o.sim.disturbances.clear();
   o.can.sync_period_s = cycle_s;
-  o.stop_at_s = 2.5;
-  o.duration_s = 8.0;
+  o.stop_at_s = 3.0;
+  o.duration_s = 15.0;
   return o;
 }
 
@@ -104,6 +106,44 @@ TEST_P(SlowDrive, AnswersThreeHundredMillisecondsLateAndStillEnablesStopsAndDisa
   }
 }
 
+// The same drive in Fault at start (an EMCY before commissioning): one fault-reset edge, held
+// high until the statusword leaves Fault (300 ms and the SYNC round trip), then the three
+// transitions. Counting ticks, the last of three resets ended 303 ticks after the first: at 1 ms
+// just when a drive 300 ms late answers.
+TEST_P(SlowDrive, ALateDriveInFaultAtStartIsResetOnceAndEnabled) {
+  const double cycle_s = GetParam() * 1e-3;
+  crane_sim::LockstepOptions o = short_run(cycle_s);
+  o.sim.drive.answer_delay_s = kAnswerDelayS;
+  o.stop_at_s.reset();
+  o.duration_s = 2.0;
+  o.before_commissioning = [](crane_sim::CraneSim& sim) { sim.drive().raise_fault(0x2310, 0x02); };
+  std::vector<std::pair<double, std::uint16_t>> controlwords;
+  o.on_frame = [&](const drivers::CanFrame& f, const std::string& sender, double t) {
+    if (sender == "daemon" && f.id == 0x201 && f.len >= 2) {
+      controlwords.emplace_back(t, static_cast<std::uint16_t>(f.data[0] | (f.data[1] << 8)));
+    }
+  };
+  const crane_sim::LockstepResult r = crane_sim::run_lockstep(o);
+  ASSERT_TRUE(r.commissioned);
+  ASSERT_TRUE(r.ready_at_s.has_value()) << core::to_string(r.final_state);
+  std::printf("cycle %d ms: reset and ready at %.3f s\n", GetParam(), *r.ready_at_s);
+  EXPECT_GE(*r.ready_at_s, 4 * kAnswerDelayS);
+  EXPECT_LE(*r.ready_at_s, 4 * (kAnswerDelayS + 2 * cycle_s) + 0.01 + 1e-9);
+  int edges = 0;
+  double high_s = 0.0;
+  std::uint16_t previous = 0;
+  for (const auto& [t, cw] : controlwords) {
+    if ((cw & 0x80) && !(previous & 0x80)) ++edges;
+    if (cw & 0x80) high_s += cycle_s;
+    previous = cw;
+  }
+  EXPECT_EQ(edges, 1);
+  std::printf("cycle %d ms: bit 7 high for %.3f s\n", GetParam(), high_s);
+  EXPECT_GE(high_s, kAnswerDelayS);  // until the drive, 300 ms late, had left Fault
+  EXPECT_EQ(first_event(r, SupervisorState::kFault), nullptr);
+  EXPECT_EQ(r.final_state, SupervisorState::kOperating);  // the button is held from 1 s
+}
+
 // A drive that never follows the controlword stays in Switch on disabled: the daemon faults when
 // the first step's timeout (enable_step_timeout_s) runs out, naming the state it waited for and
 // the statusword it saw; the transitions before it stay info in the log.
@@ -128,11 +168,15 @@ TEST_P(SlowDrive, NeverAnswersAndTheDaemonFaultsNamingTheStepAndTheStatusword) {
   std::printf("cycle %d ms: fault %.3f s after the loop's first tick\n", GetParam(), fault_s);
   EXPECT_GE(fault_s, 0.5 + cycle_s - 1e-9);
   EXPECT_LE(fault_s, 0.5 + 2 * cycle_s + 1e-9);
+  int supervisor_events = 0;
   for (const core::CoreEvent& e : r.events) {
+    if (e.kind != EventKind::kStateChange && e.kind != EventKind::kFault) continue;
+    ++supervisor_events;
     const app::EventLine line = app::describe_event(e, r.tick0_ns);
     EXPECT_EQ(line.severity, &e == fault ? app::EventSeverity::kError : app::EventSeverity::kInfo)
         << line.text;
   }
+  EXPECT_EQ(supervisor_events, 2);  // start-up -> commissioning, then the fault
 }
 
 INSTANTIATE_TEST_SUITE_P(Cycles, SlowDrive, ::testing::Values(1, 10),
