@@ -21,6 +21,11 @@
 #                             MAP_SHARED works; loose caches all but misses host-side changes)
 #   WITH_VCAN_MEM_MB=N        VM memory (default 1024)
 #   WITH_VCAN_CACHE=DIR       cache directory (default ${XDG_CACHE_HOME:-$HOME/.cache}/antisway-vcan)
+#   WITH_VCAN_GPIO_SIM=1      also provide the kernel's GPIO simulator (gpio-sim, configfs mounted on
+#                             /sys/kernel/config): on the host where its kernel has it (modprobe),
+#                             else in the VM, with gpio-sim built for the VM's kernel by
+#                             tools/vcan/gpio-sim-build.sh (once, cached beside the kernel);
+#                             COMMAND then sees ANTISWAY_WITH_GPIO_SIM=1
 # In the VM, COMMAND's stdout and stderr both reach this script's stdout (the VM's serial console),
 # its stdin is /dev/null, and it runs as root in a chroot of the host's /; /tmp is a private tmpfs
 # unless the working directory is under /tmp.
@@ -36,6 +41,7 @@ readonly txqueuelen=${WITH_VCAN_TXQUEUELEN:-1000}
 readonly cache_root=${WITH_VCAN_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/antisway-vcan}
 # Modules the VM needs; their dependencies are found from each module's own .modinfo.
 readonly wanted_modules=(virtio_pci 9pnet_virtio 9p can_raw can_bcm vcan)
+readonly gpio_sim=${WITH_VCAN_GPIO_SIM:-0}
 
 log() { echo "with-vcan: $*" >&2; }
 die() {
@@ -73,8 +79,19 @@ host_vcan_up() {
   ip link show dev vcan0 | grep -q '[<,]UP[,>]' || "${as_root[@]}" ip link set vcan0 up || return 1
 }
 
-if host_vcan_up; then
+# gpio-sim on the host, when asked for: the module and configfs mounted.
+host_gpio_sim_up() {
+  [ "$gpio_sim" = 1 ] || return 0
+  [ -d /sys/kernel/config/gpio-sim ] && return 0
+  "${as_root[@]}" modprobe gpio-sim 2>/dev/null || return 1
+  mountpoint -q /sys/kernel/config ||
+    "${as_root[@]}" mount -t configfs none /sys/kernel/config 2>/dev/null || return 1
+  [ -d /sys/kernel/config/gpio-sim ]
+}
+
+if host_vcan_up && host_gpio_sim_up; then
   export ANTISWAY_WITH_VCAN=1
+  [ "$gpio_sim" != 1 ] || export ANTISWAY_WITH_GPIO_SIM=1
   status=0
   "$@" || status=$?
   exit "$status"
@@ -156,9 +173,10 @@ prepare_kernel() {
   rm -rf "$work"
 }
 
-# Builds the initramfs for $kernel_dir and the current init script into $1.
+# Builds the initramfs for $kernel_dir and the current init script into $1 (with the modules of
+# directory $2 under lib/modules/gpio-sim when given).
 build_initramfs() {
-  local out=$1 stage
+  local out=$1 extra=${2:-} stage
   scratch_dir initramfs
   stage=$scratch
   mkdir -p "$stage"/{bin,sbin,usr/bin,usr/sbin,lib/modules,proc,sys,dev,host}
@@ -166,6 +184,10 @@ build_initramfs() {
   cp "$init_script" "$stage/init"
   chmod 755 "$stage/init"
   cp "$kernel_dir"/modules/* "$stage/lib/modules/"
+  if [ -n "$extra" ]; then
+    mkdir -p "$stage/lib/modules/gpio-sim"
+    cp "$extra"/* "$stage/lib/modules/gpio-sim/"
+  fi
   (cd "$stage" && find . -print0 | cpio --null -o -H newc -R 0:0 --quiet) | gzip -6 >"$out.tmp"
   mv "$out.tmp" "$out"
   rm -rf "$stage"
@@ -194,10 +216,24 @@ else
   kernel_dir=$cache_root/${kernel_pkg}_$kernel_version
 fi
 [ -f "$kernel_dir/vmlinuz" ] || prepare_kernel "$kernel_pkg" "$kernel_version"
-initramfs_key=$(cat "$init_script" "$kernel_dir/modules/load-order" /bin/busybox | sha256sum | cut -c1-16)
-initramfs=$kernel_dir/initramfs-$initramfs_key.cpio.gz
-[ -f "$initramfs" ] || build_initramfs "$initramfs"
-for old in "$kernel_dir"/initramfs-*.cpio.gz; do # built from older init scripts
+# gpio-sim, when asked for: built once for this kernel (package and version from the cache's name).
+gpio_dir='' initramfs_kind=initramfs
+if [ "$gpio_sim" = 1 ]; then
+  gpio_dir=$kernel_dir/gpio-sim
+  if [ ! -f "$gpio_dir/load-order" ]; then
+    kernel_name=${kernel_dir##*/}
+    log "building gpio-sim for ${kernel_name} (one-off, cached in $gpio_dir)"
+    "$script_dir/vcan/gpio-sim-build.sh" "${kernel_name%%_*}" "${kernel_name#*_}" "$gpio_dir" ||
+      die "gpio-sim for ${kernel_name} could not be built (WITH_VCAN_GPIO_SIM=1)"
+  fi
+  initramfs_kind=initramfs-gpio-sim
+fi
+initramfs_key=$(cat "$init_script" "$kernel_dir/modules/load-order" /bin/busybox \
+  ${gpio_dir:+"$gpio_dir"/*} | sha256sum | cut -c1-16)
+initramfs=$kernel_dir/$initramfs_kind-$initramfs_key.cpio.gz
+[ -f "$initramfs" ] || build_initramfs "$initramfs" "$gpio_dir"
+# Those built from older init scripts; the other kind (with or without gpio-sim) stays.
+for old in "$kernel_dir/$initramfs_kind"-????????????????.cpio.gz; do
   [ "$old" = "$initramfs" ] || rm -f "$old"
 done
 flock -u 9
@@ -214,6 +250,7 @@ case "$cwd/" in /tmp/*) use_tmpfs=0 ;; esac # a tmpfs would hide the working dir
 [ "${WITH_VCAN_HOST_TMP:-0}" != 1 ] || use_tmpfs=0
 
 env_args=(ANTISWAY_WITH_VCAN=1)
+[ "$gpio_sim" != 1 ] || env_args+=(ANTISWAY_WITH_GPIO_SIM=1)
 for var in $(compgen -e); do
   case "$var" in
     PATH | HOME | USER | LOGNAME | SHELL | LANG | LANGUAGE | LC_* | TZ | TERM | TMPDIR | CI | \
@@ -221,7 +258,8 @@ for var in $(compgen -e); do
       ASAN_OPTIONS | UBSAN_OPTIONS | TSAN_OPTIONS | LSAN_OPTIONS | ANTISWAY_* | GITHUB_*) ;;
     *) case " ${WITH_VCAN_ENV:-} " in *" $var "*) ;; *) continue ;; esac ;;
   esac
-  if [ "$var" != ANTISWAY_WITH_VCAN ]; then env_args+=("$var=${!var}"); fi
+  case "$var" in ANTISWAY_WITH_VCAN | ANTISWAY_WITH_GPIO_SIM) continue ;; esac
+  env_args+=("$var=${!var}")
 done
 {
   echo "cd -- $(quote "$cwd") || { echo 'with-vcan: cannot enter the working directory in the VM'; exit 125; }"
@@ -240,7 +278,7 @@ timeout -k 10 "$timeout_s" qemu-system-x86_64 \
   -accel tcg -cpu max -m "${WITH_VCAN_MEM_MB:-1024}" -smp 2 -no-reboot -nic none \
   -display none -vga none -serial stdio -monitor none \
   -kernel "$kernel_dir/vmlinuz" -initrd "$initramfs" \
-  -append "console=ttyS0 quiet loglevel=1 panic=-1 with_vcan_run=$run_dir with_vcan_marker=$marker with_vcan_tmpfs=$use_tmpfs with_vcan_txqueuelen=$txqueuelen with_vcan_verbose=${WITH_VCAN_VERBOSE:-0} with_vcan_9p_cache=${WITH_VCAN_9P_CACHE:-mmap}" \
+  -append "console=ttyS0 quiet loglevel=1 panic=-1 with_vcan_run=$run_dir with_vcan_marker=$marker with_vcan_tmpfs=$use_tmpfs with_vcan_txqueuelen=$txqueuelen with_vcan_verbose=${WITH_VCAN_VERBOSE:-0} with_vcan_9p_cache=${WITH_VCAN_9P_CACHE:-mmap} with_vcan_gpio_sim=$gpio_sim" \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,multidevs=remap \
   </dev/null | tee "$run_dir/console.log" |
   sed -u -e "/^WITH-VCAN-$marker /d" -e '/reboot: Power down/d' || qemu_status=$?
