@@ -51,6 +51,8 @@ const char* to_string(InputHealth health) {
       return "inputs stale";
     case InputHealth::kReadError:
       return "input read error";
+    case InputHealth::kLinesLost:
+      return "GPIO lines lost (chip gone)";
   }
   return "unknown input health";
 }
@@ -146,11 +148,16 @@ GpioInputs::~GpioInputs() {
 }
 
 ButtonState GpioInputs::update(std::uint64_t /*now_ns*/) {
+  if (health_ == InputHealth::kLinesLost) return {};
+  int err = 0;
   const int f = gpiod_line_get_value(forward_);
+  if (f < 0) err = errno;
   const int b = gpiod_line_get_value(backward_);
+  if (b < 0 && err == 0) err = errno;
   if (f < 0 || b < 0) {
     ++read_errors_;
-    health_ = InputHealth::kReadError;
+    // The kernel answers ENODEV on a line handle whose chip was removed (gpiolib-cdev).
+    health_ = err == ENODEV ? InputHealth::kLinesLost : InputHealth::kReadError;
     decoder_.reset();
     return {};
   }

@@ -60,7 +60,9 @@ class ButtonDecoder {
   bool active_low_;
 };
 
-enum class InputHealth : std::uint8_t { kOk, kNoData, kStale, kReadError };
+// kLinesLost: the GPIO chip went away (ENODEV: unplugged, driver unbound); the requested lines
+// never come back, so the buttons read released until the daemon is restarted.
+enum class InputHealth : std::uint8_t { kOk, kNoData, kStale, kReadError, kLinesLost };
 const char* to_string(InputHealth health);
 
 class OperatorInputs {
@@ -130,10 +132,13 @@ class GpioInputs final : public OperatorInputs {
   GpioInputs(const GpioInputs&) = delete;
   GpioInputs& operator=(const GpioInputs&) = delete;
 
+  // One sample of both lines. A failed read: released, debounced anew once reads work again
+  // (kReadError), or for good when the chip is gone (kLinesLost, latched: no more reads).
   ButtonState update(std::uint64_t now_ns) override;
   bool both_pressed() const override { return decoder_.both_pressed(); }
   InputHealth health() const override { return health_; }
   std::uint64_t read_errors() const { return read_errors_; }
+  bool lines_lost() const { return health_ == InputHealth::kLinesLost; }
 
  private:
   GpioInputsConfig config_;
