@@ -7,6 +7,21 @@ namespace co = drivers::canopen;
 namespace {
 // A fault reset needs the drive's statusword of the last few cycles (its PDOs flow again).
 constexpr std::int64_t kFreshStatusNs = 50'000'000;
+
+const char* buttons_lost_reason(drivers::InputHealth health) {
+  switch (health) {
+    case drivers::InputHealth::kStale:
+      return "button inputs stale (no PDO or sample in time)";
+    case drivers::InputHealth::kReadError:
+      return "button inputs read error";
+    case drivers::InputHealth::kLinesLost:
+      return "button GPIO lines lost (chip gone): released until restart";
+    case drivers::InputHealth::kOk:
+    case drivers::InputHealth::kNoData:
+      break;
+  }
+  return "button inputs have no data";
+}
 }  // namespace
 
 const char* to_string(InclinometerFaultReaction reaction) {
@@ -148,11 +163,7 @@ ButtonsDecision FaultMonitor::on_buttons(const ButtonInputs& in) {
   if (in.health != drivers::InputHealth::kOk) {
     // No data yet at start-up is not a loss; anything after the buttons were armed is.
     if (buttons_armed_) {
-      d.lost = lose_buttons(in.health == drivers::InputHealth::kStale
-                                ? "button inputs stale (no PDO or sample in time)"
-                            : in.health == drivers::InputHealth::kReadError
-                                ? "button inputs read error"
-                                : "button inputs have no data");
+      d.lost = lose_buttons(buttons_lost_reason(in.health));
     }
     return d;
   }
