@@ -168,7 +168,8 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   LateAnswerBus daemon_bus(*daemon_ep, std::move(lose));
   const core::EstimatorRetuning retuning =
       core::make_estimator_retuning(scheme_config, o.controller.estimator, estimator);
-  core::RtCycle cycle(cycle_config, daemon_bus, *scheme, estimator, supervisor, mpc, mpc, events);
+  core::RtCycle cycle(cycle_config, daemon_bus, *scheme, estimator, supervisor, mpc, mpc, events,
+                      o.external_buttons);
   stage.set_retuner(retuning.retuner.get());
   cycle.set_estimator_handover(retuning.handover.get());
   std::unique_ptr<control::FallbackScheme> fallback;

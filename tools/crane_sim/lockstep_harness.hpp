@@ -34,6 +34,7 @@
 #include "drivers/can/can_frame.hpp"
 #include "drivers/can/inproc_bus.hpp"
 #include "drivers/devices/commissioning.hpp"
+#include "drivers/devices/operator_inputs.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
 
 namespace antisway::crane_sim {
@@ -69,6 +70,9 @@ struct LockstepOptions {
   std::function<std::unique_ptr<control::ControllerScheme>(
       std::unique_ptr<control::ControllerScheme>)>
       wrap_scheme;
+  // The operator's buttons from elsewhere (e.g. drivers::GpioInputs), as antiswayd passes them
+  // with buttons.source gpio; null: crane-sim's CiA 401 I/O module. Must outlive the run.
+  drivers::OperatorInputs* external_buttons = nullptr;
   // Called once after power-on, before the SDO commissioning (e.g. to change an object).
   std::function<void(CraneSim& sim)> before_commissioning;
   // Called before each tick with crane-sim's time.
