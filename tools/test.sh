@@ -42,7 +42,8 @@ else
   # Timing inside the VM is poor (wake-ups up to 180 ms late): a vcan test that fails is rerun
   # once more before it counts as failed; ctest prints every failure it sees. The tests run at
   # the cycle the machine sustains (tools/vcan/run-calibrated.sh, which writes it to $cycle_env).
-  run_stage vcan tools/with-vcan.sh tools/vcan/run-calibrated.sh \
+  # WITH_VCAN_GPIO_SIM=1: the kernel's GPIO simulator for test_vcan_gpio_sim (built once).
+  run_stage vcan env WITH_VCAN_GPIO_SIM=1 tools/with-vcan.sh tools/vcan/run-calibrated.sh \
     ctest --test-dir build/release --label-regex vcan --output-on-failure --repeat until-pass:2
   vcan_status=$stage_status
   summary_args+=(--stage "vcan tests" "$log_dir/vcan.log" "$vcan_status")
