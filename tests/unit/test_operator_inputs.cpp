@@ -1,5 +1,6 @@
 // Operator buttons: debounce, active-low, both-at-once as none (paper's reference (6)), the
-// CiA 401 digital-input PDO (0x183, 0x6000 sub 1 in byte 0), and GPIO's error on a missing chip.
+// CiA 401 digital-input PDO (0x183, 0x6000 sub 1 in byte 0), and GPIO's errors before a chip is
+// touched. GPIO on a real chip (gpio-sim): tests/vcan/test_vcan_gpio_sim.cpp.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -146,6 +147,23 @@ TEST(GpioInputs, MissingChipGivesAClearError) {
     EXPECT_NE(what.find("cannot open chip 'gpiochip-antisway-does-not-exist'"), std::string::npos)
         << what;
     EXPECT_NE(what.find("No such file or directory"), std::string::npos) << what;
+  }
+}
+
+TEST(GpioInputs, OneLineForBothButtonsIsRejectedBeforeAnyChipIsOpened) {
+  GpioInputsConfig c;
+  c.chip = "gpiochip-antisway-does-not-exist";  // not opened: the configuration fails first
+  c.forward_line = 4;
+  c.backward_line = 4;
+  try {
+    GpioInputs g(c);
+    FAIL() << "accepted the same line for both buttons";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("forward and backward use the same line 4 of chip "
+                        "'gpiochip-antisway-does-not-exist'"),
+              std::string::npos)
+        << what;
   }
 }
 
