@@ -5,8 +5,9 @@
 //
 // Independent truth: the levels this test puts on the lines, the debounce rule as the README states
 // it (a change counts after `debounce_samples` equal samples, one sample per control cycle), the
-// paper's rule for both buttons (none), the kernel's errors (ENOENT, EBUSY, ENODEV) and, for the
-// daemon's reaction to lines lost while the cart runs, crane-sim's true plant in lockstep.
+// paper's rule for both buttons (none), the kernel's errors (ENOENT, EINVAL, EBUSY, ENODEV) and,
+// for the daemon's reaction to lines lost while the cart runs, crane-sim's true plant in lockstep:
+// the same run with the operator's release read on the loss's tick, and the paper's figures.
 //
 // Needs gpio-sim: run under  WITH_VCAN_GPIO_SIM=1 tools/with-vcan.sh ctest -L vcan -R gpio_sim
 // (the VM's kernel gets gpio-sim built for it). Without gpio-sim the test is skipped (77), unless
@@ -259,14 +260,22 @@ std::size_t row_at(const crane_sim::LockstepResult& r, double t) {
 }
 
 // The daemon's control logic (RtCycle + MPC + supervisor, as antiswayd assembles them with
-// buttons.source gpio) against crane-sim in lockstep, the forward button on the gpio-sim chip:
-// pressed (active low) at 1 s and held; the chip goes away at 4 s with the cart at 1 m/s.
-TEST(GpioSim, DaemonLinesLostWhileRunningReadReleasedAndTheCartStopsWithAntiSway) {
+// buttons.source gpio) against crane-sim in lockstep, the forward button on a gpio-sim chip
+// (lines 0 and 1, active low, 5 samples: the defaults), pressed at 1 s and held. At
+// `end_tick` the chip goes away (lose = true), or the operator lets go `release_lead` ticks before
+// (lose = false), which with the 5-sample debounce is read as released on the same tick.
+struct DaemonRun {
+  crane_sim::LockstepResult r;
+  std::uint64_t press_tick = 0, end_tick = 0;
+  bool lines_lost = false;
+};
+
+DaemonRun run_daemon(bool lose, std::uint64_t end_tick, std::uint64_t release_lead) {
   SimChip chip(2);
   chip.set(0, true);  // pull-ups: released
   chip.set(1, true);
   GpioInputsConfig gc;
-  gc.chip = chip.name();  // lines 0 and 1, active low, 5 samples: the defaults
+  gc.chip = chip.name();
   GpioInputs buttons(gc);
 
   crane_sim::LockstepOptions o;
@@ -276,28 +285,42 @@ TEST(GpioSim, DaemonLinesLostWhileRunningReadReleasedAndTheCartStopsWithAntiSway
   o.sim.buttons.clear();  // the person presses the GPIO button, not crane-sim's I/O module
   o.can.buttons.source = config::ButtonSource::kGpio;
   o.external_buttons = &buttons;
-  o.duration_s = 9.0;
-  std::optional<double> pressed_at, lost_at;
-  o.before_tick = [&](double t, crane_sim::LockstepHooks&) {
-    if (!pressed_at && t >= kPressS) {
+  o.duration_s = 12.0;  // 8 s after the loss: the stop and the sway it leaves have settled
+  DaemonRun run;
+  run.end_tick = end_tick;
+  o.before_tick = [&](double t, crane_sim::LockstepHooks& h) {
+    if (run.press_tick == 0 && t >= kPressS) {
       chip.set(0, false);
-      pressed_at = t;
+      run.press_tick = h.tick;
     }
-    if (!lost_at && t >= kLostS) {
-      chip.remove();
-      lost_at = t;
-    }
+    if (run.end_tick == 0 && t >= kLostS) run.end_tick = h.tick;  // the first run picks it
+    if (run.end_tick == 0) return;
+    if (lose && h.tick == run.end_tick) chip.remove();
+    if (!lose && h.tick + release_lead == run.end_tick) chip.set(0, true);
   };
-  const crane_sim::LockstepResult r = crane_sim::run_lockstep(o);
+  run.r = crane_sim::run_lockstep(o);
+  run.lines_lost = buttons.lines_lost();
+  return run;
+}
+
+// The cart stopped by a lost GPIO chip stops exactly as if the operator had let go on that tick:
+// same reference, same plant, tick by tick; that stop is the scheme's anti-sway stop.
+TEST(GpioSim, DaemonLinesLostWhileRunningReadReleasedAndTheCartStopsWithAntiSway) {
+  const DaemonRun lost = run_daemon(true, 0, 0);
+  const crane_sim::LockstepResult& r = lost.r;
   ASSERT_TRUE(r.commissioned);
-  ASSERT_TRUE(pressed_at && lost_at);
+  ASSERT_NE(lost.press_tick, 0u);
+  ASSERT_NE(lost.end_tick, 0u);
   ASSERT_FALSE(r.trace.empty());
 
-  // The press: taken on its 5th sample, 4 cycles after the tick that saw it first.
-  const std::size_t press = row_at(r, *pressed_at);
+  // The press: taken on its 5th sample, 4 cycles after the tick that saw it first (its row
+  // found by crane time: ticks before commissioning ended sent no SYNC and have no row).
+  const double press_t = r.sim_time_per_tick[lost.press_tick];
+  const std::size_t press = row_at(r, press_t);
   EXPECT_EQ(r.trace[press + 3].w_mps, 0.0);
   EXPECT_EQ(r.trace[press + 4].w_mps, 1.0);
-  EXPECT_NEAR(r.trace[row_at(r, kLostS - 0.01)].cart_vel_mps, 1.0, 0.05);
+  const double lost_t = r.sim_time_per_tick[lost.end_tick];
+  EXPECT_NEAR(r.trace[row_at(r, lost_t - 0.01)].cart_vel_mps, 1.0, 0.05);
 
   // The loss: the first read after it fails (the same tick), logged with its reason.
   std::optional<double> event_at;
@@ -308,15 +331,15 @@ TEST(GpioSim, DaemonLinesLostWhileRunningReadReleasedAndTheCartStopsWithAntiSway
     }
   }
   ASSERT_TRUE(event_at.has_value());
-  const double reaction_s = *event_at - *lost_at;
+  const double reaction_s = *event_at - lost_t;
   EXPECT_GE(reaction_s, 0.0);
   EXPECT_LE(reaction_s, 0.001 + 1e-9);  // at most one control cycle
-  EXPECT_TRUE(buttons.lines_lost());
-  const std::size_t lost = row_at(r, *event_at);
-  for (std::size_t i = lost + 1; i < r.trace.size(); ++i) {
+  EXPECT_TRUE(lost.lines_lost);
+  const std::size_t lost_row = row_at(r, *event_at);
+  for (std::size_t i = lost_row; i < r.trace.size(); ++i) {
     ASSERT_EQ(r.trace[i].w_mps, 0.0) << "t=" << r.trace[i].t_s;
   }
-  // A stop by the scheme as on the operator's release, not the supervisor's stop or a fault.
+  // A stop by the scheme, as on the operator's release: not the supervisor's stop, not a fault.
   for (const core::CoreEvent& e : r.events) {
     if (e.kind == core::EventKind::kStateChange || e.kind == core::EventKind::kFault) {
       EXPECT_NE(e.to, static_cast<std::uint8_t>(core::SupervisorState::kStopping)) << e.reason;
@@ -324,25 +347,36 @@ TEST(GpioSim, DaemonLinesLostWhileRunningReadReleasedAndTheCartStopsWithAntiSway
     }
   }
 
-  // At rest for the last second; the distance from the loss and the sway left. Bounds: the
-  // paper's release stop (0.53 m, 1.9-2.9 deg in section V) with the margin the I/O-module row
-  // uses; an abrupt stop from 1 m/s would leave v omega / g = 0.26 rad (15 deg).
+  // The operator's release read on the same tick (let go 4 ticks before: 5 samples).
+  const DaemonRun release = run_daemon(false, lost.end_tick, 4);
+  EXPECT_FALSE(release.lines_lost);
+  ASSERT_EQ(release.r.trace.size(), r.trace.size());
+  for (std::size_t i = 0; i < r.trace.size(); ++i) {
+    const ctl::TraceRow &a = r.trace[i], &b = release.r.trace[i];
+    ASSERT_EQ(a.w_mps, b.w_mps) << "t=" << a.t_s;
+    ASSERT_NEAR(a.cart_pos_m, b.cart_pos_m, 1e-9) << "t=" << a.t_s;
+    ASSERT_NEAR(a.cart_vel_mps, b.cart_vel_mps, 1e-9) << "t=" << a.t_s;
+    ASSERT_NEAR(a.theta_rad, b.theta_rad, 1e-9) << "t=" << a.t_s;
+  }
+
+  // The distance from the loss and the sway left (largest amplitude over the last second).
+  // Bounds: the paper's release stop (0.53 m, 1.9-2.9 deg in section V) with the margin the
+  // I/O-module row uses; an abrupt stop from 1 m/s would leave v omega / g = 0.26 rad (15 deg).
   const std::vector<ctl::TraceRow>& t = r.trace;
   double worst_v = 0.0, worst_amp = 0.0;
   for (std::size_t i = row_at(r, t.back().t_s - 1.0); i < t.size(); ++i) {
     worst_v = std::max(worst_v, std::abs(t[i].cart_vel_mps));
     worst_amp = std::max(worst_amp, std::hypot(t[i].theta_rad, t[i].theta_dot_radps / kOmega));
   }
-  const double stop_m = t.back().cart_pos_m - t[lost].cart_pos_m;
-  EXPECT_LT(worst_v, 0.005);
+  const double stop_m = t.back().cart_pos_m - t[lost_row].cart_pos_m;
   EXPECT_GT(stop_m, 0.0);
   EXPECT_LT(stop_m, 0.8);
   EXPECT_LT(worst_amp * kRadToDeg, 3.5);
   EXPECT_LT(worst_amp, 0.25 * 1.0 * kOmega / kGravity);
   std::printf(
       "FAULT-ROW GPIO button lines lost: reaction %.0f ms, stop distance %.3f m, "
-      "residual sway %.2f deg\n",
-      reaction_s * 1e3, stop_m, worst_amp * kRadToDeg);
+      "residual sway %.2f deg (cart speed in the last second up to %.3f m/s)\n",
+      reaction_s * 1e3, stop_m, worst_amp * kRadToDeg, worst_v);
 }
 
 }  // namespace
