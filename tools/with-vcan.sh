@@ -217,7 +217,7 @@ else
 fi
 [ -f "$kernel_dir/vmlinuz" ] || prepare_kernel "$kernel_pkg" "$kernel_version"
 # gpio-sim, when asked for: built once for this kernel (package and version from the cache's name).
-gpio_dir='' initramfs_kind=initramfs
+gpio_dir='' initramfs_kind='initramfs'
 if [ "$gpio_sim" = 1 ]; then
   gpio_dir=$kernel_dir/gpio-sim
   if [ ! -f "$gpio_dir/load-order" ]; then
@@ -226,7 +226,7 @@ if [ "$gpio_sim" = 1 ]; then
     "$script_dir/vcan/gpio-sim-build.sh" "${kernel_name%%_*}" "${kernel_name#*_}" "$gpio_dir" ||
       die "gpio-sim for ${kernel_name} could not be built (WITH_VCAN_GPIO_SIM=1)"
   fi
-  initramfs_kind=initramfs-gpio-sim
+  initramfs_kind='initramfs-gpio-sim'
 fi
 initramfs_key=$(cat "$init_script" "$kernel_dir/modules/load-order" /bin/busybox \
   ${gpio_dir:+"$gpio_dir"/*} | sha256sum | cut -c1-16)
