@@ -50,7 +50,7 @@ sandbox=()
 [ "$(id -u)" -ne 0 ] || sandbox=(-o APT::Sandbox::User=root)
 for p in "${pkgs[@]}"; do
   if ! (cd "$work" && apt-get download -q "${sandbox[@]}" "$p=$version" >"$work/download.log" 2>&1); then
-    have=$(apt-cache madison "$p" 2>/dev/null | awk -F'|' '{gsub(/ /, "", $2); printf "%s ", $2}')
+    have=$(apt-cache madison "$p" 2>/dev/null | awk -F'|' '{gsub(/ /, "", $2); print $2}' | paste -sd' ')
     die "$p $version (to match the VM's kernel $pkg $version) is not in the apt archive" \
       "(it has: ${have:-none}); run apt-get update, or clear the VM's kernel cache so that" \
       "with-vcan.sh takes the kernel the archive now carries"
