@@ -49,3 +49,18 @@ add_executable(vcan-calibrate ${CMAKE_CURRENT_SOURCE_DIR}/vcan_calibrate.cpp)
 target_link_libraries(vcan-calibrate PRIVATE antisway_all CLI11::CLI11 antisway_warnings)
 target_compile_definitions(vcan-calibrate PRIVATE ANTISWAY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ANTISWAY_BINARY_DIR="${PROJECT_BINARY_DIR}" ANTISWAY_VERSION="${PROJECT_VERSION}")
+
+# The independent CANopen peer of the test_peer_*.sh tests (node-canopen from the npm registry,
+# exact versions in tests/vcan/peer/package-lock.json): installed into this build tree by the
+# build, on the host, because the tools/with-vcan.sh VM has no network. Re-run when the lock file
+# changes; without npm or without the registry it warns and the peer tests fail naming the cause.
+find_program(ANTISWAY_NPM npm)
+if(ANTISWAY_NPM)
+  set(_peer_src ${CMAKE_CURRENT_SOURCE_DIR}/peer)
+  set(_peer_stamp ${CMAKE_CURRENT_BINARY_DIR}/peer/node_modules/.antisway-lock.sha256)
+  add_custom_command(OUTPUT ${_peer_stamp}
+    COMMAND ${_peer_src}/npm-ci.sh --keep-going ${CMAKE_CURRENT_BINARY_DIR}/peer
+    DEPENDS ${_peer_src}/package.json ${_peer_src}/package-lock.json ${_peer_src}/npm-ci.sh
+    COMMENT "npm ci: the vcan tests' CANopen peer (tests/vcan/peer)" VERBATIM)
+  add_custom_target(vcan-peer-npm ALL DEPENDS ${_peer_stamp})
+endif()
