@@ -282,10 +282,12 @@ function main() {
     const node = parseInt(a.node, 10);
     const bus = new Bus(a.interface);
     const device = new Device({ id: node, eds: driveEds(node) });
-    const log = { sdo: [], nmt: [], states: [], controlwords: [], transmitted: {}, events: [] };
+    const log = { sdo: [], nmt: [], states: [], controlwords: [], rpdo1Controlwords: [], transmitted: {}, events: [] };
     bus.listen((f) => {
         if (f.id === 0x600 + node && f.data.length === 8)
             log.sdo.push(decodeSdoRequest(f));
+        if (f.id === 0x200 + node && f.data.length >= 2)
+            log.rpdo1Controlwords.push(f.data.readUInt16LE(0));
     });
     device.addListener('message', (m) => {
         const id = '0x' + m.id.toString(16).toUpperCase();

@@ -1,0 +1,141 @@
+#!/usr/bin/env bash
+# antiswayd commissions and enables an independent CiA 402 drive on vcan0: node-canopen (npm,
+# pinned in tests/vcan/peer/package-lock.json) as drive node 1 (tests/vcan/peer/device.js, with
+# extra default PDOs: RPDO2..4 carrying the controlword, TPDO3..4 synchronous, all valid), crane-sim
+# as the inclinometer (node 2) and the I/O module (node 3), its own drive moved out of the way to
+# node 9. Two runs, each with a fresh drive:
+#   1. antiswayd --commission-only: exit 0 (all read back as written); then the drive's own
+#      dictionary and the SDO requests it saw, against the values written out by hand in
+#      peer/check-commissioning.js; the drive never enabled, left pre-operational.
+#   2. antiswayd for 3 s of crane time: the drive enabled by RPDO1 (CiA 402 sequence), disabled at
+#      the controlled exit.
+# Both report the extra PDOs as the drive holds them afterwards. The check 'extra PDOs invalid
+# after commissioning' is the target of the commissioning change under way (every PDO it does
+# not configure invalidated): reported as TODO until enforced below.
+set -euo pipefail
+# Set to 1 when commissioning invalidates the PDOs it does not configure (then the check fails
+# the test); ANTISWAY_PEER_ENFORCE_EXTRA_PDOS_INVALID overrides it for one run.
+enforce_extra_pdos_invalid=${ANTISWAY_PEER_ENFORCE_EXTRA_PDOS_INVALID:-0}
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+source_dir=${ANTISWAY_SOURCE_DIR:-$(cd "$here/../.." && pwd)}
+binary_dir=${ANTISWAY_BINARY_DIR:?ANTISWAY_BINARY_DIR (the build tree) must be set}
+iface=${ANTISWAY_VCAN_IFACE:-vcan0}
+# shellcheck source=tests/vcan/peer/peer-env.sh
+. "$here/peer/peer-env.sh"
+
+crane_sim=$binary_dir/tools/crane_sim/crane-sim
+antiswayd=$binary_dir/daemon/antiswayd
+for p in "$crane_sim" "$antiswayd"; do
+  [ -x "$p" ] || {
+    echo "FAIL: $p not built" >&2
+    exit 1
+  }
+done
+work=$(mktemp -d "$binary_dir/peer-drive.XXXXXX")
+pids=()
+cleanup() {
+  local p
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+cycle_s=${ANTISWAY_VCAN_CYCLE_S:-0.001}
+# crane-sim: the paper's plant stepped at the cycle, its drive on node 9 (no one commissions it,
+# so its 0x1006 keeps the file's period), no button presses (the peer drive has no cart to move)
+# and no disturbance.
+scenario=$work/crane-sim-peer.yaml
+sed -e "s/^  period_s: 0\.001 /  period_s: $cycle_s /" -e 's/^nodes: {drive: 1, inclinometer: 2, io: 3}$/nodes: {drive: 9, inclinometer: 2, io: 3}/' \
+  -e '/^  buttons:$/,/^  disturbances:$/{/^    - /d}' -e 's/^  buttons:$/  buttons: []/' \
+  -e '/^  disturbances:$/,/^faults:/{/^    - /d}' -e 's/^  disturbances:$/  disturbances: []/' \
+  "$source_dir/config/sim/paper.yaml" >"$scenario"
+grep -q '^nodes: {drive: 9, inclinometer: 2, io: 3}$' "$scenario" &&
+  grep -q '^  buttons: \[\]$' "$scenario" && grep -q '^  disturbances: \[\]$' "$scenario" || {
+  echo "FAIL: config/sim/paper.yaml changed shape; cannot derive $scenario from it" >&2
+  exit 1
+}
+
+# The daemon: config/sim/daemon-sim.yaml at the calibrated cycle, with the VM's allowances of
+# test_vcan_daemon.cpp (staleness and heartbeat limits 2 s both ways, overruns never fault).
+cycle_us=$(awk -v c="$cycle_s" 'BEGIN { printf "%d", c * 1e6 + 0.5 }')
+mpc_s=$(awk -v c="$cycle_s" 'BEGIN { m = int(0.024 / c - 1e-9); if (m * c < 0.024 - 1e-12) m++; if (m < 1) m = 1; printf "%.6f", m * c }')
+config=$work/daemon-peer.yaml
+{
+  sed -e "s/sync_period_s: [0-9.e-]*/sync_period_s: $cycle_s/" \
+    -e 's/stale_after_s: [0-9.]*/stale_after_s: 2.0/' \
+    -e 's/heartbeat_timeout_ms: [0-9]*/heartbeat_timeout_ms: 2000/' \
+    "$source_dir/config/sim/daemon-sim.yaml"
+  printf '\npid:\n  period_s: %s\nmpc:\n  period_s: %s\n' "$cycle_s" "$mpc_s"
+  printf 'rt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n'
+  printf 'safety:\n  enable_timeout_s: 20.0\n'
+} >"$config"
+
+wait_for_line() { # FILE TEXT SECONDS
+  local i
+  for ((i = 0; i < $3 * 20; ++i)); do
+    grep -q -- "$2" "$1" 2>/dev/null && return 0
+    sleep 0.05
+  done
+  return 1
+}
+
+status=0
+# One run: fresh drive and crane-sim, antiswayd with ARGS, then the drive's snapshot checked.
+run_phase() {
+  local phase=$1
+  shift
+  local dir=$work/$phase
+  mkdir -p "$dir"
+  echo "=== $phase: antiswayd $*"
+  node "$here/peer/device.js" --interface "$iface" --node 1 --snapshot "$dir/drive.json" \
+    >"$dir/drive.log" 2>&1 &
+  local drive_pid=$!
+  pids+=("$drive_pid")
+  wait_for_line "$dir/drive.log" "peer drive: ready" 60 || {
+    echo "FAIL: $phase: the peer drive did not start" >&2
+    cat "$dir/drive.log" >&2
+    return 1
+  }
+  "$crane_sim" --interface "$iface" --scenario "$scenario" --lockstep >"$dir/crane-sim.log" 2>&1 &
+  local sim_pid=$!
+  pids+=("$sim_pid")
+  wait_for_line "$dir/crane-sim.log" " on $iface" 60 || {
+    echo "FAIL: $phase: crane-sim did not start" >&2
+    cat "$dir/crane-sim.log" >&2
+    return 1
+  }
+  local started daemon_status=0
+  started=$(date +%s%N)
+  timeout 300 "$antiswayd" --config "$config" --control-socket "/dev/shm/antiswayd-peer-$$.sock" \
+    "$@" >"$dir/antiswayd.log" 2>&1 || daemon_status=$?
+  echo "antiswayd $phase: exit $daemon_status after $((($(date +%s%N) - started) / 1000000)) ms"
+  kill -TERM "$drive_pid" "$sim_pid"
+  wait "$drive_pid" || true
+  wait "$sim_pid" || true
+  local ok=1
+  if [ "$daemon_status" != 0 ]; then
+    echo "FAIL: $phase: antiswayd exited $daemon_status" >&2
+    ok=0
+  fi
+  [ "$phase" != commission-only ] || grep -E 'objects read back|differ' "$dir/antiswayd.log" || true
+  [ "$phase" = commission-only ] || grep -E 'supervisor: ' "$dir/antiswayd.log" || true
+  if [ ! -f "$dir/drive.json" ]; then
+    echo "FAIL: $phase: the peer drive wrote no snapshot" >&2
+    ok=0
+  elif ! node "$here/peer/check-commissioning.js" --snapshot "$dir/drive.json" --phase "$phase" \
+    --cycle-us "$cycle_us" --master-heartbeat-ms 2000 --enforce-extra-pdos-invalid "$enforce_extra_pdos_invalid"; then
+    ok=0
+  fi
+  if [ "$ok" != 1 ]; then
+    for f in antiswayd.log drive.log crane-sim.log; do
+      echo "--- $phase: $f" >&2
+      tail -n 60 "$dir/$f" >&2
+    done
+    return 1
+  fi
+}
+
+run_phase commission-only --commission-only || status=1
+run_phase run --duration 3 || status=1
+exit "$status"
