@@ -34,10 +34,11 @@ for p in "$crane_sim" "$antiswayd"; do
 done
 work=$(mktemp -d "$binary_dir/peer-drive.XXXXXX")
 pids=()
+status=0
 cleanup() {
   local p
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  rm -rf "$work"
+  if [ "$status" = 0 ]; then rm -rf "$work"; else echo "logs kept in $work" >&2; fi
 }
 trap cleanup EXIT
 
@@ -57,13 +58,14 @@ grep -q '^nodes: {drive: 9, inclinometer: 2, io: 3}$' "$scenario" &&
 }
 
 # The daemon: config/sim/daemon-sim.yaml at the calibrated cycle, with the VM's allowances of
-# test_vcan_daemon.cpp (staleness and heartbeat limits 2 s both ways, overruns never fault).
+# test_vcan_daemon.cpp (staleness and heartbeat limits 2 s both ways, overruns never fault) and
+# SDO answers within 2 s (node under the VM's emulation may take longer than 0.2 s for one).
 cycle_us=$(awk -v c="$cycle_s" 'BEGIN { printf "%d", c * 1e6 + 0.5 }')
 mpc_s=$(awk -v c="$cycle_s" 'BEGIN { m = int(0.024 / c - 1e-9); if (m * c < 0.024 - 1e-12) m++; if (m < 1) m = 1; printf "%.6f", m * c }')
 config=$work/daemon-peer.yaml
 {
   sed -e "s/sync_period_s: [0-9.e-]*/sync_period_s: $cycle_s/" \
-    -e 's/stale_after_s: [0-9.]*/stale_after_s: 2.0/' \
+    -e 's/stale_after_s: [0-9.]*/stale_after_s: 2.0/' -e 's/sdo_timeout_s: [0-9.]*/sdo_timeout_s: 2.0/' \
     -e 's/heartbeat_timeout_ms: [0-9]*/heartbeat_timeout_ms: 2000/' \
     "$source_dir/config/sim/daemon-sim.yaml"
   printf '\npid:\n  period_s: %s\nmpc:\n  period_s: %s\n' "$cycle_s" "$mpc_s"
@@ -80,23 +82,28 @@ wait_for_line() { # FILE TEXT SECONDS
   return 1
 }
 
-status=0
-# One run: fresh drive and crane-sim, antiswayd with ARGS, then the drive's snapshot checked.
+phases=${ANTISWAY_PEER_PHASES:-commission-only run}
+# One drive process for all phases (node's start-up under the VM's emulation takes a minute);
+# at each phase's end it checks its own snapshot (peer/check-commissioning.js) and boots afresh.
+node "$here/peer/device.js" --interface "$iface" --node 1 --snapshot "$work" \
+  --phases "${phases// /,}" --cycle-us "$cycle_us" --master-heartbeat-ms 2000 \
+  --enforce-extra-pdos-invalid "$enforce_extra_pdos_invalid" >"$work/drive.log" 2>&1 &
+drive_pid=$!
+pids+=("$drive_pid")
+started=$(date +%s%N)
+# One phase: fresh crane-sim, antiswayd with ARGS, then the drive's check of what it saw.
 run_phase() {
   local phase=$1
   shift
   local dir=$work/$phase
   mkdir -p "$dir"
   echo "=== $phase: antiswayd $*"
-  node "$here/peer/device.js" --interface "$iface" --node 1 --snapshot "$dir/drive.json" \
-    >"$dir/drive.log" 2>&1 &
-  local drive_pid=$!
-  pids+=("$drive_pid")
-  wait_for_line "$dir/drive.log" "peer drive: ready" 60 || {
+  wait_for_line "$work/drive.log" "peer drive: ready for $phase" 300 || {
     echo "FAIL: $phase: the peer drive did not start" >&2
-    cat "$dir/drive.log" >&2
+    cat "$work/drive.log" >&2
     return 1
   }
+  echo "peer drive ready after $((($(date +%s%N) - started) / 1000000)) ms"
   "$crane_sim" --interface "$iface" --scenario "$scenario" --lockstep >"$dir/crane-sim.log" 2>&1 &
   local sim_pid=$!
   pids+=("$sim_pid")
@@ -105,37 +112,39 @@ run_phase() {
     cat "$dir/crane-sim.log" >&2
     return 1
   }
-  local started daemon_status=0
-  started=$(date +%s%N)
+  local t0 daemon_status=0
+  t0=$(date +%s%N)
   timeout 300 "$antiswayd" --config "$config" --control-socket "/dev/shm/antiswayd-peer-$$.sock" \
     "$@" >"$dir/antiswayd.log" 2>&1 || daemon_status=$?
-  echo "antiswayd $phase: exit $daemon_status after $((($(date +%s%N) - started) / 1000000)) ms"
-  kill -TERM "$drive_pid" "$sim_pid"
-  wait "$drive_pid" || true
+  echo "antiswayd $phase: exit $daemon_status after $((($(date +%s%N) - t0) / 1000000)) ms"
+  # At once: the drive watches the daemon's heartbeat and faults 2 s after it stopped.
+  kill -USR1 "$drive_pid"
+  kill -TERM "$sim_pid"
   wait "$sim_pid" || true
   local ok=1
   if [ "$daemon_status" != 0 ]; then
     echo "FAIL: $phase: antiswayd exited $daemon_status" >&2
     ok=0
   fi
-  [ "$phase" != commission-only ] || grep -E 'objects read back|differ' "$dir/antiswayd.log" || true
-  [ "$phase" = commission-only ] || grep -E 'supervisor: ' "$dir/antiswayd.log" || true
-  if [ ! -f "$dir/drive.json" ]; then
-    echo "FAIL: $phase: the peer drive wrote no snapshot" >&2
+  grep -E 'objects read back|supervisor: |drive statusword' "$dir/antiswayd.log" || true
+  wait_for_line "$work/drive.log" "peer drive: $phase status" 300 || {
+    echo "FAIL: $phase: the peer drive did not check its snapshot" >&2
     ok=0
-  elif ! node "$here/peer/check-commissioning.js" --snapshot "$dir/drive.json" --phase "$phase" \
-    --cycle-us "$cycle_us" --master-heartbeat-ms 2000 --enforce-extra-pdos-invalid "$enforce_extra_pdos_invalid"; then
-    ok=0
-  fi
+  }
+  sed -n "/peer drive: ready for $phase/,/peer drive: $phase status/p" "$work/drive.log"
+  grep -q "peer drive: $phase status 0" "$work/drive.log" || ok=0
   if [ "$ok" != 1 ]; then
-    for f in antiswayd.log drive.log crane-sim.log; do
+    for f in antiswayd.log crane-sim.log; do
       echo "--- $phase: $f" >&2
-      tail -n 60 "$dir/$f" >&2
+      grep -v 'overrun\|MPC plan rejected' "$dir/$f" | tail -n 40 >&2
     done
     return 1
   fi
 }
 
-run_phase commission-only --commission-only || status=1
-run_phase run --duration 3 || status=1
+case " $phases " in *" commission-only "*) run_phase commission-only --commission-only || status=1 ;; esac
+case " $phases " in *" run "*) run_phase run --duration 3 || status=1 ;; esac
+kill -TERM "$drive_pid"
+wait "$drive_pid" || true
+echo "peer drive test: $((($(date +%s%N) - started) / 1000000)) ms"
 exit "$status"

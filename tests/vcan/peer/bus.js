@@ -3,12 +3,17 @@
 // node-canopen Device and the checks, which watch the frames themselves. A raw socket does not
 // receive its own frames (CAN_RAW_RECV_OWN_MSGS is off), so a Device never hears itself.
 
-const can = require('socketcan');
+const path = require('path');
+// The socketcan package's native addon itself: its JavaScript wrapper (createRawChannel is
+// `new RawChannel(name, timestamps, protocol, false)`) also loads a KCD/XML parser, which under
+// the VM's emulation costs tens of seconds of start-up for nothing used here.
+const can = require(path.join(path.dirname(require.resolve('socketcan/package.json')),
+    'build', 'Release', 'can.node'));
 
 class Bus {
     constructor(iface) {
         this.iface = iface;
-        this.channel = can.createRawChannel(iface, true);
+        this.channel = new can.RawChannel(iface, true, 1, false); // CAN_RAW, blocking send
         this.listeners = new Set();
         this.channel.addListener('onMessage', (m) => this._receive(m));
         this.channel.start();
@@ -29,7 +34,7 @@ class Bus {
     // Connects a node-canopen Device: its frames go out here, every frame heard goes to it.
     attach(device) {
         device.addListener('message', (m) => this.send(m.id, m.data));
-        this.listen((f) => device.receive({ id: f.id, data: f.data, len: f.data.length }));
+        return this.listen((f) => device.receive({ id: f.id, data: f.data, len: f.data.length }));
     }
 
     listen(listener) {

@@ -43,9 +43,9 @@ const EXTRA = [
 const key = (index) => '0x' + index.toString(16).toUpperCase().padStart(4, '0');
 const obj = (index, sub) => `${key(index)}:${sub.toString(16).toUpperCase().padStart(2, '0')}`;
 
-function main() {
-    const a = args();
-    const snap = JSON.parse(fs.readFileSync(a.snapshot, 'utf8'));
+// `a`: phase, cycle-us, master-heartbeat-ms, enforce-extra-pdos-invalid (strings, as on the
+// command line). Returns the exit status.
+function checkSnapshot(snap, a) {
     const od = snap.od;
     const c = new Checks(`antiswayd ${a.phase} against the node-canopen drive`);
     const value = (index, sub) => (sub === undefined ? od[key(index)] : (od[key(index)] || {})[sub]);
@@ -117,4 +117,9 @@ function main() {
     return c.finish();
 }
 
-process.exit(main());
+if (require.main === module) {
+    const a = args();
+    process.exit(checkSnapshot(JSON.parse(fs.readFileSync(a.snapshot, 'utf8')), a));
+}
+
+module.exports = { checkSnapshot };

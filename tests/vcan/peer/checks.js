@@ -57,6 +57,12 @@ class Checks {
         this.failed = [];
         this.passed = 0;
         this.notes = [];
+        this.started = Date.now();
+    }
+
+    // Seconds since the start, in front of each line: where a slow VM spends its time.
+    stamp() {
+        return `[${((Date.now() - this.started) / 1000).toFixed(1).padStart(5)} s]`;
     }
 
     check(name, ok, detail = '') {
@@ -64,7 +70,7 @@ class Checks {
             this.passed += 1;
         else
             this.failed.push(name);
-        console.log(`${ok ? 'PASS' : 'FAIL'} ${name}${detail ? ': ' + detail : ''}`);
+        console.log(`${this.stamp()} ${ok ? 'PASS' : 'FAIL'} ${name}${detail ? ': ' + detail : ''}`);
         return ok;
     }
 
@@ -77,14 +83,14 @@ class Checks {
     target(name, ok, detail, enforced) {
         if (enforced)
             return this.check(name, ok, detail);
-        console.log(`${ok ? 'PASS' : 'TODO'} ${name} (target, not enforced yet)${detail ? ': ' + detail : ''}`);
+        console.log(`${this.stamp()} ${ok ? 'PASS' : 'TODO'} ${name} (target, not enforced yet)${detail ? ': ' + detail : ''}`);
         if (!ok)
             this.notes.push(name);
         return ok;
     }
 
     note(text) {
-        console.log(`NOTE ${text}`);
+        console.log(`${this.stamp()} NOTE ${text}`);
     }
 
     finish() {

@@ -6,17 +6,21 @@
 // A drive like this is what commissioning must leave safe: an RPDO it does not configure but
 // leaves valid would take a controlword from any frame on its COB-ID.
 //
-//   node device.js --interface vcan0 --node 1 --snapshot FILE
+//   node device.js --interface vcan0 --node 1 --snapshot DIR --phases commission-only,run
+//                  [check-commissioning.js's options]
 //
-// Runs until SIGTERM/SIGINT, then writes FILE (JSON): the whole object dictionary as it is then,
-// the SDO requests the drive received (decoded from the frames, in order), the NMT and CiA 402
-// states it went through, the COB-IDs it transmitted and the controlwords it was given.
-// Prints "peer drive: ready" once it listens (after its boot-up message).
+// At the end of each phase (SIGUSR1) it writes DIR/PHASE.json: the whole object dictionary as it
+// is then, the SDO requests the drive received (decoded from the frames, in order), the NMT and
+// CiA 402 states it went through, the COB-IDs it transmitted and the controlwords it was given,
+// and checks it (check-commissioning.js). Prints "peer drive: ready for PHASE" once it listens
+// (after its boot-up message). Exit status (at SIGTERM): the worst phase's.
 
 const fs = require('fs');
+const path = require('path');
 const { Device, Eds, ObjectType, AccessType, DataType } = require('canopen');
 const { Bus, frameText } = require('./bus');
 const { stateOf } = require('./checks');
+const { checkSnapshot } = require('./check-commissioning');
 
 const RW = AccessType.READ_WRITE;
 const RO = AccessType.READ_ONLY;
@@ -27,7 +31,7 @@ function args() {
     const argv = process.argv.slice(2);
     for (let i = 0; i < argv.length; i += 2)
         a[argv[i].replace(/^--/, '')] = argv[i + 1];
-    for (const k of ['interface', 'node', 'snapshot']) {
+    for (const k of ['interface', 'node', 'snapshot', 'phases']) {
         if (!a[k])
             throw new Error(`missing --${k}`);
     }
@@ -277,46 +281,81 @@ function decodeSdoRequest(f) {
     return { op: `ccs ${ccs}`, frame: frameText(f) };
 }
 
-function main() {
-    const a = args();
-    const node = parseInt(a.node, 10);
-    const bus = new Bus(a.interface);
+// One fresh drive (boot-up, default dictionary) on the bus, with its log; stop() detaches it.
+function startDrive(bus, node) {
     const device = new Device({ id: node, eds: driveEds(node) });
     const log = { sdo: [], nmt: [], states: [], controlwords: [], rpdo1Controlwords: [], transmitted: {}, events: [] };
-    bus.listen((f) => {
+    const detach = [];
+    detach.push(bus.listen((f) => {
         if (f.id === 0x600 + node && f.data.length === 8)
             log.sdo.push(decodeSdoRequest(f));
         if (f.id === 0x200 + node && f.data.length >= 2)
             log.rpdo1Controlwords.push(f.data.readUInt16LE(0));
-    });
+    }));
     device.addListener('message', (m) => {
         const id = '0x' + m.id.toString(16).toUpperCase();
         log.transmitted[id] = (log.transmitted[id] || 0) + 1;
     });
-    bus.attach(device);
+    detach.push(bus.attach(device));
     const drive = new Drive402(device, log);
-    device.nmt.addListener('changeState', (s) => log.nmt.push(s));
+    // node-canopen copies RPDO data into the mapped objects' buffers in place, which fires no
+    // 'update' on them (an SDO write does): the controlword from an RPDO arrives as the Pdo
+    // module's 'pdo' event (only when a mapped value changed).
+    device.pdo.addListener('pdo', (pdo) => {
+        if (pdo.dataObjects.some((o) => o.index === 0x6040))
+            drive.onControlword(device.eds.getEntry(0x6040).value);
+    });
+    device.nmt.addListener('changeState', (st) => log.nmt.push(st));
     device.nmt.addListener('timeout', (id) => {
         log.events.push(`heartbeat of node ${id} lost`);
         drive.fault(0x8130);
     });
     // SYNC from the frames themselves (node-canopen's Sync module emits it only as a consumer
     // configured by 0x1005's bits); the TPDOs go out on it by node-canopen's Pdo module.
-    bus.listen((f) => {
+    detach.push(bus.listen((f) => {
         if (f.id === 0x080)
             drive.onSync();
-    });
+    }));
     device.start();
     // CiA 301 boot-up (node-canopen's Nmt enters pre-operational without sending it).
     bus.send(0x700 + node, Buffer.from([0x00]));
-    console.log('peer drive: ready');
-
-    const finish = () => {
-        const snapshot = { od: dumpEds(device.eds), ...log, state402: drive.state, nmtState: device.nmt.state };
-        fs.writeFileSync(a.snapshot, JSON.stringify(snapshot, null, 1));
+    const snapshot = () => ({ od: dumpEds(device.eds), ...log, state402: drive.state, nmtState: device.nmt.state });
+    const stop = () => {
         device.stop();
+        for (const d of detach)
+            d();
+    };
+    return { snapshot, stop };
+}
+
+// Phases: each SIGUSR1 ends one (snapshot DIR/PHASE.json, checked by check-commissioning.js,
+// "peer drive: PHASE status N"), then a fresh drive boots for the next; SIGTERM ends the run.
+// One process for all phases: node's start-up under the VM's emulation takes a minute.
+function main() {
+    const a = args();
+    const node = parseInt(a.node, 10);
+    const phases = (a.phases || 'commission-only').split(',');
+    const bus = new Bus(a.interface);
+    let drive = startDrive(bus, node);
+    let phase = 0;
+    console.log(`peer drive: ready for ${phases[phase]}`);
+    let worst = 0;
+    process.on('SIGUSR1', () => {
+        const name = phases[phase] || `phase${phase}`;
+        const snap = drive.snapshot();
+        drive.stop();
+        fs.writeFileSync(path.join(a.snapshot, `${name}.json`), JSON.stringify(snap, null, 1));
+        const status = checkSnapshot(snap, { ...a, phase: name });
+        worst = Math.max(worst, status);
+        console.log(`peer drive: ${name} status ${status}`);
+        phase += 1;
+        drive = startDrive(bus, node);
+        console.log(`peer drive: ready for ${phases[phase] || 'nothing more'}`);
+    });
+    const finish = () => {
+        drive.stop();
         bus.close();
-        process.exit(0);
+        process.exit(worst);
     };
     process.on('SIGTERM', finish);
     process.on('SIGINT', finish);

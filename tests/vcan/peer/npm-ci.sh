@@ -47,7 +47,7 @@ node_prefix=$(dirname "$(dirname "$(readlink -f "$(command -v node)")")")
     "offline); install the nodejs package that ships them"
 mkdir -p "$dest"
 stamp=$dest/node_modules/.antisway-lock.sha256
-want="$(cat "$here/package.json" "$here/package-lock.json" | sha256sum | cut -d' ' -f1) node $(node --version)"
+want="$(cat "$here/package.json" "$here/package-lock.json" | sha256sum | cut -d' ' -f1) node $(stat -L -c "%s %Y" "$(command -v node)")"
 if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
   echo "npm-ci: $dest/node_modules up to date"
   exit 0

@@ -10,7 +10,7 @@ command -v node >/dev/null || {
   echo "FAIL: node (Node.js) not found" >&2
   exit 1
 }
-peer_want="$(cat "$peer_src/package.json" "$peer_src/package-lock.json" | sha256sum | cut -d' ' -f1) node $(node --version)"
+peer_want="$(cat "$peer_src/package.json" "$peer_src/package-lock.json" | sha256sum | cut -d' ' -f1) node $(stat -L -c "%s %Y" "$(command -v node)")"
 if [ ! -f "$peer_stamp" ] || [ "$(cat "$peer_stamp")" != "$peer_want" ]; then
   if ! "$peer_src/npm-ci.sh" "$peer_dest"; then
     echo "FAIL: the CANopen peer is not installed in $peer_dest and npm ci failed here (inside" \
