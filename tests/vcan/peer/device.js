@@ -319,7 +319,9 @@ function startDrive(bus, node) {
     device.start();
     // CiA 301 boot-up (node-canopen's Nmt enters pre-operational without sending it).
     bus.send(0x700 + node, Buffer.from([0x00]));
-    const snapshot = () => ({ od: dumpEds(device.eds), ...log, state402: drive.state, nmtState: device.nmt.state });
+    // A copy: stopping the device afterwards still appends to the log (NMT -> initialising).
+    const snapshot = () => JSON.parse(JSON.stringify(
+        { od: dumpEds(device.eds), ...log, state402: drive.state, nmtState: device.nmt.state }));
     const stop = () => {
         device.stop();
         for (const d of detach)
