@@ -35,6 +35,7 @@ done
 work=$(mktemp -d "$binary_dir/peer-drive.XXXXXX")
 pids=()
 status=0
+# shellcheck disable=SC2317 # called by the EXIT trap
 cleanup() {
   local p
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
@@ -51,11 +52,12 @@ sed -e "s/^  period_s: 0\.001 /  period_s: $cycle_s /" -e 's/^nodes: {drive: 1, 
   -e '/^  buttons:$/,/^  disturbances:$/{/^    - /d}' -e 's/^  buttons:$/  buttons: []/' \
   -e '/^  disturbances:$/,/^faults:/{/^    - /d}' -e 's/^  disturbances:$/  disturbances: []/' \
   "$source_dir/config/sim/paper.yaml" >"$scenario"
-grep -q '^nodes: {drive: 9, inclinometer: 2, io: 3}$' "$scenario" &&
-  grep -q '^  buttons: \[\]$' "$scenario" && grep -q '^  disturbances: \[\]$' "$scenario" || {
-  echo "FAIL: config/sim/paper.yaml changed shape; cannot derive $scenario from it" >&2
-  exit 1
-}
+for line in '^nodes: {drive: 9, inclinometer: 2, io: 3}$' '^  buttons: \[\]$' '^  disturbances: \[\]$'; do
+  grep -q "$line" "$scenario" || {
+    echo "FAIL: config/sim/paper.yaml changed shape; cannot derive $scenario from it ($line)" >&2
+    exit 1
+  }
+done
 
 # The daemon: config/sim/daemon-sim.yaml at the calibrated cycle, with the VM's allowances of
 # test_vcan_daemon.cpp (staleness and heartbeat limits 2 s both ways, overruns never fault) and

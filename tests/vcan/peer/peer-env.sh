@@ -1,3 +1,6 @@
+# shellcheck shell=bash
+# binary_dir: the build tree, set by the sourcing script.
+# shellcheck disable=SC2154
 # Sourced by the tests/vcan/test_peer_*.sh scripts: makes the installed peer (node-canopen,
 # socketcan) visible to node as NODE_PATH. Outside the VM (a host with vcan and network) a missing
 # or stale install is made here; inside the tools/with-vcan.sh VM, which has no network, it must
