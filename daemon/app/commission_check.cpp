@@ -124,7 +124,8 @@ bool CommissionCheckResult::all_read_back() const {
                                      [](const ReadBack& r) { return r.matches(); });
 }
 
-std::vector<ReadBack> expected_objects(const drivers::NodeCommissioning& plan) {
+std::vector<ReadBack> expected_objects(const drivers::NodeCommissioning& plan,
+                                       const drivers::CommissioningReport* report) {
   std::vector<ReadBack> out;
   for (const drivers::PdoCommissioning& pdo : plan.pdos) {
     const std::string name = drivers::pdo_name(pdo);
@@ -144,7 +145,23 @@ std::vector<ReadBack> expected_objects(const drivers::NodeCommissioning& plan) {
                            name + " mapping entry " + std::to_string(i + 1)));
     }
   }
+  if (report != nullptr) {
+    for (const drivers::ObjectValue& v : report->unused_pdos_invalid) {
+      const bool tpdo = v.index >= 0x1800;
+      const unsigned number = v.index - (tpdo ? 0x1800u : 0x1400u) + 1;
+      out.push_back(object(plan, v.index, v.subindex, v.value,
+                           std::string(tpdo ? "TPDO" : "RPDO") + std::to_string(number) +
+                               " COB-ID (invalid: not used by the daemon)",
+                           kCobIdMask));
+    }
+  }
   for (const drivers::SdoValueWrite& w : plan.writes) {
+    const bool absent = report != nullptr &&
+                        std::any_of(report->absent_writes.begin(), report->absent_writes.end(),
+                                    [&](const drivers::ObjectValue& a) {
+                                      return a.index == w.index && a.subindex == w.subindex;
+                                    });
+    if (absent) continue;
     const std::uint32_t mask = w.size >= 4 ? 0xFFFFFFFFu : (1u << (8 * w.size)) - 1;
     out.push_back(object(plan, w.index, w.subindex, w.value & mask, w.what, mask));
   }
@@ -176,9 +193,13 @@ CommissionCheckResult run_commission_check(const config::DaemonConfig& config, d
   const drivers::CommissioningOptions commissioning = config::commissioning_options(config.can);
   const co::BlockingSdoOptions sdo = sdo_options(options.plant);
   const auto timeout_ns = static_cast<std::uint64_t>(commissioning.sdo_response_timeout.count());
-  for (const drivers::NodeCommissioning& plan : config::commissioning_plans(config.can)) {
+  const std::vector<drivers::NodeCommissioning> plans = config::commissioning_plans(config.can);
+  for (std::size_t i = 0; i < plans.size(); ++i) {
+    const drivers::NodeCommissioning& plan = plans[i];
     co::SdoClient client(bus, plan.node, timeout_ns);
-    for (ReadBack r : expected_objects(plan)) {
+    const drivers::CommissioningReport* report =
+        i < result.reports.size() ? &result.reports[i] : nullptr;
+    for (ReadBack r : expected_objects(plan, report)) {
       r.read_ok = read_object(client, r.index, r.subindex, sdo, r.read, r.error);
       result.read_back.push_back(std::move(r));
     }
@@ -217,6 +238,8 @@ void print_commission_check(const CommissionCheckResult& result, std::FILE* out)
       std::fprintf(out, "%s (node %u): read 0x%04X:%02X = %u\n", name, r.node, v.index, v.subindex,
                    v.value);
     }
+    for (const std::string& note : r.notes) std::fprintf(out, "%s: %s\n", name, note.c_str());
+    for (const std::string& w : r.warnings) std::fprintf(out, "%s: warning: %s\n", name, w.c_str());
   }
   if (!result.commissioned) {
     std::fputs("commissioning failed: nothing read back, the drive was not enabled\n", out);

@@ -60,8 +60,11 @@ struct CommissionCheckResult {
   bool all_read_back() const;   // every written object reads back as written
 };
 
-// What commissioning writes to one node, as objects with the values a read gives back.
-std::vector<ReadBack> expected_objects(const drivers::NodeCommissioning& plan);
+// What commissioning writes to one node, as objects with the values a read gives back. With the
+// node's report: also the unused PDOs it found and left invalid (COB-ID bit 31 set), and without
+// the optional writes the device lacks (the report's warnings say which).
+std::vector<ReadBack> expected_objects(const drivers::NodeCommissioning& plan,
+                                       const drivers::CommissioningReport* report = nullptr);
 
 CommissionCheckResult run_commission_check(const config::DaemonConfig& config, drivers::CanBus& bus,
                                            const CommissionCheckOptions& options);

@@ -16,6 +16,8 @@ bool commission_nodes(const config::DaemonConfig& config, drivers::CanBus& bus,
   options.sdo.other_frames = [](const drivers::CanFrame&) {};  // boot-ups, heartbeats
   for (const drivers::NodeCommissioning& plan : config::commissioning_plans(config.can)) {
     reports.push_back(drivers::commission_node(bus, plan, options));
+    for (const std::string& note : reports.back().notes) spdlog::info("commissioning: {}", note);
+    for (const std::string& w : reports.back().warnings) spdlog::warn("commissioning: {}", w);
     if (!reports.back().ok) {
       spdlog::error("commissioning: {}", reports.back().error);
       return false;

@@ -220,7 +220,38 @@ void read_drive(Section& s, DriveCanConfig& d) {
                   co::tpdo_cob_id(2, after));
   read_pdo_cob_id(s, "rpdo1_cob_id", d.rpdo1_cob_id, co::rpdo_cob_id(1, before),
                   co::rpdo_cob_id(1, after));
+  d.rpdo1_deadline_given = read_u16(s, "rpdo1_deadline_ms", d.rpdo1_deadline_ms);
+  double v = 0.0;
+  if (s.number("max_profile_velocity_mps", v, {0.0, 100.0, true, false})) {
+    d.max_profile_velocity_mps = v;
+    d.max_profile_velocity_given = true;
+  }
+  if (s.number("max_motor_speed_mps", v, {0.0, 100.0, true, false})) {
+    d.max_motor_speed_mps = v;
+    d.max_motor_speed_given = true;
+  }
+  std::uint16_t permille = 0;
+  if (read_u16(s, "max_torque_permille", permille)) {
+    if (permille == 0) {
+      s.error("max_torque_permille", "0 would leave the drive no torque (1..65535 per mille of "
+                                     "the rated torque 0x6076)");
+    } else {
+      d.max_torque_permille = permille;
+    }
+  }
   read_scaling(s.child("scaling"), d);
+}
+
+// RPDO1 comes every SYNC: a deadline within two periods trips on one late frame.
+void check_rpdo_deadline(Section& s, const DriveCanConfig& d, double sync_period_s) {
+  if (d.rpdo1_deadline_ms == 0) return;
+  const double period_ms = sync_period_s * 1e3;
+  if (d.rpdo1_deadline_ms <= 2.0 * period_ms) {
+    s.error("rpdo1_deadline_ms", std::to_string(d.rpdo1_deadline_ms) +
+                                     " ms is not above two SYNC periods (can.sync_period_s = " +
+                                     std::to_string(sync_period_s) +
+                                     " s): one late RPDO1 would stop the drive");
+  }
 }
 
 void read_inclinometer(Section& s, InclinometerCanConfig& c, double sync_period_s) {
@@ -363,6 +394,38 @@ void check_pdo_ids(const std::vector<PdoUse>& pdos, const std::vector<co::NodeId
 
 }  // namespace
 
+void derive_drive_speed_limits(DriveCanConfig& d, double cart_speed_max_mps) {
+  if (!std::isfinite(cart_speed_max_mps) || cart_speed_max_mps <= 0.0) return;
+  const double limit = kDriveSpeedLimitMargin * cart_speed_max_mps;
+  if (!d.max_profile_velocity_given) d.max_profile_velocity_mps = limit;
+  if (!d.max_motor_speed_given) d.max_motor_speed_mps = limit;
+}
+
+std::vector<std::string> can_config_warnings(const CanConfig& c) {
+  std::vector<std::string> out;
+  if (c.drive.mode != drivers::cia402::Mode::kCyclicSynchronousTorque) return out;
+  const std::uint16_t heartbeat_ms = c.drive.node.master_heartbeat_timeout_ms;
+  const std::uint16_t deadline_ms = c.drive.rpdo1_deadline_ms;
+  if (deadline_ms == 0 && heartbeat_ms == 0) {
+    out.push_back(
+        "drive.mode torque with neither drive.rpdo1_deadline_ms nor "
+        "drive.master_heartbeat_timeout_ms: if the daemon dies or freezes the drive keeps its "
+        "last torque with nothing to stop it");
+  } else if (deadline_ms == 0) {
+    out.push_back("drive.mode torque without drive.rpdo1_deadline_ms: if the daemon dies or "
+                  "freezes the drive keeps its last torque until its master heartbeat consumer "
+                  "(drive.master_heartbeat_timeout_ms = " +
+                  std::to_string(heartbeat_ms) + " ms) expires");
+  } else if (heartbeat_ms == 0) {
+    out.push_back("drive.mode torque without drive.master_heartbeat_timeout_ms: only the RPDO "
+                  "deadline (" +
+                  std::to_string(deadline_ms) +
+                  " ms) stops the drive when the daemon dies; a drive that lacks 0x1400:05 keeps "
+                  "its last torque");
+  }
+  return out;
+}
+
 bool is_restricted_can_id(std::uint32_t id) {
   return id <= 0x07F || (id >= 0x101 && id <= 0x180) || (id >= 0x581 && id <= 0x5FF) ||
          (id >= 0x601 && id <= 0x67F) || (id >= 0x6E0 && id <= 0x6FF) ||
@@ -395,6 +458,7 @@ void read_can_config(Section& root, CanConfig& out) {
   check_node_ids(can, nodes);
 
   check_master_heartbeat(drive, out.drive.node, out.master_heartbeat_ms);
+  check_rpdo_deadline(drive, out.drive, out.sync_period_s);
   check_master_heartbeat(inclinometer, out.inclinometer.node, out.master_heartbeat_ms);
   if (io_on_bus) check_master_heartbeat(buttons_can, out.buttons.node, out.master_heartbeat_ms);
 

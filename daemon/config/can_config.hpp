@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/config/yaml_section.hpp"
 #include "drivers/canopen/cob_id.hpp"
@@ -59,7 +60,30 @@ struct DriveCanConfig {
   std::uint32_t tpdo1_cob_id = 0x181;  // statusword + velocity actual
   std::uint32_t tpdo2_cob_id = 0x281;  // position actual + torque actual
   std::uint32_t rpdo1_cob_id = 0x201;  // controlword + target torque / velocity (+ offset)
+  // RPDO1's event timer (0x1400:05, ms), which CiA 301 makes a deadline for an RPDO: no RPDO1
+  // for this long and the drive reacts as for a lost connection (CiA 402 0x6007, typically a
+  // quick stop). 0 = not written. Given in the file: a drive without the object fails
+  // commissioning; the default is only tried (a warning if the drive lacks it).
+  std::uint16_t rpdo1_deadline_ms = 0;
+  bool rpdo1_deadline_given = false;
+  // The drive's own limits, written at commissioning and read back (nullopt: not written). A
+  // limit given in the file fails commissioning on a drive without the object; a derived one
+  // (derive_drive_speed_limits) is only tried, with a warning.
+  std::optional<double> max_profile_velocity_mps;    // 0x607F, in the drive's velocity units
+  std::optional<double> max_motor_speed_mps;         // 0x6080, as motor rpm
+  std::optional<std::uint16_t> max_torque_permille;  // 0x6072, per mille of 0x6076
+  bool max_profile_velocity_given = false;
+  bool max_motor_speed_given = false;
 };
+
+// The share by which the drive's derived speed limits exceed the controller's cart speed limit:
+// high enough that the drive never clips the controller's own commands (the velocity loop
+// overshoots its reference by a few per cent), low enough to catch a runaway early.
+inline constexpr double kDriveSpeedLimitMargin = 1.2;
+
+// The speed limits the file does not give, from the controller's largest cart speed
+// (limits.cart_velocity_max_mps / _min_mps): kDriveSpeedLimitMargin times it for 0x607F and 0x6080.
+void derive_drive_speed_limits(DriveCanConfig& drive, double cart_speed_max_mps);
 
 struct InclinometerCanConfig {
   CanNodeConfig node = can_node(2);
@@ -104,6 +128,10 @@ struct CanConfig {
 // out's values) and checks them against each other. Issues go to root's log, each with file,
 // line, column and key. Other top-level sections are left alone: root.finish() is the caller's.
 void read_can_config(Section& root, CanConfig& out);
+
+// What a configuration that is valid still leaves unsafe, for --check-config: torque mode
+// without an RPDO deadline or without the drive watching the master's heartbeat.
+std::vector<std::string> can_config_warnings(const CanConfig& config);
 
 // The CiA 301 restricted CAN-IDs (Table 2 of 7.3.5), which no PDO may use.
 bool is_restricted_can_id(std::uint32_t id);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace antisway::config {
 
@@ -15,6 +16,11 @@ namespace {
 constexpr std::uint16_t kRatedTorqueIndex = 0x6076;      // u32, mNm
 constexpr std::uint16_t kSlopeResolutionIndex = 0x6000;  // u16, 0.001 deg
 constexpr std::uint16_t kCyclePeriodIndex = 0x1006;      // u32, us (CiA 301)
+constexpr std::uint16_t kRpdo1CommIndex = 0x1400;        // RPDO1 communication parameter
+constexpr std::uint8_t kEventTimerSub = 5;               // u16, ms; for an RPDO the deadline
+constexpr std::uint16_t kMaxTorqueIndex = 0x6072;        // u16, per mille of 0x6076
+constexpr std::uint16_t kMaxProfileVelocityIndex = 0x607F;  // u32, velocity units
+constexpr std::uint16_t kMaxMotorSpeedIndex = 0x6080;       // u32, rpm
 
 std::uint64_t ns_from_s(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e9)); }
 
@@ -55,6 +61,37 @@ drivers::Cia402DriveConfig drive_without_torque(const CanConfig& c) {
   return d;
 }
 
+// The drive's own limits in its units (drivers' scaling; the rated torque, which these do not
+// need, may still be unknown).
+void add_limit_writes(const DriveCanConfig& d, drivers::NodeCommissioning& p) {
+  drivers::DriveScalingConfig sc = d.scaling;
+  if (d.rated_torque_from_device) sc.rated_torque_mnm = 1.0;
+  const drivers::DriveScaling scaling(sc);
+  auto add = [&](std::uint16_t index, std::uint32_t value, std::uint8_t size, std::string what,
+                 bool given) {
+    drivers::SdoValueWrite w{index, 0, value, size, std::move(what)};
+    w.optional = !given;
+    w.read_back = true;
+    p.writes.push_back(w);
+  };
+  if (d.max_profile_velocity_mps) {
+    add(kMaxProfileVelocityIndex, scaling.speed_limit_units(*d.max_profile_velocity_mps).value, 4,
+        "max profile velocity (drive.max_profile_velocity_mps = " +
+            std::to_string(*d.max_profile_velocity_mps) + " m/s)",
+        d.max_profile_velocity_given);
+  }
+  if (d.max_motor_speed_mps) {
+    add(kMaxMotorSpeedIndex, scaling.motor_speed_limit_rpm(*d.max_motor_speed_mps).value, 4,
+        "max motor speed in rpm (drive.max_motor_speed_mps = " +
+            std::to_string(*d.max_motor_speed_mps) + " m/s)",
+        d.max_motor_speed_given);
+  }
+  if (d.max_torque_permille) {
+    add(kMaxTorqueIndex, *d.max_torque_permille, 2, "max torque (drive.max_torque_permille)",
+        true);
+  }
+}
+
 }  // namespace
 
 drivers::NodeCommissioning drive_commissioning(const CanConfig& c) {
@@ -67,6 +104,14 @@ drivers::NodeCommissioning drive_commissioning(const CanConfig& c) {
                         static_cast<std::uint32_t>(std::llround(c.sync_period_s * 1e6)), 4,
                         "communication cycle period (can.sync_period_s)"});
   }
+  if (d.rpdo1_deadline_ms != 0) {
+    drivers::SdoValueWrite w{kRpdo1CommIndex, kEventTimerSub, d.rpdo1_deadline_ms, 2,
+                             "RPDO1 event timer, the deadline (drive.rpdo1_deadline_ms)"};
+    w.optional = !d.rpdo1_deadline_given;
+    w.read_back = true;
+    p.writes.push_back(w);
+  }
+  add_limit_writes(d, p);
   p.mode_of_operation = static_cast<std::int8_t>(d.mode);
   p.mode_change.clear_halt_before_mode_change = d.clear_halt_before_mode_change;
   return p;

@@ -100,6 +100,9 @@ DaemonConfig load_daemon_config(const std::string& path) {
   read_controller_config(root, c.controller);
   read_daemon_sections(root, c);
   root.finish();
+  const control::Limits& limits = c.controller.scheme.mpc.limits;
+  derive_drive_speed_limits(c.can.drive, std::max(std::abs(limits.cart_velocity_max_mps),
+                                                  std::abs(limits.cart_velocity_min_mps)));
 
   // Across sections.
   if (std::abs(c.can.sync_period_s - c.controller.scheme.pid.period_s) > 1e-9) {
@@ -164,6 +167,7 @@ std::string describe_daemon_config(const DaemonConfig& c) {
   };
   const std::string lab = lab_crane_warning(mpc.model, mpc.limits);
   if (!lab.empty()) s << "warning: " << lab << "\n";
+  for (const std::string& w : can_config_warnings(c.can)) s << "warning: " << w << "\n";
   placeholder("drive", c.can.drive.node);
   placeholder("inclinometer", c.can.inclinometer.node);
   if (c.can.buttons.source == ButtonSource::kCan) placeholder("buttons.can", c.can.buttons.node);

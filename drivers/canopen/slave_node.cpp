@@ -223,7 +223,7 @@ void SlaveNode::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
     return;
   }
   if (nmt_state_ != NmtState::kOperational) return;
-  const SlavePdos::RpdoOutcome rpdo = pdos_.on_frame(frame);
+  const SlavePdos::RpdoOutcome rpdo = pdos_.on_frame(frame, now_ns);
   if (!rpdo.received) return;
   ++counters_.rpdos_received;
   if (rpdo.length_error) ++counters_.rpdo_length_errors;
@@ -269,7 +269,16 @@ void SlaveNode::poll(std::uint64_t now_ns) {
       nmt_state_ = NmtState::kStopped;
     }
   }
-  if (nmt_state_ != NmtState::kOperational) return;
+  if (nmt_state_ != NmtState::kOperational) {
+    pdos_.disarm_rpdo_deadlines();  // no RPDO is expected outside operational
+    return;
+  }
+  if (const unsigned rpdo = pdos_.check_rpdo_deadlines(now_ns); rpdo != 0) {
+    ++counters_.rpdo_timeouts;
+    spdlog::warn("node {}: RPDO{} deadline passed", id_, rpdo);
+    send_emcy(0x8250, error_register::kCommunication);  // CiA 301: RPDO timeout
+    on_rpdo_timeout(rpdo, now_ns);
+  }
   pdos_.transmit_events(now_ns, [this](const CanFrame& f) { send_tpdo(f); });
 }
 

@@ -20,6 +20,9 @@
 // Master heartbeat loss (0x1016): EMCY 0x8130, error register bit 4, then the error behaviour of
 // 0x1029 sub 1 (0: to pre-operational if operational, the CiA 301 default; 1: no change;
 // 2: stopped), then on_heartbeat_lost() for the device's own reaction.
+//
+// RPDO deadline (the RPDO's event timer, 0x1400.. sub 5, in operational): EMCY 0x8250 (RPDO
+// timeout, error register bit 4), then on_rpdo_timeout() for the device's own reaction.
 
 #include <array>
 #include <cstdint>
@@ -81,6 +84,7 @@ struct NodeCounters {
   std::uint64_t emcys_sent = 0;
   std::uint64_t heartbeats_sent = 0;
   std::uint64_t master_heartbeat_timeouts = 0;
+  std::uint64_t rpdo_timeouts = 0;
   std::uint64_t syncs = 0;
 };
 
@@ -145,6 +149,7 @@ class SlaveNode {
   // Device hooks.
   virtual void on_rpdo_committed() {}
   virtual void on_heartbeat_lost(std::uint64_t now_ns);
+  virtual void on_rpdo_timeout(unsigned /*rpdo_number*/, std::uint64_t /*now_ns*/) {}
   virtual void on_reset_application() {}
   virtual void on_object_written(const OdEntry& /*entry*/) {}
   virtual std::uint32_t validate_write(const OdEntry& /*entry*/, std::int64_t /*value*/) {

@@ -51,14 +51,14 @@ void SlavePdos::add_objects(std::uint16_t comm_index, std::uint16_t map_index, b
   using T = OdType;
   using A = OdAccess;
   // TPDO: sub 1 COB-ID, 2 transmission type, 3 inhibit time (100 us), 5 event timer (ms); sub 4
-  // is reserved in CiA 301 and absent here. RPDO: sub 1 and 2.
-  od_.add(comm_index, 0, T::kUnsigned8, A::kConst, transmit ? 5 : 2, "highest sub-index");
+  // is reserved in CiA 301 and absent here. RPDO: sub 1, 2 and 5 (the event timer as the
+  // deadline, ms).
+  od_.add(comm_index, 0, T::kUnsigned8, A::kConst, 5, "highest sub-index");
   od_.add(comm_index, 1, T::kUnsigned32, A::kRw, default_cob_id, "COB-ID");
   od_.add(comm_index, 2, T::kUnsigned8, A::kRw, 1, "transmission type");
-  if (transmit) {
-    od_.add(comm_index, 3, T::kUnsigned16, A::kRw, 0, "inhibit time (100 us)");
-    od_.add(comm_index, 5, T::kUnsigned16, A::kRw, 0, "event timer (ms)");
-  }
+  if (transmit) od_.add(comm_index, 3, T::kUnsigned16, A::kRw, 0, "inhibit time (100 us)");
+  od_.add(comm_index, 5, T::kUnsigned16, A::kRw, 0,
+          transmit ? "event timer (ms)" : "event timer (ms, the RPDO deadline)");
   od_.add(map_index, 0, T::kUnsigned8, A::kRw, 0, "number of mapped objects").max =
       kMaxMappedObjects;
   for (std::uint8_t s = 1; s <= kMaxMappedObjects; ++s) {
@@ -110,8 +110,9 @@ void SlavePdos::rebuild(Channel& ch, std::uint16_t comm_index, std::uint16_t map
   ch.transmission_type = static_cast<std::uint8_t>(od_.at(comm_index, 2).value);
   if (ch.transmit) {
     ch.inhibit_ns = static_cast<std::uint64_t>(od_.at(comm_index, 3).value) * 100'000u;
-    ch.event_timer_ns = static_cast<std::uint64_t>(od_.at(comm_index, 5).value) * 1'000'000u;
   }
+  ch.event_timer_ns = static_cast<std::uint64_t>(od_.at(comm_index, 5).value) * 1'000'000u;
+  ch.deadline_armed = false;
   ch.mapping = PdoMapping{};
   ch.objects.fill(nullptr);
   const auto count = static_cast<std::uint8_t>(od_.at(map_index, 0).value);
@@ -208,7 +209,7 @@ void SlavePdos::on_written(const OdEntry& e) {
   rebuild(ch, comm, map_index_of(e.index));
 }
 
-SlavePdos::RpdoOutcome SlavePdos::on_frame(const CanFrame& frame) {
+SlavePdos::RpdoOutcome SlavePdos::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
   RpdoOutcome out;
   for (Channel& ch : rpdos_) {
     if (!ch.valid || frame.id != ch.cob_id) continue;
@@ -225,6 +226,10 @@ SlavePdos::RpdoOutcome SlavePdos::on_frame(const CanFrame& frame) {
     }
     if (status != PdoStatus::kOk) return out;
     ch.length_error_reported = false;
+    if (ch.event_timer_ns != 0) {
+      ch.deadline_armed = true;
+      ch.last_received_ns = now_ns;
+    }
     if (ch.transmission_type <= 240) {
       ch.pending = true;  // takes effect at the next SYNC
     } else {
@@ -234,6 +239,22 @@ SlavePdos::RpdoOutcome SlavePdos::on_frame(const CanFrame& frame) {
     return out;
   }
   return out;
+}
+
+unsigned SlavePdos::check_rpdo_deadlines(std::uint64_t now_ns) {
+  for (unsigned n = 0; n < kPdoCount; ++n) {
+    Channel& ch = rpdos_[n];
+    if (!ch.valid || !ch.deadline_armed || now_ns <= ch.last_received_ns + ch.event_timer_ns) {
+      continue;
+    }
+    ch.deadline_armed = false;
+    return n + 1;
+  }
+  return 0;
+}
+
+void SlavePdos::disarm_rpdo_deadlines() {
+  for (Channel& ch : rpdos_) ch.deadline_armed = false;
 }
 
 void SlavePdos::commit(Channel& ch) {

@@ -14,6 +14,11 @@
 // next SYNC, 254/255 at once. A PDO of the wrong length is not used (the node raises EMCY 0x8210
 // too short or 0x8220 too long, once until a good one arrives).
 //
+// RPDO deadline monitoring (CiA 301: for an RPDO the event timer, sub 5, is a deadline): once an
+// RPDO with an event timer > 0 has been received, a gap of more than the event time until the
+// next one is an RPDO timeout, reported once (check_rpdo_deadlines) until the next RPDO re-arms
+// it. The node sends EMCY 0x8250 (RPDO timeout) and lets the device react.
+//
 // It sends nothing itself: the transmit calls hand each due frame to the node's `send(frame)`
 // (returning whether it went out). The per-SYNC path does not allocate; rebuilding a channel
 // (when the master writes a PDO parameter) is not in it.
@@ -63,7 +68,12 @@ class SlavePdos {
     bool committed = false;       // event-driven type: took effect at once
   };
   // A frame in operational: an RPDO's data waits for the SYNC or is committed at once.
-  RpdoOutcome on_frame(const CanFrame& frame);
+  // `now_ns` arms the RPDO's deadline (its event timer), if it has one.
+  RpdoOutcome on_frame(const CanFrame& frame, std::uint64_t now_ns = 0);
+  // The number (1..4) of an armed RPDO whose deadline passed (it is disarmed), else 0.
+  unsigned check_rpdo_deadlines(std::uint64_t now_ns);
+  // Stops deadline monitoring until the next RPDO (e.g. after leaving operational).
+  void disarm_rpdo_deadlines();
   // At a SYNC: waiting RPDO data takes effect; true if there was any.
   bool commit_pending_rpdos();
 
@@ -91,6 +101,8 @@ class SlavePdos {
     bool sent_once = false;
     std::uint64_t last_sent_ns = 0;
     CanFrame last_frame{};
+    bool deadline_armed = false;  // RPDO: received once since the event timer was set
+    std::uint64_t last_received_ns = 0;
   };
 
   void add_objects(std::uint16_t comm_index, std::uint16_t map_index, bool transmit,

@@ -1,5 +1,6 @@
 #include "drivers/devices/commissioning.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -30,9 +31,15 @@ std::string object_name(std::uint16_t index, std::uint8_t subindex) {
 std::string pdo_name(const PdoCommissioning& pdo) {
   return (pdo.direction == PdoDirection::kTpdo ? "TPDO" : "RPDO") + std::to_string(pdo.number);
 }
+std::uint16_t communication_index(PdoDirection direction, unsigned number) {
+  return static_cast<std::uint16_t>((direction == PdoDirection::kTpdo ? 0x1800 : 0x1400) + number -
+                                    1);
+}
 std::uint16_t communication_index(const PdoCommissioning& pdo) {
-  return static_cast<std::uint16_t>((pdo.direction == PdoDirection::kTpdo ? 0x1800 : 0x1400) +
-                                    pdo.number - 1);
+  return communication_index(pdo.direction, pdo.number);
+}
+bool is_absent_object_abort(std::uint32_t abort_code) {
+  return abort_code == 0x06020000u || abort_code == 0x06090011u;
 }
 std::uint16_t mapping_index(const PdoCommissioning& pdo) {
   return static_cast<std::uint16_t>((pdo.direction == PdoDirection::kTpdo ? 0x1A00 : 0x1600) +
@@ -71,8 +78,12 @@ class Run {
     for (const PdoCommissioning& pdo : plan_.pdos) {
       if (!configure_pdo(pdo)) return report_;
     }
+    if (plan_.invalidate_unused_pdos) {
+      if (!invalidate_unused(PdoDirection::kRpdo)) return report_;
+      if (!invalidate_unused(PdoDirection::kTpdo)) return report_;
+    }
     for (const SdoValueWrite& w : plan_.writes) {
-      if (!write(w.index, w.subindex, w.value, w.size, "writing " + w.what)) return report_;
+      if (!value_write(w)) return report_;
     }
     if (plan_.heartbeat_producer_ms &&
         !write(0x1017, 0, *plan_.heartbeat_producer_ms, 2, "writing the heartbeat producer time")) {
@@ -99,14 +110,22 @@ class Run {
     return s + ": " + doing + " (object " + object_name(index, subindex) + "): ";
   }
 
-  bool fail_sdo(const std::string& doing, const co::SdoResult& r) {
+  std::string describe_sdo(const std::string& doing, const co::SdoResult& r) const {
     std::string s = head(doing, r.index, r.subindex) + co::to_string(r.outcome);
     if (r.reason[0] != '\0') s += std::string(" (") + r.reason + ")";
     if (r.abort_code != 0)
       s += ": " + hex(r.abort_code, 8) + " " + co::sdo_abort_text(r.abort_code);
-    report_.error = s;
+    return s;
+  }
+
+  bool fail_sdo(const std::string& doing, const co::SdoResult& r) {
+    report_.error = describe_sdo(doing, r);
     report_.sdo_failure = r;
     return false;
+  }
+
+  static bool absent(const co::SdoResult& r) {
+    return r.outcome == co::SdoOutcome::kServerAbort && is_absent_object_abort(r.abort_code);
   }
 
   bool fail(const std::string& doing, std::uint16_t index, std::uint8_t subindex,
@@ -126,6 +145,12 @@ class Run {
 
   bool write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size,
              const std::string& doing) {
+    const co::SdoResult r = download(index, sub, value, size);
+    return r.ok() || fail_sdo(doing + " = " + hex(value, 2 * size), r);
+  }
+
+  co::SdoResult download(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                         std::uint8_t size) {
     ++report_.sdo_transfers;
     co::SdoResult r;
     switch (size) {
@@ -141,11 +166,17 @@ class Run {
         r = co::sdo_download_value(client_, index, sub, value, options_.sdo);
         break;
     }
-    return r.ok() || fail_sdo(doing + " = " + hex(value, 2 * size), r);
+    return r;
   }
 
   bool read(std::uint16_t index, std::uint8_t sub, std::uint8_t size, const std::string& doing,
             std::uint32_t& value) {
+    const co::SdoResult r = upload(index, sub, size, value);
+    return r.ok() || fail_sdo(doing, r);
+  }
+
+  co::SdoResult upload(std::uint16_t index, std::uint8_t sub, std::uint8_t size,
+                       std::uint32_t& value) {
     ++report_.sdo_transfers;
     co::SdoResult r;
     if (size == 1) {
@@ -159,7 +190,60 @@ class Run {
     } else {
       r = co::sdo_upload_value(client_, index, sub, value, options_.sdo);
     }
-    return r.ok() || fail_sdo(doing, r);
+    return r;
+  }
+
+  // PDO 1, 2, ... of `direction` that the plan does not name, until one does not exist.
+  bool invalidate_unused(PdoDirection direction) {
+    const char* kind = direction == PdoDirection::kTpdo ? "TPDO" : "RPDO";
+    for (unsigned n = 1; n <= 512; ++n) {
+      const bool planned =
+          std::any_of(plan_.pdos.begin(), plan_.pdos.end(), [&](const PdoCommissioning& p) {
+            return p.direction == direction && p.number == n;
+          });
+      if (planned) continue;
+      const std::uint16_t comm = communication_index(direction, n);
+      const std::string name = kind + std::to_string(n);
+      std::uint32_t cob = 0;
+      const co::SdoResult r = upload(comm, 1, 4, cob);
+      if (absent(r)) {
+        report_.notes.push_back(head("scanning for unused PDOs", comm, 1) + "the device has no " +
+                                name + " (" + hex(r.abort_code, 8) + " " +
+                                co::sdo_abort_text(r.abort_code) + "): the " + kind +
+                                " scan ends here");
+        return true;
+      }
+      if (!r.ok()) return fail_sdo("reading the unused " + name + " COB-ID", r);
+      if ((cob & kPdoInvalidBit) == 0) {
+        cob |= kPdoInvalidBit;
+        if (!write(comm, 1, cob, 4, "invalidating the unused " + name + " (COB-ID bit 31)")) {
+          return false;
+        }
+      }
+      report_.unused_pdos_invalid.push_back({comm, 1, cob});
+    }
+    return true;
+  }
+
+  bool value_write(const SdoValueWrite& w) {
+    const std::string doing = "writing " + w.what + " = " + hex(w.value, 2 * w.size);
+    const co::SdoResult r = download(w.index, w.subindex, w.value, w.size);
+    if (w.optional && absent(r)) {
+      report_.warnings.push_back(describe_sdo(doing, r) + "; not written, the device goes without");
+      report_.absent_writes.push_back({w.index, w.subindex, w.value});
+      return true;
+    }
+    if (!r.ok()) return fail_sdo(doing, r);
+    if (!w.read_back) return true;
+    std::uint32_t got = 0;
+    if (!read(w.index, w.subindex, w.size, "reading back " + w.what, got)) return false;
+    const std::uint32_t mask = w.size >= 4 ? 0xFFFFFFFFu : (1u << (8 * w.size)) - 1;
+    if (((got ^ w.value) & mask) != 0) {
+      return fail("reading back " + w.what, w.index, w.subindex,
+                  "reads " + hex(got & mask, 2 * w.size) + " after writing " +
+                      hex(w.value & mask, 2 * w.size));
+    }
+    return true;
   }
 
   bool check_identity_field(std::uint8_t sub, const char* what, std::uint32_t expected,

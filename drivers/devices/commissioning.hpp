@@ -8,6 +8,20 @@
 // PDOs are remapped as CiA 301 requires: COB-ID with bit 31 set (PDO invalid), transmission
 // type, mapping sub 0 = 0, the entries, sub 0 = count, then the COB-ID with bit 31 clear.
 //
+// Every other PDO the device has is made invalid (invalidate_unused_pdos): a device's default
+// PDOs that the plan does not use would otherwise stay valid, loading the bus with TPDOs nobody
+// counts and leaving RPDO COB-IDs that write its objects (e.g. a second controlword). For each
+// direction PDO 1, 2, ... up to 512 not in the plan, the COB-ID (sub 1 of 0x1400.. / 0x1800..)
+// is read and, if bit 31 is clear, written back with bit 31 set (the identifier unchanged: CiA
+// 301 forbids changing it while the PDO is valid). The first PDO whose communication object
+// does not exist (abort 0x06020000 or 0x06090011) ends the scan of that direction; the report's
+// notes say where. Any other failure stops commissioning: an RPDO that cannot be made invalid
+// may still write the controlword.
+//
+// An optional write (SdoValueWrite::optional) that the device aborts as absent (0x06020000
+// object, 0x06090011 sub-index does not exist) is a warning in the report, not a failure. A
+// write with read_back is read again and must hold the value written.
+//
 // Blocking (commissioning is not real-time). The first failure stops the node's commissioning;
 // its message names the node, what was being done, the object as index:sub in hex, and the SDO
 // outcome with the CiA 301 abort text.
@@ -58,6 +72,8 @@ struct SdoValueWrite {
   std::uint32_t value = 0;
   std::uint8_t size = 4;  // 1, 2 or 4 bytes
   std::string what;       // for the error message, e.g. "quick stop option code"
+  bool optional = false;  // absent on the device (object or sub-index): a warning, not a failure
+  bool read_back = false;  // read again after the write; a different value fails commissioning
 };
 
 struct SdoValueRead {
@@ -74,6 +90,7 @@ struct NodeCommissioning {
   std::optional<IdentityCheck> identity;
   std::vector<SdoValueRead> reads;
   std::vector<PdoCommissioning> pdos;
+  bool invalidate_unused_pdos = true;  // every PDO the device has and `pdos` does not name
   std::vector<SdoValueWrite> writes;
   std::optional<std::uint16_t> heartbeat_producer_ms;      // 0x1017
   std::vector<HeartbeatConsumerTime> heartbeat_consumers;  // 0x1016 sub 1, 2, ...
@@ -103,6 +120,12 @@ struct CommissioningReport {
   std::vector<ObjectValue> values_read;  // the `reads`, in order
   std::optional<std::int8_t> mode_displayed;
   unsigned sdo_transfers = 0;
+  // The COB-IDs (sub 1 of the communication objects) of the PDOs not in the plan, as they are
+  // now: bit 31 set, whether commissioning set it or the device had.
+  std::vector<ObjectValue> unused_pdos_invalid;
+  std::vector<ObjectValue> absent_writes;  // optional writes the device aborted as absent
+  std::vector<std::string> notes;          // e.g. where the unused-PDO scan ended
+  std::vector<std::string> warnings;       // e.g. an optional object the device lacks
 
   std::optional<std::uint32_t> value(std::uint16_t index, std::uint8_t subindex) const;
 };
@@ -115,6 +138,9 @@ std::string pdo_name(const PdoCommissioning& pdo);  // "TPDO2"
 std::uint16_t communication_index(const PdoCommissioning& pdo);
 std::uint16_t mapping_index(const PdoCommissioning& pdo);
 std::uint32_t pdo_cob_id(const PdoCommissioning& pdo, canopen::NodeId node);
+std::uint16_t communication_index(PdoDirection direction, unsigned number);
+// The abort codes that say the object or sub-index is not in the device's dictionary.
+bool is_absent_object_abort(std::uint32_t abort_code);
 
 // Problems with the plan itself (node id, PDO numbers, mapping size, sizes), all at once;
 // empty if it can be run.

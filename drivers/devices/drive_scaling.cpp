@@ -87,4 +87,14 @@ Converted<std::int16_t> DriveScaling::torque_per_mille(double force_n) const {
   return saturate<std::int16_t>(sign_ * force_n / newton_per_per_mille_);
 }
 
+Converted<std::uint32_t> DriveScaling::speed_limit_units(double speed_mps) const {
+  return saturate<std::uint32_t>(std::abs(speed_mps) * counts_per_metre_ /
+                                 velocity_unit_counts_per_s_);
+}
+
+Converted<std::uint32_t> DriveScaling::motor_speed_limit_rpm(double speed_mps) const {
+  return saturate<std::uint32_t>(std::abs(speed_mps) * config_.gear_ratio * 60.0 /
+                                 (2.0 * std::numbers::pi * config_.wheel_radius_m));
+}
+
 }  // namespace antisway::drivers

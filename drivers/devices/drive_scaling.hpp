@@ -64,6 +64,11 @@ class DriveScaling {
   Converted<std::int32_t> position_counts(double position_m) const;
   Converted<std::int32_t> velocity_units(double velocity_mps) const;
   Converted<std::int16_t> torque_per_mille(double force_n) const;
+  // Speed limits as the drive's unsigned objects hold them, from a cart speed (its magnitude):
+  // 0x607F max profile velocity in velocity units, 0x6080 max motor speed in motor rpm (CiA
+  // 402 gives 0x6080 in rpm: cart speed / (2 pi wheel_radius_m) * gear_ratio * 60).
+  Converted<std::uint32_t> speed_limit_units(double speed_mps) const;
+  Converted<std::uint32_t> motor_speed_limit_rpm(double speed_mps) const;
 
   const DriveScalingConfig& config() const { return config_; }
 

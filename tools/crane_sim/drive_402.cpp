@@ -52,6 +52,9 @@ Drive402::Drive402(CanBus& bus, const DriveSettings& s, const NodeIdentity& iden
     e.pdo_mappable = true;
     return e;
   };
+  abort_connection_option_ =
+      &d.add(0x6007, 0, T::kInteger16, A::kRw, 3, "abort connection option code");
+  abort_connection_option_->allowed = {0, 1, 2, 3};
   error_code_ = &mappable(d.add(0x603F, 0, T::kUnsigned16, A::kRo, 0, "error code"));
   controlword_ = &mappable(d.add(0x6040, 0, T::kUnsigned16, A::kRw, 0, "controlword"));
   statusword_ = &mappable(d.add(0x6041, 0, T::kUnsigned16, A::kRo, 0, "statusword"));
@@ -70,6 +73,12 @@ Drive402::Drive402(CanBus& bus, const DriveSettings& s, const NodeIdentity& iden
              clamp_to(s.velocity_window_mps * increments_per_m_, 0, 0xFFFF), "velocity window");
   target_torque_ = &mappable(d.add(0x6071, 0, T::kInteger16, A::kRw, 0, "target torque"));
   max_torque_ = &d.add(0x6072, 0, T::kUnsigned16, A::kRw, s.max_torque_permille, "max torque");
+  max_profile_velocity_ =
+      &d.add(0x607F, 0, T::kUnsigned32, A::kRw,
+             clamp_to(s.max_profile_velocity_mps * increments_per_m_, 0, 0xFFFFFFFF),
+             "max profile velocity");
+  max_motor_speed_ =
+      &d.add(0x6080, 0, T::kUnsigned32, A::kRw, s.max_motor_speed_rpm, "max motor speed (rpm)");
   rated_torque_ =
       &d.add(0x6076, 0, T::kUnsigned32, A::kRw, s.rated_torque_mnm, "motor rated torque (mNm)");
   rated_torque_->min = 1;
@@ -100,6 +109,14 @@ Drive402::Drive402(CanBus& bus, const DriveSettings& s, const NodeIdentity& iden
   define_rpdo(1, 1, {0x60400010, 0x60710010});
   define_tpdo(1, {0x60410010, 0x606C0020});
   define_tpdo(2, {0x60640020, 0x60770010});
+  if (s.extra_default_pdos) {
+    constexpr std::uint8_t kEventDriven = 255;
+    define_rpdo(2, kEventDriven, {0x60400010, 0x60600008});
+    define_rpdo(3, kEventDriven, {0x60400010, 0x60FF0020});
+    define_rpdo(4, kEventDriven, {0x60400010, 0x60710010});
+    define_tpdo(3, {0x60410010, 0x60640020});
+    define_tpdo(4, {0x60410010, 0x606C0020});
+  }
   finish_setup();
   enter(Cia402State::kSwitchOnDisabled);  // transition 1, automatic after initialisation
 }
@@ -126,6 +143,7 @@ void Drive402::enter(Cia402State next) {
 }
 
 void Drive402::evaluate_controlword() {
+  if (latched_abort_) return;  // until the master sends a controlword again
   const auto cw = static_cast<std::uint16_t>(controlword_->value);
   const bool reset_edge = (cw & kCwFaultReset) && !(previous_controlword_ & kCwFaultReset);
   previous_controlword_ = cw;
@@ -253,6 +271,15 @@ double Drive402::limit_force(double force_n) {
   return std::clamp(force_n, -limit_n, limit_n);
 }
 
+double Drive402::speed_limit_mps() const {
+  const double profile_mps = static_cast<double>(max_profile_velocity_->value) / increments_per_m_;
+  // rpm of the motor -> revolutions of the wheel per second -> metres per second.
+  const double motor_mps = static_cast<double>(max_motor_speed_->value) / 60.0 *
+                           settings_.gear_shaft_revs / settings_.gear_motor_revs * 2.0 *
+                           std::numbers::pi * settings_.wheel_radius_m;
+  return std::min(profile_mps, motor_mps);
+}
+
 double Drive402::velocity_loop(double reference_mps, double measured_mps, double feedforward_n,
                                double dt_s) {
   const double error = reference_mps - measured_mps;
@@ -294,11 +321,21 @@ double Drive402::compute_force_n(const sim::SensorReadings& readings, double dt_
       force = velocity_loop(ramp_toward_zero(decel, dt_s), measured_velocity_mps_, 0.0, dt_s);
     } else if (mode == cia402::kModeCsv) {
       ramp_active_ = false;
-      const double target_mps = static_cast<double>(target_velocity_->value) / increments_per_m_;
+      const double limit_mps = speed_limit_mps();
+      const double target_mps = std::clamp(
+          static_cast<double>(target_velocity_->value) / increments_per_m_, -limit_mps, limit_mps);
       force = velocity_loop(target_mps, measured_velocity_mps_, offset_n, dt_s);
     } else if (mode == cia402::kModeCst) {
       ramp_active_ = false;
-      force = limit_force(static_cast<double>(target_torque_->value) * n_per_permille + offset_n);
+      const double limit_mps = speed_limit_mps();
+      const double kp = settings_.velocity_kp_n_per_mps;
+      const double commanded =
+          static_cast<double>(target_torque_->value) * n_per_permille + offset_n;
+      // The speed limiter: no more force in the direction of motion than brings v to the limit.
+      const double bounded = std::clamp(commanded, kp * (-limit_mps - measured_velocity_mps_),
+                                        kp * (limit_mps - measured_velocity_mps_));
+      force = limit_force(bounded);
+      if (bounded != commanded) torque_limited_ = true;  // statusword bit 11: a limit acts
     }
   } else if (state_ == Cia402State::kQuickStopActive) {
     const double decel = static_cast<double>(quick_stop_deceleration_->value) / increments_per_m_;
@@ -326,19 +363,57 @@ void Drive402::update_feedback(const sim::SensorReadings& readings) {
 }
 
 void Drive402::raise_fault(std::uint16_t code, std::uint8_t register_bits) {
+  send_emcy(code, register_bits);
+  enter_fault(code);
+}
+
+void Drive402::enter_fault(std::uint16_t code) {
   error_code_->value = code;
   force_n_ = 0.0;
   torque_actual_->value = 0;
   integral_n_ = 0.0;
-  send_emcy(code, register_bits);
   // Fault reaction option 0 (disable drive, motor coasts) completes at once.
   enter(Cia402State::kFault);
   update_statusword();
 }
 
+// CiA 402 0x6007: what the drive does when the connection to the master is lost. The node has
+// already sent the EMCY (0x8250 RPDO timeout).
+void Drive402::abort_connection(std::uint16_t code) {
+  switch (abort_connection_option_->value) {
+    case 1:  // fault signal
+      enter_fault(code);
+      break;
+    case 2:  // disable voltage command: the motor coasts
+      if (state_ != Cia402State::kFault && state_ != Cia402State::kSwitchOnDisabled) {
+        enter(Cia402State::kSwitchOnDisabled);
+      }
+      break;
+    case 3:  // quick stop command, as the controlword's (transitions 11, 7, 10)
+      if (state_ == Cia402State::kOperationEnabled) {
+        enter(quick_stop_option_->value == 0 ? Cia402State::kSwitchOnDisabled
+                                             : Cia402State::kQuickStopActive);
+      } else if (state_ == Cia402State::kReadyToSwitchOn || state_ == Cia402State::kSwitchedOn) {
+        enter(Cia402State::kSwitchOnDisabled);
+      }
+      break;
+    default:  // 0: no action
+      break;
+  }
+  // The controlword that was last received still asks for operation: the drive does not act on
+  // it again until the master sends a new one (a quick stop with option 5/6 would otherwise be
+  // left at once, transition 16).
+  latched_abort_ = abort_connection_option_->value != 0;
+}
+
 void Drive402::on_rpdo_committed() {
+  latched_abort_ = false;
   mode_display_->value = mode_->value;
   evaluate_controlword();
+}
+
+void Drive402::on_rpdo_timeout(unsigned /*rpdo_number*/, std::uint64_t /*now_ns*/) {
+  abort_connection(0x8250);
 }
 
 void Drive402::on_heartbeat_lost(std::uint64_t /*now_ns*/) {
@@ -353,6 +428,7 @@ void Drive402::on_reset_application() {
   ramp_active_ = false;
   force_n_ = 0.0;
   torque_limited_ = false;
+  latched_abort_ = false;
   // The dictionary's defaults are already restored; the state machine passes to switch on
   // disabled by itself (transition 1).
   enter(Cia402State::kSwitchOnDisabled);
@@ -360,6 +436,7 @@ void Drive402::on_reset_application() {
 
 void Drive402::on_object_written(const OdEntry& entry) {
   if (entry.index == 0x6060) mode_display_->value = entry.value;  // the switch is immediate
+  if (entry.index == 0x6040) latched_abort_ = false;
   if (entry.index == 0x6040 || entry.index == 0x6060) evaluate_controlword();
 }
 

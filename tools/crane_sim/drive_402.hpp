@@ -2,6 +2,9 @@
 // The simulated CiA 402 servo drive (node 1 by default) that moves the cart.
 //
 // Objects (besides the CiA 301 ones of SlaveNode):
+//   0x6007 abort connection option i16 rw {0 none, 1 fault, 2 disable voltage, 3 quick stop},
+//          default 3: the reaction to an RPDO deadline miss (0x1400 sub 5, the master's RPDO1
+//          stopped coming); the lost master heartbeat (0x1016) always faults (see below)
 //   0x603F error code u16 ro            0x6040 controlword u16 rw (RPDO)
 //   0x6041 statusword u16 ro (TPDO)     0x605A quick stop option i16 rw {0,1,2,5,6}, default 2
 //   0x605D halt option i16 rw {1}       0x605E fault reaction option i16 rw {0}
@@ -9,6 +12,7 @@
 //   0x6064 position actual i32 ro (increments)                 0x606C velocity actual i32 ro
 //   0x606D velocity window u16 rw (increments/s)               0x6071 target torque i16 rw
 //   0x6072 max torque u16 rw (per mille)   0x6076 motor rated torque u32 rw (mNm, >= 1)
+//   0x607F max profile velocity u32 rw (increments/s)   0x6080 max motor speed u32 rw (rpm)
 //   0x6077 torque actual i16 ro (per mille of 0x6076)
 //   0x6084 profile deceleration u32 rw (increments/s^2, the halt ramp)
 //   0x6085 quick stop deceleration u32 rw (increments/s^2)
@@ -29,6 +33,12 @@
 //
 // Default PDOs: RPDO1 0x200+id: controlword + target torque (CST); TPDO1 0x180+id: statusword +
 // velocity actual; TPDO2 0x280+id: position actual + torque actual; all synchronous (type 1).
+// With extra_default_pdos (like a drive that ships CiA 402's predefined set valid): RPDO2
+// 0x300+id controlword + modes of operation, RPDO3 0x400+id controlword + target velocity,
+// RPDO4 0x500+id controlword + target torque (all event-driven, type 255: they act at once);
+// TPDO3 0x380+id statusword + position actual, TPDO4 0x480+id statusword + velocity actual
+// (synchronous, as the other TPDOs). A master that does not invalidate them gets two TPDOs per
+// SYNC more and three more COB-IDs that write the controlword.
 //
 // State machine (CiA 402 / IEC 61800-7-201 fig. "power drive system"): not ready to switch on
 // -> switch on disabled at power-on; commands shutdown (xxxx x110), switch on (xxxx 0111),
@@ -43,6 +53,12 @@
 // value" (operation enabled in mode 9 or 10, not halted).
 // E.g. switch on disabled 0x0250, ready to switch on 0x0231, switched on 0x0233, operation
 // enabled at rest in CST with target torque 0: 0x1637, fault 0x0218.
+//
+// Speed limit: the smaller of 0x607F and 0x6080 (as cart speed). In CSV the target velocity is
+// clamped to it; in CST the force is bounded by a proportional speed limiter, kp * (limit - v)
+// in the direction of motion (kp of the velocity loop), so the cart settles at the limit
+// however hard the master pushes. Defaults 10 m/s and 20000 rpm (10.5 m/s): no limit in
+// practice until the master writes its own.
 //
 // Mode 9 (CSV): the drive's own velocity loop, a PI in the ISA form on the measured cart
 // velocity, F = kp * (e + 1/ti * integral e) + torque offset, with conditional integration at
@@ -77,6 +93,9 @@ struct DriveSettings {
   double quick_stop_deceleration_mps2 = 5.0;
   double velocity_window_mps = 0.01;
   std::int8_t initial_mode = 10;
+  double max_profile_velocity_mps = 10.0;  // 0x607F default
+  std::uint32_t max_motor_speed_rpm = 20000;  // 0x6080 default
+  bool extra_default_pdos = false;  // RPDO2..4 and TPDO3..4 valid by default (see above)
 };
 
 // The CiA 402 state machine's states, the master's own vocabulary (its to_string too).
@@ -111,17 +130,21 @@ class Drive402 final : public SlaveNode {
  protected:
   void on_rpdo_committed() override;
   void on_heartbeat_lost(std::uint64_t now_ns) override;
+  void on_rpdo_timeout(unsigned rpdo_number, std::uint64_t now_ns) override;
   void on_reset_application() override;
   void on_object_written(const OdEntry& entry) override;
 
  private:
   void evaluate_controlword();
   void enter(Cia402State state);
+  void enter_fault(std::uint16_t code);
+  void abort_connection(std::uint16_t code);
   void update_statusword();
   double velocity_loop(double reference_mps, double measured_mps, double feedforward_n,
                        double dt_s);
   double ramp_toward_zero(double decel_mps2, double dt_s);
   double limit_force(double force_n);
+  double speed_limit_mps() const;
 
   DriveSettings settings_;
   double increments_per_m_ = 1.0;
@@ -133,10 +156,12 @@ class Drive402 final : public SlaveNode {
   double force_n_ = 0.0;
   double measured_velocity_mps_ = 0.0;
   bool torque_limited_ = false;
+  bool latched_abort_ = false;  // after abort_connection: the old controlword is not acted on
 
   OdEntry* controlword_ = nullptr;
   OdEntry* statusword_ = nullptr;
   OdEntry* error_code_ = nullptr;
+  OdEntry* abort_connection_option_ = nullptr;
   OdEntry* quick_stop_option_ = nullptr;
   OdEntry* mode_ = nullptr;
   OdEntry* mode_display_ = nullptr;
@@ -145,6 +170,8 @@ class Drive402 final : public SlaveNode {
   OdEntry* velocity_window_ = nullptr;
   OdEntry* target_torque_ = nullptr;
   OdEntry* max_torque_ = nullptr;
+  OdEntry* max_profile_velocity_ = nullptr;
+  OdEntry* max_motor_speed_ = nullptr;
   OdEntry* rated_torque_ = nullptr;
   OdEntry* torque_actual_ = nullptr;
   OdEntry* profile_deceleration_ = nullptr;

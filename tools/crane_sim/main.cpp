@@ -40,6 +40,7 @@ struct Options {
   std::optional<double> duration_s;
   std::string trace_path;
   int free_run_after_ms = 0;
+  bool extra_default_pdos = false;
 };
 
 // Parses argv into `o`; an exit code when the program must end now (--help, --version: 0; a
@@ -74,6 +75,9 @@ std::optional<int> parse(int argc, char** argv, Options& o) {
                      "until they come back (the master died; default: off)")
           ->check(CLI::Range(1, 600'000));
   free_run->excludes(wall);
+  app.add_flag("--extra-default-pdos", o.extra_default_pdos,
+               "the drive comes up with RPDO2..4 (each with the controlword) and TPDO3..4 valid, "
+               "as some drives ship (same as the scenario's drive.extra_default_pdos: true)");
   if (const auto code = antisway::app::parse_command_line(app, argc, argv)) return code;
   if (wall_clock) o.stepping = Stepping::kWallClock;
   if (duration->count() > 0) o.duration_s = duration_s;
@@ -100,6 +104,7 @@ int main(int argc, char** argv) {
   antisway::crane_sim::SimScenario scenario;
   try {
     scenario = antisway::crane_sim::load_sim_scenario(opt.scenario_path);
+    if (opt.extra_default_pdos) scenario.drive.extra_default_pdos = true;
   } catch (const antisway::config::ConfigError& e) {
     std::fprintf(stderr, "crane-sim: scenario '%s' is not valid:\n", opt.scenario_path.c_str());
     for (const auto& issue : e.issues()) std::fprintf(stderr, "  %s\n", issue.to_string().c_str());

@@ -100,6 +100,7 @@ void read_drive(Section sec, DriveSettings& d) {
       sec.error("initial_mode", "must be 0 (none), 9 (CSV) or 10 (CST)");
     }
   }
+  sec.boolean("extra_default_pdos", d.extra_default_pdos);
   sec.finish();
 }
 

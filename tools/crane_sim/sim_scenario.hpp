@@ -21,7 +21,8 @@
 //                  loop_period_s (the drive's own loop: sub-steps of each SYNC period),
 //                  rated_torque_mnm, max_torque_permille, velocity_kp_n_per_mps, velocity_ti_s,
 //                  profile_deceleration_mps2, quick_stop_deceleration_mps2, velocity_window_mps,
-//                  initial_mode (0, 9, 10)
+//                  initial_mode (0, 9, 10), extra_default_pdos (RPDO2..4 with the controlword
+//                  and TPDO3..4 valid by default, as some drives ship: drive_402.hpp)
 //   inclinometer:  resolution_mdeg (1, 10, 100, 1000)
 //   io:            forward_bit, backward_bit, external_buttons_cob_id (0 = off)
 //   scenario:      duration_s (antiswayd-sim's run without --duration; default 15),
