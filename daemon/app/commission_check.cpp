@@ -156,11 +156,11 @@ std::vector<ReadBack> expected_objects(const drivers::NodeCommissioning& plan,
     }
   }
   for (const drivers::SdoValueWrite& w : plan.writes) {
-    const bool absent = report != nullptr &&
-                        std::any_of(report->absent_writes.begin(), report->absent_writes.end(),
-                                    [&](const drivers::ObjectValue& a) {
-                                      return a.index == w.index && a.subindex == w.subindex;
-                                    });
+    const bool absent =
+        report != nullptr && std::any_of(report->absent_writes.begin(), report->absent_writes.end(),
+                                         [&](const drivers::ObjectValue& a) {
+                                           return a.index == w.index && a.subindex == w.subindex;
+                                         });
     if (absent) continue;
     const std::uint32_t mask = w.size >= 4 ? 0xFFFFFFFFu : (1u << (8 * w.size)) - 1;
     out.push_back(object(plan, w.index, w.subindex, w.value & mask, w.what, mask));

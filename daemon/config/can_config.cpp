@@ -233,8 +233,9 @@ void read_drive(Section& s, DriveCanConfig& d) {
   std::uint16_t permille = 0;
   if (read_u16(s, "max_torque_permille", permille)) {
     if (permille == 0) {
-      s.error("max_torque_permille", "0 would leave the drive no torque (1..65535 per mille of "
-                                     "the rated torque 0x6076)");
+      s.error("max_torque_permille",
+              "0 would leave the drive no torque (1..65535 per mille of "
+              "the rated torque 0x6076)");
     } else {
       d.max_torque_permille = permille;
     }
@@ -412,16 +413,18 @@ std::vector<std::string> can_config_warnings(const CanConfig& c) {
         "drive.master_heartbeat_timeout_ms: if the daemon dies or freezes the drive keeps its "
         "last torque with nothing to stop it");
   } else if (deadline_ms == 0) {
-    out.push_back("drive.mode torque without drive.rpdo1_deadline_ms: if the daemon dies or "
-                  "freezes the drive keeps its last torque until its master heartbeat consumer "
-                  "(drive.master_heartbeat_timeout_ms = " +
-                  std::to_string(heartbeat_ms) + " ms) expires");
+    out.push_back(
+        "drive.mode torque without drive.rpdo1_deadline_ms: if the daemon dies or "
+        "freezes the drive keeps its last torque until its master heartbeat consumer "
+        "(drive.master_heartbeat_timeout_ms = " +
+        std::to_string(heartbeat_ms) + " ms) expires");
   } else if (heartbeat_ms == 0) {
-    out.push_back("drive.mode torque without drive.master_heartbeat_timeout_ms: only the RPDO "
-                  "deadline (" +
-                  std::to_string(deadline_ms) +
-                  " ms) stops the drive when the daemon dies; a drive that lacks 0x1400:05 keeps "
-                  "its last torque");
+    out.push_back(
+        "drive.mode torque without drive.master_heartbeat_timeout_ms: only the RPDO "
+        "deadline (" +
+        std::to_string(deadline_ms) +
+        " ms) stops the drive when the daemon dies; a drive that lacks 0x1400:05 keeps "
+        "its last torque");
   }
   return out;
 }

@@ -5,9 +5,9 @@
 // inclinometer (resolution, mounting), and the operator's buttons (CiA 401 over CAN or GPIO).
 //
 // Sections read: can, drive, inclinometer, buttons. Every key is optional (absent keys keep
-// CanConfig's defaults, which are the README's CANopen defaults ("CANopen on the bus") and crane-sim's scaling); the
-// values are checked against each other. Integers that CANopen writes in hex (identity, COB-IDs)
-// may be given as 0x... or in decimal.
+// CanConfig's defaults, which are the README's CANopen defaults ("CANopen on the bus") and
+// crane-sim's scaling); the values are checked against each other. Integers that CANopen writes in
+// hex (identity, COB-IDs) may be given as 0x... or in decimal.
 //
 // Times in the object dictionary are whole milliseconds (0x1016, 0x1017): those keys say _ms and
 // are kept in ms; everything else is SI.

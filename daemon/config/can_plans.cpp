@@ -13,12 +13,12 @@ namespace co = drivers::canopen;
 
 namespace {
 
-constexpr std::uint16_t kRatedTorqueIndex = 0x6076;      // u32, mNm
-constexpr std::uint16_t kSlopeResolutionIndex = 0x6000;  // u16, 0.001 deg
-constexpr std::uint16_t kCyclePeriodIndex = 0x1006;      // u32, us (CiA 301)
-constexpr std::uint16_t kRpdo1CommIndex = 0x1400;        // RPDO1 communication parameter
-constexpr std::uint8_t kEventTimerSub = 5;               // u16, ms; for an RPDO the deadline
-constexpr std::uint16_t kMaxTorqueIndex = 0x6072;        // u16, per mille of 0x6076
+constexpr std::uint16_t kRatedTorqueIndex = 0x6076;         // u32, mNm
+constexpr std::uint16_t kSlopeResolutionIndex = 0x6000;     // u16, 0.001 deg
+constexpr std::uint16_t kCyclePeriodIndex = 0x1006;         // u32, us (CiA 301)
+constexpr std::uint16_t kRpdo1CommIndex = 0x1400;           // RPDO1 communication parameter
+constexpr std::uint8_t kEventTimerSub = 5;                  // u16, ms; for an RPDO the deadline
+constexpr std::uint16_t kMaxTorqueIndex = 0x6072;           // u16, per mille of 0x6076
 constexpr std::uint16_t kMaxProfileVelocityIndex = 0x607F;  // u32, velocity units
 constexpr std::uint16_t kMaxMotorSpeedIndex = 0x6080;       // u32, rpm
 
@@ -87,8 +87,7 @@ void add_limit_writes(const DriveCanConfig& d, drivers::NodeCommissioning& p) {
         d.max_motor_speed_given);
   }
   if (d.max_torque_permille) {
-    add(kMaxTorqueIndex, *d.max_torque_permille, 2, "max torque (drive.max_torque_permille)",
-        true);
+    add(kMaxTorqueIndex, *d.max_torque_permille, 2, "max torque (drive.max_torque_permille)", true);
   }
 }
 

@@ -197,10 +197,9 @@ class Run {
   bool invalidate_unused(PdoDirection direction) {
     const char* kind = direction == PdoDirection::kTpdo ? "TPDO" : "RPDO";
     for (unsigned n = 1; n <= 512; ++n) {
-      const bool planned =
-          std::any_of(plan_.pdos.begin(), plan_.pdos.end(), [&](const PdoCommissioning& p) {
-            return p.direction == direction && p.number == n;
-          });
+      const bool planned = std::any_of(
+          plan_.pdos.begin(), plan_.pdos.end(),
+          [&](const PdoCommissioning& p) { return p.direction == direction && p.number == n; });
       if (planned) continue;
       const std::uint16_t comm = communication_index(direction, n);
       const std::string name = kind + std::to_string(n);

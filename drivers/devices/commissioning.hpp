@@ -70,9 +70,9 @@ struct SdoValueWrite {
   std::uint16_t index = 0;
   std::uint8_t subindex = 0;
   std::uint32_t value = 0;
-  std::uint8_t size = 4;  // 1, 2 or 4 bytes
-  std::string what;       // for the error message, e.g. "quick stop option code"
-  bool optional = false;  // absent on the device (object or sub-index): a warning, not a failure
+  std::uint8_t size = 4;   // 1, 2 or 4 bytes
+  std::string what;        // for the error message, e.g. "quick stop option code"
+  bool optional = false;   // absent on the device (object or sub-index): a warning, not a failure
   bool read_back = false;  // read again after the write; a different value fails commissioning
 };
 

@@ -404,6 +404,109 @@ TEST(CanPlans, DrivePlanWritesTheSyncPeriodAsCommunicationCyclePeriod) {
   EXPECT_TRUE(drive_commissioning(off).writes.empty());
 }
 
+// Issue 12: the drive-side protection and the drive's own limits, as SDO writes by hand from
+// CiA 301 / 402: 0x1400:05 (RPDO1 event timer = deadline, UNSIGNED16 ms), 0x607F (UNSIGNED32,
+// velocity units: 4096 * 10 / (2 pi 0.05) = 130379.72 increments per metre), 0x6080
+// (UNSIGNED32 rpm: 1 m/s = 10 * 60 / (2 pi 0.05) = 1909.86 rpm), 0x6072 (UNSIGNED16 per mille).
+TEST(CanPlans, DriveSafetyKeysAreWrittenAndReadBack) {
+  CanConfig c;
+  const auto issues = load(
+      "drive:\n  rpdo1_deadline_ms: 50\n  max_profile_velocity_mps: 1.5\n"
+      "  max_motor_speed_mps: 2.0\n  max_torque_permille: 800\n",
+      c);
+  ASSERT_TRUE(issues.empty()) << all(issues);
+  const NodeCommissioning p = drive_commissioning(c);
+  ASSERT_EQ(p.writes.size(), 5u);  // 0x1006 first
+  struct Want {
+    std::uint16_t index;
+    std::uint8_t sub;
+    std::uint32_t value;
+    std::uint8_t size;
+  };
+  const Want want[] = {{0x1400, 5, 50, 2},
+                       {0x607F, 0, 195570, 4},  // 1.5 * 130379.72 = 195569.6
+                       {0x6080, 0, 3820, 4},    // 2.0 * 1909.86 = 3819.7
+                       {0x6072, 0, 800, 2}};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const drivers::SdoValueWrite& w = p.writes[i + 1];
+    EXPECT_EQ(w.index, want[i].index) << i;
+    EXPECT_EQ(w.subindex, want[i].sub) << i;
+    EXPECT_EQ(w.value, want[i].value) << i;
+    EXPECT_EQ(w.size, want[i].size) << i;
+    EXPECT_FALSE(w.optional) << i;  // given in the file: a drive without it fails
+    EXPECT_TRUE(w.read_back) << i;
+  }
+  EXPECT_NE(p.writes[1].what.find("drive.rpdo1_deadline_ms"), std::string::npos);
+}
+
+TEST(CanPlans, DerivedSpeedLimitsAreOnlyTried) {
+  CanConfig c;
+  derive_drive_speed_limits(c.drive, 1.2);  // limits.cart_velocity_max_mps of the template
+  const NodeCommissioning p = drive_commissioning(c);
+  ASSERT_EQ(p.writes.size(), 3u);
+  // 1.2 * 1.2 = 1.44 m/s: 187746.8 increments/s and 2750.2 rpm.
+  EXPECT_EQ(p.writes[1].index, 0x607F);
+  EXPECT_EQ(p.writes[1].value, 187747u);
+  EXPECT_TRUE(p.writes[1].optional);
+  EXPECT_EQ(p.writes[2].index, 0x6080);
+  EXPECT_EQ(p.writes[2].value, 2750u);
+  EXPECT_TRUE(p.writes[2].optional);
+  // A limit given in the file is kept, and stays required.
+  CanConfig given;
+  ASSERT_TRUE(load("drive:\n  max_motor_speed_mps: 3.0\n", given).empty());
+  derive_drive_speed_limits(given.drive, 1.2);
+  EXPECT_DOUBLE_EQ(*given.drive.max_motor_speed_mps, 3.0);
+  EXPECT_DOUBLE_EQ(*given.drive.max_profile_velocity_mps, 1.44);
+  EXPECT_TRUE(given.drive.max_motor_speed_given);
+  // Without derivation (a configuration built in code) nothing is written.
+  EXPECT_EQ(drive_commissioning(CanConfig{}).writes.size(), 1u);
+}
+
+TEST(CanConfig, DriveSafetyKeysAreRangeChecked) {
+  CanConfig c;
+  const auto issues = load(
+      "drive:\n  rpdo1_deadline_ms: 2\n  max_profile_velocity_mps: -1.0\n"
+      "  max_motor_speed_mps: 0.0\n  max_torque_permille: 0\n",
+      c);
+  EXPECT_NE(only_issue(issues, "drive.rpdo1_deadline_ms").message.find("two SYNC periods"),
+            std::string::npos)
+      << all(issues);
+  EXPECT_NE(only_issue(issues, "drive.max_profile_velocity_mps").message.find("out of range"),
+            std::string::npos)
+      << all(issues);
+  only_issue(issues, "drive.max_motor_speed_mps");
+  EXPECT_NE(only_issue(issues, "drive.max_torque_permille").message.find("no torque"),
+            std::string::npos)
+      << all(issues);
+  CanConfig big;
+  const auto too_long = load("drive:\n  rpdo1_deadline_ms: 65536\n", big);
+  EXPECT_EQ(only_issue(too_long, "drive.rpdo1_deadline_ms").line, 2) << all(too_long);
+  CanConfig ok;
+  EXPECT_TRUE(load("can:\n  sync_period_s: 0.002\ndrive:\n  rpdo1_deadline_ms: 5\n", ok).empty());
+}
+
+TEST(CanConfig, TorqueModeWithoutDriveSideProtectionWarns) {
+  CanConfig c;  // torque mode, master heartbeat consumer 250 ms, no deadline
+  std::vector<std::string> w = can_config_warnings(c);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("drive.rpdo1_deadline_ms"), std::string::npos) << w[0];
+  EXPECT_NE(w[0].find("250 ms"), std::string::npos) << w[0];
+  c.drive.node.master_heartbeat_timeout_ms = 0;
+  w = can_config_warnings(c);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("neither"), std::string::npos) << w[0];
+  c.drive.rpdo1_deadline_ms = 50;
+  w = can_config_warnings(c);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("drive.master_heartbeat_timeout_ms"), std::string::npos) << w[0];
+  c.drive.node.master_heartbeat_timeout_ms = 250;
+  EXPECT_TRUE(can_config_warnings(c).empty());
+  CanConfig velocity;
+  velocity.drive.mode = drivers::cia402::Mode::kCyclicSynchronousVelocity;
+  velocity.drive.node.master_heartbeat_timeout_ms = 0;
+  EXPECT_TRUE(can_config_warnings(velocity).empty());  // the drive's own loop holds a speed
+}
+
 TEST(CanPlans, InclinometerAndIoModulePlans) {
   CanConfig c;
   const std::vector<NodeCommissioning> plans = commissioning_plans(c);

@@ -3,6 +3,7 @@
 // the failure messages for an abort, a wrong identity, a mode that does not take and a silence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -57,6 +58,10 @@ class ScriptedSdoServer {
   void abort_on(std::uint16_t index, std::uint8_t sub, std::uint32_t code) {
     aborts_[{index, sub}] = code;
   }
+  // Writes are confirmed but the object keeps at most `max`.
+  void clamp_on(std::uint16_t index, std::uint8_t sub, std::uint32_t max) {
+    clamps_[{index, sub}] = max;
+  }
   bool mode_follows_write = true;  // a write of 0x6060 shows in 0x6061
 
   std::vector<Request> log;
@@ -90,6 +95,7 @@ class ScriptedSdoServer {
       for (int b = 0; b < size; ++b) v |= std::uint32_t{f.data[4 + b]} << (8 * b);
       log.push_back(W(index, sub, v, size));
       if (auto a = aborts_.find(key); a != aborts_.end()) return send_abort(f, a->second);
+      if (auto c = clamps_.find(key); c != clamps_.end()) v = std::min(v, c->second);
       od_[key] = {v, size};
       if (index == 0x6060 && mode_follows_write) od_[{0x6061, 0}] = {v, 1};
       respond({0x60, i_lo, i_hi, sub, 0, 0, 0, 0});
@@ -115,6 +121,7 @@ class ScriptedSdoServer {
   canopen::NodeId node_;
   std::map<std::pair<std::uint16_t, std::uint8_t>, std::pair<std::uint32_t, std::uint8_t>> od_;
   std::map<std::pair<std::uint16_t, std::uint8_t>, std::uint32_t> aborts_;
+  std::map<std::pair<std::uint16_t, std::uint8_t>, std::uint32_t> clamps_;
 };
 
 NodeCommissioning drive_plan() {
@@ -165,20 +172,28 @@ TEST_F(Fixture, DriveSequenceIsExactlyTheCiA301Order) {
       // RPDO1 (CST): controlword + target torque
       W(0x1400, 1, 0x80000201, 4), W(0x1400, 2, 1, 1), W(0x1600, 0, 0, 1),
       W(0x1600, 1, 0x60400010, 4), W(0x1600, 2, 0x60710010, 4), W(0x1600, 0, 2, 1),
-      W(0x1400, 1, 0x00000201, 4), W(0x1017, 0, 100, 2),  // heartbeat producer 100 ms
-      W(0x1016, 1, 0x007F012C, 4),                        // consume node 127 with 300 ms
-      R(0x6061, 0),                                       // shows 0: change needed
-      R(0x6040, 0),                                       // halt set ...
-      W(0x6040, 0, 0x0000, 2),                            // ... cleared before the mode change
-      W(0x6060, 0, 10, 1),                                // cyclic synchronous torque
-      R(0x6061, 0), N(0x01, 1),                           // start
+      W(0x1400, 1, 0x00000201, 4),
+      // Unused PDOs: RPDO2's and TPDO3's communication objects do not exist on this device
+      // (the server aborts 0x06020000): each direction's scan ends there.
+      R(0x1401, 1), R(0x1802, 1), W(0x1017, 0, 100, 2),  // heartbeat producer 100 ms
+      W(0x1016, 1, 0x007F012C, 4),                       // consume node 127 with 300 ms
+      R(0x6061, 0),                                      // shows 0: change needed
+      R(0x6040, 0),                                      // halt set ...
+      W(0x6040, 0, 0x0000, 2),                           // ... cleared before the mode change
+      W(0x6060, 0, 10, 1),                               // cyclic synchronous torque
+      R(0x6061, 0), N(0x01, 1),                          // start
   };
   EXPECT_EQ(server.log, expected);
   EXPECT_EQ(r.vendor_id, 0x9Au);
   EXPECT_EQ(r.product_code, 0x30924u);
   EXPECT_EQ(r.value(0x6076, 0), 2000u);
   EXPECT_EQ(r.mode_displayed, 10);
-  EXPECT_EQ(r.sdo_transfers, 31u);
+  EXPECT_EQ(r.sdo_transfers, 33u);
+  EXPECT_TRUE(r.unused_pdos_invalid.empty());
+  ASSERT_EQ(r.notes.size(), 2u);
+  EXPECT_NE(r.notes[0].find("0x1401:01"), std::string::npos) << r.notes[0];
+  EXPECT_NE(r.notes[0].find("no RPDO2"), std::string::npos) << r.notes[0];
+  EXPECT_NE(r.notes[1].find("no TPDO3"), std::string::npos) << r.notes[1];
 }
 
 TEST_F(Fixture, RequestFramesAreTheCiA301Bytes) {
@@ -193,7 +208,9 @@ TEST_F(Fixture, RequestFramesAreTheCiA301Bytes) {
   EXPECT_EQ(bytes(server.requests[3]), (B{0x23, 0x00, 0x18, 0x01, 0x81, 0x01, 0x00, 0x80}));
   EXPECT_EQ(bytes(server.requests[4]), (B{0x2F, 0x00, 0x18, 0x02, 0x01, 0, 0, 0}));
   EXPECT_EQ(bytes(server.requests[6]), (B{0x23, 0x00, 0x1A, 0x01, 0x10, 0x00, 0x41, 0x60}));
-  EXPECT_EQ(bytes(server.requests[24]), (B{0x2B, 0x17, 0x10, 0x00, 0x64, 0x00, 0, 0}));
+  // Upload of RPDO2's COB-ID (the unused-PDO scan), then the heartbeat producer time.
+  EXPECT_EQ(bytes(server.requests[24]), (B{0x40, 0x01, 0x14, 0x01, 0, 0, 0, 0}));
+  EXPECT_EQ(bytes(server.requests[26]), (B{0x2B, 0x17, 0x10, 0x00, 0x64, 0x00, 0, 0}));
 }
 
 TEST_F(Fixture, DriveAlreadyInModeIsNotAnError) {
@@ -278,9 +295,15 @@ TEST_F(Fixture, DisabledPdoIsOnlyInvalidated) {
   p.pdos.push_back({PdoDirection::kTpdo, 2, 0, false, 1, {}});
   ASSERT_TRUE(commission_node(*master, p).ok);
   const std::vector<Request> expected{
-      W(0x1800, 1, 0x80000181, 4), W(0x1800, 2, 1, 1), W(0x1A00, 0, 0, 1),
-      W(0x1A00, 1, 0x60100010, 4), W(0x1A00, 0, 1, 1), W(0x1800, 1, 0x181, 4),
+      W(0x1800, 1, 0x80000181, 4),
+      W(0x1800, 2, 1, 1),
+      W(0x1A00, 0, 0, 1),
+      W(0x1A00, 1, 0x60100010, 4),
+      W(0x1A00, 0, 1, 1),
+      W(0x1800, 1, 0x181, 4),
       W(0x1801, 1, 0x80000281, 4),
+      R(0x1400, 1),  // no RPDO1 on this device: the RPDO scan ends at once
+      R(0x1802, 1),  // TPDO1 and 2 are the plan's; TPDO3 does not exist
   };
   EXPECT_EQ(server.log, expected);
 }
@@ -334,6 +357,128 @@ TEST(Commissioning, BadPlansAreRejectedWithAllProblems) {
   EXPECT_THROW(commission_node(*master, p), std::invalid_argument);
   p = {};
   EXPECT_FALSE(check_plan(p).empty());  // node 0
+}
+
+// A device that comes up with more PDOs valid than the plan uses (a drive shipping CiA 402's
+// predefined set): each one's COB-ID is read and written back with bit 31 set, the identifier
+// unchanged (CiA 301 7.5.2.35: bits 0..29 may not change while the PDO is valid); one already
+// invalid is left alone; the first missing communication object ends the scan.
+TEST_F(Fixture, UnusedPdosOfTheDeviceAreInvalidated) {
+  server.set(0x1401, 1, 0x00000301, 4);  // RPDO2 valid
+  server.set(0x1402, 1, 0x80000401, 4);  // RPDO3 already invalid
+  server.set(0x1403, 1, 0x40000501, 4);  // RPDO4 valid, bit 30 set by the device
+  server.set(0x1802, 1, 0x00000381, 4);  // TPDO3 valid
+  server.set(0x1803, 1, 0x00000481, 4);  // TPDO4 valid
+  NodeCommissioning p = drive_plan();
+  p.identity.reset();
+  p.reads.clear();
+  p.heartbeat_producer_ms.reset();
+  p.heartbeat_consumers.clear();
+  p.mode_of_operation.reset();
+  p.enter_pre_operational = false;
+  p.start = false;
+  const CommissioningReport r = commission_node(*master, p);
+  ASSERT_TRUE(r.ok) << r.error;
+  const std::vector<Request> scan(server.log.end() - 11, server.log.end());
+  const std::vector<Request> expected{
+      R(0x1401, 1), W(0x1401, 1, 0x80000301, 4),  // RPDO2
+      R(0x1402, 1),                               // RPDO3: nothing to do
+      R(0x1403, 1), W(0x1403, 1, 0xC0000501, 4),  // RPDO4
+      R(0x1404, 1),                               // no RPDO5: end of the RPDO scan
+      R(0x1802, 1), W(0x1802, 1, 0x80000381, 4),  // TPDO3
+      R(0x1803, 1), W(0x1803, 1, 0x80000481, 4),  // TPDO4
+      R(0x1804, 1),                               // no TPDO5
+  };
+  EXPECT_EQ(scan, expected);
+  ASSERT_EQ(r.unused_pdos_invalid.size(), 5u);
+  EXPECT_EQ(r.unused_pdos_invalid[1].index, 0x1402);
+  EXPECT_EQ(r.unused_pdos_invalid[1].value, 0x80000401u);
+  EXPECT_EQ(r.unused_pdos_invalid[4].index, 0x1803);
+  EXPECT_EQ(r.unused_pdos_invalid[4].value, 0x80000481u);
+  ASSERT_EQ(r.notes.size(), 2u);
+  EXPECT_EQ(r.notes[0],
+            "node 1 (drive): scanning for unused PDOs (object 0x1404:01): the device has no RPDO5 "
+            "(0x06020000 Object does not exist in the object dictionary.): the RPDO scan ends "
+            "here");
+}
+
+TEST_F(Fixture, UnusedPdoThatCannotBeReadStopsCommissioning) {
+  server.set(0x1401, 1, 0x00000301, 4);
+  server.abort_on(0x1402, 1, 0x08000000);  // general error: not "does not exist"
+  const CommissioningReport r = commission_node(*master, drive_plan());
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error,
+            "node 1 (drive): reading the unused RPDO3 COB-ID (object 0x1402:01): aborted by the "
+            "server: 0x08000000 General error.");
+  EXPECT_EQ(server.log.back(), R(0x1402, 1));  // not started
+}
+
+TEST_F(Fixture, UnusedPdoScanCanBeTurnedOff) {
+  server.set(0x1401, 1, 0x00000301, 4);
+  NodeCommissioning p = drive_plan();
+  p.invalidate_unused_pdos = false;
+  ASSERT_TRUE(commission_node(*master, p).ok);
+  for (const Request& q : server.log) EXPECT_NE(q.index, 0x1401) << q;
+}
+
+NodeCommissioning writes_only(std::vector<SdoValueWrite> writes) {
+  NodeCommissioning p;
+  p.name = "drive";
+  p.node = 1;
+  p.enter_pre_operational = false;
+  p.start = false;
+  p.invalidate_unused_pdos = false;
+  p.writes = std::move(writes);
+  return p;
+}
+
+TEST_F(Fixture, OptionalWriteTheDeviceLacksIsAWarning) {
+  server.abort_on(0x607F, 0, 0x06020000);
+  SdoValueWrite limit{0x607F, 0, 187747, 4, "max profile velocity"};
+  limit.optional = true;
+  limit.read_back = true;
+  SdoValueWrite deadline{0x1400, 5, 50, 2, "RPDO1 event timer"};
+  deadline.read_back = true;
+  const CommissioningReport r = commission_node(*master, writes_only({limit, deadline}));
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(server.log,
+            (std::vector<Request>{W(0x607F, 0, 187747, 4), W(0x1400, 5, 50, 2), R(0x1400, 5)}));
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_EQ(r.warnings[0],
+            "node 1 (drive): writing max profile velocity = 0x0002DD63 (object 0x607F:00): "
+            "aborted by the server: 0x06020000 Object does not exist in the object dictionary.; "
+            "not written, the device goes without");
+  ASSERT_EQ(r.absent_writes.size(), 1u);
+  EXPECT_EQ(r.absent_writes[0].index, 0x607F);
+}
+
+TEST_F(Fixture, ExplicitWriteTheDeviceLacksFailsNamingObjectAndAbort) {
+  server.abort_on(0x1400, 5, 0x06090011);
+  SdoValueWrite deadline{0x1400, 5, 50, 2, "RPDO1 event timer"};
+  const CommissioningReport r = commission_node(*master, writes_only({deadline}));
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error,
+            "node 1 (drive): writing RPDO1 event timer = 0x0032 (object 0x1400:05): aborted by "
+            "the server: 0x06090011 Sub-index does not exist.");
+}
+
+TEST_F(Fixture, OptionalWriteWithAnotherAbortStillFails) {
+  server.abort_on(0x6080, 0, 0x06090030);  // value range exceeded: present, but refused
+  SdoValueWrite w{0x6080, 0, 2750, 4, "max motor speed"};
+  w.optional = true;
+  EXPECT_FALSE(commission_node(*master, writes_only({w})).ok);
+}
+
+TEST_F(Fixture, ReadBackThatDiffersFailsCommissioning) {
+  server.clamp_on(0x6072, 0, 1000);  // a drive that silently keeps at most 1000 per mille
+  SdoValueWrite w{0x6072, 0, 1500, 2, "max torque"};
+  w.read_back = true;
+  const CommissioningReport r = commission_node(*master, writes_only({w}));
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.error,
+            "node 1 (drive): reading back max torque (object 0x6072:00): reads 0x03E8 after "
+            "writing 0x05DC");
+  EXPECT_EQ(server.log, (std::vector<Request>{W(0x6072, 0, 1500, 2), R(0x6072, 0)}));
 }
 
 }  // namespace

@@ -93,9 +93,9 @@ struct DriveSettings {
   double quick_stop_deceleration_mps2 = 5.0;
   double velocity_window_mps = 0.01;
   std::int8_t initial_mode = 10;
-  double max_profile_velocity_mps = 10.0;  // 0x607F default
+  double max_profile_velocity_mps = 10.0;     // 0x607F default
   std::uint32_t max_motor_speed_rpm = 20000;  // 0x6080 default
-  bool extra_default_pdos = false;  // RPDO2..4 and TPDO3..4 valid by default (see above)
+  bool extra_default_pdos = false;            // RPDO2..4 and TPDO3..4 valid by default (see above)
 };
 
 // The CiA 402 state machine's states, the master's own vocabulary (its to_string too).
