@@ -95,6 +95,13 @@ drive:                                  # CiA 402 servo drive moving the cart
   tpdo1_cob_id: 0x181                   # statusword 0x6041 + velocity actual 0x606C (default 0x180 + node_id)
   tpdo2_cob_id: 0x281                   # position actual 0x6064 + torque actual 0x6077 (default 0x280 + node_id)
   rpdo1_cob_id: 0x201                   # controlword 0x6040 + target torque 0x6071, or target velocity 0x60FF + torque offset 0x60B2 (default 0x200 + node_id)
+  rpdo1_deadline_ms: 50                 # 0x1400:05, RPDO1's event timer = deadline (CiA 301): no RPDO1 this long and the drive
+                                        #   reacts as to a lost connection (0x6007, usually quick stop); > 2 SYNC periods; 0 = not
+                                        #   written. Given here, a drive without the object fails commissioning: set 0 for such a drive
+  # max_profile_velocity_mps: 1.44      # 0x607F in drive velocity units; default 1.2 x the larger |limits.cart_velocity_*_mps|,
+                                        #   tried (a warning if the drive lacks it); given here: written, read back, required
+  # max_motor_speed_mps: 1.44           # 0x6080, written as motor rpm (cart speed * gear_ratio * 60 / (2 pi wheel_radius_m)); same default
+  # max_torque_permille: 1000           # 0x6072, per mille of 0x6076; written only when given
   scaling:                              # drive units <-> SI; give counts_per_metre OR counts_per_motor_revolution
     # counts_per_metre: 130380.0        # encoder counts per metre of cart travel
     counts_per_motor_revolution: 4096   # encoder counts per motor revolution (0x608F)

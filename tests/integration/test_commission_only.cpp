@@ -106,14 +106,22 @@ TEST(CommissionCheck, CraneSimReadsBackEverythingAndTheDriveStaysDisabled) {
   ASSERT_TRUE(r.commissioned);
   EXPECT_TRUE(r.all_read_back());
   // By hand from the configuration: drive TPDO1, TPDO2, RPDO1 (COB-ID, type, count, 2 entries
-  // each), 0x1006, 0x1017, 0x1016:01, 0x6061; inclinometer and I/O module TPDO1 (4 each) + 0x1017.
-  EXPECT_EQ(r.read_back.size(), 15u + 4u + 5u + 5u);
+  // each), 0x1006, 0x1017, 0x1016:01, 0x6061, the derived speed limits 0x607F and 0x6080;
+  // inclinometer and I/O module TPDO1 (4 each) + 0x1017. Then the PDOs not used, read back
+  // invalid: each of crane-sim's nodes has RPDO1..4 and TPDO1..4, so the drive's RPDO2..4 and
+  // TPDO3..4 (5) and the inclinometer's and I/O module's RPDO1..4 and TPDO2..4 (7 each).
+  EXPECT_EQ(r.read_back.size(), (15u + 4u + 2u + 5u) + (5u + 7u) + (5u + 7u));
   ASSERT_EQ(r.drive_limits.size(), 3u);
   EXPECT_EQ(r.drive_limits[0].index, 0x6072);
   ASSERT_TRUE(r.drive_limits[0].present);
   EXPECT_EQ(r.drive_limits[0].value, 1000u);  // paper.yaml: drive.max_torque_permille
-  EXPECT_FALSE(r.drive_limits[1].present);    // crane-sim's drive has no 0x607F: an abort
-  EXPECT_NE(r.drive_limits[1].error.find("0x06020000"), std::string::npos);
+  // Written from limits.cart_velocity_max_mps = 1.2 m/s with the 1.2 margin: 1.44 m/s is
+  // 1.44 * 4096 * 10 / (2 pi 0.05) = 187746.8 increments/s and 1.44 * 10 * 60 / (2 pi 0.05) =
+  // 2750.2 rpm.
+  ASSERT_TRUE(r.drive_limits[1].present) << r.drive_limits[1].error;
+  EXPECT_EQ(r.drive_limits[1].value, 187747u);
+  ASSERT_TRUE(r.drive_limits[2].present) << r.drive_limits[2].error;
+  EXPECT_EQ(r.drive_limits[2].value, 2750u);
   // The traffic the configuration predicts (README: 52.3 % at 1 Mbit/s), within a few frames.
   EXPECT_NEAR(r.measured_load, r.estimated_load, 0.02);
   EXPECT_NEAR(r.estimated_load, 0.5226, 0.001);
@@ -131,7 +139,17 @@ TEST(CommissionCheck, CraneSimReadsBackEverythingAndTheDriveStaysDisabled) {
   EXPECT_NE(text.find("drive        0x1600:01 written 0x60400010 read 0x60400010 ok"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("29 objects read back, 0 differ"), std::string::npos) << text;
+  EXPECT_NE(text.find("drive        0x1401:01 written 0x80000301 read 0x80000301 ok       RPDO2 "
+                      "COB-ID (invalid: not used by the daemon)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(
+      text.find(
+          "drive: node 1 (drive): scanning for unused PDOs (object 0x1404:01): the device has no "
+          "RPDO5"),
+      std::string::npos)
+      << text;
+  EXPECT_NE(text.find("50 objects read back, 0 differ"), std::string::npos) << text;
 }
 
 }  // namespace

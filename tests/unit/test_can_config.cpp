@@ -104,6 +104,9 @@ TEST(CanConfig, TemplateLoadsWithTheDesignDefaults) {
   EXPECT_EQ(c.buttons.tpdo1_cob_id, 0x183u);
   EXPECT_EQ(c.drive.mode, drivers::cia402::Mode::kCyclicSynchronousTorque);
   EXPECT_TRUE(c.drive.rated_torque_from_device);
+  EXPECT_EQ(c.drive.rpdo1_deadline_ms, 50);  // given: a drive without 0x1400:05 fails
+  EXPECT_TRUE(c.drive.rpdo1_deadline_given);
+  EXPECT_FALSE(c.drive.max_torque_permille.has_value());  // commented out
   EXPECT_FALSE(c.inclinometer.resolution_mdeg.has_value());
   EXPECT_DOUBLE_EQ(c.drive.scaling.counts_per_motor_revolution, 4096.0);
   EXPECT_DOUBLE_EQ(c.drive.scaling.counts_per_metre, 0.0);
