@@ -13,7 +13,6 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cstdint>
 #include <fstream>
 #include <map>
@@ -48,22 +47,22 @@ scenario:
 // The PDO range of the predefined connection set (CiA 301 table 41): TPDO1 0x181 .. RPDO4 0x57F.
 bool is_pdo_id(unsigned id) { return id >= 0x181 && id <= 0x57F; }
 
-// The frames between one SYNC and the next (complete periods only), by COB-ID.
-std::vector<std::map<unsigned, int>> per_sync(const std::vector<DumpLine>& lines, std::size_t from,
-                                              std::size_t to) {
-  std::vector<std::map<unsigned, int>> out;
-  bool open = false;
+// The SYNCs and the PDOs by COB-ID in lines [from, to). Whole windows rather than SYNC periods:
+// in the loaded VM crane-sim's answers to one SYNC may reach the wire after the next SYNC, but
+// crane-sim answers every SYNC, in order, so the totals are exact.
+struct Window {
+  int syncs = 0;
+  std::map<unsigned, int> pdos;
+};
+Window count(const std::vector<DumpLine>& lines, std::size_t from, std::size_t to) {
+  Window w;
   for (std::size_t i = from; i < to; ++i) {
+    if (lines[i].data == "R") continue;
     const unsigned id = static_cast<unsigned>(std::stoul(lines[i].id, nullptr, 16));
-    if (id == 0x080) {
-      out.emplace_back();
-      open = true;
-      continue;
-    }
-    if (open && is_pdo_id(id)) ++out.back()[id];
+    if (id == 0x080) ++w.syncs;
+    if (is_pdo_id(id)) ++w.pdos[id];
   }
-  if (!out.empty()) out.pop_back();  // the last period may be cut short by the end marker
-  return out;
+  return w;
 }
 
 TEST(VcanUnusedPdos, AfterCommissioningEachSyncCarriesWhatTheBusLoadCounts) {
@@ -124,21 +123,20 @@ TEST(VcanUnusedPdos, AfterCommissioningEachSyncCarriesWhatTheBusLoadCounts) {
   EXPECT_EQ(sim.terminate(), 0) << read_file(dir + "/crane-sim.log");
 
   const std::vector<DumpLine> lines = candump.lines();
-  // The commissioning's first SDO request to the drive and the last NMT start (node 3).
-  std::size_t first_sdo = lines.size(), last_start = 0;
+  // Before: up to the drive's first SDO response (crane-sim answers frames in order, so every
+  // TPDO of the earlier SYNCs precedes it). After: from the last NMT start (node 3) to the end.
+  std::size_t first_response = lines.size(), last_start = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
-    if (lines[i].id == "601" && first_sdo == lines.size()) first_sdo = i;
+    if (lines[i].id == "581" && first_response == lines.size()) first_response = i;
     if (lines[i].frame == "000#0103") last_start = i;
   }
-  ASSERT_LT(first_sdo, lines.size());
-  ASSERT_GT(last_start, first_sdo);
+  ASSERT_LT(first_response, lines.size());
+  ASSERT_GT(last_start, first_response);
 
-  const auto before = per_sync(lines, 0, first_sdo);
-  ASSERT_GE(before.size(), 3u) << candump.path();
-  for (const auto& period : before) {
-    const std::map<unsigned, int> want = {{0x181, 1}, {0x281, 1}, {0x381, 1}, {0x481, 1}};
-    EXPECT_EQ(period, want) << candump.path();
-  }
+  const Window before = count(lines, 0, first_response);
+  EXPECT_EQ(before.syncs, 5);
+  EXPECT_EQ(before.pdos, (std::map<unsigned, int>{{0x181, 5}, {0x281, 5}, {0x381, 5}, {0x481, 5}}))
+      << candump.path();
 
   // What the bus-load estimate counts per cycle for the same nodes and COB-IDs (the daemon's
   // defaults are crane-sim's), against the hand count above.
@@ -150,15 +148,20 @@ TEST(VcanUnusedPdos, AfterCommissioningEachSyncCarriesWhatTheBusLoadCounts) {
   }
   EXPECT_EQ(counted, (std::set<unsigned>{0x080, 0x201, 0x181, 0x281, 0x182, 0x183}));
 
-  const auto after = per_sync(lines, last_start, lines.size());
-  ASSERT_GE(after.size(), 30u) << candump.path();
-  for (std::size_t k = 0; k < after.size(); ++k) {
-    const std::map<unsigned, int> want = {
-        {0x181, 1}, {0x281, 1}, {0x182, 1}, {0x183, 1}, {0x201, 1}};
-    EXPECT_EQ(after[k], want) << "SYNC period " << k << " of " << candump.path();
-    std::set<unsigned> seen = {0x080};
-    for (const auto& [id, n] : after[k]) seen.insert(id);
-    EXPECT_EQ(seen, counted) << k;
+  Window after = count(lines, last_start, lines.size());
+  EXPECT_EQ(after.syncs, 40);
+  std::set<unsigned> seen = {0x080};
+  for (const auto& [id, n] : after.pdos) seen.insert(id);
+  EXPECT_EQ(seen, counted) << candump.path();  // no 0x381, 0x481, 0x301, 0x401, 0x501
+  // One of each per SYNC: the master's RPDO1 before it, the drive's TPDOs (the master waited for
+  // TPDO1 of the last SYNC), and the other nodes' TPDOs, of which the last SYNC's may come after
+  // candump's end marker.
+  EXPECT_EQ(after.pdos[0x201], after.syncs);
+  EXPECT_EQ(after.pdos[0x181], after.syncs);
+  EXPECT_EQ(after.pdos[0x281], after.syncs);
+  for (unsigned id : {0x182u, 0x183u}) {
+    EXPECT_GE(after.pdos[id], after.syncs - 1) << std::hex << id;
+    EXPECT_LE(after.pdos[id], after.syncs) << std::hex << id;
   }
 }
 
