@@ -1,8 +1,8 @@
 // Issue 12 (b) on a real SocketCAN interface: the master drives crane-sim's drive in torque mode
 // (CST, 300 N) and then falls silent (a frozen or killed daemon: no RPDO, SYNC or heartbeat).
 // crane-sim runs its physics on by itself (--free-run-after-ms). With RPDO1's deadline (CiA 301:
-// an RPDO's event timer 0x1400:05, here 50 ms) the drive sends EMCY 0x8250 (RPDO timeout) no
-// sooner than 50 ms after the last RPDO1 and quick-stops (CiA 402 0x6007 = 3) long before its
+// an RPDO's event timer 0x1400:05, here 250 ms) the drive sends EMCY 0x8250 (RPDO timeout) no
+// sooner than 250 ms after the last RPDO1 and quick-stops (CiA 402 0x6007 = 3) long before its
 // master-heartbeat consumer (0x1016, 2000 ms) would; without the deadline it keeps the torque
 // until the consumer faults it (EMCY 0x8130). Evidence: candump's frames and crane-sim's plant
 // trace (drive state and force per physics step).
@@ -30,7 +30,9 @@ namespace co = drivers::canopen;
 namespace cia402 = drivers::cia402;
 
 constexpr std::uint64_t kMs = 1'000'000;
-constexpr int kDeadlineMs = 50;
+// Long enough that the lockstep master of a loaded TCG VM (which waits for each SYNC's answer)
+// never stalls past it while it still sends; a 50 ms deadline was seen to trip there mid-run.
+constexpr int kDeadlineMs = 250;
 constexpr int kConsumerMs = 2000;
 
 // A payload too light to swing the cart: the cart alone, 49.4 kg, 150 N of Coulomb friction.
@@ -161,12 +163,14 @@ class VcanRpdoDeadline : public ::testing::Test {
     return 0;
   }
 
-  // The first trace row at or after the first free-running step.
-  std::size_t first_free_run() const {
+  // The first trace row after the last SYNC-triggered step: the silence (crane-sim may free-run
+  // earlier too, whenever the loaded VM's master left more than 20 ms between two SYNCs).
+  std::size_t silence_start() const {
+    std::size_t last_sync = 0;
     for (std::size_t i = 0; i < rows_.size(); ++i) {
-      if (rows_[i].trigger == "free-run") return i;
+      if (rows_[i].trigger == "sync") last_sync = i;
     }
-    return rows_.size();
+    return last_sync + 1;
   }
 
   std::string dir_, trace_;
@@ -182,28 +186,41 @@ TEST_F(VcanRpdoDeadline, TheDriveQuickStopsOnItsRpdoDeadline) {
   // EMCY 0x8250, error register generic | communication: "081#5082110000000000".
   const std::uint64_t last_rpdo = last_time("201");
   const std::uint64_t timeout = first_time("081", "5082110000000000");
-  ASSERT_GT(timeout, 0u);
+  ASSERT_GT(timeout, last_rpdo);                        // only after the master fell silent
   EXPECT_GE(timeout - last_rpdo, kDeadlineMs * 1000u);  // never before the deadline
-  // It came from the deadline, not from the heartbeat consumer (2000 ms after the last one).
-  EXPECT_LT(timeout - last_time("77F"), kConsumerMs * 1000u);
+  // It came from the deadline, not from the heartbeat consumer: the consumer's EMCY 0x8130, if
+  // it came at all, came later.
+  const std::uint64_t consumer = first_time("081", "3081");
+  if (consumer != 0) EXPECT_GT(consumer, timeout);
   // The trace: quick stop, the force now braking, then at rest in Switch on disabled.
-  const std::size_t free = first_free_run();
+  const std::size_t free = silence_start();
   ASSERT_LT(free, rows_.size());
-  bool quick_stop = false;
-  for (std::size_t i = free; i < rows_.size(); ++i)
-    quick_stop |= rows_[i].state == "Quick stop active";
-  EXPECT_TRUE(quick_stop);
-  EXPECT_EQ(rows_.back().state, "Switch on disabled");
-  EXPECT_LT(std::abs(rows_.back().v), 0.02);
+  // Quick stop active, then Switch on disabled at rest (0x605A = 2), all before the heartbeat
+  // consumer (which keeps running: it faults the drive later, from Switch on disabled).
+  std::size_t quick_stop = rows_.size(), disabled = rows_.size();
+  for (std::size_t i = free; i < rows_.size(); ++i) {
+    if (rows_[i].state == "Fault") break;
+    if (rows_[i].state == "Quick stop active" && quick_stop == rows_.size()) quick_stop = i;
+    if (rows_[i].state == "Switch on disabled" && quick_stop < i) {
+      disabled = i;
+      break;
+    }
+  }
+  ASSERT_LT(quick_stop, rows_.size());
+  ASSERT_LT(disabled, rows_.size());
+  EXPECT_LT(std::abs(rows_[disabled].v), 0.02);
+  // The ramp of 0x6085 (5 m/s^2) from the speed at the quick stop, plus the loop's lag.
+  EXPECT_LE(rows_[disabled].t - rows_[quick_stop].t, std::abs(rows_[quick_stop].v) / 5.0 + 0.1);
 }
 
 TEST_F(VcanRpdoDeadline, WithoutItTheDriveHoldsItsTorqueUntilTheHeartbeatConsumer) {
   ASSERT_NO_FATAL_FAILURE(run(0, "3081"));
   EXPECT_EQ(first_time("081", "5082"), 0u);  // no RPDO timeout
   const std::uint64_t heartbeat_lost = first_time("081", "3081");
+  ASSERT_GT(heartbeat_lost, last_time("77F"));
   EXPECT_GE(heartbeat_lost - last_time("77F"), kConsumerMs * 1000u);
   // Until the consumer expired the drive held 300 N and the cart sped up.
-  const std::size_t free = first_free_run();
+  const std::size_t free = silence_start();
   ASSERT_LT(free, rows_.size());
   std::size_t fault = rows_.size();
   for (std::size_t i = free; i < rows_.size(); ++i) {
