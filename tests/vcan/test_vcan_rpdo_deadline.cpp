@@ -191,7 +191,9 @@ TEST_F(VcanRpdoDeadline, TheDriveQuickStopsOnItsRpdoDeadline) {
   // It came from the deadline, not from the heartbeat consumer: the consumer's EMCY 0x8130, if
   // it came at all, came later.
   const std::uint64_t consumer = first_time("081", "3081");
-  if (consumer != 0) EXPECT_GT(consumer, timeout);
+  if (consumer != 0) {
+    EXPECT_GT(consumer, timeout);
+  }
   // The trace: quick stop, the force now braking, then at rest in Switch on disabled.
   const std::size_t free = silence_start();
   ASSERT_LT(free, rows_.size());
