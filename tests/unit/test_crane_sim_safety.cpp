@@ -15,9 +15,12 @@
 
 #include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "common/config/config_error.hpp"
 #include "daemon/config/can_config.hpp"
 #include "daemon/config/can_plans.hpp"
 #include "drivers/can/inproc_bus.hpp"
@@ -205,6 +208,22 @@ TEST_F(CraneSimSafety, WithoutTheScanTheOldRpdoStillWritesTheControlword) {
   EXPECT_EQ(count(f, 0x481), 1);
   send(0x301, {0x00, 0x00, 0x0A});
   EXPECT_EQ(sim_->drive().state(), Cia402State::kSwitchOnDisabled);
+}
+
+TEST(CraneSimScenarioKeys, ExtraDefaultPdosFromTheScenarioFile) {
+  const std::string path = ::testing::TempDir() + "/extra_pdos.yaml";
+  std::ofstream(path) << "drive:\n  extra_default_pdos: true\n";
+  EXPECT_TRUE(load_sim_scenario(path).drive.extra_default_pdos);
+  EXPECT_FALSE(paper_sim_scenario().drive.extra_default_pdos);
+  std::ofstream(path) << "drive:\n  extra_default_pdos: maybe\n";
+  try {
+    load_sim_scenario(path);
+    ADD_FAILURE() << "a non-boolean was accepted";
+  } catch (const config::ConfigError& e) {
+    ASSERT_EQ(e.issues().size(), 1u);
+    EXPECT_EQ(e.issues()[0].key, "drive.extra_default_pdos");
+    EXPECT_EQ(e.issues()[0].line, 2);
+  }
 }
 
 // --- (b) RPDO deadline ------------------------------------------------------------------------
