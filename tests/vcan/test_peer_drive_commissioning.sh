@@ -15,7 +15,7 @@
 set -euo pipefail
 # Set to 1 when commissioning invalidates the PDOs it does not configure (then the check fails
 # the test); ANTISWAY_PEER_ENFORCE_EXTRA_PDOS_INVALID overrides it for one run.
-enforce_extra_pdos_invalid=${ANTISWAY_PEER_ENFORCE_EXTRA_PDOS_INVALID:-0}
+enforce_extra_pdos_invalid=${ANTISWAY_PEER_ENFORCE_EXTRA_PDOS_INVALID:-1}
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 source_dir=${ANTISWAY_SOURCE_DIR:-$(cd "$here/../.." && pwd)}
