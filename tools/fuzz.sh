@@ -9,13 +9,21 @@
 #   tools/fuzz.sh 3600       # the longer run (README): an hour per target
 #   FUZZ_TARGETS="fuzz_sdo_client" tools/fuzz.sh 60
 #   FUZZ_BUILD_DIR=build/other tools/fuzz.sh   # an already configured build directory
+#   FUZZ_RUNS=10000000 tools/fuzz.sh          # the campaign: 10^7 executions per target, one
+#                                             # target after the other (no time limit)
+#   FUZZ_NICE=19 FUZZ_RUNS=10000000 tools/fuzz.sh   # the same at the lowest CPU priority
+#
+# Each target's figures (executions, exec/s, libFuzzer's cov and ft, corpus files, crashes) are
+# appended to $build/fuzz-run/summary.txt, one line per target run.
 #
 # Reproduce a crash: build/fuzz/tests/fuzz/<target> <crash file>
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 seconds="${1:-10}"
-targets="${FUZZ_TARGETS:-fuzz_canopen_frames fuzz_sdo_client fuzz_sdo_server fuzz_config_loader}"
+targets="${FUZZ_TARGETS:-fuzz_canopen_frames fuzz_sdo_client fuzz_sdo_server fuzz_config_loader fuzz_control_request fuzz_scenario_file}"
+runs="${FUZZ_RUNS:-}"
+nice_level="${FUZZ_NICE:-}"
 build="${FUZZ_BUILD_DIR:-build/fuzz}"
 
 if [ ! -f "$build/CMakeCache.txt" ]; then
@@ -45,18 +53,37 @@ for target in $targets; do
   cp -n tests/fuzz/corpus/"$target"/* "$run/corpus/" 2>/dev/null || true
   inputs=("$run/corpus")  # the first directory is the one libFuzzer adds new inputs to
   [ -d "tests/fuzz/regressions/$target" ] && inputs+=("tests/fuzz/regressions/$target")
-  options=(-max_total_time="$seconds" -timeout=30 -print_final_stats=1
-           -artifact_prefix="$run/artifacts/")
+  if [ -n "$runs" ]; then
+    limit=(-runs="$runs")
+    what="$runs executions"
+  else
+    limit=(-max_total_time="$seconds")
+    what="$seconds s"
+  fi
+  options=("${limit[@]}" -timeout=30 -print_final_stats=1 -artifact_prefix="$run/artifacts/")
   [ -f "tests/fuzz/$target.dict" ] && options+=(-dict="tests/fuzz/$target.dict")
-  echo "== $target: $seconds s, corpus $run/corpus"
+  echo "== $target: $what, corpus $run/corpus"
   rm -f "$run/artifacts/"*
-  if ! "$binary" "${options[@]}" "${inputs[@]}" >"$run/log.txt" 2>&1; then
+  launcher=()
+  [ -n "$nice_level" ] && launcher=(nice -n "$nice_level")
+  started=$(date +%s)
+  if ! "${launcher[@]}" "$binary" "${options[@]}" "${inputs[@]}" >"$run/log.txt" 2>&1; then
     failed=1
     tail -n 60 "$run/log.txt"
     echo "== $target FAILED; full log $run/log.txt"
   else
     grep -E '^(stat::number_of_executed_units|stat::peak_rss_mb)|^#[0-9]+.*DONE' "$run/log.txt" || true
   fi
+  # libFuzzer's last status line ("#N DONE cov: C ft: F corp: K/S exec/s: R ...") and its final
+  # stats (-print_final_stats=1).
+  last="$(grep -E '^#[0-9]+' "$run/log.txt" | tail -n 1 || true)"
+  field() { grep -oE "$1: [0-9]+" <<<"$2" | tail -n 1 | grep -oE '[0-9]+$' || echo -; }
+  printf '%s runs=%s exec_per_s=%s cov=%s ft=%s corpus_files=%s crashes=%s elapsed_s=%s\n' \
+    "$target" "$(field stat::number_of_executed_units "$(cat "$run/log.txt")")" \
+    "$(field stat::average_exec_per_sec "$(cat "$run/log.txt")")" "$(field cov "$last")" \
+    "$(field ft "$last")" "$(find "$run/corpus" -type f | wc -l)" \
+    "$(find "$run/artifacts" -type f | wc -l)" "$(($(date +%s) - started))" |
+    tee -a "$build/fuzz-run/summary.txt"
   for artifact in "$run/artifacts/"*; do
     [ -f "$artifact" ] || continue
     failed=1

@@ -10,18 +10,17 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
-#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
+
+#include "daemon/ctl/control_request.hpp"
 
 namespace antisway::ctl {
 namespace {
 
 constexpr std::size_t kReadChunk = 512;
 constexpr std::size_t kReplyChunkBytes = 64 * 1024;  // trace rows are formatted this much at a time
-constexpr const char* kCommands = "commands: status, trace SECONDS, fault-reset";
 
 std::string errno_text(int err) {
   const char* name = strerrorname_np(err);
@@ -91,22 +90,6 @@ bool find_group(const std::string& name, gid_t& gid) {
 void set_nonblocking(int fd) {
   const int flags = ::fcntl(fd, F_GETFL);
   if (flags >= 0) ::fcntl(fd, F_SETFL, flags | O_NONBLOCK);
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
-
-std::string printable(std::string_view s) {
-  std::string out;
-  for (const char c : s.substr(0, 40)) {
-    out += (static_cast<unsigned char>(c) >= 0x20 && c != 0x7F) ? c : '?';
-  }
-  if (s.size() > 40) out += "...";
-  return out;
 }
 
 }  // namespace
@@ -248,15 +231,14 @@ void ControlServer::read_from(Client& c, Clock::time_point now, std::size_t& ans
       break;
     }
     c.request.append(buf, static_cast<std::size_t>(n));
-    const std::size_t newline = c.request.find('\n');
-    if (newline != std::string::npos && newline <= options_.max_request_bytes) {
-      answer(c, std::string_view(c.request).substr(0, newline), now);
+    const RequestFraming framing = frame_request(c.request, options_.max_request_bytes);
+    if (framing.kind == RequestFraming::Kind::kLine) {
+      answer(c, std::string_view(c.request).substr(0, framing.line_bytes), now);
       ++answered;
       break;
     }
-    if (c.request.size() > options_.max_request_bytes) {
-      c.reply = "error: request longer than " + std::to_string(options_.max_request_bytes) +
-                " bytes; " + kCommands + "\n";
+    if (framing.kind == RequestFraming::Kind::kTooLong) {
+      c.reply = request_too_long_reply(options_.max_request_bytes);
       c.replying = true;
       c.deadline = now + options_.client_timeout;
       ++answered;
@@ -267,48 +249,35 @@ void ControlServer::read_from(Client& c, Clock::time_point now, std::size_t& ans
 }
 
 void ControlServer::answer(Client& c, std::string_view line, Clock::time_point now) {
-  const std::string owned(line);  // `line` may point into c.request, which is released below
-  c.request.clear();
+  const ControlRequest request = parse_control_request(line, options_.max_trace_seconds);
+  c.request.clear();  // `line` may point into c.request: parsed above, released here
   c.request.shrink_to_fit();
-  const std::string_view request = trim(owned);
-  const std::size_t space = request.find_first_of(" \t");
-  const std::string_view command = request.substr(0, space);
-  const std::string_view argument =
-      space == std::string_view::npos ? std::string_view() : trim(request.substr(space + 1));
   c.replying = true;
   c.deadline = now + options_.client_timeout;
 
   try {
-    if (command == "status" && argument.empty()) {
-      c.reply = to_json(handlers_.status());
-    } else if (command == "trace") {
-      double seconds = 0;
-      const auto [end, ec] =
-          std::from_chars(argument.data(), argument.data() + argument.size(), seconds);
-      if (argument.empty() || ec != std::errc() || end != argument.data() + argument.size() ||
-          !std::isfinite(seconds) || seconds <= 0 || seconds > options_.max_trace_seconds) {
-        c.reply = "error: trace needs a duration in seconds, 0 < SECONDS <= " +
-                  std::to_string(static_cast<long>(options_.max_trace_seconds)) + ", got '" +
-                  printable(argument) + "'\n";
-      } else {
-        c.rows = handlers_.trace(seconds);
+    switch (request.kind) {
+      case ControlRequest::Kind::kStatus:
+        c.reply = to_json(handlers_.status());
+        break;
+      case ControlRequest::Kind::kTrace:
+        c.rows = handlers_.trace(request.trace_seconds);
         c.next_row = 0;
         c.reply = std::string(kTraceCsvHeader) + "\n";
+        break;
+      case ControlRequest::Kind::kFaultReset: {
+        const FaultResetResult result = handlers_.fault_reset();
+        c.reply = result.accepted ? "ok: " + result.message + "\n"
+                                  : "error: fault reset refused: " + result.message + "\n";
+        break;
       }
-    } else if (command == "fault-reset" && argument.empty()) {
-      const FaultResetResult result = handlers_.fault_reset();
-      c.reply = result.accepted ? "ok: " + result.message + "\n"
-                                : "error: fault reset refused: " + result.message + "\n";
-    } else if (command == "status" || command == "fault-reset") {
-      c.reply = "error: " + std::string(command) + " takes no argument; " + kCommands + "\n";
-    } else if (command.empty()) {
-      c.reply = std::string("error: empty request; ") + kCommands + "\n";
-    } else {
-      c.reply = "error: unknown command '" + printable(command) + "'; " + kCommands + "\n";
+      case ControlRequest::Kind::kInvalid:
+        c.reply = request.error_reply;
+        break;
     }
   } catch (const std::exception& e) {  // a handler failed: tell the operator, keep serving
     c.rows.clear();
-    c.reply = "error: " + std::string(command) + " failed: " + e.what() + "\n";
+    c.reply = "error: " + request.command + " failed: " + e.what() + "\n";
   }
 }
 

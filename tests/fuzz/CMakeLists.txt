@@ -1,6 +1,7 @@
 # libFuzzer targets (issue 6): the CANopen frame decoders, the SDO client fed arbitrary server
 # answers, the SDO server (drivers/canopen, crane-sim's drive behind it) fed arbitrary requests,
-# and the daemon's YAML config loader.
+# the daemon's YAML config loader, the control socket's request reader and the scenario readers
+# (crane-scenario's and crane-sim's YAML files, issue 12).
 # Added by tests/CMakeLists.txt when ANTISWAY_FUZZ=ON; the "fuzz" preset builds the libraries with
 # -fsanitize=fuzzer-no-link (coverage without libFuzzer's main) on top of the Asan build type, and
 # only these executables link libFuzzer itself. tools/fuzz.sh builds and runs them.
@@ -13,8 +14,11 @@ set(_fuzz_deps_fuzz_canopen_frames antisway_drivers)
 set(_fuzz_deps_fuzz_sdo_client antisway_drivers)
 set(_fuzz_deps_fuzz_sdo_server antisway_drivers antisway_crane_sim)
 set(_fuzz_deps_fuzz_config_loader antisway_daemon_core)
+set(_fuzz_deps_fuzz_control_request antisway_daemon_core)
+set(_fuzz_deps_fuzz_scenario_file antisway_scenario antisway_crane_sim)
 
-set(ANTISWAY_FUZZ_TARGETS fuzz_canopen_frames fuzz_sdo_client fuzz_sdo_server fuzz_config_loader)
+set(ANTISWAY_FUZZ_TARGETS fuzz_canopen_frames fuzz_sdo_client fuzz_sdo_server fuzz_config_loader
+  fuzz_control_request fuzz_scenario_file)
 foreach(name ${ANTISWAY_FUZZ_TARGETS})
   add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
   target_link_libraries(${name} PRIVATE ${_fuzz_deps_${name}} antisway_warnings)
