@@ -43,11 +43,9 @@ int run(const as::app::RunCommandLine& opt, bool check_config, bool commission_o
     return 0;
   }
   spdlog::set_level(spdlog::level::from_str(config.logging.level));
-  // Frames are time-stamped when the loop drains them, on the loop's monotonic clock (the
-  // kernel's receive stamps are CLOCK_REALTIME, another time base).
-  as::drivers::SocketCanBus::Options bus_options;
-  bus_options.timestamps = false;
-  as::drivers::SocketCanBus bus(config.can.interface, bus_options);
+  // Frames carry the kernel's receive time converted to the loop's CLOCK_MONOTONIC (the
+  // default; drivers/can/rx_clock.hpp), so a frame the loop drains late is judged by its age.
+  as::drivers::SocketCanBus bus(config.can.interface);
   spdlog::info("on SocketCAN interface {}", config.can.interface);
   if (commission_only) {
     const as::app::CommissionCheckResult result =

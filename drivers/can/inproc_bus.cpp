@@ -1,5 +1,7 @@
 #include "drivers/can/inproc_bus.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -47,6 +49,15 @@ void InprocBus::set_observer(Observer observer) {
 void InprocBus::set_clock(Clock clock) {
   std::lock_guard send_lock(core_->send_mutex);
   core_->clock = std::move(clock);
+}
+
+InprocBus::Clock InprocBus::monotonic_clock() {
+  return [] {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000u +
+           static_cast<std::uint64_t>(ts.tv_nsec);
+  };
 }
 
 std::uint64_t InprocBus::frames_on_bus() const {

@@ -31,9 +31,13 @@ class InprocBus {
   // send lock is recursive), e.g. a scripted device that answers at once.
   using Observer = std::function<void(const CanFrame& frame, const std::string& sender)>;
 
-  // Time stamp source for received frames (ns). Without one, frames keep the sender's
-  // timestamp_ns.
+  // Time stamp source (ns): with one, every frame is stamped when it is put on the bus, i.e. when
+  // it reaches the receivers' queues (what the kernel's receive stamp is on a socket), however
+  // late a receiver drains it. Without one, frames keep the sender's timestamp_ns (tests that
+  // drive the loop on a made-up time pass their own). A bus beside a loop on CLOCK_MONOTONIC
+  // (antiswayd-sim) takes monotonic_clock().
   using Clock = std::function<std::uint64_t()>;
+  static Clock monotonic_clock();
 
   static constexpr std::size_t kDefaultQueueCapacity = 1024;
 

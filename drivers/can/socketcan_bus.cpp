@@ -154,6 +154,7 @@ SocketCanBus::SocketCanBus(const std::string& interface_name, const Options& opt
     if (options.timestamps) {
       const int on = 1;
       set(SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on), "setsockopt(SO_TIMESTAMPNS)");
+      monotonic_stamps_ = options.time_base == Options::TimeBase::kMonotonic;
     }
     const int on = 1;
     set(SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on), "setsockopt(SO_RXQ_OVFL)");
@@ -240,6 +241,9 @@ bool SocketCanBus::receive(CanFrame& frame) {
     if (n < 0) {
       const int err = errno;
       if (err != EAGAIN && err != EWOULDBLOCK && err != EINTR) note_errno(err);
+      if (monotonic_stamps_ && (err == EAGAIN || err == EWOULDBLOCK)) {
+        rx_clock_.queue_empty(clock_sample());
+      }
       return false;
     }
     if (n != static_cast<ssize_t>(sizeof(k))) continue;  // not a classical frame: ignore
@@ -258,6 +262,12 @@ bool SocketCanBus::receive(CanFrame& frame) {
         counters_.rx_overruns += drops - kernel_drops_seen_;  // unsigned wrap is intended
         kernel_drops_seen_ = drops;
       }
+    }
+    if (monotonic_stamps_) {
+      // Every queued frame, error frames too: each is evidence of the offset (rx_clock.hpp).
+      const std::int64_t received =
+          rx_clock_.to_monotonic(static_cast<std::int64_t>(got.timestamp_ns), clock_sample());
+      got.timestamp_ns = static_cast<std::uint64_t>(received);
     }
     got.len = k.len > CAN_MAX_DLEN ? CAN_MAX_DLEN : k.len;
     std::memcpy(got.data.data(), k.data, got.len);

@@ -4,8 +4,10 @@
 // Non-blocking: send() and receive() never wait; poll() on fd() for POLLIN to sleep until a
 // frame arrives. Error frames are enabled and consumed inside receive(): they update state(),
 // counters().error_frames and error_counters(), and the newest is kept in last_error(); only data
-// frames are returned. Received frames carry the kernel receive time (SO_TIMESTAMPNS,
-// CLOCK_REALTIME ns). A full transmit queue (ENOBUFS, EAGAIN) returns kQueueFull and is counted;
+// frames are returned. Received frames carry the kernel's receive time (SO_TIMESTAMPNS), by
+// default converted to CLOCK_MONOTONIC ns, the daemon loop's clock (rx_clock.hpp: how, and what a
+// step of the wall clock does to it); Options::time_base kRealtime keeps the kernel's
+// CLOCK_REALTIME ns. A full transmit queue (ENOBUFS, EAGAIN) returns kQueueFull and is counted;
 // the caller decides whether to drop or retry next cycle. Neither send() nor receive() allocates.
 //
 // States: a bus-off error frame gives kBusOff, a "restarted" error frame or a controller "back to
@@ -26,6 +28,7 @@
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/can_error_frame.hpp"
 #include "drivers/can/can_filter.hpp"
+#include "drivers/can/rx_clock.hpp"
 
 namespace antisway::drivers {
 
@@ -42,8 +45,9 @@ class SocketCanBus final : public CanBus {
   struct Options {
     std::vector<CanFilter> filters;                    // empty: receive every data frame
     std::uint32_t error_mask = can_error_class::kAll;  // error classes to receive
-    bool timestamps = true;                            // SO_TIMESTAMPNS
-    bool receive_own_frames = false;                   // CAN_RAW_RECV_OWN_MSGS
+    bool timestamps = true;                            // SO_TIMESTAMPNS; false: timestamp_ns 0
+    enum class TimeBase { kMonotonic, kRealtime } time_base = TimeBase::kMonotonic;
+    bool receive_own_frames = false;  // CAN_RAW_RECV_OWN_MSGS
   };
 
   // Throws SocketCanError if the interface does not exist, AF_CAN is unsupported by the kernel,
@@ -77,6 +81,9 @@ class SocketCanBus final : public CanBus {
   // errno of the last send()/receive() that failed for another reason than a full queue.
   int last_errno() const { return last_errno_; }
   int recovery_errno() const { return recovery_errno_; }
+  // The realtime-to-monotonic conversion of the receive stamps: steps of the wall clock seen,
+  // frames given their drain time instead (a step, or no stamp), stamps clamped to the drain time.
+  const RealtimeToMonotonic& rx_clock() const { return rx_clock_; }
 
  private:
   void handle_error_frame(const CanFrame& frame);
@@ -95,6 +102,8 @@ class SocketCanBus final : public CanBus {
   int netlink_fd_ = -1;  // NETLINK_ROUTE, for recover(); -1 if it could not be opened
   std::uint32_t netlink_seq_ = 0;
   int recovery_errno_ = 0;
+  bool monotonic_stamps_ = false;  // timestamps on, converted to CLOCK_MONOTONIC
+  RealtimeToMonotonic rx_clock_;
 };
 
 // Conversions between CanFrame and the kernel's can_id encoding (flags in the top bits), pure so

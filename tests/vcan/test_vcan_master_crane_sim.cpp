@@ -69,7 +69,7 @@ class VcanMasterCraneSim : public ::testing::Test {
     candump_ = std::make_unique<Candump>(dir_ + "/candump.log");
     candump_->start();
     bus_ = std::make_unique<drivers::SocketCanBus>(interface_name());
-    master_ = std::make_unique<canopen_master::CraneMaster>(*bus_, config_, realtime_ns);
+    master_ = std::make_unique<canopen_master::CraneMaster>(*bus_, config_, monotonic_ns);
     master_->watch_heartbeats();
     sim_ = Process(
         {crane_sim_path(), "--interface", interface_name(), "--scenario", scenario, "--lockstep"},
@@ -415,7 +415,7 @@ TEST_F(VcanMasterCraneSim, SilentDriveIsReportedByTheHeartbeatConsumer) {
   ASSERT_TRUE(wait_until(
       [&] {
         timeouts = master_->check_heartbeats();
-        reported_at = realtime_ns();
+        reported_at = monotonic_ns();
         return !timeouts.empty();
       },
       20'000,

@@ -3,6 +3,7 @@
 // the kernel, and the interface going down and up again.
 
 #include <gtest/gtest.h>
+#include <time.h>
 
 #include <cerrno>
 #include <chrono>
@@ -36,7 +37,7 @@ TEST(VcanSocketCanBus, KernelReceiveTimestampsAreNonZeroAndMonotonic) {
   drivers::SocketCanBus rx(interface_name());
   const drivers::CanFilter only = drivers::CanFilter::exact(0x321);
   rx.set_filters({&only, 1});
-  const std::uint64_t before = realtime_ns();
+  const std::uint64_t before = monotonic_ns();
   constexpr std::uint32_t kFrames = 200;
   for (std::uint32_t i = 0; i < kFrames; ++i) {
     ASSERT_EQ(tx.send(frame(0x321, i)), SendResult::kSent);
@@ -48,12 +49,12 @@ TEST(VcanSocketCanBus, KernelReceiveTimestampsAreNonZeroAndMonotonic) {
                            CanFrame f;
                            while (rx.receive(f)) got.push_back(f);
                          }));
-  const std::uint64_t after = realtime_ns();
+  const std::uint64_t after = monotonic_ns();
   for (std::uint32_t i = 0; i < kFrames; ++i) {
     const CanFrame& f = got[i];
     ASSERT_EQ(f.data[0] | f.data[1] << 8, static_cast<int>(i)) << "order";
     ASSERT_NE(f.timestamp_ns, 0u) << "frame " << i;
-    // SO_TIMESTAMPNS is CLOCK_REALTIME: inside the burst's wall-clock interval.
+    // SO_TIMESTAMPNS converted to CLOCK_MONOTONIC: inside the burst's interval on that clock.
     ASSERT_GE(f.timestamp_ns, before) << "frame " << i;
     ASSERT_LE(f.timestamp_ns, after) << "frame " << i;
     if (i > 0) {
@@ -63,6 +64,76 @@ TEST(VcanSocketCanBus, KernelReceiveTimestampsAreNonZeroAndMonotonic) {
   EXPECT_GT(got.back().timestamp_ns, got.front().timestamp_ns);  // the sleeps in between
   EXPECT_EQ(rx.counters().rx_frames, kFrames);
   EXPECT_EQ(tx.counters().tx_frames, kFrames);
+  EXPECT_EQ(rx.rx_clock().steps(), 0u);
+}
+
+// A frame the kernel received long before the loop drains it is judged by the kernel's time: sent,
+// left 200 ms in the socket, drained; its stamp lies between the reads of the monotonic clock
+// around the send, so its age at the drain is the real one (at least the 200 ms slept), where a
+// drain-time stamp would have made it 0.
+TEST(VcanSocketCanBus, FrameDrainedLateCarriesTheKernelReceiveTime) {
+  drivers::SocketCanBus tx(interface_name());
+  drivers::SocketCanBus rx(interface_name());
+  const drivers::CanFilter only = drivers::CanFilter::exact(0x322);
+  rx.set_filters({&only, 1});
+  CanFrame f;
+  while (rx.receive(f)) {
+  }
+  const std::uint64_t before_send = monotonic_ns();
+  ASSERT_EQ(tx.send(frame(0x322, 7)), SendResult::kSent);
+  const std::uint64_t after_send = monotonic_ns();
+  sleep_ms(200);
+  const std::uint64_t drain = monotonic_ns();
+  ASSERT_TRUE(rx.receive(f));
+  EXPECT_EQ(f.id, 0x322u);
+  EXPECT_GE(f.timestamp_ns, before_send);
+  EXPECT_LE(f.timestamp_ns, after_send);
+  EXPECT_GE(drain - f.timestamp_ns, 200'000'000u) << "the age at the drain is the real age";
+  EXPECT_EQ(rx.rx_clock().drain_stamped(), 0u);
+}
+
+// Setting the wall clock while a frame waits in the socket (the VM is the test's own machine):
+// the kernel stamped it on the old CLOCK_REALTIME, so converted with the new offset it would look
+// 30 s old. The step is seen and the frame gets its drain time; after the clock is set back and
+// the queue found empty, frames are converted exactly again.
+TEST(VcanSocketCanBus, WallClockStepWhileAFrameWaitsFallsBackToTheDrainTime) {
+  drivers::SocketCanBus tx(interface_name());
+  drivers::SocketCanBus rx(interface_name());
+  const drivers::CanFilter only = drivers::CanFilter::exact(0x323);
+  rx.set_filters({&only, 1});
+  CanFrame f;
+  while (rx.receive(f)) {
+  }
+  ASSERT_EQ(tx.send(frame(0x323, 1)), SendResult::kSent);
+  sleep_ms(20);
+  constexpr time_t kStepS = 30;
+  auto step_wall_clock = [](time_t seconds) {
+    timespec now{};
+    clock_gettime(CLOCK_REALTIME, &now);
+    now.tv_sec += seconds;
+    return clock_settime(CLOCK_REALTIME, &now) == 0;
+  };
+  if (!step_wall_clock(kStepS)) GTEST_SKIP() << "cannot set CLOCK_REALTIME (not root?)";
+  const std::uint64_t after_step = monotonic_ns();
+  const bool received = rx.receive(f);
+  const std::uint64_t after_drain = monotonic_ns();
+  const bool restored = step_wall_clock(-kStepS);
+  ASSERT_TRUE(restored);
+  ASSERT_TRUE(received);
+  EXPECT_EQ(rx.rx_clock().steps(), 1u);
+  EXPECT_GE(f.timestamp_ns, after_step) << "the drain time, not 30 s before it";
+  EXPECT_LE(f.timestamp_ns, after_drain);
+
+  EXPECT_FALSE(rx.receive(f));  // queue empty: the step back is seen here, nothing waits
+  EXPECT_EQ(rx.rx_clock().steps(), 2u);
+  const std::uint64_t before_send = monotonic_ns();
+  ASSERT_EQ(tx.send(frame(0x323, 2)), SendResult::kSent);
+  const std::uint64_t after_send = monotonic_ns();
+  ASSERT_TRUE(wait_until([&] { return rx.receive(f); }, 2000, [] {}));
+  EXPECT_GE(f.timestamp_ns, before_send);
+  EXPECT_LE(f.timestamp_ns, after_send);
+  EXPECT_EQ(rx.rx_clock().steps(), 2u);
+  EXPECT_EQ(rx.rx_clock().drain_stamped(), 1u);
 }
 
 // With txqueuelen 1 a burst of sends without a reader: every send returns at once with kSent or

@@ -68,6 +68,15 @@ inline std::uint64_t realtime_ns() {
          static_cast<std::uint64_t>(ts.tv_nsec);
 }
 
+// The clock SocketCanBus's receive stamps are on (the kernel's CLOCK_REALTIME stamps converted,
+// drivers/can/rx_clock.hpp), and the daemon loop's.
+inline std::uint64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1'000'000'000u +
+         static_cast<std::uint64_t>(ts.tv_nsec);
+}
+
 inline void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
 
 inline std::string read_file(const std::string& path) {

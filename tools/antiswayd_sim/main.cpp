@@ -149,6 +149,7 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
     return 2;
   }
   as::drivers::InprocBus inproc;
+  inproc.set_clock(as::drivers::InprocBus::monotonic_clock());  // the loop's clock, as on SocketCAN
   std::unique_ptr<as::drivers::InprocBus::Endpoint> bus = inproc.attach("daemon", 1 << 14);
   std::unique_ptr<as::drivers::InprocBus::Endpoint> sim_endpoint =
       inproc.attach("crane-sim", 1 << 14);
