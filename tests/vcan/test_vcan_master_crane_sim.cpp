@@ -433,13 +433,22 @@ TEST_F(VcanMasterCraneSim, SilentDriveIsReportedByTheHeartbeatConsumer) {
   EXPECT_FALSE(master_->heartbeats().status(3).timed_out);
   stop_candump();
   // The consumer's time of the last heartbeat is the kernel's receive time stamp of the last
-  // 0x701 frame, which candump shows too (microseconds).
+  // 0x701 frame, which candump shows too (microseconds, CLOCK_REALTIME); SocketCanBus hands it
+  // over on CLOCK_MONOTONIC, so candump's is moved by the clocks' offset, read here the way the
+  // bus reads it (drivers/can/rx_clock.hpp). Both offset readings may be off by the gap between
+  // two clock reads (microseconds, more in the emulated VM): 100 us.
   std::uint64_t last_701_us = 0;
   for (const DumpLine& d : candump_->lines()) {
     if (d.id == "701") last_701_us = d.time_us;
   }
   ASSERT_NE(last_701_us, 0u);
-  EXPECT_NEAR(static_cast<double>(last_701_us), static_cast<double>(last_hb / 1000), 1.0);
+  const std::uint64_t mono_before = monotonic_ns();
+  const std::uint64_t real = realtime_ns();
+  const std::uint64_t mono_after = monotonic_ns();
+  const double offset_us =
+      (static_cast<double>(real) - (static_cast<double>(mono_before) + mono_after) / 2) / 1000;
+  EXPECT_NEAR(static_cast<double>(last_701_us) - offset_us, static_cast<double>(last_hb) / 1000,
+              100.0);
 }
 
 // (d') The whole crane-sim process stopped with SIGSTOP: all three nodes time out, and after
