@@ -77,7 +77,7 @@ for target in $targets; do
   # libFuzzer's last status line ("#N DONE cov: C ft: F corp: K/S exec/s: R ...") and its final
   # stats (-print_final_stats=1).
   last="$(grep -E '^#[0-9]+' "$run/log.txt" | tail -n 1 || true)"
-  field() { grep -oE "$1: [0-9]+" <<<"$2" | tail -n 1 | grep -oE '[0-9]+$' || echo -; }
+  field() { grep -oE "$1: *[0-9]+" <<<"$2" | tail -n 1 | grep -oE '[0-9]+$' || echo -; }
   printf '%s runs=%s exec_per_s=%s cov=%s ft=%s corpus_files=%s crashes=%s elapsed_s=%s\n' \
     "$target" "$(field stat::number_of_executed_units "$(cat "$run/log.txt")")" \
     "$(field stat::average_exec_per_sec "$(cat "$run/log.txt")")" "$(field cov "$last")" \
