@@ -75,13 +75,13 @@ for target in $targets; do
     grep -E '^(stat::number_of_executed_units|stat::peak_rss_mb)|^#[0-9]+.*DONE' "$run/log.txt" || true
   fi
   # libFuzzer's last status line ("#N DONE cov: C ft: F corp: K/S exec/s: R ...") and its final
-  # stats (-print_final_stats=1).
+  # stats (-print_final_stats=1, padded: "stat::average_exec_per_sec:     669").
   last="$(grep -E '^#[0-9]+' "$run/log.txt" | tail -n 1 || true)"
-  field() { grep -oE "$1: *[0-9]+" <<<"$2" | tail -n 1 | grep -oE '[0-9]+$' || echo -; }
+  number() { grep -oE "$1: *[0-9]+" | tail -n 1 | grep -oE '[0-9]+$' || echo -; }
   printf '%s runs=%s exec_per_s=%s cov=%s ft=%s corpus_files=%s crashes=%s elapsed_s=%s\n' \
-    "$target" "$(field stat::number_of_executed_units "$(cat "$run/log.txt")")" \
-    "$(field stat::average_exec_per_sec "$(cat "$run/log.txt")")" "$(field cov "$last")" \
-    "$(field ft "$last")" "$(find "$run/corpus" -type f | wc -l)" \
+    "$target" "$(number stat::number_of_executed_units <"$run/log.txt")" \
+    "$(number stat::average_exec_per_sec <"$run/log.txt")" "$(number cov <<<"$last")" \
+    "$(number ft <<<"$last")" "$(find "$run/corpus" -type f | wc -l)" \
     "$(find "$run/artifacts" -type f | wc -l)" "$(($(date +%s) - started))" |
     tee -a "$build/fuzz-run/summary.txt"
   for artifact in "$run/artifacts/"*; do

@@ -9,6 +9,8 @@
 //    and mapping objects rebuild PDO channels that then run.
 // Input: 1 byte server buffer capacity, then steps of 1 op byte + frame bytes.
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <array>
 #include <cstddef>
@@ -152,6 +154,13 @@ CanFrame request_frame(antisway::fuzz::InputReader& in, std::uint8_t op) {
 }
 
 }  // namespace
+
+// The simulated drive logs its state changes (spdlog info) on every input: millions of lines, a
+// log of hundreds of MB per ten minutes and a slower search. Warnings and errors still show.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  spdlog::set_level(spdlog::level::warn);
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   antisway::fuzz::InputReader in(data, size);
