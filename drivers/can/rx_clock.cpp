@@ -18,7 +18,7 @@ std::int64_t read_ns(clockid_t clock) noexcept {
 
 ClockSample clock_sample() noexcept {
   ClockSample s;
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  for (int attempt = 0; attempt < 2; ++attempt) {
     const std::int64_t before = read_ns(CLOCK_MONOTONIC);
     s.realtime_ns = read_ns(CLOCK_REALTIME);
     const std::int64_t after = read_ns(CLOCK_MONOTONIC);

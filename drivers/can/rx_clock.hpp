@@ -17,8 +17,13 @@
 //    then until the socket's queue is found empty (the frames that may predate the step), frames
 //    get the drain time instead, which is what the loop used before kernel stamps: never older
 //    than the truth by more than the drain's lateness, and counted in steps() / drain_stamped().
-// A stamp after the drain (a backward step below the tolerance, or the two clock reads split by
-// preemption) is clamped to the drain time and counted in clamped().
+// A stamp after the drain (a backward step below the tolerance, the two clock reads split by
+// preemption, or a frame that arrived while the drain ran after its clocks were read) is clamped
+// to the drain time and counted in clamped().
+//
+// SocketCanBus reads the clocks once per drain (at its first frame) and once when the queue is
+// empty, not per frame. The price: a step during the drain itself (microseconds) is seen only at
+// its end, too late for a frame that arrived after the step within that same drain.
 //
 // Pure: the caller reads the clocks (clock_sample() below) and says when the queue is empty; no
 // allocation, so it runs on the RT thread.
@@ -33,8 +38,8 @@ struct ClockSample {
 };
 
 // Reads CLOCK_MONOTONIC, CLOCK_REALTIME, CLOCK_MONOTONIC and pairs the realtime reading with the
-// two monotonic ones' midpoint; retried (up to 3 times) when the reads were more than 20 us apart
-// (preempted), so the offset's own error stays far below the step tolerance.
+// two monotonic ones' midpoint; read once more when they were more than 20 us apart (preempted),
+// so the offset's own error stays far below the step tolerance.
 ClockSample clock_sample() noexcept;
 
 class RealtimeToMonotonic {

@@ -243,6 +243,7 @@ bool SocketCanBus::receive(CanFrame& frame) {
       if (err != EAGAIN && err != EWOULDBLOCK && err != EINTR) note_errno(err);
       if (monotonic_stamps_ && (err == EAGAIN || err == EWOULDBLOCK)) {
         rx_clock_.queue_empty(clock_sample());
+        drain_sampled_ = false;
       }
       return false;
     }
@@ -264,9 +265,14 @@ bool SocketCanBus::receive(CanFrame& frame) {
       }
     }
     if (monotonic_stamps_) {
-      // Every queued frame, error frames too: each is evidence of the offset (rx_clock.hpp).
+      // The clocks are read once per drain (its first frame) and at its end (the empty queue):
+      // in the test VM a clock read costs ~10 us (hpet), per frame that was a millisecond a tick.
+      if (!drain_sampled_) {
+        drain_sample_ = clock_sample();
+        drain_sampled_ = true;
+      }
       const std::int64_t received =
-          rx_clock_.to_monotonic(static_cast<std::int64_t>(got.timestamp_ns), clock_sample());
+          rx_clock_.to_monotonic(static_cast<std::int64_t>(got.timestamp_ns), drain_sample_);
       got.timestamp_ns = static_cast<std::uint64_t>(received);
     }
     got.len = k.len > CAN_MAX_DLEN ? CAN_MAX_DLEN : k.len;

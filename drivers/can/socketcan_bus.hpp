@@ -104,6 +104,8 @@ class SocketCanBus final : public CanBus {
   int recovery_errno_ = 0;
   bool monotonic_stamps_ = false;  // timestamps on, converted to CLOCK_MONOTONIC
   RealtimeToMonotonic rx_clock_;
+  bool drain_sampled_ = false;  // drain_sample_ read for the frames since the last empty queue
+  ClockSample drain_sample_{};
 };
 
 // Conversions between CanFrame and the kernel's can_id encoding (flags in the top bits), pure so
