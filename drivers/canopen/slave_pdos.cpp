@@ -3,6 +3,7 @@
 #include <span>
 #include <stdexcept>
 
+#include "drivers/canopen/restricted_can_id.hpp"
 #include "drivers/canopen/sdo_abort.hpp"
 
 namespace antisway::drivers::canopen {
@@ -162,6 +163,8 @@ std::uint32_t SlavePdos::validate_write(const OdEntry& e, std::int64_t value) co
     if (e.subindex == 1) {
       const auto v = static_cast<std::uint32_t>(value);
       if (v & kExtendedFrameBit) return abort::kInvalidValue;  // 11-bit identifiers only
+      // A valid PDO on NMT's, SYNC's, an SDO's or error control's CAN-ID would collide with them.
+      if (!(v & kPdoInvalidBit) && is_restricted_can_id(v & 0x7FFu)) return abort::kInvalidValue;
       // CiA 301: the COB-ID of a valid PDO cannot change; set bit 31 first.
       if (valid_now && !(v & kPdoInvalidBit) && (v & 0x7FFu) != (cob & 0x7FFu)) {
         return abort::kInvalidValue;

@@ -70,6 +70,27 @@ TEST(SlavePdos, WriteChecksGiveTheSpecsAbortCodes) {
   EXPECT_EQ(f.write(0x1600, 1, 0x60410010), 0x06010000u);  // RPDO1 valid: locked too
 }
 
+// CiA 301 table 72: a valid PDO may not take NMT's, an SDO's or error control's CAN-ID (found by
+// fuzz_sdo_server: TPDO1 moved to 0x585 went out as "SDO responses" of the wrong length). Each
+// range's ends, written out; the same identifiers are accepted while the PDO stays invalid, and
+// the neighbours outside the ranges are accepted.
+TEST(SlavePdos, RestrictedCanIdsAreRefusedForAValidPdo) {
+  Fixture f;
+  ASSERT_EQ(f.write(0x1800, 1, 0x80000185), 0u);  // invalid first, as CiA 301 wants
+  for (const std::uint32_t id : {0x000u, 0x001u, 0x07Fu, 0x101u, 0x180u, 0x581u, 0x5FFu, 0x601u,
+                                 0x67Fu, 0x6E0u, 0x6FFu, 0x701u, 0x77Fu, 0x780u, 0x7FFu}) {
+    EXPECT_EQ(f.write(0x1800, 1, id), 0x06090030u) << std::hex << id;
+    EXPECT_EQ(f.write(0x1800, 1, 0x80000000u | id), 0u) << std::hex << id;  // still invalid: fine
+  }
+  for (const std::uint32_t id : {0x080u, 0x100u, 0x181u, 0x580u, 0x600u, 0x680u, 0x6DFu, 0x700u}) {
+    ASSERT_EQ(f.write(0x1800, 1, 0x80000000u | id), 0u) << std::hex << id;
+    EXPECT_EQ(f.write(0x1800, 1, id), 0u) << std::hex << id;
+    ASSERT_EQ(f.write(0x1800, 1, 0x80000000u | id), 0u) << std::hex << id;
+  }
+  EXPECT_EQ(f.write(0x1400, 1, 0x80000205), 0u);  // RPDOs alike
+  EXPECT_EQ(f.write(0x1400, 1, 0x605), 0x06090030u);
+}
+
 TEST(SlavePdos, SynchronousTpdoEveryNthSync) {
   Fixture f;
   f.sync();
