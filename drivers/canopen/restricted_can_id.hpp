@@ -1,8 +1,8 @@
 #pragma once
-// CiA 301 (v4.2.0, 7.3.5, table 72): the 11-bit CAN-IDs reserved for NMT, SYNC/EMCY's range,
-// TIME, the SDOs' default channels and NMT error control. A PDO or SDO channel configured on one
-// of them would collide with those services (a TPDO on 0x581 reads as an SDO response to every
-// client), so a write of such a COB-ID into a valid channel is refused.
+// CiA 301 v4.2.0, "restricted CAN-IDs": NMT (0x000), the default SDO channels (0x581.., 0x601..),
+// NMT error control (0x701..) and the ranges the standard reserves. A PDO configured on one of them
+// would collide with those services (a TPDO on 0x581 reads as node 1's SDO response to every
+// client), so a write of such a COB-ID into a valid PDO is refused.
 
 #include <cstdint>
 

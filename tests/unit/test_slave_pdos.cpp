@@ -70,10 +70,10 @@ TEST(SlavePdos, WriteChecksGiveTheSpecsAbortCodes) {
   EXPECT_EQ(f.write(0x1600, 1, 0x60410010), 0x06010000u);  // RPDO1 valid: locked too
 }
 
-// CiA 301 table 72: a valid PDO may not take NMT's, an SDO's or error control's CAN-ID (found by
-// fuzz_sdo_server: TPDO1 moved to 0x585 went out as "SDO responses" of the wrong length). Each
-// range's ends, written out; the same identifiers are accepted while the PDO stays invalid, and
-// the neighbours outside the ranges are accepted.
+// CiA 301's restricted CAN-IDs: a valid PDO may not take NMT's, an SDO's or error control's CAN-ID
+// (found by fuzz_sdo_server: TPDO1 moved to 0x581 went out as the SDO server's responses of the
+// wrong length). Each range's ends, written out; the same identifiers are accepted while the PDO
+// stays invalid, and the neighbours outside the ranges are accepted.
 TEST(SlavePdos, RestrictedCanIdsAreRefusedForAValidPdo) {
   Fixture f;
   ASSERT_EQ(f.write(0x1800, 1, 0x80000185), 0u);  // invalid first, as CiA 301 wants
