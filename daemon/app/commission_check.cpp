@@ -208,7 +208,7 @@ CommissionCheckResult run_commission_check(const config::DaemonConfig& config, d
   const std::pair<std::uint16_t, const char*> limits[] = {
       {0x6072, "max torque (per mille of rated torque)"},
       {0x607F, "max profile velocity (drive velocity units)"},
-      {0x6080, "max motor speed (drive velocity units)"}};
+      {0x6080, "max motor speed (rpm)"}};
   for (const auto& [index, what] : limits) {
     DriveLimit limit;
     limit.index = index;
