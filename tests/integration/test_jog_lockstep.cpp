@@ -8,7 +8,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <optional>
 
 #include "daemon/core/jog_report.hpp"
@@ -48,16 +47,6 @@ JogRun run_jog(drivers::cia402::Mode mode, bool invert_direction, bool invert_si
     }
   };
   run.result = crane_sim::run_lockstep(o);
-  if (std::getenv("JOG_TRACE")) {
-    for (std::size_t i = 0; i < run.result.trace.size(); i += 50) {
-      const ctl::TraceRow& x = run.result.trace[i];
-      std::printf("%.2f x %.4f v %.4f th %.3f F %.1f\n", x.t_s, x.cart_pos_m, x.cart_vel_mps,
-                  x.theta_rad * 57.3, x.force_N);
-    }
-    for (const core::CoreEvent& e : run.result.events) {
-      std::printf("ev %.3f %s\n", run.result.sim_time_at(e.time_ns), e.reason);
-    }
-  }
   run.report = run.result.health.jog;
   std::optional<double> start_x, end_x;
   const double end_s = kJogAtS + run.report.elapsed_s;
