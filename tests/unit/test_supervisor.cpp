@@ -487,5 +487,70 @@ TEST(SupervisorConfigTest, RejectsNonPositiveTimes) {
   EXPECT_THROW(Supervisor{c}, std::invalid_argument);
 }
 
+// The jogging state: entered only from ready, the drive kept in Operation enabled (CiA 402
+// "enable operation", 0x000F) with the scheme off, left to ready, or through the drive's quick
+// stop (0x0002) when the jog found the feedback wrong; a stop or a drive fault while jogging is
+// handled as while operating.
+bool begin_jog(Supervisor& sup, std::int64_t now_ns) {
+  const char* refused = nullptr;
+  return sup.begin_jog(now_ns, refused);
+}
+
+TEST_F(SupervisorTest, OnlyFromReady) {
+  const char* refused = nullptr;
+  EXPECT_FALSE(sup_.begin_jog(now_, refused));  // start-up
+  ASSERT_NE(refused, nullptr);
+  EXPECT_STREQ(refused,
+               "the supervisor is not ready (drive enabled, crane at rest, no button pressed)");
+  to_ready();
+  tick(kOperationEnabled, true);
+  ASSERT_EQ(sup_.state(), SupervisorState::kOperating);
+  EXPECT_FALSE(begin_jog(sup_, now_));
+}
+
+TEST_F(SupervisorTest, JoggingKeepsTheDriveEnabledWithTheSchemeOff) {
+  to_ready();
+  ASSERT_TRUE(begin_jog(sup_, now_));
+  EXPECT_EQ(sup_.state(), SupervisorState::kJogging);
+  EXPECT_STREQ(to_string(sup_.state()), "jogging");
+  const SupervisorCommand c = tick(kOperationEnabled, false, 0.05);
+  EXPECT_TRUE(c.jog);
+  EXPECT_TRUE(c.cyclic);
+  EXPECT_FALSE(c.run_scheme);
+  EXPECT_FALSE(c.operator_reference);
+  EXPECT_EQ(c.controlword, 0x000F);
+  sup_.end_jog(now_, "done", false);
+  EXPECT_EQ(sup_.state(), SupervisorState::kReady);
+  EXPECT_TRUE(tick(kOperationEnabled).run_scheme);
+}
+
+TEST_F(SupervisorTest, WrongFeedbackEndsThroughTheDrivesQuickStop) {
+  to_ready();
+  ASSERT_TRUE(begin_jog(sup_, now_));
+  sup_.end_jog(now_, "the drive's feedback counted the move backwards: drive quick stop", true);
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopping);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kQuickStop);
+  EXPECT_EQ(tick(kOperationEnabled, false, 0.04).controlword, 0x0002);
+  EXPECT_FALSE(tick(kQuickStopActive, false, 0.0).run_scheme);
+  tick(kSwitchOnDisabled);
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopped);
+}
+
+TEST_F(SupervisorTest, StopRequestWhileJoggingIsTheAntiSwayStop) {
+  to_ready();
+  ASSERT_TRUE(begin_jog(sup_, now_));
+  sup_.request_stop(now_, "stop requested (signal)");
+  EXPECT_EQ(sup_.state(), SupervisorState::kStopping);
+  EXPECT_EQ(sup_.stop_phase(), StopPhase::kControlled);
+  EXPECT_TRUE(tick(kOperationEnabled).run_scheme);  // as from operating
+}
+
+TEST_F(SupervisorTest, DriveFaultWhileJoggingIsAFault) {
+  to_ready();
+  ASSERT_TRUE(begin_jog(sup_, now_));
+  tick(kFault);
+  EXPECT_EQ(sup_.state(), SupervisorState::kFault);
+}
+
 }  // namespace
 }  // namespace antisway::core
