@@ -1,5 +1,6 @@
 #include "daemon/core/axis_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace antisway::core {
@@ -58,7 +59,13 @@ const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
   const bool theta_new = sample && theta_usable;
   estimate_.theta_new = theta_new;
   // The measured angle, not the estimate: the filter's prediction assumes the configured rope.
-  if (theta_new) rope_.update(fb.velocity_mps, theta.angle_rad);
+  // Its filters count samples as periods: a late tick's sample is held over the periods it
+  // stands for.
+  if (theta_new) {
+    for (int k = 0; k < std::max(1, in.elapsed_periods); ++k) {
+      rope_.update(fb.velocity_mps, theta.angle_rad);
+    }
+  }
   // Whether the newest TPDO1 and TPDO2 answer the last SYNC, once per tick.
   const bool drive_current = sync_answers_.current();
   counters_.feedback_recounts = sync_answers_.forgiven();
@@ -74,7 +81,8 @@ const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
     // The torque actual of the last TPDO2 is the force the drive applied over the period that
     // just ended (also when it limited, ramped or coasted); without it, the force the loop
     // commanded for that period.
-    estimator_->predict(drive_current ? fb.force_n : last_force_n_);
+    const double held_force_n = drive_current ? fb.force_n : last_force_n_;
+    estimator_->predict(held_force_n);
     // A tick without both of the drive's TPDOs of the last SYNC predicts only: none new (late
     // or lost on the bus), or only an earlier SYNC's. An answer a period old taken for the
     // present is worse than none: its position is v T behind, which the filter (position noise
@@ -87,6 +95,10 @@ const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
       ++counters_.stale_feedback_ticks;
       counters_.old_feedback_ticks += sync_answers_.answered();
     }
+    // A late tick: the answers describe the last SYNC, the periods since then passed with the
+    // drive holding that force (CST; in CSV its own loop's, the torque actual the best guess).
+    // Predicting on through them keeps the estimate in the present, where the scheme acts.
+    for (int k = 1; k < in.elapsed_periods; ++k) estimator_->predict(held_force_n);
   }
   control::State x = estimator_->state();
   if (!x.allFinite()) {
@@ -155,7 +167,7 @@ AxisOutput AxisController::update(const AxisDemand& in) {
     selected.plan = &kNoPlan;
   }
 
-  const control::TickOutput out = run_scheme(in, selected, o);
+  const control::TickOutput out = run_scheme(in, o);
 
   // Nothing non-finite goes to the drive.
   const bool csv = config_.drive_mode == drivers::cia402::Mode::kCyclicSynchronousVelocity;
@@ -182,8 +194,7 @@ AxisOutput AxisController::update(const AxisDemand& in) {
   return o;
 }
 
-control::TickOutput AxisController::run_scheme(const AxisDemand& in, const SelectedPlan& selected,
-                                               AxisOutput& o) {
+control::TickOutput AxisController::run_scheme(const AxisDemand& in, AxisOutput& o) {
   control::TickOutput out{0.0, 0.0, 0.0};
   if (!in.run_scheme || !estimate_.started) return out;
   const control::State& x = estimate_.state;
@@ -203,12 +214,23 @@ control::TickOutput AxisController::run_scheme(const AxisDemand& in, const Selec
     scheme_.reset_loop(x);  // after a fault reset: at rest, from the measured state
     restart_scheme_ = false;
   }
+  // A late tick runs the periods it missed first (their set-points never reach the drive), each
+  // on the plan and sub-step of its own period, then this one's.
+  const int periods = std::max(1, in.elapsed_periods);
   if (degraded_) {
-    out = fallback_->tick(x, in.reference_mps, kNoPlan, 0);
+    for (int k = periods - 1; k >= 0; --k) out = fallback_->tick(x, in.reference_mps, kNoPlan, 0);
     ++counters_.degraded_ticks;
   } else {
     scheme_.observe_disturbance_for_tick(estimator_->force_disturbance_n());
-    out = scheme_.tick(x, in.reference_mps, *selected.plan, selected.substep);
+    for (int k = periods - 1; k > 0; --k) {
+      const std::uint64_t missed_tick = in.tick - static_cast<std::uint64_t>(k);
+      const SelectedPlan missed =
+          scheme_.uses_mpc() ? plan_selector_.select(missed_tick, x) : SelectedPlan{&kNoPlan, 0};
+      scheme_.tick(x, in.reference_mps, *missed.plan, missed.substep);
+    }
+    // The missed periods' selections may have rebuilt the shifted plan this tick's points to.
+    if (periods > 1 && scheme_.uses_mpc()) o.plan = plan_selector_.select(in.tick, x);
+    out = scheme_.tick(x, in.reference_mps, *o.plan.plan, o.plan.substep);
     scheme_ran_ = true;
   }
   return out;

@@ -57,6 +57,9 @@ struct AxisMeasurements {
   drivers::InclinometerReading theta{};
   // Latched by the fault rules: a failed inclinometer is not believed before a fault reset.
   bool inclinometer_failed = false;
+  // PID periods since the last tick (> 1: the tick came late): the estimate is carried through
+  // them with the force the drive held.
+  int elapsed_periods = 1;
 };
 
 struct AxisEstimate {
@@ -76,6 +79,10 @@ struct AxisDemand {
   // For the snapshot only (the MPC side reports them): the buttons and the supervisor's state.
   bool forward = false, backward = false;
   SupervisorState supervisor = SupervisorState::kStartUp;
+  // PID periods since the last tick: a late tick runs the scheme (or the fallback) once for each,
+  // the plan's sub-step advancing, so that its integrators, shaper and reference see the time that
+  // passed; the set-point of the last one goes to the drive.
+  int elapsed_periods = 1;
 };
 
 struct AxisOutput {
@@ -166,7 +173,7 @@ class AxisController {
  private:
   void take_retuned_estimator();
   void publish_snapshot(const AxisDemand& in);
-  control::TickOutput run_scheme(const AxisDemand& in, const SelectedPlan& selected, AxisOutput& o);
+  control::TickOutput run_scheme(const AxisDemand& in, AxisOutput& o);
 
   AxisControllerConfig config_;
   control::ControllerScheme& scheme_;

@@ -17,7 +17,12 @@ class InlineMpc final : public SnapshotSink, public PlanSource {
 
   void publish(const StateSnapshot& snapshot) noexcept override {
     last_ = snapshot;
-    if (period_ > 0 && snapshot.tick % static_cast<std::uint64_t>(period_) == 0) {
+    // The first snapshot at or after each period's start (a late loop's tick count jumps), as
+    // the daemon's MPC thread does.
+    if (period_ > 0 && (!solved_ || snapshot.tick >= next_due_tick_)) {
+      const auto period = static_cast<std::uint64_t>(period_);
+      solved_ = true;
+      next_due_tick_ = (snapshot.tick / period + 1) * period;
       pending_ = stage_.run(snapshot);
       stage_.after_plan();
       fresh_ = true;
@@ -37,6 +42,8 @@ class InlineMpc final : public SnapshotSink, public PlanSource {
   StateSnapshot last_{};
   PlanMessage pending_{};
   bool fresh_ = false;
+  bool solved_ = false;
+  std::uint64_t next_due_tick_ = 0;
 };
 
 }  // namespace antisway::core

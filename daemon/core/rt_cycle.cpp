@@ -1,6 +1,8 @@
 #include "daemon/core/rt_cycle.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <span>
 #include <stdexcept>
 
@@ -66,7 +68,11 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
       monitor_(monitor_config(config, external_buttons != nullptr)),
       axis_(axis_config(config), scheme, estimator, snapshots, plans),
       jog_(jog_config(config)),
-      speed_guard_(config.speed_guard) {
+      speed_guard_(config.speed_guard),
+      period_ns_(std::max<std::int64_t>(1, std::llround(config.plan.substep_period_s * 1e9))) {
+  if (config.max_catch_up_periods < 1) {
+    throw std::invalid_argument("RtCycleConfig.max_catch_up_periods must be >= 1");
+  }
   for (const HeartbeatWatchEntry& w : config.heartbeat_watches) {
     heartbeats_.watch(w.node, w.timeout_ns);
   }
@@ -250,8 +256,29 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
   apply(a.decision, now_ns);
 }
 
+// The periods since the last tick: 1 on time; more when the thread woke late and skipped
+// periods (or the clock is simulated with gaps). Never 0, also for a clock that stood still.
+int RtCycle::elapsed_periods(std::int64_t now_ns) {
+  if (!ticked_) {
+    ticked_ = true;
+    last_tick_ns_ = now_ns;
+    return 1;
+  }
+  const std::int64_t gap_ns = now_ns - last_tick_ns_;
+  const std::int64_t periods = std::max<std::int64_t>(1, (gap_ns + period_ns_ / 2) / period_ns_);
+  last_tick_ns_ = now_ns;
+  tick_ += static_cast<std::uint64_t>(periods);
+  if (periods == 1) return 1;
+  ++counters_.late_ticks;
+  const int caught_up =
+      static_cast<int>(std::min<std::int64_t>(periods, config_.max_catch_up_periods));
+  counters_.caught_up_periods += static_cast<std::uint64_t>(caught_up - 1);
+  return caught_up;
+}
+
 void RtCycle::tick(std::int64_t now_ns) {
   const auto now = static_cast<std::uint64_t>(now_ns);
+  const int periods = elapsed_periods(now_ns);
   // 1. Frames, heartbeats, bus, buttons, the operator's requests.
   drivers::CanFrame frame;
   while (bus_.receive(frame)) dispatch(frame, now_ns);
@@ -266,7 +293,8 @@ void RtCycle::tick(std::int64_t now_ns) {
   // 2. State; the inclinometer's health once its watch has seen this tick.
   const drivers::DriveFeedback& fb = drive_.feedback();
   const drivers::InclinometerReading theta = inclinometer_.read(now);
-  const AxisEstimate& est = axis_.estimate({now_ns, fb, theta, monitor_.inclinometer_failed()});
+  const AxisEstimate& est =
+      axis_.estimate({now_ns, fb, theta, monitor_.inclinometer_failed(), periods});
   if (est.restarted) {
     push(EventKind::kEstimatorReset, now_ns, "state estimate not finite: restarted");
   }
@@ -296,7 +324,7 @@ void RtCycle::tick(std::int64_t now_ns) {
 
   // 4. The axis: its snapshot out (the MPC plans from it), the scheme on the newest plan.
   AxisOutput out = axis_.update(
-      {now_ns, tick_, w, cmd.run_scheme, buttons_.forward, buttons_.backward, cmd.state});
+      {now_ns, tick_, w, cmd.run_scheme, buttons_.forward, buttons_.backward, cmd.state, periods});
   log_axis(out, now_ns);
   run_jog(now_ns, cmd, fb, theta, est.theta_new, out);
 
@@ -309,7 +337,6 @@ void RtCycle::tick(std::int64_t now_ns) {
   output_.plan = out.plan.choice;
   output_.substep = out.plan.substep;
   output_.state_used = x;
-  ++tick_;
   ++counters_.ticks;
   publish_health();
 }

@@ -94,6 +94,10 @@ struct RtCycleConfig {
   JogConfig jog;
   // Speed supervision and the last clamp of every set-point (limits, safety.overspeed_*).
   SpeedGuardConfig speed_guard;
+  // A late tick (the thread woke periods late and skipped them) catches up at most this many
+  // periods of the estimator's prediction and the scheme (PID, shaper, plan sub-steps); a longer
+  // stall counts as this long for them (the tick count and the timeouts still see all of it).
+  int max_catch_up_periods = 48;
 };
 
 // The axis's counters (AxisCounters: plans, estimator, feedback freshness, non-finite
@@ -109,6 +113,9 @@ struct RtCycleCounters : AxisCounters {
   std::uint64_t emcys = 0;
   std::uint64_t both_buttons_ticks = 0;
   std::uint64_t clamped_setpoints = 0;  // set-points clipped to the configured limits
+  // Ticks that came one or more periods late, and the periods they caught up (a stall beyond
+  // max_catch_up_periods counts as that many).
+  std::uint64_t late_ticks = 0, caught_up_periods = 0;
 };
 
 // The loop's view of what is wrong, for `antiswayctl status` (any thread reads it through
@@ -214,6 +221,7 @@ class RtCycle {
   void watch_bus(std::int64_t now_ns);
   drivers::ButtonState read_buttons(std::uint64_t now_ns);
   void handle_fault_reset(std::int64_t now_ns);
+  int elapsed_periods(std::int64_t now_ns);
   void check_speed(std::int64_t now_ns, const drivers::DriveFeedback& fb);
   void handle_jog_request(std::int64_t now_ns, const drivers::DriveFeedback& fb,
                           const control::State& x);
@@ -255,7 +263,12 @@ class RtCycle {
   std::uint32_t jog_handled_id_ = 0;
   bool tx_full_reported_ = false;
   bool send_failing_ = false;
+  // The loop's time in PID periods since its first tick (a late tick advances it by the periods
+  // that passed): plans, their sub-steps and the MPC's due ticks count time, not calls.
   std::uint64_t tick_ = 0;
+  std::int64_t period_ns_ = 1'000'000;
+  std::int64_t last_tick_ns_ = 0;
+  bool ticked_ = false;
   bool last_saturated_ = false;
   drivers::ButtonState buttons_{};
   RtCycleOutput output_{};

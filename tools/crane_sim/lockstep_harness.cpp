@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <functional>
 #include <stdexcept>
 #include <utility>
@@ -29,6 +30,41 @@ core::RtCycleConfig rt_config(const LockstepOptions& o,
   core::apply_safety(o.safety, c);
   return c;
 }
+
+// The inline MPC's plans held back by LockstepOptions::plan_delay_periods, as a stalled MPC
+// thread delivers them: each reaches the loop at its own time; when several are due at once the
+// loop gets the newest (the thread's mailbox keeps only that). The loop's period count is the
+// newest snapshot's.
+class HeldBackPlans final : public core::PlanSource {
+ public:
+  HeldBackPlans(core::InlineMpc& mpc, std::function<int(std::uint64_t)> delay)
+      : mpc_(mpc), delay_(std::move(delay)) {}
+  bool take(core::PlanMessage& out) noexcept override {
+    if (!delay_) return mpc_.take(out);
+    if (mpc_.take(in_)) {
+      const auto delay = static_cast<std::uint64_t>(std::max(0, delay_(in_.first_tick)));
+      held_.push_back({in_.first_tick + delay, in_});
+    }
+    const std::uint64_t now = mpc_.last_snapshot().tick;
+    bool any = false;
+    while (!held_.empty() && held_.front().release_tick <= now) {
+      out = held_.front().plan;
+      held_.pop_front();
+      any = true;
+    }
+    return any;
+  }
+
+ private:
+  struct Held {
+    std::uint64_t release_tick;
+    core::PlanMessage plan;
+  };
+  core::InlineMpc& mpc_;
+  std::function<int(std::uint64_t)> delay_;
+  core::PlanMessage in_{};
+  std::deque<Held> held_;  // in the order solved (a constant delay keeps them in release order)
+};
 
 // The daemon's side of the bus with some of crane-sim's answers held back for one tick
 // (LockstepOptions::answers_in_time).
@@ -92,8 +128,10 @@ class LateAnswerBus final : public drivers::CanBus {
 
 double LockstepResult::sim_time_at(std::int64_t ns) const {
   if (sim_time_per_tick.empty() || ns < tick0_ns) return 0.0;
-  const auto k =
-      static_cast<std::size_t>((ns - tick0_ns) / std::max<std::int64_t>(1, tick_period_ns));
+  // The last tick that ran at or before `ns`.
+  const auto after = std::upper_bound(daemon_time_per_tick.begin(), daemon_time_per_tick.end(), ns);
+  const auto k = static_cast<std::size_t>(
+      std::max<std::ptrdiff_t>(0, std::distance(daemon_time_per_tick.begin(), after) - 1));
   return sim_time_per_tick[std::min(k, sim_time_per_tick.size() - 1)];
 }
 
@@ -174,7 +212,8 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   LateAnswerBus daemon_bus(*daemon_ep, std::move(lose));
   const core::EstimatorRetuning retuning =
       core::make_estimator_retuning(scheme_config, o.controller.estimator, estimator);
-  core::RtCycle cycle(cycle_config, daemon_bus, *scheme, estimator, supervisor, mpc, mpc, events,
+  HeldBackPlans plans(mpc, o.plan_delay_periods);
+  core::RtCycle cycle(cycle_config, daemon_bus, *scheme, estimator, supervisor, mpc, plans, events,
                       o.external_buttons);
   stage.set_retuner(retuning.retuner.get());
   cycle.set_estimator_handover(retuning.handover.get());
@@ -192,10 +231,20 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   bool stop_sent = false;
   result.tick0_ns = now_ns + period_ns;
   result.sim_time_per_tick.reserve(static_cast<std::size_t>(steps) + 1000);
+  result.daemon_time_per_tick.reserve(static_cast<std::size_t>(steps) + 1000);
   const auto max_ticks = static_cast<std::uint64_t>(steps) +
                          static_cast<std::uint64_t>(std::llround(o.max_loop_s / o.sim.period_s));
+  // A late tick's periods run as crane-sim's free run (from half a period without SYNC, which an
+  // on-time loop never leaves).
+  if (o.late_periods) sim.set_free_run_after_ns(static_cast<std::uint64_t>(period_ns / 2));
   while (static_cast<long>(sim.counters().steps) < steps && hooks.tick < max_ticks) {
     now_ns += period_ns;
+    if (const int late = o.late_periods ? o.late_periods(hooks.tick + 1) : 0; late > 0) {
+      now_ns += late * period_ns;
+      sim.poll(static_cast<std::uint64_t>(now_ns - period_ns / 2));  // the stalled periods
+      result.peak_cart_speed_mps =
+          std::max(result.peak_cart_speed_mps, std::abs(sim.plant_state().cart_vel_mps));
+    }
     const double t = sim.time_s();
     const sim::PlantState truth = sim.plant_state();
     const double payload_vel = sim.plant().payload_velocity_mps();
@@ -204,6 +253,8 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
       stop_sent = true;
     }
     result.sim_time_per_tick.push_back(t);
+    result.daemon_time_per_tick.push_back(now_ns);
+    result.peak_cart_speed_mps = std::max(result.peak_cart_speed_mps, std::abs(truth.cart_vel_mps));
     hooks.now_ns = now_ns;
     if (o.before_tick) o.before_tick(t, hooks);
     ++hooks.tick;

@@ -83,6 +83,15 @@ struct LockstepOptions {
   // function: all of them). The rest are read by the next tick, after that tick's own answers
   // have been sent, as when a slow crane-sim's TPDOs straddle the daemon's tick.
   std::function<int(std::uint64_t tick)> answers_in_time;
+  // A late loop (an overloaded machine, a stalled RT thread): the periods the tick about to run
+  // comes late by (0 or no function: on time). The plant runs on through them (crane-sim's free
+  // run: the drive holds its last torque in CST, follows its last target velocity in CSV) and the
+  // daemon's clock jumps by them, as antiswayd's timer skips the periods it missed.
+  std::function<int(std::uint64_t tick)> late_periods;
+  // A stalled MPC thread: the plan solved from the snapshot of loop tick `first_tick` (the
+  // daemon's period count) reaches the loop this many periods later (0 or no function: on the
+  // tick it was solved for, as the inline MPC does).
+  std::function<int(std::uint64_t first_tick)> plan_delay_periods;
   // Frames to crane-sim's answers that never reach the daemon (lost on the way), with the loop
   // tick about to read them.
   std::function<bool(const drivers::CanFrame&, std::uint64_t tick)> lose_answer;
@@ -106,8 +115,12 @@ struct LockstepResult {
   std::uint16_t final_statusword = 0;  // the drive's statusword as the daemon last saw it
   core::RtCycleCounters counters;
   core::CycleHealth health;
-  // crane-sim's time at each loop tick: tick k ran at daemon time tick0_ns + k tick periods.
+  // crane-sim's time at each loop tick, and the daemon's (tick k ran at tick0_ns + k tick
+  // periods unless ticks came late).
   std::vector<double> sim_time_per_tick;
+  std::vector<std::int64_t> daemon_time_per_tick;
+  // The cart's highest real speed, also between SYNCs (a late loop's free-running periods).
+  double peak_cart_speed_mps = 0.0;
   std::int64_t tick0_ns = 0;
   std::int64_t tick_period_ns = 1'000'000;  // the PID (= SYNC) period
   // crane-sim's time when the loop ran at daemon time `ns` (an event's time_ns).
