@@ -42,6 +42,7 @@ struct Case {
   std::optional<double> stop_at_s = std::nullopt;
   int theta_delay_samples = 0;  // crane-sim's; the daemon's estimator assumes none
   std::vector<crane_sim::FaultInjection> faults = {};
+  unsigned rpdo1_deadline_ms = 0;  // drive.rpdo1_deadline_ms (0: none, the code's default)
 };
 
 struct Outcome {
@@ -64,6 +65,7 @@ Outcome run(const Case& c) {
   o.sim.faults = c.faults;
   o.duration_s = 14.0;
   o.can.drive.mode = c.mode;
+  o.can.drive.rpdo1_deadline_ms = c.rpdo1_deadline_ms;
   o.scheme = c.scheme;
   o.late_periods = c.late_periods;
   o.plan_delay_periods = c.plan_delay_periods;
@@ -242,6 +244,51 @@ TEST_P(LateLoop, InclinometerOutOfRangeOnALateLoopDegradesAndDrives) {
   EXPECT_GT(o.peak_speed_mps, 0.95);
   EXPECT_LE(o.peak_speed_mps, kSpeedBoundMps);
   EXPECT_NE(o.r.final_statusword & 0x004F, 0x0040) << "the drive ended in switch on disabled";
+}
+
+// The vcan finding "frozen inclinometer, zv_open_loop, loaded machine: 1.55 m/s": the open-loop
+// fallback takes over on a late loop (every tick two periods late, then stalls) and finishes the
+// motion within the limit.
+TEST_P(LateLoop, InclinometerFrozenOnALateLoopStaysWithinTheLimit) {
+  crane_sim::FaultInjection f;
+  f.at_s = 3.0;
+  f.device = crane_sim::SimDevice::kInclinometer;
+  f.kind = crane_sim::FaultKind::kFrozenSensor;
+  for (int pattern = 0; pattern < 2; ++pattern) {
+    Case c = make(pattern == 0 ? "frozen at 3 s, 2 periods late" : "frozen at 3 s, stalls");
+    c.late_periods = pattern == 0
+                         ? std::function<int(std::uint64_t)>([](std::uint64_t) { return 2; })
+                         : random_stalls(5);
+    c.faults = {f};
+    const Outcome o = run(c);
+    SCOPED_TRACE(c.name);
+    EXPECT_FALSE(o.fault_s.has_value()) << o.fault_reason;
+    EXPECT_TRUE(o.r.health.degraded);
+    EXPECT_LE(o.peak_speed_mps, kSpeedBoundMps);
+  }
+}
+
+// One stall of 150 ms while the cart accelerates (the drive holding its torque or target
+// velocity all along): without an RPDO deadline the loop catches up and the cart stays within
+// the limit; with drive.rpdo1_deadline_ms 50 the drive's own deadline trips (EMCY 0x8250, its
+// quick stop) and the daemon faults on it, also within the limit.
+TEST_P(LateLoop, LongStallStaysWithinTheLimitWithOrWithoutTheDriveDeadline) {
+  for (const unsigned deadline_ms : {0u, 50u}) {
+    Case c = make(deadline_ms == 0 ? "150 ms stall at 1.6 s" : "150 ms stall, deadline 50 ms");
+    c.rpdo1_deadline_ms = deadline_ms;
+    c.late_periods = [](std::uint64_t t) { return t == 1600 ? 150 : 0; };
+    const Outcome o = run(c);
+    SCOPED_TRACE(c.name);
+    EXPECT_EQ(o.r.counters.late_ticks, 1u);
+    EXPECT_EQ(o.r.counters.caught_up_periods, 47u);  // max_catch_up_periods 48
+    EXPECT_LE(o.peak_speed_mps, kSpeedBoundMps);
+    if (deadline_ms == 0) {
+      EXPECT_FALSE(o.fault_s.has_value()) << o.fault_reason;
+    } else {
+      ASSERT_TRUE(o.fault_s.has_value());
+      EXPECT_EQ(o.fault_reason, "EMCY from the drive");
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
