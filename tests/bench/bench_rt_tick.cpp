@@ -140,12 +140,17 @@ void BM_RtCycleTick(benchmark::State& state) {
       plan_box.write(message);
     }
   }
+  // range(0): the PID periods each timed tick spans (1: on time; more: a late tick that catches
+  // up the periods it missed, max_catch_up_periods 48 at most).
+  const auto periods = static_cast<std::int64_t>(state.range(0));
+  std::uint64_t next_due = (snap.tick / kPeriodTicks + 1) * kPeriodTicks;
   for (auto _ : state) {
     node_frames.send(*nodes);
-    cycle.tick(now_ns += kMs);
+    cycle.tick(now_ns += periods * kMs);
     NodeFrames::drain(*nodes);
-    // The MPC thread's part, minus the solve: answer every 24th snapshot with a plan.
-    if (snapshot_box.read(snap) && snap.tick % kPeriodTicks == 0) {
+    // The MPC thread's part, minus the solve: answer the first snapshot of each MPC period.
+    if (snapshot_box.read(snap) && snap.tick >= next_due) {
+      next_due = (snap.tick / kPeriodTicks + 1) * kPeriodTicks;
       message.first_tick = snap.tick;
       plan_box.write(message);
     }
@@ -158,7 +163,7 @@ void BM_RtCycleTick(benchmark::State& state) {
   state.counters["shifted_pct"] = 100.0 * static_cast<double>(cycle.counters().shifted_plan_ticks) /
                                   static_cast<double>(cycle.counters().ticks);
 }
-BENCHMARK(BM_RtCycleTick);
+BENCHMARK(BM_RtCycleTick)->Arg(1)->Arg(4)->Arg(48);
 
 // The bus traffic of BM_RtCycleTick alone: four frames in, three out (RPDO1, SYNC and on average
 // less than one heartbeat; three is the upper bound), no cycle.
