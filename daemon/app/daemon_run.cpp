@@ -199,6 +199,9 @@ void print_loop_statistics(const DaemonThreads& threads) {
   std::printf("mpc plans:       %llu taken, %llu late (two or more ticks after their snapshot)\n",
               static_cast<unsigned long long>(loop.plans_taken),
               static_cast<unsigned long long>(loop.late_plans_taken));
+  std::printf("late ticks:      %llu (they caught up %llu missed periods)\n",
+              static_cast<unsigned long long>(loop.late_ticks),
+              static_cast<unsigned long long>(loop.caught_up_periods));
   std::printf("state estimate:  %llu restarts (not finite), %llu filters retuned for the rope\n",
               static_cast<unsigned long long>(loop.estimator_resets),
               static_cast<unsigned long long>(loop.estimator_retunes));

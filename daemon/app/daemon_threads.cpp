@@ -200,6 +200,8 @@ void DaemonThreads::rt_loop() {
       p.feedback_recounts = c.feedback_recounts;
       p.estimator_resets = c.estimator_resets;
       p.estimator_retunes = c.estimator_retunes;
+      p.late_ticks = c.late_ticks;
+      p.caught_up_periods = c.caught_up_periods;
       loop_public_.write(p);
     }
     ++loop_ticks;
@@ -229,6 +231,8 @@ void DaemonThreads::rt_loop() {
   p.feedback_recounts = cycle_.counters().feedback_recounts;
   p.estimator_resets = cycle_.counters().estimator_resets;
   p.estimator_retunes = cycle_.counters().estimator_retunes;
+  p.late_ticks = cycle_.counters().late_ticks;
+  p.caught_up_periods = cycle_.counters().caught_up_periods;
   loop_public_.write(p);
   rt_done_.store(true, std::memory_order_release);
 }
