@@ -22,7 +22,7 @@ namespace antisway::sim {
 
 struct HoistDriveParams {
   double speed_bandwidth_rad_s = 20.0;  // wb
-  double integral_corner_rad_s = 1.0;   // wi (0: a P loop that needs the preload to hold)
+  double integral_corner_rad_s = 2.0;   // wi (0: a P loop that needs the preload to hold)
   double tuned_mass_kg = 10.0;          // m_t
   double max_speed_mps = 0.5;
   double max_accel_mps2 = 0.5;
