@@ -196,6 +196,19 @@ TEST_P(FrequencyAtLength, IsSqrtGOverLWithTheCartMassCorrection) {
   }
 }
 
+TEST_P(FrequencyAtLength, IsSqrtGOverLWithTheCartHeldByStaticFriction) {
+  const double l = GetParam();
+  HoistingPlantParams p = lossless();
+  p.coulomb_static_n = 1e7;
+  p.coulomb_sliding_n = 1e7;
+  HoistingCrane crane(p);
+  crane.reset(hanging(l, 0.01));
+  const double expected = std::sqrt(p.crane.gravity_mps2 / l);
+  EXPECT_NEAR(measured_frequency(crane, 1e-3), expected, 2e-5 * expected);
+  EXPECT_EQ(crane.state().cart_pos_m, 0.0);
+  EXPECT_TRUE(crane.state().stuck);
+}
+
 TEST_P(FrequencyAtLength, IsUnchangedWhenTheDriveHoldsTheRopeInsteadOfTheBrake) {
   // The drive's speed loop holds the rope like a stiff spring and damper (Ki = 560 N/m, Kp =
   // 280 Ns/m); the swing pulls on it only at second order in theta (the tension's 2 w ripple,
@@ -390,6 +403,76 @@ TEST(HoistingCrane, WithTheBrakeClosedItIsTodaysFixedRopePlant) {
     ASSERT_NEAR(hoisting.energy_j() + mgl, fixed.energy_j(), 1e-9 * mgl);
     ASSERT_NEAR(hoisting.payload_velocity_mps(), fixed.payload_velocity_mps(), 1e-11);
   }
+}
+
+TEST(HoistingCrane, WithTheBrakeClosedItSticksAndSlipsAsTodaysPlant) {
+  // Coulomb friction 150 N static, 120 N sliding: the force crosses the break-away level, the
+  // cart slides, stops, sticks and breaks away the other way; the two plants take the same path.
+  HoistingPlantParams hp;
+  hp.coulomb_static_n = 150.0;
+  hp.coulomb_sliding_n = 120.0;
+  PlantParams fp;
+  fp.crane = hp.crane;
+  fp.coulomb_static_n = 150.0;
+  fp.coulomb_sliding_n = 120.0;
+  HoistingCrane hoisting(hp);
+  NonlinearCrane fixed(fp);
+  hoisting.reset(hanging(hp.crane.rope_length_m, 0.1));
+  PlantState fs;
+  fs.theta_rad = 0.1;
+  fixed.reset(fs);
+  int transitions = 0;
+  bool was_stuck = true;
+  for (int k = 0; k < 8000; ++k) {
+    const double u = 220.0 * std::sin(0.0015 * k);
+    hoisting.step(u, 0.0, 0.0, 1e-3);
+    fixed.step(u, 0.0, 1e-3);
+    const HoistingState& a = hoisting.state();
+    const PlantState& b = fixed.state();
+    ASSERT_EQ(a.stuck, b.stuck) << k;
+    ASSERT_NEAR(a.cart_pos_m, b.cart_pos_m, 1e-10) << k;
+    ASSERT_NEAR(a.cart_vel_mps, b.cart_vel_mps, 1e-10) << k;
+    ASSERT_NEAR(a.theta_rad, b.theta_rad, 1e-10) << k;
+    ASSERT_NEAR(a.theta_dot_rad_s, b.theta_dot_rad_s, 1e-10) << k;
+    if (a.stuck != was_stuck) ++transitions;
+    was_stuck = a.stuck;
+  }
+  EXPECT_GE(transitions, 4);  // stuck and sliding, both ways
+}
+
+TEST(HoistingCrane, ACartHeldByFrictionStaysPutWhileTheLoadIsLifted) {
+  // 150 N of static friction holds the cart against a 0.1 rad swing's pull (~ mp g th = 10 N)
+  // while the load goes up 2 m: x stays exactly 0.
+  HoistingPlantParams p;
+  p.coulomb_static_n = 150.0;
+  p.coulomb_sliding_n = 120.0;
+  p.drum_mass_kg = 4.0;
+  HoistingCrane crane(p);
+  crane.reset(hanging(3.0, 0.1));
+  HoistDrive drive(drive_for(p));
+  drive.enable(crane.holding_force_n(0.0));
+  crane.open_brake();
+  for (int k = 0; k < 6000; ++k) {
+    crane.step(0.0, 0.0, drive.update(-0.4, crane.state().rope_speed_mps, 1e-3), 1e-3);
+    ASSERT_EQ(crane.state().cart_pos_m, 0.0);
+    ASSERT_TRUE(crane.state().stuck);
+  }
+  EXPECT_LT(crane.state().rope_length_m, 1.1);
+  // The same lift with a held cart by the frictionless plant with an immovable cart.
+  HoistingPlantParams heavy = p;
+  heavy.coulomb_static_n = heavy.coulomb_sliding_n = 0.0;
+  heavy.crane.cart_mass_kg = 1e12;
+  HoistingCrane reference(heavy);
+  reference.reset(hanging(3.0, 0.1));
+  HoistDrive reference_drive(drive_for(p));
+  reference_drive.enable(reference.holding_force_n(0.0));
+  reference.open_brake();
+  for (int k = 0; k < 6000; ++k) {
+    reference.step(0.0, 0.0, reference_drive.update(-0.4, reference.state().rope_speed_mps, 1e-3),
+                   1e-3);
+  }
+  EXPECT_NEAR(crane.state().theta_rad, reference.state().theta_rad, 1e-6);
+  EXPECT_NEAR(crane.state().rope_length_m, reference.state().rope_length_m, 1e-6);
 }
 
 TEST(HoistingCrane, HoldingForceIsTheWeightAtRestAndCarriesTheSwing) {

@@ -34,51 +34,43 @@ struct MassMatrix {
   }
 };
 
+// How the cart moves during one integration interval: held by static friction, or sliding with
+// the Coulomb force opposing `direction` (+1/-1; 0 without Coulomb friction). As NonlinearCrane.
+struct Mode {
+  bool stuck = false;
+  double direction = 0.0;
+};
+
 class Dynamics {
  public:
-  Dynamics(const HoistingPlantParams& p, double cart_force_n, double hoist_force_n)
-      : p_(p), u_(cart_force_n), f_(hoist_force_n) {}
+  Dynamics(const HoistingPlantParams& p, double cart_force_n, double hoist_force_n,
+           bool brake_closed)
+      : p_(p), u_(cart_force_n), f_(hoist_force_n), brake_(brake_closed) {}
 
-  // The right-hand sides r of M q'' = r (the header's equations).
-  void rhs(const Coordinates& c, double& r1, double& r2, double& r3) const {
+  // The right-hand sides r of M q'' = r (the header's equations) with the sliding friction of
+  // `mode`.
+  void rhs(const Coordinates& c, const Mode& mode, double& r1, double& r2, double& r3) const {
     const double mp = p_.crane.payload_mass_kg;
     const double g = p_.crane.gravity_mps2;
     const double s = std::sin(c.th), co = std::cos(c.th);
     r1 = u_ - p_.crane.cart_viscous_friction_ns_per_m * c.v + mp * c.l * c.w * c.w * s -
-         2.0 * mp * c.r * c.w * co;
+         2.0 * mp * c.r * c.w * co - mode.direction * p_.coulomb_sliding_n;
     r2 = -p_.crane.rope_damping_nms_per_rad * c.w - mp * g * c.l * s - 2.0 * mp * c.l * c.r * c.w;
     r3 = -f_ - p_.hoist_friction_ns_per_m * c.r + mp * c.l * c.w * c.w + mp * g * co;
   }
 
-  // x'' and th'' with l'' = 0 (brake closed, or the drive holding the length).
-  void accel_length_held(const Coordinates& c, double& xdd, double& thdd) const {
+  Coordinates derivative(const Coordinates& c, const Mode& mode) const {
     double r1, r2, r3;
-    rhs(c, r1, r2, r3);
+    rhs(c, mode, r1, r2, r3);
     const MassMatrix m(p_, c.th, c.l);
-    // det = mp l^2 (mc + mp sin^2 th) > 0.
-    const double det = m.a * m.d - m.b * m.b;
-    xdd = (r1 * m.d - m.b * r2) / det;
-    thdd = (m.a * r2 - m.b * r1) / det;
-  }
-
-  // Row 3 of the equations with l'' = 0 solved for F_h: the force that holds the length.
-  double holding_force(const Coordinates& c) const {
-    double xdd, thdd;
-    accel_length_held(c, xdd, thdd);
-    const double mp = p_.crane.payload_mass_kg;
-    return -p_.hoist_friction_ns_per_m * c.r + mp * c.l * c.w * c.w +
-           mp * p_.crane.gravity_mps2 * std::cos(c.th) - mp * std::sin(c.th) * xdd;
-  }
-
-  Coordinates derivative(const Coordinates& c, bool brake_closed) const {
-    if (brake_closed) {
-      double xdd, thdd;
-      accel_length_held(c, xdd, thdd);
-      return {c.v, xdd, c.w, thdd, 0.0, 0.0};
+    if (mode.stuck) {  // x'' = 0: rows 2 and 3 alone
+      return {0.0, 0.0, c.w, r2 / m.d, c.r, brake_ ? 0.0 : r3 / m.e};
     }
-    double r1, r2, r3;
-    rhs(c, r1, r2, r3);
-    const MassMatrix m(p_, c.th, c.l);
+    if (brake_) {
+      // l'' = 0: rows 1 and 2, det = mp l^2 (mc + mp sin^2 th) > 0 (today's plant).
+      const double det = m.a * m.d - m.b * m.b;
+      return {c.v, (r1 * m.d - m.b * r2) / det, c.w, (m.a * r2 - m.b * r1) / det, 0.0, 0.0};
+    }
     // Rows 2 and 3 give th'' and l'' in terms of x''; row 1 then has the Schur complement
     // a - b^2/d - c^2/e = mc + mp sin^2 th m_h / (mp + m_h) > 0.
     const double schur = m.a - m.b * m.b / m.d - m.c * m.c / m.e;
@@ -86,11 +78,34 @@ class Dynamics {
     return {c.v, xdd, c.w, (r2 - m.b * xdd) / m.d, c.r, (r3 - m.c * xdd) / m.e};
   }
 
-  Coordinates rk4(const Coordinates& c, double h, bool brake_closed) const {
-    const Coordinates k1 = derivative(c, brake_closed);
-    const Coordinates k2 = derivative(add_scaled(c, k1, 0.5 * h), brake_closed);
-    const Coordinates k3 = derivative(add_scaled(c, k2, 0.5 * h), brake_closed);
-    const Coordinates k4 = derivative(add_scaled(c, k3, h), brake_closed);
+  // The friction force that keeps the cart still (x' = x'' = 0), from row 1 with th'' and l''
+  // of the held cart; its sign is the direction the cart would start moving in. Eliminating the
+  // other rows gives schur x'' = holding - Coulomb, so the cart breaks away exactly when
+  // |holding| exceeds the static level.
+  double cart_holding_force(const Coordinates& c) const {
+    const Mode held{true, 0.0};
+    const Coordinates d = derivative(c, held);
+    double r1, r2, r3;
+    rhs(c, held, r1, r2, r3);
+    const MassMatrix m(p_, c.th, c.l);
+    return r1 - m.b * d.w - m.c * d.r;
+  }
+
+  // Row 3 with l'' = 0 solved for F_h: the force that holds the length, the cart moving as
+  // `mode` says.
+  double rope_holding_force(const Coordinates& c, const Mode& mode) const {
+    const Dynamics held_rope(p_, u_, 0.0, true);
+    const double xdd = held_rope.derivative(c, mode).v;
+    const double mp = p_.crane.payload_mass_kg;
+    return -p_.hoist_friction_ns_per_m * c.r + mp * c.l * c.w * c.w +
+           mp * p_.crane.gravity_mps2 * std::cos(c.th) - mp * std::sin(c.th) * xdd;
+  }
+
+  Coordinates rk4(const Coordinates& c, double h, const Mode& mode) const {
+    const Coordinates k1 = derivative(c, mode);
+    const Coordinates k2 = derivative(add_scaled(c, k1, 0.5 * h), mode);
+    const Coordinates k3 = derivative(add_scaled(c, k2, 0.5 * h), mode);
+    const Coordinates k4 = derivative(add_scaled(c, k3, h), mode);
     const auto comb = [h](double y, double a, double b, double cc, double d) {
       return y + h / 6.0 * (a + 2.0 * b + 2.0 * cc + d);
     };
@@ -99,11 +114,40 @@ class Dynamics {
             comb(c.l, k1.l, k2.l, k3.l, k4.l),      comb(c.r, k1.r, k2.r, k3.r, k4.r)};
   }
 
+  // Time within (0, h) at which the cart velocity reaches zero, given that it changes sign over
+  // the sliding step: regula falsi (Illinois), as NonlinearCrane.
+  double zero_velocity_time(const Coordinates& c, double h, const Mode& mode) const {
+    double t_lo = 0.0, v_lo = c.v;
+    double t_hi = h, v_hi = rk4(c, h, mode).v;
+    double t = h;
+    int kept_side = 0;
+    for (int i = 0; i < 30; ++i) {
+      t = (t_lo * v_hi - t_hi * v_lo) / (v_hi - v_lo);
+      const double v = rk4(c, t, mode).v;
+      if (std::abs(v) <= 1e-14 || t_hi - t_lo <= 1e-15) break;
+      if ((v > 0.0) == (v_lo > 0.0)) {
+        t_lo = t;
+        v_lo = v;
+        if (kept_side == -1) v_hi *= 0.5;
+        kept_side = -1;
+      } else {
+        t_hi = t;
+        v_hi = v;
+        if (kept_side == 1) v_lo *= 0.5;
+        kept_side = 1;
+      }
+    }
+    return t;
+  }
+
  private:
   const HoistingPlantParams& p_;
   double u_;
   double f_;
+  bool brake_;
 };
+
+double sign_of(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 
 Coordinates coordinates_of(const HoistingState& s) {
   return {s.cart_pos_m,      s.cart_vel_mps,  s.theta_rad,
@@ -133,6 +177,10 @@ HoistingCrane::HoistingCrane(const HoistingPlantParams& p) : p_(p) {
   require(positive(p.min_rope_length_m), "min_rope_length_m must be positive");
   require(std::isfinite(p.max_rope_length_m) && p.max_rope_length_m > p.min_rope_length_m,
           "max_rope_length_m must be greater than min_rope_length_m");
+  require(non_negative(p.coulomb_sliding_n), "coulomb_sliding_n must be non-negative");
+  require(p.coulomb_static_n >= p.coulomb_sliding_n && std::isfinite(p.coulomb_static_n),
+          "coulomb_static_n must be at least coulomb_sliding_n");
+  require(non_negative(p.stick_velocity_mps), "stick_velocity_mps must be non-negative");
   require(positive(p.max_substep_s), "max_substep_s must be positive");
   HoistingState s;
   s.rope_length_m = c.rope_length_m;
@@ -149,6 +197,7 @@ void HoistingCrane::reset(const HoistingState& s) {
   require(!s.brake_closed || s.rope_speed_mps == 0.0,
           "reset rope_speed_mps must be 0 with the brake closed");
   s_ = s;
+  if (s_.cart_vel_mps != 0.0) s_.stuck = false;  // a moving cart is not held
   brake_dissipated_j_ = 0.0;
 }
 
@@ -163,9 +212,53 @@ void HoistingCrane::step(double cart_force_n, double disturbance_n, double hoist
   const int substeps =
       std::max(1, static_cast<int>(std::ceil(dt_s / p_.max_substep_s * (1.0 - 1e-12))));
   const double h = dt_s / substeps;
-  const Dynamics dyn(p_, cart_force_n + disturbance_n, hoist_force_n);
+  const Dynamics dyn(p_, cart_force_n + disturbance_n, hoist_force_n, s_.brake_closed);
+  const bool has_coulomb = p_.coulomb_static_n > 0.0 || p_.coulomb_sliding_n > 0.0;
   Coordinates c = coordinates_of(s_);
-  for (int i = 0; i < substeps; ++i) c = dyn.rk4(c, h, s_.brake_closed);
+  bool stuck = has_coulomb && s_.stuck;
+  for (int i = 0; i < substeps; ++i) {
+    if (!has_coulomb) {
+      c = dyn.rk4(c, h, Mode{});
+      continue;
+    }
+    double remaining = h;
+    // Each pass either finishes the sub-step or ends it early at a velocity zero; a zero is
+    // followed by sticking or by sliding away from it, so a few passes always suffice.
+    constexpr int kMaxPasses = 4;
+    for (int pass = 0; pass < kMaxPasses && remaining > 0.0; ++pass) {
+      if (!stuck && std::abs(c.v) <= p_.stick_velocity_mps &&
+          std::abs(dyn.cart_holding_force(c)) <= p_.coulomb_static_n) {
+        stuck = true;  // at rest (within the velocity band) and friction can hold it
+        c.v = 0.0;
+      }
+      Mode mode;
+      if (stuck) {
+        const double hold = dyn.cart_holding_force(c);
+        if (std::abs(hold) <= p_.coulomb_static_n) {
+          c = dyn.rk4(c, remaining, Mode{true, 0.0});
+          c.v = 0.0;
+          remaining = 0.0;
+          break;
+        }
+        stuck = false;  // break-away, in the direction of the unbalanced force
+        mode.direction = sign_of(hold);
+      } else {
+        mode.direction = c.v != 0.0 ? sign_of(c.v) : sign_of(dyn.cart_holding_force(c));
+      }
+      const Coordinates end = dyn.rk4(c, remaining, mode);
+      if (mode.direction * end.v >= 0.0 || pass == kMaxPasses - 1) {
+        c = end;
+        remaining = 0.0;
+        break;
+      }
+      // The velocity crosses zero inside the step: integrate to the crossing, then decide again.
+      const double t_zero = dyn.zero_velocity_time(c, remaining, mode);
+      c = dyn.rk4(c, t_zero, mode);
+      c.v = 0.0;
+      remaining -= t_zero;
+      if (std::abs(dyn.cart_holding_force(c)) <= p_.coulomb_static_n) stuck = true;
+    }
+  }
   if (!(c.l >= p_.min_rope_length_m && c.l <= p_.max_rope_length_m)) {
     std::ostringstream what;
     what << "HoistingCrane: rope length " << c.l << " m left [" << p_.min_rope_length_m << ", "
@@ -179,6 +272,7 @@ void HoistingCrane::step(double cart_force_n, double disturbance_n, double hoist
   s_.theta_dot_rad_s = c.w;
   s_.rope_length_m = c.l;
   s_.rope_speed_mps = c.r;
+  s_.stuck = stuck;
 }
 
 void HoistingCrane::close_brake() {
@@ -195,13 +289,19 @@ void HoistingCrane::close_brake() {
   s_.theta_dot_rad_s += z2 * impulse;
   s_.rope_speed_mps = 0.0;
   s_.brake_closed = true;
+  // Bounded friction cannot answer an impulse: a cart it held is knocked loose.
+  if (z1 * impulse != 0.0) s_.stuck = false;
   brake_dissipated_j_ += before - energy_j();
 }
 
 void HoistingCrane::open_brake() { s_.brake_closed = false; }
 
 double HoistingCrane::holding_force_n(double cart_force_n) const {
-  return Dynamics(p_, cart_force_n, 0.0).holding_force(coordinates_of(s_));
+  const bool has_coulomb = p_.coulomb_static_n > 0.0 || p_.coulomb_sliding_n > 0.0;
+  Mode mode;
+  mode.stuck = has_coulomb && s_.stuck;
+  mode.direction = has_coulomb && !mode.stuck ? sign_of(s_.cart_vel_mps) : 0.0;
+  return Dynamics(p_, cart_force_n, 0.0, true).rope_holding_force(coordinates_of(s_), mode);
 }
 
 double HoistingCrane::payload_velocity_mps() const {

@@ -37,9 +37,12 @@
 // Small-angle frequency at a fixed length with a free cart (Cc = Cp = 0): from the linearised
 // first two equations, w^2 = g (mc + mp) / (mc l); with the cart held, w^2 = g / l.
 //
-// Not modelled: Coulomb friction of the cart (NonlinearCrane has it; this plant is viscous only),
-// a slack rope (rope_tension_n() < 0 is reported, not handled), rope elasticity and mass.
-// Integrated by RK4 with sub-steps <= max_substep_s, all inputs held over a step.
+// The cart's Coulomb friction sticks and slips as in NonlinearCrane (the same event handling:
+// a held cart has x'' = 0 and the rows for th and l alone; it breaks away when the force needed
+// to hold it exceeds the static level; a velocity zero inside a sub-step is found by regula
+// falsi). Closing the brake knocks a held cart loose when the impulse reaches it.
+// Not modelled: a slack rope (holding_force_n() < 0 is the sign of one, not handled), rope
+// elasticity and mass. Integrated by RK4 with sub-steps <= max_substep_s, inputs held over a step.
 
 #include "control/crane_params.hpp"
 
@@ -51,6 +54,9 @@ struct HoistingPlantParams {
   double hoist_friction_ns_per_m = 0.0;  // Ch: viscous friction of the drum, referred to the rope
   double min_rope_length_m = 0.1;        // the hook block at the drum: the plant cannot go shorter
   double max_rope_length_m = 20.0;       // the rope fully paid out
+  double coulomb_static_n = 0.0;         // the cart's break-away friction (as PlantParams)
+  double coulomb_sliding_n = 0.0;        // the cart's sliding friction
+  double stick_velocity_mps = 1e-4;      // below this the cart is considered at rest
   double max_substep_s = 1e-4;           // RK4 sub-step limit
 };
 
@@ -62,6 +68,7 @@ struct HoistingState {
   double rope_length_m = 1.5;
   double rope_speed_mps = 0.0;  // l': positive pays the rope out (lowers the payload)
   bool brake_closed = true;     // the hoist's holding brake: l' = 0
+  bool stuck = true;            // the cart held by static friction (with Coulomb friction only)
 };
 
 class HoistingCrane {
