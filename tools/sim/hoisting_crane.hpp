@@ -29,7 +29,7 @@
 // Coriolis term 2 l' th' makes a lifted load swing faster and with a larger angle, a lowered one
 // slower and smaller. The third is the payload's weight (and its centrifugal pull) on the hoist.
 // The rope tension (what the drum holds) is Tr = F_h + Ch l' + m_h l''. Power balance:
-//   dE/dt = (u + d) x' - F_h l' - Cc x'^2 - Cp th'^2 - Ch l'^2,     E = T + V.
+//   dE/dt = (u + d) x' - F_h l' - Cc x'^2 - Cp th'^2 - Ch l'^2 (- C_0 |x'| sliding),  E = T + V.
 // With the brake closed, l' = 0 is a constraint and the first two equations are today's plant.
 // Closing the brake on a moving rope stops the drum at once (a rigid brake): the impulse along l
 // changes x' and th' too (M dq' = e_l J), and the energy that takes goes into the brake.
