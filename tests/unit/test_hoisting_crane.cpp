@@ -323,7 +323,9 @@ Eigen::Matrix<double, 6, 1> vector_of(const HoistingState& s) {
 
 TEST(HoistingCrane, LiftAtConstantSpeedMatchesAFineStepNewtonIntegration) {
   // 4 s lifting at 0.4 m/s from 3 m while travelling and swinging; the plant at 1 ms steps
-  // (0.1 ms sub-steps), the reference by RK4 at 1 us on the same piecewise-constant inputs.
+  // (0.1 ms sub-steps), the reference by RK4 at 5 us on the same piecewise-constant inputs: its
+  // own truncation error is (5/100)^4 = 6e-6 of the plant's. (1 us gives the same result here
+  // and costs 95 s in the sanitizer builds of CI; 5 us costs a fifth.)
   const HoistingPlantParams p = lossy();
   HoistingCrane crane(p);
   HoistingState s0 = hanging(3.0, 0.15);
@@ -341,7 +343,7 @@ TEST(HoistingCrane, LiftAtConstantSpeedMatchesAFineStepNewtonIntegration) {
   Eigen::Matrix<double, 6, 1> y = vector_of(crane.state());
   Eigen::Matrix<double, 6, 1> y_wrong = y;
   constexpr double dt = 1e-3;
-  constexpr int kFine = 1000;
+  constexpr int kFine = 200;
   double max_error = 0.0, max_wrong = 0.0, min_speed = 0.0, max_speed = -1.0;
   for (int k = 0; k < 4000; ++k) {
     const double u = k < 1500 ? 30.0 : -30.0;
@@ -363,8 +365,9 @@ TEST(HoistingCrane, LiftAtConstantSpeedMatchesAFineStepNewtonIntegration) {
   EXPECT_NEAR(min_speed, -0.4, 0.02);
   EXPECT_NEAR(max_speed, -0.4, 0.02);
   EXPECT_NEAR(crane.state().rope_length_m, 3.0 - (1.6 - 0.16), 0.05);
-  // RK4 at 0.1 ms against 1 us: the difference is the plant's truncation error (measured
-  // 1.7e-13 in any coordinate).
+  // RK4 at 0.1 ms against 5 us: the difference is the plant's truncation error (measured
+  // 1.0e-13 in any coordinate; 1.7e-13 against 1 us, the reference's rounding over 4 million
+  // steps).
   EXPECT_LT(max_error, 1e-9);
   // The Coriolis term is visible at that resolution by many orders of magnitude.
   EXPECT_GT(max_wrong, 1e-3);
