@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -371,6 +372,70 @@ TEST(HoistingCrane, LiftAtConstantSpeedMatchesAFineStepNewtonIntegration) {
   EXPECT_LT(max_error, 1e-9);
   // The Coriolis term is visible at that resolution by many orders of magnitude.
   EXPECT_GT(max_wrong, 1e-3);
+}
+
+// The small-angle model the MPC will rebuild every period (see /work/notes/hoist-readme.md):
+// rows 1 and 2 linearised in th with l, l', l'' as known functions of time,
+//   mc x''  = u - Cc x' + (Cp / l) th' + mp (g - l'') th
+//   l th''  = -x'' - g th - (2 l' + Cp / (mp l)) th'
+// i.e. today's A(l) plus A(2,3) -= mp l'' / mc, A(4,3) += mp l'' / (mc l), A(4,4) -= 2 l' / l.
+struct SmallAngleModel {
+  HoistingPlantParams p;
+  bool with_rope_rate = true;  // false: today's A(l) frozen at each instant's length
+
+  Eigen::Vector4d derivative(const Eigen::Vector4d& z, double u, double l, double r,
+                             double a) const {
+    const double mc = p.crane.cart_mass_kg, mp = p.crane.payload_mass_kg, g = p.crane.gravity_mps2;
+    const double cc = p.crane.cart_viscous_friction_ns_per_m, cp = p.crane.rope_damping_nms_per_rad;
+    const double rate = with_rope_rate ? r : 0.0, accel = with_rope_rate ? a : 0.0;
+    const double xdd = (u - cc * z(1) + cp / l * z(3) + mp * (g - accel) * z(2)) / mc;
+    const double thdd = (-xdd - g * z(2) - (2.0 * rate + cp / (mp * l)) * z(3)) / l;
+    return {z(1), xdd, z(3), thdd};
+  }
+};
+
+TEST(HoistingCrane, SmallAngleLiftFollowsTheLinearTimeVaryingModel) {
+  // A lift from 3 m at 0.4 m/s while the cart starts and stops, angles below 0.02 rad: the
+  // linear model with the rope's rate agrees to the neglected th^2; frozen at each length
+  // without the 2 l' / l term it does not.
+  const HoistingPlantParams p = lossy();
+  HoistingCrane crane(p);
+  crane.reset(hanging(3.0, 0.0));
+  HoistDrive drive(drive_for(p));
+  drive.enable(crane.holding_force_n(0.0));
+  crane.open_brake();
+  const SmallAngleModel ltv{p, true}, frozen{p, false};
+  Eigen::Vector4d z = Eigen::Vector4d::Zero(), z_frozen = z;
+  constexpr double h = 1e-4;
+  double max_theta = 0.0, err = 0.0, err_frozen = 0.0;
+  for (int k = 0; k < 50000; ++k) {
+    const double t = k * h;
+    const double u = t < 1.0 ? 2.0 : (t < 2.0 ? -2.0 : 0.0);
+    const HoistingState before = crane.state();
+    crane.step(u, 0.0, drive.update(-0.4, before.rope_speed_mps, h), h);
+    const HoistingState& after = crane.state();
+    // The rope's motion over the step, taken from the plant: mid-step length and rate.
+    const double l = 0.5 * (before.rope_length_m + after.rope_length_m);
+    const double r = 0.5 * (before.rope_speed_mps + after.rope_speed_mps);
+    const double a = (after.rope_speed_mps - before.rope_speed_mps) / h;
+    for (auto* pair : {&z, &z_frozen}) {
+      const SmallAngleModel& m = pair == &z ? ltv : frozen;
+      const Eigen::Vector4d k1 = m.derivative(*pair, u, l, r, a);
+      const Eigen::Vector4d k2 = m.derivative(*pair + 0.5 * h * k1, u, l, r, a);
+      const Eigen::Vector4d k3 = m.derivative(*pair + 0.5 * h * k2, u, l, r, a);
+      const Eigen::Vector4d k4 = m.derivative(*pair + h * k3, u, l, r, a);
+      *pair += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    max_theta = std::max(max_theta, std::abs(after.theta_rad));
+    err = std::max(err, std::abs(after.theta_rad - z(2)));
+    err_frozen = std::max(err_frozen, std::abs(after.theta_rad - z_frozen(2)));
+  }
+  ASSERT_GT(max_theta, 0.005);
+  ASSERT_LT(max_theta, 0.03);
+  ASSERT_LT(crane.state().rope_length_m, 1.3);
+  // Measured: 2.2e-4 of the largest angle (th^2 = 2.7e-4), and 0.53 for the frozen model.
+  EXPECT_LT(err, 1e-3 * max_theta);
+  EXPECT_GT(err_frozen, 0.1 * max_theta);
 }
 
 TEST(HoistingCrane, WithTheBrakeClosedItIsTodaysFixedRopePlant) {
