@@ -127,6 +127,10 @@ TEST(HoistingCrane, HorizontalMomentumIsConservedWhileHoistingWithoutHorizontalF
     const double f = k < 2000 ? 80.0 : 120.0;
     crane.step(0.0, 0.0, f, 1e-3);
     ASSERT_NEAR(horizontal_momentum(p, crane.state()), p0, 1e-9 * std::abs(p0));
+    // The payload's horizontal velocity includes the rope's own speed along the tilted rope.
+    const HoistingState& x = crane.state();
+    ASSERT_NEAR(crane.payload_velocity_mps(),
+                (p0 - p.crane.cart_mass_kg * x.cart_vel_mps) / p.crane.payload_mass_kg, 1e-9);
   }
   EXPECT_GT(std::abs(crane.state().rope_length_m - 2.0), 0.1);
 }
