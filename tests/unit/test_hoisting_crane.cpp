@@ -443,6 +443,8 @@ TEST(HoistingCrane, SmallAngleLiftFollowsTheLinearTimeVaryingModel) {
 }
 
 TEST(HoistingCrane, WithTheBrakeClosedItIsTodaysFixedRopePlant) {
+  // Measured bit-identical on x86-64 with GCC; the tolerances leave room for a compiler that
+  // contracts the two plants' differently ordered sums into different fused operations.
   HoistingPlantParams hp;  // Table I without Coulomb friction (the fixed-rope plant's own)
   hp.crane.rope_length_m = 2.2;
   PlantParams fp;
