@@ -151,15 +151,17 @@ void DaemonThreads::rt_loop() {
     cycle_.tick(t.woke_ns);
     const std::int64_t done_ns = clock.now_ns();
     compute_.record(done_ns - t.woke_ns);
-    if (observer_) observer_->after_tick(done_ns, cycle_);
+    // The tick's own time, not when it finished: a simulated crane counts the SYNC's period on
+    // the timer's grid as the loop did (RtCycle's late-tick catch-up).
+    if (observer_) observer_->after_tick(t.woke_ns, cycle_);
 
     const core::RtCycleOutput& out = cycle_.output();
     if (trace_) {
       const control::State& x = out.state_used;
       ctl::TraceRow row;
-      // Loop time: one period per tick, i.e. per SYNC (skipped periods do not count), so the
-      // rows line up with a simulated crane's time in lockstep.
-      row.t_s = static_cast<double>(cycle_.counters().ticks - 1) * period_s;
+      // Loop time: the loop's period count (a late tick's skipped periods count), which a
+      // simulated crane's time in lockstep with catch-up follows too.
+      row.t_s = static_cast<double>(cycle_.output().tick) * period_s;
       row.w_mps = out.reference_mps;
       row.payload_vel_mps = control::payload_velocity_mps(x[1], rope, x[2], x[3]);
       row.cart_pos_m = x[0];

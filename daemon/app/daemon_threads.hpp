@@ -40,8 +40,8 @@ using EventQueue = rt::SpscQueue<core::CoreEvent, 4096>;
 using SnapshotMailbox = rt::LatestMailbox<core::StateSnapshot>;
 using PlanMailbox = rt::LatestMailbox<core::PlanMessage>;
 
-// Runs on the RT thread after each tick, outside the compute-time measurement: antiswayd
-// antiswayd-sim steps the simulated crane there, in lockstep with the daemon's SYNCs.
+// Runs on the RT thread after each tick, outside the compute-time measurement, with the tick's
+// time: antiswayd-sim steps the simulated crane there, in lockstep with the daemon's SYNCs.
 class TickObserver {
  public:
   virtual ~TickObserver() = default;

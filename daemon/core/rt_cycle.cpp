@@ -257,21 +257,26 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
 }
 
 // The periods since the last tick: 1 on time; more when the thread woke late and skipped
-// periods (or the clock is simulated with gaps). Never 0, also for a clock that stood still.
+// periods (antiswayd's timer skips them), never 0. A tick's period is the one it woke in, counted
+// on the timer's grid: the earliest wake-up seen relative to its period count (the least
+// latency), so that a wake-up late by less than a period is not taken for a missed period.
 int RtCycle::elapsed_periods(std::int64_t now_ns) {
   if (!ticked_) {
     ticked_ = true;
-    last_tick_ns_ = now_ns;
+    grid_origin_ns_ = now_ns;
     return 1;
   }
-  const std::int64_t gap_ns = now_ns - last_tick_ns_;
-  const std::int64_t periods = std::max<std::int64_t>(1, (gap_ns + period_ns_ / 2) / period_ns_);
-  last_tick_ns_ = now_ns;
-  tick_ += static_cast<std::uint64_t>(periods);
+  const std::int64_t since = now_ns - grid_origin_ns_;
+  const std::uint64_t slot = since > 0 ? static_cast<std::uint64_t>(since / period_ns_) : 0;
+  const std::uint64_t next = std::max(tick_ + 1, slot);
+  const std::uint64_t periods = next - tick_;
+  tick_ = next;
+  grid_origin_ns_ =
+      std::min(grid_origin_ns_, now_ns - static_cast<std::int64_t>(tick_) * period_ns_);
   if (periods == 1) return 1;
   ++counters_.late_ticks;
-  const int caught_up =
-      static_cast<int>(std::min<std::int64_t>(periods, config_.max_catch_up_periods));
+  const auto caught_up = static_cast<int>(
+      std::min<std::uint64_t>(periods, static_cast<std::uint64_t>(config_.max_catch_up_periods)));
   counters_.caught_up_periods += static_cast<std::uint64_t>(caught_up - 1);
   return caught_up;
 }

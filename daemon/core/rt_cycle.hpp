@@ -267,7 +267,7 @@ class RtCycle {
   // that passed): plans, their sub-steps and the MPC's due ticks count time, not calls.
   std::uint64_t tick_ = 0;
   std::int64_t period_ns_ = 1'000'000;
-  std::int64_t last_tick_ns_ = 0;
+  std::int64_t grid_origin_ns_ = 0;  // the timer's grid: tick k is due at origin + k periods
   bool ticked_ = false;
   bool last_saturated_ = false;
   drivers::ButtonState buttons_{};

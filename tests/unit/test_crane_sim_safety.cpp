@@ -346,3 +346,44 @@ TEST_F(CraneSimSafety, DriveClampsItsVelocityTargetTo0x607F) {
 
 }  // namespace
 }  // namespace antisway::crane_sim
+
+namespace antisway::crane_sim {
+namespace {
+
+// Catch-up on late SYNCs (set_catch_up_on_sync): the plant's time is the SYNC grid's, whatever
+// the SYNCs' lateness. SYNCs at 1, 2, 3 ms step once each; one at 6.3 ms (slots 4 and 5 missed)
+// steps three times; one at 7.0 ms once; one at 8.9 ms (0.9 ms late, in its own slot) once; one
+// at 9.0 ms once. 1 + 1 + 1 + 3 + 1 + 1 + 1 = 9 periods of physics for the slots 0 to 8.
+TEST_F(CraneSimSafety, LateSyncsStepThroughTheirMissedPeriods) {
+  start(quiet_scenario());
+  sim_->set_catch_up_on_sync(true);
+  const double period_s = sim_->period_s();
+  ASSERT_DOUBLE_EQ(period_s, 0.001);
+  struct At {
+    std::uint64_t ns;
+    std::uint64_t steps_after;
+  };
+  const At syncs[] = {{1 * kMs, 1}, {2 * kMs, 2},           {3 * kMs, 3}, {6 * kMs + 300'000, 6},
+                      {7 * kMs, 7}, {8 * kMs + 900'000, 8}, {9 * kMs, 9}};
+  for (const At& a : syncs) {
+    now_ = a.ns;
+    send(0x080, {});
+    EXPECT_EQ(sim_->counters().steps, a.steps_after) << "SYNC at " << a.ns << " ns";
+  }
+  EXPECT_EQ(sim_->counters().catch_up_steps, 2u);
+  EXPECT_NEAR(sim_->time_s(), 9 * period_s, 1e-12);
+}
+
+// Without it (the default), one step per SYNC, however late.
+TEST_F(CraneSimSafety, WithoutCatchUpEverySyncStepsOnce) {
+  start(quiet_scenario());
+  for (const std::uint64_t ns : {1 * kMs, 2 * kMs, 9 * kMs, 9 * kMs + 100'000}) {
+    now_ = ns;
+    send(0x080, {});
+  }
+  EXPECT_EQ(sim_->counters().steps, 4u);
+  EXPECT_EQ(sim_->counters().catch_up_steps, 0u);
+}
+
+}  // namespace
+}  // namespace antisway::crane_sim

@@ -138,6 +138,32 @@ TEST(RtCycle, TickAllocatesNothingAndSendsRpdoThenSync) {
   EXPECT_EQ(cycle.output().controlword, drivers::cia402::controlword::kEnableOperation);
 }
 
+// The loop's period count follows its timer's grid: ticks at 1, 2, 3 ms count one period each; a
+// tick at 6.3 ms (slots 4 and 5 missed) three, caught up; one at 7.6 ms (0.6 ms late in its own
+// slot) one; one at 58 ms (50 periods) is capped at max_catch_up_periods for the catch-up but
+// counts them all. The output's tick is the period count: 0 at the first tick.
+TEST(RtCycle, LateTicksCountThePeriodsOfTheTimersGrid) {
+  CycleRig rig(1);
+  rig.supervisor.begin_commissioning(0);
+  rig.supervisor.commissioning_finished(0, true, "ok");
+  struct At {
+    std::int64_t ns;
+    std::uint64_t tick, late_ticks, caught_up;
+  };
+  const At ticks[] = {{1 * kMs, 0, 0, 0},           {2 * kMs, 1, 0, 0},
+                      {3 * kMs, 2, 0, 0},           {6 * kMs + 300'000, 5, 1, 2},
+                      {7 * kMs + 600'000, 6, 1, 2}, {8 * kMs, 7, 1, 2},
+                      {58 * kMs, 57, 2, 2 + 47}};
+  for (const At& a : ticks) {
+    rig.cycle.tick(a.ns);
+    rig.drain();
+    EXPECT_EQ(rig.cycle.output().tick, a.tick) << a.ns;
+    EXPECT_EQ(rig.cycle.counters().late_ticks, a.late_ticks) << a.ns;
+    EXPECT_EQ(rig.cycle.counters().caught_up_periods, a.caught_up) << a.ns;
+  }
+  EXPECT_EQ(rig.cycle.counters().ticks, 7u);
+}
+
 // The drive's two TPDOs of one SYNC may straddle the tick (seen in the loaded test VM): TPDO1
 // (statusword, velocity) before it, TPDO2 (position, torque) after. The tick must not correct the
 // estimate with the period-old position of the TPDO2 before: at 1 m/s it is 1 mm behind, 300

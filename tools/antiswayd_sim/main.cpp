@@ -154,6 +154,9 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
   std::unique_ptr<as::drivers::InprocBus::Endpoint> sim_endpoint =
       inproc.attach("crane-sim", 1 << 14);
   as::crane_sim::CraneSim sim(*sim_endpoint, scenario, as::crane_sim::Stepping::kLockstep);
+  // A tick that comes late steps the plant through the periods it missed, as the loop catches
+  // them up: the plant keeps the wall clock's time.
+  sim.set_catch_up_on_sync(true);
   spdlog::info("simulating the crane of {} on the in-process bus (lockstep on SYNC)", path);
 
   const double pid_period_s = config.controller.scheme.pid.period_s;
@@ -186,6 +189,9 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
   run.plant = &plant;
   if (!opt.out_dir.empty()) {
     run.after_run = [&](const as::app::DaemonThreads& threads, const as::app::TraceRing&) {
+      spdlog::info(
+          "crane-sim: {} physics steps for {} SYNCs, {} of them caught up after late SYNCs",
+          sim.counters().steps, sim.counters().syncs, sim.counters().catch_up_steps);
       return write_outputs(opt.out_dir, threads, plant.rows(), run_s, scenario, config);
     };
   }

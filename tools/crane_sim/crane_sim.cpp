@@ -41,6 +41,8 @@ const char* to_string(StepTrigger trigger) {
       return "sync";
     case StepTrigger::kWallClock:
       return "wall-clock";
+    case StepTrigger::kCatchUp:
+      return "catch-up";
     case StepTrigger::kFreeRun:
       return "free-run";
   }
@@ -197,6 +199,7 @@ void CraneSim::handle_frame(const CanFrame& frame, std::uint64_t now_ns) {
   ++counters_.frames_received;
   if (!frame.extended && !frame.rtr && frame.id == drivers::canopen::kSyncCobId) {
     ++counters_.syncs;
+    if (stepping_ == Stepping::kLockstep && catch_up_on_sync_) catch_up(now_ns);
     last_sync_ns_ = now_ns;
     if (free_running_) {
       free_running_ = false;
@@ -238,6 +241,34 @@ void CraneSim::handle_frame(const CanFrame& frame, std::uint64_t now_ns) {
   drive_.on_frame(frame, now_ns);
   inclinometer_.on_frame(frame, now_ns);
   io_.on_frame(frame, now_ns);
+}
+
+// Before the SYNC's own step, with the set-points of the last SYNC still in force: the periods
+// since the last SYNC's slot but one. A SYNC's slot is the period it came in on the grid of the
+// earliest arrivals (a SYNC can come late, never before its master's timer), as core::RtCycle
+// counts its ticks.
+void CraneSim::catch_up(std::uint64_t now_ns) {
+  const auto period_ns = static_cast<std::int64_t>(std::llround(period_s() * 1e9));
+  const auto now = static_cast<std::int64_t>(now_ns);
+  if (period_ns <= 0) return;
+  if (counters_.syncs == 1) {  // the first SYNC sets the grid
+    sync_origin_ns_ = now;
+    sync_slot_ = 0;
+    return;
+  }
+  const std::int64_t since = now - sync_origin_ns_;
+  const std::uint64_t slot = since > 0 ? static_cast<std::uint64_t>(since / period_ns) : 0;
+  const std::uint64_t next = std::max(sync_slot_ + 1, slot);
+  std::uint64_t missed = next - sync_slot_ - 1;
+  missed = missed > free_run_steps_done_ ? missed - free_run_steps_done_ : 0;
+  constexpr std::uint64_t kMaxCatchUpSteps = 5000;  // as the free run: a long stall is skipped
+  missed = std::min(missed, kMaxCatchUpSteps);
+  for (std::uint64_t k = 0; k < missed; ++k) {
+    step(StepTrigger::kCatchUp);
+    ++counters_.catch_up_steps;
+  }
+  sync_slot_ = next;
+  sync_origin_ns_ = std::min(sync_origin_ns_, now - static_cast<std::int64_t>(next) * period_ns);
 }
 
 void CraneSim::free_run(std::uint64_t now_ns) {

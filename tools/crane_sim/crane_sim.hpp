@@ -19,6 +19,12 @@
 //    master dies: with it the drive's own reaction to the lost master heartbeat (0x1016) moves
 //    the cart, which a lockstep plant without SYNCs would hide. The gap should be well above
 //    the master's worst SYNC jitter, or late SYNCs let the plant run ahead of the master.
+//  - Catch-up on late SYNCs (lockstep, optional, set_catch_up_on_sync): a SYNC that comes
+//    periods late (the master's loop woke late and skipped them, as antiswayd's timer does)
+//    first steps the physics through the periods it missed, the drive holding its last set-point
+//    as a real one does, then steps once as usual; the master's loop catches up the same periods.
+//    A SYNC's slot is the period it arrived in, on the grid of the earliest arrivals (a SYNC
+//    comes late, never before its master's timer), as core::RtCycle counts its ticks.
 //
 // Trace (optional, record_trace): the true plant after each physics step, with the drive's
 // force and CiA 402 state and what triggered the step, kept in memory (written by the caller,
@@ -52,7 +58,7 @@ namespace antisway::crane_sim {
 enum class Stepping { kLockstep, kWallClock };
 
 // What advanced the physics by one period.
-enum class StepTrigger : std::uint8_t { kSync, kWallClock, kFreeRun };
+enum class StepTrigger : std::uint8_t { kSync, kWallClock, kFreeRun, kCatchUp };
 const char* to_string(StepTrigger trigger);
 
 struct PlantTraceRow {
@@ -81,6 +87,7 @@ struct CraneSimCounters {
   std::uint64_t foreign_tpdo_frames = 0;
   std::uint64_t free_run_steps = 0;
   std::uint64_t free_run_episodes = 0;
+  std::uint64_t catch_up_steps = 0;  // periods a late SYNC stepped through
 };
 
 class CraneSim {
@@ -100,6 +107,8 @@ class CraneSim {
   // Lockstep only; 0 (the default) turns it off. See the file comment.
   void set_free_run_after_ns(std::uint64_t gap_ns) { free_run_after_ns_ = gap_ns; }
   bool free_running() const { return free_running_; }
+  // Lockstep only; off by default. See the file comment.
+  void set_catch_up_on_sync(bool on) { catch_up_on_sync_ = on; }
   // Starts recording a trace row per step (`reserve_rows` reserved at once).
   void record_trace(std::size_t reserve_rows);
   const std::vector<PlantTraceRow>& trace() const { return trace_; }
@@ -121,6 +130,7 @@ class CraneSim {
  private:
   void apply_faults();
   void free_run(std::uint64_t now_ns);
+  void catch_up(std::uint64_t now_ns);
   std::uint8_t button_bits() const;
 
   CanBus& bus_;
@@ -142,6 +152,9 @@ class CraneSim {
   std::uint64_t last_sync_ns_ = 0;
   bool free_running_ = false;
   std::uint64_t free_run_steps_done_ = 0;  // since the last SYNC
+  bool catch_up_on_sync_ = false;
+  std::int64_t sync_origin_ns_ = 0;  // the slot grid of the SYNCs (earliest arrival seen)
+  std::uint64_t sync_slot_ = 0;      // the last SYNC's slot
   bool tracing_ = false;
   std::vector<PlantTraceRow> trace_;
 };
