@@ -43,13 +43,9 @@ int run(const as::app::RunCommandLine& opt, bool check_config, bool commission_o
     return 0;
   }
   spdlog::set_level(spdlog::level::from_str(config.logging.level));
-  // Frames are time-stamped when the loop drains them. The kernel's receive stamps on the loop's
-  // clock (drivers/can/rx_clock.hpp) are built and tested at the bus level, but with them on the
-  // whole daemon on vcan faulted "drive heartbeat lost" on its first tick (test_vcan_daemon, in
-  // the test VM; cause not found yet), so they stay off here until that is understood.
-  as::drivers::SocketCanBus::Options bus_options;
-  bus_options.timestamps = false;
-  as::drivers::SocketCanBus bus(config.can.interface, bus_options);
+  // Frames carry the kernel's receive time converted to the loop's CLOCK_MONOTONIC (the
+  // default; drivers/can/rx_clock.hpp), so a frame the loop drains late is judged by its age.
+  as::drivers::SocketCanBus bus(config.can.interface);
   spdlog::info("on SocketCAN interface {}", config.can.interface);
   if (commission_only) {
     const as::app::CommissionCheckResult result =

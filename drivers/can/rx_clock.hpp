@@ -21,9 +21,10 @@
 // preemption, or a frame that arrived while the drain ran after its clocks were read) is clamped
 // to the drain time and counted in clamped().
 //
-// SocketCanBus reads the clocks once per drain (at its first frame) and once when the queue is
-// empty, not per frame. The price: a step during the drain itself (microseconds) is seen only at
-// its end, too late for a frame that arrived after the step within that same drain.
+// SocketCanBus reads the clocks once per drain (at its first frame, again for a frame stamped
+// after that reading) and once when the queue is empty, not per frame (drain_clock.hpp). The
+// price: a step during the drain itself (microseconds) is seen only at its end, too late for a
+// frame that arrived after the step within that same drain.
 //
 // Pure: the caller reads the clocks (clock_sample() below) and says when the queue is empty; no
 // allocation, so it runs on the RT thread.

@@ -241,10 +241,7 @@ bool SocketCanBus::receive(CanFrame& frame) {
     if (n < 0) {
       const int err = errno;
       if (err != EAGAIN && err != EWOULDBLOCK && err != EINTR) note_errno(err);
-      if (monotonic_stamps_ && (err == EAGAIN || err == EWOULDBLOCK)) {
-        rx_clock_.queue_empty(clock_sample());
-        drain_sampled_ = false;
-      }
+      if (monotonic_stamps_ && (err == EAGAIN || err == EWOULDBLOCK)) drain_clock_.queue_empty();
       return false;
     }
     if (n != static_cast<ssize_t>(sizeof(k))) continue;  // not a classical frame: ignore
@@ -265,15 +262,9 @@ bool SocketCanBus::receive(CanFrame& frame) {
       }
     }
     if (monotonic_stamps_) {
-      // The clocks are read once per drain (its first frame) and at its end (the empty queue):
-      // in the test VM a clock read costs ~10 us (hpet), per frame that was a millisecond a tick.
-      if (!drain_sampled_) {
-        drain_sample_ = clock_sample();
-        drain_sampled_ = true;
-      }
-      const std::int64_t received =
-          rx_clock_.to_monotonic(static_cast<std::int64_t>(got.timestamp_ns), drain_sample_);
-      got.timestamp_ns = static_cast<std::uint64_t>(received);
+      // drain_clock.hpp: when the clocks are read (not per frame: ~10 us a read in the test VM).
+      got.timestamp_ns = static_cast<std::uint64_t>(
+          drain_clock_.frame(static_cast<std::int64_t>(got.timestamp_ns)));
     }
     got.len = k.len > CAN_MAX_DLEN ? CAN_MAX_DLEN : k.len;
     std::memcpy(got.data.data(), k.data, got.len);

@@ -28,6 +28,7 @@
 #include "drivers/can/can_bus.hpp"
 #include "drivers/can/can_error_frame.hpp"
 #include "drivers/can/can_filter.hpp"
+#include "drivers/can/drain_clock.hpp"
 #include "drivers/can/rx_clock.hpp"
 
 namespace antisway::drivers {
@@ -83,7 +84,7 @@ class SocketCanBus final : public CanBus {
   int recovery_errno() const { return recovery_errno_; }
   // The realtime-to-monotonic conversion of the receive stamps: steps of the wall clock seen,
   // frames given their drain time instead (a step, or no stamp), stamps clamped to the drain time.
-  const RealtimeToMonotonic& rx_clock() const { return rx_clock_; }
+  const RealtimeToMonotonic& rx_clock() const { return drain_clock_.converter(); }
 
  private:
   void handle_error_frame(const CanFrame& frame);
@@ -103,9 +104,7 @@ class SocketCanBus final : public CanBus {
   std::uint32_t netlink_seq_ = 0;
   int recovery_errno_ = 0;
   bool monotonic_stamps_ = false;  // timestamps on, converted to CLOCK_MONOTONIC
-  RealtimeToMonotonic rx_clock_;
-  bool drain_sampled_ = false;  // drain_sample_ read for the frames since the last empty queue
-  ClockSample drain_sample_{};
+  DrainClock drain_clock_;
 };
 
 // Conversions between CanFrame and the kernel's can_id encoding (flags in the top bits), pure so
