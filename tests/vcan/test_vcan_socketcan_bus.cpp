@@ -92,6 +92,46 @@ TEST(VcanSocketCanBus, FrameDrainedLateCarriesTheKernelReceiveTime) {
   EXPECT_EQ(rx.rx_clock().drain_stamped(), 0u);
 }
 
+// A reader that stops before the queue is empty (the SDO client during commissioning returns on
+// its answer) must not leave its clock reading to the next drain: A and B sent, only A read; C
+// sent 200 ms later; the next drain gets B with its own receive time (between the reads around
+// its send) and C within the reads around C's send, not at A's drain, 200 ms earlier, where the
+// kept reading dated it (antiswayd's first-tick "drive heartbeat lost", drain_clock.hpp).
+TEST(VcanSocketCanBus, ReaderStoppingEarlyLeavesNoStaleDrainTimeForTheNextDrain) {
+  drivers::SocketCanBus tx(interface_name());
+  drivers::SocketCanBus rx(interface_name());
+  const drivers::CanFilter only = drivers::CanFilter::exact(0x323);
+  rx.set_filters({&only, 1});
+  CanFrame f;
+  while (rx.receive(f)) {
+  }
+  const std::uint64_t before_ab = monotonic_ns();
+  ASSERT_EQ(tx.send(frame(0x323, 1)), SendResult::kSent);
+  ASSERT_EQ(tx.send(frame(0x323, 2)), SendResult::kSent);
+  const std::uint64_t after_ab = monotonic_ns();
+  sleep_ms(20);
+  ASSERT_TRUE(rx.receive(f));  // A; B stays in the socket
+  EXPECT_EQ(f.data[0], 1);
+  const std::uint64_t a_read = monotonic_ns();
+  sleep_ms(200);
+  const std::uint64_t before_c = monotonic_ns();
+  ASSERT_EQ(tx.send(frame(0x323, 3)), SendResult::kSent);
+  const std::uint64_t after_c = monotonic_ns();
+  sleep_ms(20);
+  std::vector<CanFrame> got;
+  while (rx.receive(f)) got.push_back(f);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].data[0], 2);
+  EXPECT_GE(got[0].timestamp_ns, before_ab);
+  EXPECT_LE(got[0].timestamp_ns, after_ab);
+  EXPECT_EQ(got[1].data[0], 3);
+  EXPECT_GT(got[1].timestamp_ns, a_read) << "dated at the stopped reader's drain";
+  EXPECT_GE(got[1].timestamp_ns, before_c);
+  EXPECT_LE(got[1].timestamp_ns, after_c);
+  EXPECT_EQ(rx.rx_clock().clamped(), 0u);
+  EXPECT_EQ(rx.rx_clock().drain_stamped(), 0u);
+}
+
 // Setting the wall clock while a frame waits in the socket (the VM is the test's own machine):
 // the kernel stamped it on the old CLOCK_REALTIME, so converted with the new offset it would look
 // 30 s old. The step is seen and the frame gets its drain time; after the clock is set back and
