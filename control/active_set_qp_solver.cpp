@@ -68,6 +68,36 @@ ActiveSetQpSolver::ActiveSetQpSolver(const QpStructure& qp, int max_iterations)
   active_.assign(static_cast<std::size_t>(n_ + 1), 0);
   is_active_.assign(p, 0);
   previous_active_.assign(static_cast<std::size_t>(n_), 0);
+  llt_ = Eigen::LLT<Eigen::MatrixXd>(n_);
+  l_inverse_.setZero(n_, n_);
+}
+
+bool ActiveSetQpSolver::set_matrices(const Eigen::MatrixXd& H, const Eigen::MatrixXd& G) {
+  if (H.rows() != n_ || H.cols() != n_ || G.rows() != mg_ || (mg_ > 0 && G.cols() != n_)) {
+    return false;
+  }
+  if (!H.allFinite() || !G.allFinite()) return false;
+  llt_.compute(H);
+  if (llt_.info() != Eigen::Success) return false;
+  l_inverse_.setIdentity();
+  llt_.matrixL().solveInPlace(l_inverse_);
+  // j0_ = L^-T and h_inverse_ = L^-T L^-1, both column-major as in the constructor.
+  const auto n = static_cast<std::size_t>(n_);
+  for (int c = 0; c < n_; ++c) {
+    for (int r = 0; r < n_; ++r)
+      j0_[static_cast<std::size_t>(c) * n + static_cast<std::size_t>(r)] = l_inverse_(c, r);
+  }
+  for (int c = 0; c < n_; ++c) {
+    for (int r = 0; r < n_; ++r) {
+      double v = 0.0;
+      for (int k = 0; k < n_; ++k) v += l_inverse_(k, r) * l_inverse_(k, c);
+      h_inverse_[static_cast<std::size_t>(c) * n + static_cast<std::size_t>(r)] = v;
+    }
+  }
+  for (int row = 0; row < mg_; ++row) {
+    for (int c = 0; c < n_; ++c) g_rows_[static_cast<std::size_t>(row * n_ + c)] = G(row, c);
+  }
+  return true;
 }
 
 double ActiveSetQpSolver::row_value(int j, const double* z) const {

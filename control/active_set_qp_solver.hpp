@@ -38,6 +38,11 @@ class ActiveSetQpSolver final : public QpSolver {
   SolveStatus solve(const Eigen::VectorXd& g, const Eigen::VectorXd& lbA,
                     const Eigen::VectorXd& ubA, Eigen::VectorXd& z, int& iterations) override;
 
+  // Replaces H and G by matrices of the same sizes (the QP rebuilt for a new rope length), keeping
+  // the bounds and the warm start; allocates nothing. Returns false, leaving the solver as it was,
+  // when the sizes differ, an entry is not finite or H is not positive definite.
+  bool set_matrices(const Eigen::MatrixXd& H, const Eigen::MatrixXd& G);
+
   void forget_warm_start() { previous_count_ = 0; }
   // The warm start (the last active set) of another solver of the same sizes, whose problem is
   // this one's with other weights (the next plan of a shrinking horizon); no allocation.
@@ -72,6 +77,9 @@ class ActiveSetQpSolver final : public QpSolver {
   std::vector<std::uint8_t> is_active_;  // per two-sided row
   int q_ = 0;
   double r_norm_ = 1.0;
+  // set_matrices()'s factorisation workspace, sized at construction.
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd l_inverse_;
   std::vector<int> previous_active_;
   int previous_count_ = 0;
 };
