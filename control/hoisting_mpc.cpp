@@ -149,7 +149,14 @@ struct HoistingMpc::Impl {
     hn.noalias() = sy.transpose() * sy;
     hn.noalias() += l1 * (st.transpose() * st);
     hn.noalias() += la * (sa.transpose() * sa);
-    if (terminal) hn.noalias() += ocp.terminal_weight * (st_term.transpose() * st_term);
+    if (terminal) {
+      // By hand: Eigen evaluates this small dynamic product into a heap temporary.
+      for (int a = 0; a < nc; ++a) {
+        for (int b = 0; b < nc; ++b) {
+          hn(a, b) += ocp.terminal_weight * st_term.col(a).dot(st_term.col(b));
+        }
+      }
+    }
     hn *= 2.0;
     hn.diagonal().array() += 2.0 * ocp.weight_force;
     hn *= s * s;
@@ -183,7 +190,13 @@ struct HoistingMpc::Impl {
     fx.topRows(nc).noalias() = sy.transpose() * py;
     fx.topRows(nc).noalias() += l1 * (st.transpose() * pt);
     fx.topRows(nc).noalias() += la * (sa.transpose() * pa);
-    if (terminal) fx.topRows(nc).noalias() += ocp.terminal_weight * (st_term.transpose() * pt_term);
+    if (terminal) {
+      for (int a = 0; a < nc; ++a) {
+        for (int b = 0; b < 4; ++b) {
+          fx(a, b) += ocp.terminal_weight * st_term.col(a).dot(pt_term.col(b));
+        }
+      }
+    }
     fx.topRows(nc) *= k;
     for (int j = 0; j < nc; ++j) {
       fw[j] = -k * (sy.col(j).sum() + ocp.weight_force * ocp.force_reference_ns_per_m);

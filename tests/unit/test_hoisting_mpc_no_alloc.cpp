@@ -61,7 +61,9 @@ void expect_no_allocation(const MpcConfig& c) {
     mpc.step(x, 2.0 * x[kThetaDot], RopeMotion{l, 0.4, 0.05}, plan);
     constrained += plan.iterations > 0;
   }
-  EXPECT_EQ(g_allocations, before);
+  EXPECT_EQ(g_allocations, before)
+      << "N_P " << c.prediction_horizon << ", N_C " << c.control_horizon << ", soft "
+      << (c.limits.sway_max_deg > 0.0);
   EXPECT_GT(constrained, 30);
 }
 
