@@ -103,12 +103,15 @@ void BM_FixedModelStep(benchmark::State& state) {
     benchmark::DoNotOptimize(plan.force_n);
   });
 }
+// Cold runs: a fixed count, as the flush (~10 ms, untimed) would otherwise run for minutes.
+constexpr int kColdCalls = 1000;
+
+BENCHMARK(BM_FixedModelStep)->ArgNames({"np", "cold"})->Args({30, 0})->Args({kLongRopeHorizon, 0});
 BENCHMARK(BM_FixedModelStep)
     ->ArgNames({"np", "cold"})
-    ->Args({30, 0})
-    ->Args({kLongRopeHorizon, 0})
     ->Args({30, 1})
-    ->Args({kLongRopeHorizon, 1});
+    ->Args({kLongRopeHorizon, 1})
+    ->Iterations(kColdCalls);
 
 // Rebuild (a new rope every call: the rope pays out 9.6 mm per period) plus the solve.
 void BM_RebuildAndSolve(benchmark::State& state) {
@@ -120,12 +123,12 @@ void BM_RebuildAndSolve(benchmark::State& state) {
     benchmark::DoNotOptimize(plan.force_n);
   });
 }
+BENCHMARK(BM_RebuildAndSolve)->ArgNames({"np", "cold"})->Args({30, 0})->Args({kLongRopeHorizon, 0});
 BENCHMARK(BM_RebuildAndSolve)
     ->ArgNames({"np", "cold"})
-    ->Args({30, 0})
-    ->Args({kLongRopeHorizon, 0})
     ->Args({30, 1})
-    ->Args({kLongRopeHorizon, 1});
+    ->Args({kLongRopeHorizon, 1})
+    ->Iterations(kColdCalls);
 
 // The model part of the rebuild alone: A(l, l') and its two zero-order holds (period, PID period).
 void BM_ModelAndDiscretisation(benchmark::State& state) {
@@ -138,7 +141,8 @@ void BM_ModelAndDiscretisation(benchmark::State& state) {
     benchmark::DoNotOptimize(b.Ad.data());
   });
 }
-BENCHMARK(BM_ModelAndDiscretisation)->ArgNames({"cold"})->Arg(0)->Arg(1);
+BENCHMARK(BM_ModelAndDiscretisation)->ArgNames({"cold"})->Arg(0);
+BENCHMARK(BM_ModelAndDiscretisation)->ArgNames({"cold"})->Arg(1)->Iterations(kColdCalls);
 
 }  // namespace
 }  // namespace antisway::control
