@@ -49,9 +49,24 @@ else
   summary_args+=(--stage "vcan tests" "$log_dir/vcan.log" "$vcan_status")
 fi
 
+# The soak (tools/soak.sh): antiswayd-sim for 2 minutes of random presses, pushes and faults
+# with the operator's fault resets, its invariants judged. It runs here, alone: after the VM has
+# stopped and before .ci/run's sanitizer builds, since beside a compile or the VM its real-time
+# loop would measure their load. ANTISWAY_SOAK_MINUTES (default 2; 0 skips it), _SEED (default 1).
+soak_minutes=${ANTISWAY_SOAK_MINUTES:-2}
+soak_status=0
+soak_line="not run (ANTISWAY_SOAK_MINUTES=0)"
+if [ "$soak_minutes" != 0 ]; then
+  run_stage soak tools/soak.sh --minutes "$soak_minutes" --seed "${ANTISWAY_SOAK_SEED:-1}" \
+    --out build/release/soak --build build/release
+  soak_status=$stage_status
+  soak_line=$(tail -n 1 "$log_dir/soak.log")
+fi
+
 # The summary is the last word, also after "100% tests passed" and after a failed stage.
 summary_status=0
 /usr/bin/python3 tools/test_summary.py "${summary_args[@]}" || summary_status=$?
-for status in "$host_status" "$vcan_status" "$summary_status"; do
+echo "test.sh: soak ($soak_minutes min, build/release/soak/report.txt): $soak_line"
+for status in "$host_status" "$vcan_status" "$soak_status" "$summary_status"; do
   [ "$status" -eq 0 ] || exit "$status"
 done

@@ -499,8 +499,8 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
     // The simulated run ends at a stop nobody asked for, but not at the end of a jog that
     // disabled the drive: its report is for antiswayctl to read, and the run goes on to its end.
     const bool stopped_by_jog = cycle.health().jog.drive_disabled;
-    if (state == SupervisorState::kStopped &&
-        (stop_requested || (options.plant && !stopped_by_jog))) {
+    const bool plant_ends = options.plant && options.plant_ends_at_fault;
+    if (state == SupervisorState::kStopped && (stop_requested || (plant_ends && !stopped_by_jog))) {
       // Stopped without being asked (a node's trouble requested the stop): not a clean exit.
       if (!stop_requested) {
         spdlog::error("stopped without a stop request: {}", threads.loop_public().reason);
@@ -518,7 +518,7 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
           core::to_string(state));
     }
     waiting_in = state;
-    if (state == SupervisorState::kFault && (stop_requested || options.plant)) {
+    if (state == SupervisorState::kFault && (stop_requested || plant_ends)) {
       exit_code = 1;
       break;
     }

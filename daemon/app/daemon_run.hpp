@@ -31,6 +31,10 @@ struct RunOptions {
   // With a plant: overruns do not fault (the plant advances one period per SYNC, late ticks
   // cannot endanger it), and the run ends once the crane is stopped or faulted.
   SimulatedPlant* plant = nullptr;
+  // With a plant and this false, a fault or an unrequested stop waits for `antiswayctl
+  // fault-reset` as antiswayd does instead of ending the run (antiswayd-sim --wait-for-reset,
+  // the soak's operator).
+  bool plant_ends_at_fault = true;
   // Called after the threads have joined (the loop's statistics are final); its non-zero result
   // becomes the exit code. The trace ring holds the loop's state estimate.
   std::function<int(const DaemonThreads&, const TraceRing&)> after_run;

@@ -8,16 +8,29 @@
 // (lockstep), so a late tick delays the simulated crane with it instead of changing its physics.
 // With --out: DIR/trace.csv (the true plant state), DIR/metrics.json and DIR/loop_stats.json;
 // plotting is a separate step (tools/plot_scenario.py --out DIR DIR, as tools/main.sh does).
+// Also DIR/states.csv: the simulated time of every change of the supervisor's state, of the
+// degraded flag, of the buttons' lost latch and of the inclinometer's failed latch (what a soak
+// judges reactions by, on the plant's clock rather than the log's wall clock).
+// --trace-stream (long runs, tools/soak.sh): the trace goes to DIR/trace.csv while the run lasts,
+// through a bounded ring drained by a writer thread, instead of being kept whole in memory
+// (about 80 bytes a tick: 290 MB an hour); metrics.json is then not written.
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common/config/config_error.hpp"
@@ -58,13 +71,99 @@ std::string default_control_socket(const std::string& out_dir) {
   return "/tmp/antiswayd-sim-" + std::to_string(::getuid()) + ".sock";
 }
 
+// The trace rows on their way to DIR/trace.csv while the run lasts: a single-producer
+// single-consumer ring (the RT thread pushes, a writer thread drains every 50 ms), so the RT
+// thread neither allocates nor writes. A full ring drops the row and counts it.
+class TraceStream {
+ public:
+  explicit TraceStream(const std::string& path) : path_(path) {
+    file_ = std::fopen(path.c_str(), "w");
+    if (file_ == nullptr) throw std::runtime_error("cannot write " + path);
+    std::fprintf(file_, "%s\n", as::ctl::kTraceCsvHeader);
+    writer_ = std::thread([this] { drain_loop(); });
+  }
+  ~TraceStream() { close(); }
+  TraceStream(const TraceStream&) = delete;
+  TraceStream& operator=(const TraceStream&) = delete;
+
+  void push(const as::ctl::TraceRow& row) noexcept {
+    const std::size_t head = head_.load(std::memory_order_relaxed);
+    if (head - tail_.load(std::memory_order_acquire) >= ring_.size()) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    ring_[head % ring_.size()] = row;
+    head_.store(head + 1, std::memory_order_release);
+  }
+  // Stops the writer after a last drain; returns the rows written.
+  std::size_t close() {
+    if (writer_.joinable()) {
+      stop_.store(true, std::memory_order_release);
+      writer_.join();
+      drain();
+      std::fclose(file_);
+      if (dropped_.load() != 0) {
+        spdlog::error("{}: {} trace rows dropped (the writer fell behind)", path_, dropped_.load());
+      }
+    }
+    return written_;
+  }
+  std::uint64_t dropped() const { return dropped_.load(); }
+
+ private:
+  void drain_loop() {
+    while (!stop_.load(std::memory_order_acquire)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      drain();
+    }
+  }
+  void drain() {
+    const std::size_t head = head_.load(std::memory_order_acquire);
+    std::size_t tail = tail_.load(std::memory_order_relaxed);
+    while (tail != head) {
+      const std::size_t n = std::min(head - tail, ring_.size() - tail % ring_.size());
+      text_.clear();
+      as::ctl::append_trace_csv_rows(text_, {&ring_[tail % ring_.size()], n});
+      std::fwrite(text_.data(), 1, text_.size(), file_);
+      tail += n;
+      written_ += n;
+      tail_.store(tail, std::memory_order_release);
+    }
+    std::fflush(file_);
+  }
+
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::array<as::ctl::TraceRow, std::size_t{1} << 16> ring_{};  // 65 s at 1 kHz
+  std::atomic<std::size_t> head_{0}, tail_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<bool> stop_{false};
+  std::string text_;
+  std::size_t written_ = 0;
+  std::thread writer_;
+};
+
+// One change of what the supervision shows, on the simulated clock (DIR/states.csv).
+struct StateChange {
+  double t_s = 0.0;
+  as::core::SupervisorState state = as::core::SupervisorState::kStartUp;
+  bool degraded = false, buttons_lost = false, inclinometer_failed = false;
+  bool operator==(const StateChange& o) const {
+    return state == o.state && degraded == o.degraded && buttons_lost == o.buttons_lost &&
+           inclinometer_failed == o.inclinometer_failed;
+  }
+};
+
 // crane-sim as the daemon's plant: one poll after each tick commits the RPDO, steps the physics
 // on the SYNC and sends the TPDOs that the next tick reads. Records crane-scenario's trace rows
-// (the true plant state before the step and the force the drive applied for it).
+// (the true plant state before the step and the force the drive applied for it), kept or
+// streamed, and the state changes.
 class SimulatedCrane final : public as::app::SimulatedPlant {
  public:
-  SimulatedCrane(as::crane_sim::CraneSim& sim, std::size_t max_rows) : sim_(sim) {
-    rows_.reserve(max_rows);
+  SimulatedCrane(as::crane_sim::CraneSim& sim, std::size_t max_rows, TraceStream* stream)
+      : sim_(sim), stream_(stream) {
+    if (stream_ == nullptr) rows_.reserve(max_rows);
+    changes_.reserve(kMaxChanges);
   }
   void power_on(std::int64_t now_ns) override { sim_.power_on(static_cast<std::uint64_t>(now_ns)); }
   void poll(std::int64_t now_ns) override { sim_.poll(static_cast<std::uint64_t>(now_ns)); }
@@ -76,7 +175,9 @@ class SimulatedCrane final : public as::app::SimulatedPlant {
       const double payload_vel = sim_.plant().payload_velocity_mps();
       const std::uint64_t syncs_before = sim_.counters().syncs;
       sim_.poll(static_cast<std::uint64_t>(now_ns));
-      if (sim_.counters().syncs == syncs_before || rows_.size() == rows_.capacity()) return;
+      if (sim_.counters().syncs == syncs_before) return;
+      record_state(t, cycle);
+      if (stream_ == nullptr && rows_.size() == rows_.capacity()) return;
       as::ctl::TraceRow row;
       row.t_s = t;
       row.w_mps = cycle.output().reference_mps;
@@ -88,18 +189,46 @@ class SimulatedCrane final : public as::app::SimulatedPlant {
       row.force_N = sim_.drive().last_force_n();
       row.force_ff_N = cycle.output().force_ff_n;
       row.disturbance_N = sim_.scenario().disturbance_n(t);
-      rows_.push_back(row);
+      if (stream_ != nullptr) {
+        stream_->push(row);
+      } else {
+        rows_.push_back(row);
+      }
     } catch (...) {
       failed_ = true;
     }
   }
   const std::vector<as::ctl::TraceRow>& rows() const { return rows_; }
+  const std::vector<StateChange>& changes() const { return changes_; }
 
  private:
+  static constexpr std::size_t kMaxChanges = 1 << 16;
+  void record_state(double t, const as::core::RtCycle& cycle) {
+    const as::core::CycleHealth health = cycle.health();
+    StateChange now{t, cycle.output().state, health.degraded, health.buttons_lost,
+                    health.inclinometer_failed};
+    if ((changes_.empty() || !(changes_.back() == now)) && changes_.size() < kMaxChanges) {
+      changes_.push_back(now);
+    }
+  }
+
   as::crane_sim::CraneSim& sim_;
+  TraceStream* stream_;
   std::vector<as::ctl::TraceRow> rows_;
+  std::vector<StateChange> changes_;
   bool failed_ = false;
 };
+
+void write_state_changes(const std::string& path, const std::vector<StateChange>& changes) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error("cannot write " + path);
+  std::fprintf(f, "t,state,degraded,buttons_lost,inclinometer_failed\n");
+  for (const StateChange& c : changes) {
+    std::fprintf(f, "%.4f,%s,%d,%d,%d\n", c.t_s, as::core::to_string(c.state), c.degraded ? 1 : 0,
+                 c.buttons_lost ? 1 : 0, c.inclinometer_failed ? 1 : 0);
+  }
+  std::fclose(f);
+}
 
 // DIR/trace.csv, DIR/metrics.json and DIR/loop_stats.json: the simulated crane's run.
 int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
@@ -119,8 +248,12 @@ int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
   return 0;
 }
 
-int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
-        bool commission_only) {
+int run(const as::app::RunCommandLine& opt, const std::string& scenario_path, bool commission_only,
+        bool trace_stream, bool wait_for_reset) {
+  if (trace_stream && opt.out_dir.empty()) {
+    spdlog::error("--trace-stream needs --out DIR (the trace goes to DIR/trace.csv)");
+    return 2;
+  }
   as::config::DaemonConfig config;
   try {
     config = as::config::load_daemon_config(opt.config_path);
@@ -164,8 +297,15 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
                  path);
   }
   // Room for the run plus the controlled stop after it.
-  SimulatedCrane plant(sim, static_cast<std::size_t>(
-                                (run_s + config.safety.stop_max_duration_s + 10.0) / pid_period_s));
+  std::unique_ptr<TraceStream> stream;
+  if (trace_stream && !commission_only) {
+    std::filesystem::create_directories(opt.out_dir);
+    stream = std::make_unique<TraceStream>(opt.out_dir + "/trace.csv");
+  }
+  SimulatedCrane plant(
+      sim,
+      static_cast<std::size_t>((run_s + config.safety.stop_max_duration_s + 10.0) / pid_period_s),
+      stream.get());
   if (commission_only) {
     as::app::CommissionCheckOptions check;
     check.plant = &plant;
@@ -184,8 +324,16 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path,
   std::fflush(stdout);
   run.interface_name = "inproc";
   run.plant = &plant;
+  run.plant_ends_at_fault = !wait_for_reset;
   if (!opt.out_dir.empty()) {
     run.after_run = [&](const as::app::DaemonThreads& threads, const as::app::TraceRing&) {
+      write_state_changes(opt.out_dir + "/states.csv", plant.changes());
+      if (stream) {
+        as::app::write_loop_stats_json(opt.out_dir, threads, pid_period_s);
+        const std::size_t rows = stream->close();
+        spdlog::info("wrote {}/trace.csv ({} rows, streamed; no metrics.json)", opt.out_dir, rows);
+        return stream->dropped() == 0 ? 0 : 1;
+      }
       return write_outputs(opt.out_dir, threads, plant.rows(), run_s, scenario, config);
     };
   }
@@ -208,7 +356,16 @@ int main(int argc, char** argv) {
   bool commission_only = false;
   app.add_flag("--commission-only", commission_only,
                "antiswayd's --commission-only against the simulated crane");
+  bool trace_stream = false;
+  app.add_flag("--trace-stream", trace_stream,
+               "write DIR/trace.csv while running instead of keeping the trace in memory (long "
+               "runs; no metrics.json)");
+  bool wait_for_reset = false;
+  app.add_flag("--wait-for-reset", wait_for_reset,
+               "in fault (or stopped unasked) wait for antiswayctl fault-reset as antiswayd does, "
+               "instead of ending the run");
   if (const auto code = as::app::parse_command_line(app, argc, argv)) return *code;
   opt.finish();
-  return as::app::run_guarded([&] { return run(opt, scenario_path, commission_only); });
+  return as::app::run_guarded(
+      [&] { return run(opt, scenario_path, commission_only, trace_stream, wait_for_reset); });
 }
