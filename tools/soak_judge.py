@@ -106,9 +106,22 @@ def main():
     states = States(out + "/states.csv")
     resets = list(csv.DictReader(open(out + "/resets.csv")))
     end_s = trace.t[-1] if trace.t else 0.0
-    if trace.peak > LIMIT_MPS + MARGIN_MPS:
+    # The speed limit holds while the daemon drives the cart; in fault the drive is off and
+    # nothing holds the cart against the scenario's pushes (its peak there is reported).
+    peak, peak_t, peak_off, peak_off_t = 0.0, 0.0, 0.0, 0.0
+    j = 0
+    for k in range(len(trace.t)):
+        while j + 1 < len(states.times) and states.times[j + 1] <= trace.t[k]:
+            j += 1
+        v = abs(trace.v[k])
+        if states.rows[j]["state"] == "fault":
+            if v > peak_off:
+                peak_off, peak_off_t = v, trace.t[k]
+        elif v > peak:
+            peak, peak_t = v, trace.t[k]
+    if peak > LIMIT_MPS + MARGIN_MPS:
         failures.append("cart speed %.3f m/s at %.3f s beyond %.1f + %.1f m/s"
-                        % (trace.peak, trace.peak_t, LIMIT_MPS, MARGIN_MPS))
+                        % (peak, peak_t, LIMIT_MPS, MARGIN_MPS))
     if trace.nonfinite:
         failures.append("%d non-finite values in the trace" % trace.nonfinite)
 
@@ -167,7 +180,9 @@ def main():
                 t = states.first(at, until + 1.0, lambda r: r["inclinometer_failed"])
                 reaction = t - at if t is not None else math.inf
             # Degraded motion continues: no fault and no stop from it.
-            t = states.first(at, until + 1.0, lambda r: r["state"] in ("fault", "stopping"))
+            t = None
+            if states.at(at)["state"] not in ("fault", "stopping", "stopped"):
+                t = states.first(at, until + 1.0, lambda r: r["state"] in ("fault", "stopping"))
             if t is not None:
                 failures.append("%s: the supervisor went to '%s' at %.3f s (degraded motion should"
                                 " continue)" % (where, states.at(t)["state"], t))
@@ -283,10 +298,10 @@ def main():
         half = rss[-1][0] / 2.0
         mid = next(kb for w, kb in rss if w >= half)
         growth = rss[-1][1] - mid
-        peak = max(kb for _, kb in rss)
+        rss_peak = max(kb for _, kb in rss)
         rss_note = ("RSS %.1f MiB once the loop ran, %.1f MiB at half time, %.1f MiB last, peak %.1f "
                     "MiB: %+.2f MiB over the second half (bound %.1f MiB)"
-                    % (rss0[1] / 1024, mid / 1024, rss[-1][1] / 1024, peak / 1024,
+                    % (rss0[1] / 1024, mid / 1024, rss[-1][1] / 1024, rss_peak / 1024,
                        growth / 1024, RSS_GROWTH_BOUND_KB / 1024))
         if growth > RSS_GROWTH_BOUND_KB:
             failures.append("RSS grew by %.2f MiB over the run's second half" % (growth / 1024))
@@ -303,9 +318,9 @@ def main():
     report = [
         "soak report (%s, seed %d, %.1f min)" % (out, plan["seed"], minutes),
         "  %d presses, %d pushes; %d trace rows (%.0f s), peak cart speed %.3f m/s at %.1f s "
-        "(limit + margin %.1f m/s), non-finite values %d"
-        % (presses, plan["pushes"], trace.rows, end_s, trace.peak, trace.peak_t,
-           LIMIT_MPS + MARGIN_MPS, trace.nonfinite),
+        "(limit + margin %.1f m/s; in fault, the drive off: %.3f m/s), non-finite values %d"
+        % (presses, plan["pushes"], trace.rows, end_s, peak, peak_t,
+           LIMIT_MPS + MARGIN_MPS, peak_off, trace.nonfinite),
         "  faults (drawn / judged / worst reaction / bound):",
     ]
     for key, bound in REACTION_BOUND_S.items():
