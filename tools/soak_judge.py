@@ -32,6 +32,7 @@ RESET_ACCEPTED_WITHIN_S, OUT_OF_FAULT_S = 15.0, 3.0
 RSS_GROWTH_BOUND_KB = 2048
 OVERRUNS_PER_MINUTE = 200
 OVERRUN_FAULT_COUNT = 20  # config rt.overrun_fault_count within rt.overrun_window_s (1 s)
+FAULT_RE = re.compile(r"error: t=[0-9.]+ s fault: ")
 OVERRUN_RE = re.compile(r"t=([0-9.]+) s overrun: tick (\d+) period")
 
 
@@ -129,7 +130,8 @@ def main():
     worst = {}
     counts = {}
     judged = {}
-    notes = []
+    notes = []  # (fault, why not judged, where)
+    frozen_after = []  # frozen: detection after the freeze itself
     accepted = [float(r["sim_s"]) for r in resets if r["accepted"] == "1"]
     fault_windows = []  # (from, to): the supervisor may be in fault
     for f in faults:
@@ -146,7 +148,7 @@ def main():
         if f["node"] == "io":
             before = states.at(at - 1e-4)
             if before["buttons_lost"]:
-                notes.append("%s: buttons already read released, not judged" % where)
+                notes.append((name, "buttons already read released (not re-armed)", where))
             else:
                 t = states.first(at, until + 1.0, lambda r: r["buttons_lost"])
                 reaction = t - at if t is not None else math.inf
@@ -156,7 +158,7 @@ def main():
                     reaction = max(reaction, t0 - at if t0 is not None else math.inf)
         elif f["node"] == "inclinometer":
             if states.at(at - 1e-4)["inclinometer_failed"]:
-                notes.append("%s: inclinometer latch already set, not judged" % where)
+                notes.append((name, "inclinometer latch already set", where))
             elif f["kind"] == "frozen":
                 # When the rule can see it: unchanged 0.2 s and the cart's speed changed enough.
                 k0 = trace.index(at)
@@ -171,11 +173,12 @@ def main():
                         break
                 t = states.first(at, until + bound, lambda r: r["inclinometer_failed"])
                 if visible is None:
-                    notes.append("%s: the cart's speed did not change by %.2f m/s while frozen%s"
-                                 % (where, FROZEN_CHANGE_MPS,
-                                    "" if t is None else "; detected after %.3f s" % (t - at)))
+                    notes.append((name, "cart speed steady while frozen (%s)"
+                                  % ("undetected" if t is None else "detected anyway"), where))
                 else:
                     reaction = (t - visible) if t is not None else math.inf
+                    if t is not None:
+                        frozen_after.append(t - at)
             else:
                 t = states.first(at, until + 1.0, lambda r: r["inclinometer_failed"])
                 reaction = t - at if t is not None else math.inf
@@ -186,6 +189,9 @@ def main():
             if t is not None:
                 failures.append("%s: the supervisor went to '%s' at %.3f s (degraded motion should"
                                 " continue)" % (where, states.at(t)["state"], t))
+        elif states.at(at)["state"] == "fault":
+            notes.append((name, "the supervisor already in fault", where))
+            fault_windows.append((at, until + 1.0))
         else:  # drive: a latched fault, the cart at rest, the operator's reset, out of fault
             t = states.first(at, until + 1.0, lambda r: r["state"] == "fault")
             reaction = t - at if t is not None else math.inf
@@ -268,8 +274,8 @@ def main():
                             % t)
     if states.rows and states.rows[-1]["state"] == "fault":
         failures.append("the run ended in fault")
-    fault_lines = [l.strip() for l in log if "-> fault" in l]
-    overrun_fault = [l for l in fault_lines if "overrun" in l]
+    fault_lines = [l.strip() for l in log if FAULT_RE.search(l)]
+    overrun_fault = [l for l in fault_lines if "too many loop overruns" in l]
     if overrun_fault:
         failures.append("the daemon's overrun fault: " + overrun_fault[0])
     # antiswayd-sim does not fault on overruns (its plant waits for each SYNC): the rule
@@ -342,7 +348,17 @@ def main():
     ]
     report.append("  latches explained only by a loop stall (lockstep artefact): %d%s"
                   % (len(artefacts), (": " + "; ".join(artefacts[:5])) if artefacts else ""))
-    report += ["  note: " + n for n in notes]
+    why = {}
+    for name, reason, where in notes:
+        why.setdefault((name, reason), []).append(where.split(" at ")[1])
+    for (name, reason), whens in sorted(why.items()):
+        report.append("  not judged: %d %s: %s (%s%s)" % (len(whens), name, reason,
+                                                         ", ".join(whens[:3]),
+                                                         ", ..." if len(whens) > 3 else ""))
+    if frozen_after:
+        report.append("  inclinometer frozen: detected %.3f-%.3f s after the freeze (the rule "
+                      "needs 0.2 s unchanged and a 0.1 m/s speed change)"
+                      % (min(frozen_after), max(frozen_after)))
     print("\n".join(report))
     text = "\n".join(report) + "\n"
     if failures:
