@@ -52,12 +52,14 @@ fi
 # The soak (tools/soak.sh): antiswayd-sim for 2 minutes of random presses, pushes and faults
 # with the operator's fault resets, its invariants judged. It runs here, alone: after the VM has
 # stopped and before .ci/run's sanitizer builds, since beside a compile or the VM its real-time
-# loop would measure their load. ANTISWAY_SOAK_MINUTES (default 2; 0 skips it), _SEED (default 1).
+# loop would measure their load. Cost: 122 s wall, 10 s of CPU. ANTISWAY_SOAK_MINUTES (default 2;
+# 0 skips it), ANTISWAY_SOAK_SEED (default 12: its 2 minutes draw a drive EMCY, a silent drive, a
+# silent and an out-of-range inclinometer and an I/O-module outage).
 soak_minutes=${ANTISWAY_SOAK_MINUTES:-2}
 soak_status=0
 soak_line="not run (ANTISWAY_SOAK_MINUTES=0)"
 if [ "$soak_minutes" != 0 ]; then
-  run_stage soak tools/soak.sh --minutes "$soak_minutes" --seed "${ANTISWAY_SOAK_SEED:-1}" \
+  run_stage soak tools/soak.sh --minutes "$soak_minutes" --seed "${ANTISWAY_SOAK_SEED:-12}" \
     --out build/release/soak --build build/release
   soak_status=$stage_status
   soak_line=$(tail -n 1 "$log_dir/soak.log")
