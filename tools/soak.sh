@@ -34,7 +34,11 @@
 #   - the RSS (VmRSS of antiswayd-sim, sampled every 2 s) grows by at most 2 MiB over the run's
 #     second half (the trace is streamed to disk, antiswayd-sim --trace-stream);
 #   - loop overruns at most 200 a minute (a shared 2-core machine under a compile load: 94 a
-#     minute) and never the daemon's own overrun fault (20 within 1 s).
+#     minute) and never the daemon's overrun fault (antiswayd-sim does not fault on overruns, so
+#     its rule, 20 within 1 s, is applied to the logged overruns);
+#   - the inclinometer and button latches set only during a fault of their node; one set right
+#     after a loop stall longer than its stale timeout (20 ms, 100 ms) is counted apart: the
+#     devices send on SYNC, so a stalled loop finds its newest frame as old as the stall.
 # Reactions are timed on the plant's clock: antiswayd-sim's DIR/states.csv (every change of the
 # supervisor state and the latches) and DIR/trace.csv against the scenario's fault times.
 # Usage: tools/soak.sh [--minutes N] [--seed S] [--out DIR] [--build DIR] [--drive-disconnect]
@@ -53,7 +57,7 @@ while [ $# -gt 0 ]; do
     --build) build=$2; shift 2 ;;
     --judge) judge_only=$2; shift 2 ;;
     --drive-disconnect) drive_disconnect=1; shift ;;
-    -h | --help) sed -n '2,40p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
     *) echo "soak.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
