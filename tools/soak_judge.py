@@ -31,6 +31,7 @@ REST_MPS, REST_BOUND_S = 0.02, 3.0
 RESET_ACCEPTED_WITHIN_S, OUT_OF_FAULT_S = 15.0, 3.0
 RSS_GROWTH_BOUND_KB = 2048
 OVERRUNS_PER_MINUTE = 200
+MAX_ABS_ANGLE_RAD = 0.5  # config/sim/daemon-sim.yaml inclinometer.max_abs_angle_deg 28.65
 OVERRUN_FAULT_COUNT = 20  # config rt.overrun_fault_count within rt.overrun_window_s (1 s)
 FAULT_RE = re.compile(r"error: t=[0-9.]+ s fault: ")
 OVERRUN_RE = re.compile(r"t=([0-9.]+) s overrun: tick (\d+) period")
@@ -40,12 +41,13 @@ class Trace:
     """t, w, cart_vel of every row (arrays: an hour is 3.6 million rows), peak and non-finite."""
 
     def __init__(self, path):
-        self.t, self.w, self.v = array("d"), array("d"), array("d")
+        self.t, self.w, self.v, self.theta = array("d"), array("d"), array("d"), array("d")
         self.rows = self.nonfinite = 0
         self.peak, self.peak_t = 0.0, 0.0
         with open(path) as f:
             header = f.readline().strip().split(",")
             it, iw, iv = header.index("t"), header.index("w"), header.index("cart_vel")
+            ith = header.index("theta")
             for line in f:
                 values = [float(x) for x in line.split(",")]
                 self.rows += 1
@@ -57,6 +59,7 @@ class Trace:
                 self.t.append(t)
                 self.w.append(values[iw])
                 self.v.append(v)
+                self.theta.append(values[ith])
                 if abs(v) > self.peak:
                     self.peak, self.peak_t = abs(v), t
 
@@ -243,10 +246,12 @@ def main():
         sim_of_stall.append((loop_t - lag, n))
 
     def stall_at(sim_t, at_least_s):
-        return any(abs(st - sim_t) <= 0.01 and n * period_s >= at_least_s
+        # a stall a tick or a few short of the timeout still ages the frame beyond it
+        return any(abs(st - sim_t) <= 0.01 and n * period_s >= at_least_s - 0.005
                    for st, n in sim_of_stall)
 
     artefacts = []
+    trace_theta = trace.theta
     for flag, node, stale_s in (("inclinometer_failed", "inclinometer", 0.02),
                                 ("buttons_lost", "io", 0.1)):
         windows = [(f["at_s"], f.get("until_s", f["at_s"]) + 0.5) for f in faults
@@ -256,7 +261,12 @@ def main():
                 continue
             if any(a <= r["t"] <= b for a, b in windows):
                 continue
-            if stall_at(r["t"], stale_s):
+            k = trace.index(r["t"])
+            if node == "inclinometer" and any(abs(trace_theta[j]) > MAX_ABS_ANGLE_RAD
+                                              for j in range(max(k - 50, 0), min(k + 5, len(trace_theta)))):
+                artefacts.append("inclinometer_failed at %.3f s: the true sway beyond the sensor "
+                                 "range (a push on the free cart in fault)" % r["t"])
+            elif stall_at(r["t"], stale_s):
                 artefacts.append("%s at %.3f s after a loop stall over %.0f ms" %
                                  (flag, r["t"], stale_s * 1e3))
             else:
@@ -346,7 +356,7 @@ def main():
         "  " + rss_note,
         "  exit status %d" % status,
     ]
-    report.append("  latches explained only by a loop stall (lockstep artefact): %d%s"
+    report.append("  latches explained by a loop stall (lockstep artefact) or a real swing: %d%s"
                   % (len(artefacts), (": " + "; ".join(artefacts[:5])) if artefacts else ""))
     why = {}
     for name, reason, where in notes:
