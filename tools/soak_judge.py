@@ -357,7 +357,7 @@ def main():
         "  exit status %d" % status,
     ]
     report.append("  latches explained by a loop stall (lockstep artefact) or a real swing: %d%s"
-                  % (len(artefacts), (": " + "; ".join(artefacts[:5])) if artefacts else ""))
+                  % (len(artefacts), (": " + "; ".join(artefacts)) if artefacts else ""))
     why = {}
     for name, reason, where in notes:
         why.setdefault((name, reason), []).append(where.split(" at ")[1])
