@@ -12,6 +12,7 @@
 #   FUZZ_RUNS=10000000 tools/fuzz.sh          # the campaign: 10^7 executions per target, one
 #                                             # target after the other (no time limit)
 #   FUZZ_NICE=19 FUZZ_RUNS=10000000 tools/fuzz.sh   # the same at the lowest CPU priority
+#   FUZZ_RUNS=10000000 tools/fuzz.sh 1800     # 10^7 executions or 30 min, whichever comes first
 #
 # Each target's figures (executions, exec/s, libFuzzer's cov and ft, corpus files, crashes) are
 # appended to $build/fuzz-run/summary.txt, one line per target run.
@@ -37,7 +38,12 @@ fi
 # shellcheck disable=SC2086  # targets is a word list
 cmake --build "$build" --target $targets
 
-export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1}"
+# malloc_context_size=0 (a report has no allocation/free stacks; running the reproducer by hand,
+# with ASan's defaults, prints them) and a 16 MB quarantine instead of 256 MB: the YAML targets
+# spent about half their CPU time recording malloc stacks and faulting in fresh pages behind the
+# quarantine (perf, 24 Dec 2026). Every check still runs; replaying the config loader's corpus
+# takes 1.5x less CPU time, and its RSS went from 480 to 80 MB.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:malloc_context_size=0:quarantine_size_mb=16}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
 failed=0
@@ -53,7 +59,10 @@ for target in $targets; do
   cp -n tests/fuzz/corpus/"$target"/* "$run/corpus/" 2>/dev/null || true
   inputs=("$run/corpus")  # the first directory is the one libFuzzer adds new inputs to
   [ -d "tests/fuzz/regressions/$target" ] && inputs+=("tests/fuzz/regressions/$target")
-  if [ -n "$runs" ]; then
+  if [ -n "$runs" ] && [ -n "${1:-}" ]; then
+    limit=(-runs="$runs" -max_total_time="$seconds")
+    what="$runs executions or $seconds s"
+  elif [ -n "$runs" ]; then
     limit=(-runs="$runs")
     what="$runs executions"
   else
