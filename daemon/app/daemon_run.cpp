@@ -361,6 +361,7 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
       core::make_rt_cycle_config(config.can, controller, reports, core::StateSource::kKalman,
                                  config.safety.max_plan_age_periods);
   core::apply_safety(config.safety, cycle_config);
+  cycle_config.catch_up_late_ticks = config.rt.catch_up_late_ticks;
   const std::unique_ptr<control::FallbackScheme> fallback =
       core::make_fallback(controller, config.safety);
   std::unique_ptr<drivers::GpioInputs> gpio;

@@ -30,6 +30,7 @@ void read_rt(Section s, RtConfig& r) {
   s.boolean("lock_memory", r.lock_memory);
   s.integer("overrun_fault_count", r.overrun_fault_count, Range::closed(1, 100000));
   s.number("overrun_window_s", r.overrun_window_s, Range::positive());
+  s.boolean("catch_up_late_ticks", r.catch_up_late_ticks);
   if (r.mpc_priority >= r.loop_priority) {
     s.error("mpc_priority",
             "the MPC thread must run below the loop's priority " + std::to_string(r.loop_priority));

@@ -15,6 +15,9 @@ struct RtConfig {
   int mpc_cpu = 0;
   bool lock_memory = true;       // mlockall and pre-faulted stacks
   int overrun_fault_count = 20;  // this many overruns within overrun_window_s is a fault
+  // A late tick catches up the periods it missed (core::RtCycleConfig::catch_up_late_ticks); off
+  // only against a plant that steps once per SYNC however late it comes (crane-sim in lockstep).
+  bool catch_up_late_ticks = true;
   double overrun_window_s = 1.0;
 };
 

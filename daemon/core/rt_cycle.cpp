@@ -266,6 +266,10 @@ int RtCycle::elapsed_periods(std::int64_t now_ns) {
     grid_origin_ns_ = now_ns;
     return 1;
   }
+  if (!config_.catch_up_late_ticks) {
+    ++tick_;
+    return 1;
+  }
   const std::int64_t since = now_ns - grid_origin_ns_;
   const std::uint64_t slot = since > 0 ? static_cast<std::uint64_t>(since / period_ns_) : 0;
   const std::uint64_t next = std::max(tick_ + 1, slot);

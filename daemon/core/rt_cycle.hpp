@@ -98,6 +98,9 @@ struct RtCycleConfig {
   // periods of the estimator's prediction and the scheme (PID, shaper, plan sub-steps); a longer
   // stall counts as this long for them (the tick count and the timeouts still see all of it).
   int max_catch_up_periods = 48;
+  // false: every tick counts one period however late it comes (the loop before it caught up),
+  // for a simulated plant that steps once per SYNC (rt.catch_up_late_ticks).
+  bool catch_up_late_ticks = true;
 };
 
 // The axis's counters (AxisCounters: plans, estimator, feedback freshness, non-finite

@@ -106,7 +106,13 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   // One row per physics step (one per SYNC) of the 15 s.
   EXPECT_EQ(first_line(dir + "/trace.csv"), ctl::kTraceCsvHeader);
   const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/trace.csv");
-  EXPECT_NEAR(static_cast<double>(trace.size()), 15000.0, 5.0);
+  // ... but the periods crane-sim stepped through after a late tick's SYNC ("crane-sim: ... N of
+  // them caught up after late SYNCs"): those have no row.
+  const std::size_t at = log.find("of them caught up after late SYNCs");
+  ASSERT_NE(at, std::string::npos) << log;
+  const std::size_t num = log.rfind(", ", at);
+  const double caught_up = std::stod(log.substr(num + 2, at - num - 2));
+  EXPECT_NEAR(static_cast<double>(trace.size()) + caught_up, 15000.0, 5.0);
   ASSERT_FALSE(trace.empty());
   EXPECT_NEAR(trace.back().t_s, 14.999, 0.006);
   EXPECT_TRUE(std::filesystem::exists(dir + "/loop_stats.json"));
@@ -172,7 +178,13 @@ TEST(DaemonSimulate, AtFiveMillisecondsTheDaemonMatchesTheOfflineRunWithItsHandO
   const std::string log = read_file(dir + "/antiswayd.log");
   ASSERT_EQ(status, 0) << log;
   const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/trace.csv");
-  EXPECT_NEAR(static_cast<double>(trace.size()), 15.0 / cycle, 2.0);
+  // One row per SYNC that stepped once; the periods crane-sim caught up after late SYNCs have
+  // none ("crane-sim: ... N of them caught up after late SYNCs").
+  const std::size_t at = log.find("of them caught up after late SYNCs");
+  ASSERT_NE(at, std::string::npos) << log;
+  const std::size_t num = log.rfind(", ", at);
+  const double caught_up = std::stod(log.substr(num + 2, at - num - 2));
+  EXPECT_NEAR(static_cast<double>(trace.size()) + caught_up, 15.0 / cycle, 2.0);
   const std::map<std::string, double> b = read_metrics(dir + "/metrics.json");
 
   const scenario::ScenarioFile offline = test::paper_scenario_at_cycle(cycle);

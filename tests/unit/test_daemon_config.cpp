@@ -130,6 +130,18 @@ TEST(DaemonConfig, EveryErrorAtOnceAcrossSections) {
 
 // The drive's CiA 402 sequences are timed in seconds from the safety section, into the
 // supervisor's configuration as the daemon builds it.
+// rt.catch_up_late_ticks: on unless a file turns it off; not a number.
+TEST(DaemonConfig, LateTickCatchUpIsOnUnlessTurnedOff) {
+  EXPECT_TRUE(load_daemon_config(source("config/antiswayd.yaml")).rt.catch_up_late_ticks);
+  const std::string path = write_temp("rt:\n  catch_up_late_ticks: false\n");
+  const DaemonConfig c = load_daemon_config(path);
+  std::remove(path.c_str());
+  EXPECT_FALSE(c.rt.catch_up_late_ticks);
+  const auto issues = issues_of("rt:\n  catch_up_late_ticks: 3\n");
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_NE(issues[0].key.find("catch_up_late_ticks"), std::string::npos) << issues[0].key;
+}
+
 TEST(DaemonConfig, TheDriveSequenceTimeoutsReachTheSupervisor) {
   const std::string path = write_temp(
       "safety:\n  enable_timeout_s: 4.0\n  enable_step_timeout_s: 1.5\n"

@@ -46,8 +46,10 @@ struct CycleRig {
     return can;
   }
   static RtCycleConfig cycle_config(const config::CanConfig& can,
-                                    const config::ControllerConfig& cc, int debounce_samples) {
+                                    const config::ControllerConfig& cc, int debounce_samples,
+                                    bool catch_up = true) {
     RtCycleConfig rc;
+    rc.catch_up_late_ticks = catch_up;
     rc.drive = config::drive_config(can);
     rc.inclinometer = config::inclinometer_config(can);
     rc.inputs = config::cia401_inputs_config(can);
@@ -55,7 +57,7 @@ struct CycleRig {
     rc.plan.model = cc.scheme.mpc.model;
     return rc;
   }
-  explicit CycleRig(int debounce_samples = 0)
+  explicit CycleRig(int debounce_samples = 0, bool catch_up = true)
       : cc(config::paper_controller_config()),
         daemon(bus.attach("daemon")),
         nodes(bus.attach("nodes")),
@@ -65,8 +67,8 @@ struct CycleRig {
         mpc(stage, 24),
         events(queue),
         supervisor({}, &events),
-        cycle(cycle_config(can_config(), cc, debounce_samples), *daemon, *scheme, estimator,
-              supervisor, mpc, mpc, events) {}
+        cycle(cycle_config(can_config(), cc, debounce_samples, catch_up), *daemon, *scheme,
+              estimator, supervisor, mpc, mpc, events) {}
   static std::unique_ptr<control::ControllerScheme> make_reset_scheme(
       const config::ControllerConfig& c) {
     auto s = control::make_scheme(c.scheme);
@@ -162,6 +164,22 @@ TEST(RtCycle, LateTicksCountThePeriodsOfTheTimersGrid) {
     EXPECT_EQ(rig.cycle.counters().caught_up_periods, a.caught_up) << a.ns;
   }
   EXPECT_EQ(rig.cycle.counters().ticks, 7u);
+}
+
+// rt.catch_up_late_ticks: false (a plant that steps once per SYNC): every tick is one period.
+TEST(RtCycle, WithoutCatchUpEveryTickCountsOnePeriod) {
+  CycleRig rig(1, false);
+  rig.supervisor.begin_commissioning(0);
+  rig.supervisor.commissioning_finished(0, true, "ok");
+  const std::int64_t at_ns[] = {1 * kMs, 2 * kMs, 6 * kMs + 300'000, 58 * kMs};
+  std::uint64_t expected_tick = 0;
+  for (const std::int64_t ns : at_ns) {
+    rig.cycle.tick(ns);
+    rig.drain();
+    EXPECT_EQ(rig.cycle.output().tick, expected_tick++) << ns;
+  }
+  EXPECT_EQ(rig.cycle.counters().late_ticks, 0u);
+  EXPECT_EQ(rig.cycle.counters().caught_up_periods, 0u);
 }
 
 // The drive's two TPDOs of one SYNC may straddle the tick (seen in the loaded test VM): TPDO1

@@ -52,11 +52,13 @@ std::string socket_path() {
 }
 
 // config/sim/daemon-sim.yaml with the wall-clock watchdogs relaxed for the VM (see the file
-// comment): overruns never fault, and the staleness and heartbeat limits (20 ms for the
-// inclinometer, 100 ms for the buttons, 250 ms heartbeats both ways) become 2 s, because
-// crane-sim, a process of its own, may not run for 150 ms there while its physics waits. The
-// scheme is the paper's MPC-PID (the daemon's default is antisway, compared with its offline run
-// in-process by test_daemon_simulate): this test reproduces the paper on the bus.
+// comment): overruns never fault, a late tick does not catch up the periods it missed (crane-sim
+// steps once per SYNC however late it comes: a real crane would run through them), and the
+// staleness and heartbeat limits (20 ms for the inclinometer, 100 ms for the buttons, 250 ms
+// heartbeats both ways) become 2 s, because crane-sim, a process of its own, may not run for 150 ms
+// there while its physics waits. The scheme is the paper's MPC-PID (the daemon's default is
+// antisway, compared with its offline run in-process by test_daemon_simulate): this test reproduces
+// the paper on the bus.
 std::string daemon_config(const std::string& dir) {
   const std::string path = dir + "/daemon-vcan.yaml";
   std::string text = read_file(source_dir() + "/config/sim/daemon-sim.yaml");
@@ -65,6 +67,7 @@ std::string daemon_config(const std::string& dir) {
                             "heartbeat_timeout_ms: 2000");
   std::ofstream(path) << daemon_yaml_at_cycle(text)
                       << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
+                      << "  catch_up_late_ticks: false\n"
                       << "safety:\n  enable_timeout_s: 20.0\n"
                       << "controller:\n  scheme: mpc-pid\n";
   return path;
@@ -116,7 +119,13 @@ TEST(VcanDaemon, PaperScenarioInLockstepMatchesCraneScenario) {
   // The daemon's trace holds its state estimate (the true state is in crane-sim's process).
   const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/out/trace.csv");
   const double cycle = cycle_s();
-  EXPECT_NEAR(static_cast<double>(trace.size()), static_cast<double>(ticks_for(15.0)), 5.0);
+  // One row per tick, stamped with the loop's period count: the periods late ticks caught up
+  // (the exit summary's "late ticks: N (they caught up M missed periods)") have no row.
+  const std::size_t at = log.find("they caught up ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const double caught_up = std::stod(log.substr(at + std::string("they caught up ").size()));
+  EXPECT_NEAR(static_cast<double>(trace.size()) + caught_up, static_cast<double>(ticks_for(15.0)),
+              5.0);
   const crane_sim::SimScenario sim =
       crane_sim::load_sim_scenario(source_dir() + "/config/sim/paper.yaml");
   const scenario::Metrics b =

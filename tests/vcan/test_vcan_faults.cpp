@@ -140,6 +140,7 @@ std::string daemon_config(const std::string& dir, const std::string& safety_extr
   text = replace_once(text, "  mode: torque", "  mode: velocity");
   std::ofstream(path) << daemon_yaml_at_cycle(text)
                       << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
+                      << "  catch_up_late_ticks: false\n"
                       << "safety:\n  enable_timeout_s: 20.0\n  max_plan_age_periods: 100\n"
                       << safety_extra << extra_yaml
                       << (extra_yaml.find("controller:") == std::string::npos ? kMpcPidController

@@ -79,6 +79,7 @@ Measurement measure(double cycle, double seconds, const std::string& work) {
   const std::string daemon_path = dir + "/antiswayd.yaml";
   std::ofstream(daemon_path) << daemon_yaml_at_cycle(daemon, cycle)
                              << "rt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
+                             << "  catch_up_late_ticks: false\n"
                              << "safety:\n  enable_timeout_s: 20.0\n"
                              << "controller:\n  scheme: mpc-pid\n";
 

@@ -41,7 +41,7 @@ struct Options {
   std::string trace_path;
   int free_run_after_ms = 0;
   bool extra_default_pdos = false;
-  bool no_sync_catch_up = false;
+  bool sync_catch_up = false;
 };
 
 // Parses argv into `o`; an exit code when the program must end now (--help, --version: 0; a
@@ -76,10 +76,11 @@ std::optional<int> parse(int argc, char** argv, Options& o) {
                      "until they come back (the master died; default: off)")
           ->check(CLI::Range(1, 600'000));
   free_run->excludes(wall);
-  app.add_flag("--no-sync-catch-up", o.no_sync_catch_up,
-               "lockstep: one physics step per SYNC even when a SYNC comes periods late (default: "
-               "a late SYNC first steps through the periods it missed, the drive holding its "
-               "set-point, as the master's loop catches them up)")
+  app.add_flag("--sync-catch-up", o.sync_catch_up,
+               "lockstep: a SYNC that comes periods late first steps the physics through the "
+               "periods it missed, the drive holding its set-point, as the master's loop catches "
+               "them up (default: one step per SYNC; the periods are counted on this process's "
+               "receive times, whose jitter on a loaded machine can be taken for missed periods)")
       ->excludes(wall);
   app.add_flag("--extra-default-pdos", o.extra_default_pdos,
                "the drive comes up with RPDO2..4 (each with the controlword) and TPDO3..4 valid, "
@@ -128,7 +129,7 @@ int main(int argc, char** argv) {
     antisway::crane_sim::CraneSim sim(bus, scenario, opt.stepping);
     if (!opt.trace_path.empty()) sim.record_trace(200'000);
     sim.set_free_run_after_ns(static_cast<std::uint64_t>(opt.free_run_after_ms) * 1'000'000u);
-    sim.set_catch_up_on_sync(opt.stepping == Stepping::kLockstep && !opt.no_sync_catch_up);
+    sim.set_catch_up_on_sync(opt.stepping == Stepping::kLockstep && opt.sync_catch_up);
     // The trace is written however the loop ends (signal, duration, poll error).
     struct TraceWriter {
       const antisway::crane_sim::CraneSim& sim;
