@@ -68,7 +68,9 @@ ActiveSetQpSolver::ActiveSetQpSolver(const QpStructure& qp, int max_iterations)
   active_.assign(static_cast<std::size_t>(n_ + 1), 0);
   is_active_.assign(p, 0);
   previous_active_.assign(static_cast<std::size_t>(n_), 0);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(n_);
+  // Its workspace, sized here; compute() on a valid matrix rather than assigning LLT(n_), whose
+  // status Eigen leaves unset (the move would read it: UBSan's invalid enum load).
+  llt_.compute(Eigen::MatrixXd::Identity(n_, n_));
   l_inverse_.setZero(n_, n_);
 }
 
