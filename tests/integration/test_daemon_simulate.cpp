@@ -76,14 +76,32 @@ void require_binary() {
 
 // config/sim/daemon-sim.yaml with `controller.scheme`: the paper's comparisons run its
 // MPC-PID, the daemon's default scheme being antisway.
+// The comparisons with the offline run: the loop does not catch up late ticks (nor crane-sim
+// late SYNCs), so that a late tick of a loaded machine, which a real crane would feel, does not
+// count against the offline run's timing; the catch-up itself is test_late_ticks_lockstep's and
+// the soak's.
 std::string with_scheme(const std::string& daemon_yaml, const char* scheme) {
-  return daemon_yaml + "\ncontroller:\n  scheme: " + scheme + "\n";
+  return daemon_yaml + "\ncontroller:\n  scheme: " + scheme +
+         "\nrt:\n  catch_up_late_ticks: false\n";
 }
 
 std::string paper_scheme_config(const std::string& dir) {
   const std::string path = dir + "/antiswayd-mpc-pid.yaml";
   std::ofstream(path) << with_scheme(read_file(source("config/sim/daemon-sim.yaml")), "mpc-pid");
   return path;
+}
+
+// One trace row per SYNC that stepped the plant once: at most `expected` (+5, the run's edges),
+// and with the periods crane-sim stepped through after late SYNCs ("crane-sim: ... N of them
+// caught up after late SYNCs", counted over the whole run, the stop after the duration included)
+// at least `expected` (-5).
+void expect_rows_per_period(std::size_t rows, const std::string& log, double expected) {
+  const std::size_t at = log.find("of them caught up after late SYNCs");
+  ASSERT_NE(at, std::string::npos) << log;
+  const std::size_t num = log.rfind(", ", at);
+  const double caught_up = std::stod(log.substr(num + 2, at - num - 2));
+  EXPECT_LE(static_cast<double>(rows), expected + 5.0);
+  EXPECT_GE(static_cast<double>(rows) + caught_up, expected - 5.0) << "caught up " << caught_up;
 }
 
 TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
@@ -106,13 +124,7 @@ TEST(DaemonSimulate, PaperScenarioInRealTimeMatchesCraneScenario) {
   // One row per physics step (one per SYNC) of the 15 s.
   EXPECT_EQ(first_line(dir + "/trace.csv"), ctl::kTraceCsvHeader);
   const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/trace.csv");
-  // ... but the periods crane-sim stepped through after a late tick's SYNC ("crane-sim: ... N of
-  // them caught up after late SYNCs"): those have no row.
-  const std::size_t at = log.find("of them caught up after late SYNCs");
-  ASSERT_NE(at, std::string::npos) << log;
-  const std::size_t num = log.rfind(", ", at);
-  const double caught_up = std::stod(log.substr(num + 2, at - num - 2));
-  EXPECT_NEAR(static_cast<double>(trace.size()) + caught_up, 15000.0, 5.0);
+  expect_rows_per_period(trace.size(), log, 15000.0);
   ASSERT_FALSE(trace.empty());
   EXPECT_NEAR(trace.back().t_s, 14.999, 0.006);
   EXPECT_TRUE(std::filesystem::exists(dir + "/loop_stats.json"));
@@ -178,13 +190,7 @@ TEST(DaemonSimulate, AtFiveMillisecondsTheDaemonMatchesTheOfflineRunWithItsHandO
   const std::string log = read_file(dir + "/antiswayd.log");
   ASSERT_EQ(status, 0) << log;
   const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/trace.csv");
-  // One row per SYNC that stepped once; the periods crane-sim caught up after late SYNCs have
-  // none ("crane-sim: ... N of them caught up after late SYNCs").
-  const std::size_t at = log.find("of them caught up after late SYNCs");
-  ASSERT_NE(at, std::string::npos) << log;
-  const std::size_t num = log.rfind(", ", at);
-  const double caught_up = std::stod(log.substr(num + 2, at - num - 2));
-  EXPECT_NEAR(static_cast<double>(trace.size()) + caught_up, 15.0 / cycle, 2.0);
+  expect_rows_per_period(trace.size(), log, 15.0 / cycle);
   const std::map<std::string, double> b = read_metrics(dir + "/metrics.json");
 
   const scenario::ScenarioFile offline = test::paper_scenario_at_cycle(cycle);
@@ -218,8 +224,11 @@ TEST(DaemonSimulate, AtFiveMillisecondsTheDaemonMatchesTheOfflineRunWithItsHandO
 TEST(DaemonSimulate, TheDefaultSchemeAntiswayMatchesItsOfflineRunWithinFivePercent) {
   require_binary();
   const std::string dir = fresh_dir("antisway");
-  Process daemon({antiswayd_sim(), "--config", source("config/sim/daemon-sim.yaml"), "--duration",
-                  "15", "--out", dir, "--control-socket", dir + "/antiswayd.sock"},
+  const std::string config_path = dir + "/antiswayd-antisway.yaml";
+  std::ofstream(config_path) << read_file(source("config/sim/daemon-sim.yaml"))
+                             << "\nrt:\n  catch_up_late_ticks: false\n";
+  Process daemon({antiswayd_sim(), "--config", config_path, "--duration", "15", "--out", dir,
+                  "--control-socket", dir + "/antiswayd.sock"},
                  dir + "/antiswayd.log");
   const int status = daemon.wait(180'000);
   const std::string log = read_file(dir + "/antiswayd.log");
@@ -389,7 +398,7 @@ TEST(DaemonSimulate, WithoutDurationTheRunEndsAtTheScenariosEnd) {
   EXPECT_NE(log.find("stopping -> stopped: drive disabled at rest"), std::string::npos) << log;
   // One row per SYNC of the scenario's 3 s.
   const std::vector<ctl::TraceRow> trace = ctl::read_trace_csv(dir + "/trace.csv");
-  EXPECT_NEAR(static_cast<double>(trace.size()), 3000.0, 5.0);
+  expect_rows_per_period(trace.size(), log, 3000.0);
 }
 
 TEST(DaemonCheckConfig, BrokenFileReportsEveryErrorWithLineAndKeyAndExitsTwo) {

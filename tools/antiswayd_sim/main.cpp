@@ -288,8 +288,8 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path, bo
       inproc.attach("crane-sim", 1 << 14);
   as::crane_sim::CraneSim sim(*sim_endpoint, scenario, as::crane_sim::Stepping::kLockstep);
   // A tick that comes late steps the plant through the periods it missed, as the loop catches
-  // them up: the plant keeps the wall clock's time.
-  sim.set_catch_up_on_sync(true);
+  // them up (rt.catch_up_late_ticks): the plant keeps the wall clock's time.
+  sim.set_catch_up_on_sync(config.rt.catch_up_late_ticks);
   spdlog::info("simulating the crane of {} on the in-process bus (lockstep on SYNC)", path);
 
   const double pid_period_s = config.controller.scheme.pid.period_s;
