@@ -180,6 +180,7 @@ drivers::Cia410InclinometerConfig inclinometer_config(const CanConfig& c,
   out.mounting_offset_rad = i.mounting_offset_rad;
   out.invert_sign = i.invert_sign;
   out.stale_after_ns = ns_from_s(i.stale_after_s);
+  out.sync_period_ns = ns_from_s(c.sync_period_s);  // TPDO1 is commissioned synchronous
   out.max_abs_angle_rad = i.max_abs_angle_rad;
   return out;
 }
@@ -194,6 +195,7 @@ drivers::Cia401InputsConfig cia401_inputs_config(const CanConfig& c) {
   out.active_low = b.active_low;
   out.debounce_samples = b.debounce_samples;
   out.stale_after_ns = ns_from_s(b.stale_after_s);
+  out.sync_period_ns = ns_from_s(c.sync_period_s);  // TPDO1 is commissioned synchronous
   return out;
 }
 

@@ -496,6 +496,8 @@ void RtCycle::transmit(const SupervisorCommand& cmd, const AxisOutput& out, std:
     ++counters_.rpdo_sent;
     send(sync_.next_frame(), now_ns);
     axis_.sync_sent();
+    inclinometer_.sync_sent();
+    inputs_.sync_sent();
     ++counters_.syncs_sent;
     output_.sent_process_data = true;
   }

@@ -48,7 +48,8 @@ const Cia410InclinometerConfig& checked(const Cia410InclinometerConfig& c) {
 Cia410Inclinometer::Cia410Inclinometer(const Cia410InclinometerConfig& config)
     : config_(checked(config)),
       cob_id_(config.tpdo1_cob_id ? config.tpdo1_cob_id : canopen::tpdo_cob_id(1, config.node)),
-      mapping_(cia410_tpdo1_mapping()) {
+      mapping_(cia410_tpdo1_mapping()),
+      age_(config.stale_after_ns, config.sync_period_ns) {
   set_resolution(config.resolution_millideg);
 }
 
@@ -75,6 +76,7 @@ InclinometerFrameStatus Cia410Inclinometer::on_frame(const CanFrame& frame, std:
   }
   raw_ = static_cast<std::int16_t>(v[0]);
   time_ns_ = frame.timestamp_ns ? frame.timestamp_ns : now_ns;
+  age_.arrived(time_ns_);
   have_value_ = true;
   return InclinometerFrameStatus::kSlope;
 }
@@ -85,9 +87,7 @@ InclinometerReading Cia410Inclinometer::read(std::uint64_t now_ns) const {
   r.raw = raw_;
   r.time_ns = time_ns_;
   r.angle_rad = angle_rad(raw_);
-  // A value time-stamped after now (clock skew between stamps) is fresh, not stale.
-  const bool stale = now_ns > time_ns_ && now_ns - time_ns_ > config_.stale_after_ns;
-  if (stale) {
+  if (age_.stale(now_ns)) {
     r.status = InclinometerStatus::kStale;
   } else if (std::abs(r.angle_rad) > config_.max_abs_angle_rad) {
     r.status = InclinometerStatus::kOutOfRange;

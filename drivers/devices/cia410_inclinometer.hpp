@@ -9,6 +9,7 @@
 #include "drivers/can/can_frame.hpp"
 #include "drivers/canopen/cob_id.hpp"
 #include "drivers/canopen/pdo.hpp"
+#include "drivers/canopen/sync_pdo_age.hpp"
 
 namespace antisway::drivers {
 
@@ -20,7 +21,10 @@ struct Cia410InclinometerConfig {
   double mounting_offset_rad = 0.0;  // subtracted after the sign: angle = sign * raw - offset
   bool invert_sign = false;
   std::uint64_t stale_after_ns = 20'000'000;  // > 0
-  double max_abs_angle_rad = 0.5;             // |angle| beyond this is out of range (> 0)
+  // The SYNC period of the master that triggers TPDO1 (transmission type 1); > 0: the slope is
+  // stale only once that many SYNCs went unanswered too (canopen::SyncPdoAge), 0: on time alone.
+  std::uint64_t sync_period_ns = 0;
+  double max_abs_angle_rad = 0.5;  // |angle| beyond this is out of range (> 0)
 };
 
 canopen::PdoMapping cia410_tpdo1_mapping();  // 0x6010 i16
@@ -28,7 +32,7 @@ canopen::PdoMapping cia410_tpdo1_mapping();  // 0x6010 i16
 enum class InclinometerStatus : std::uint8_t {
   kOk,
   kNoData,      // no slope received yet
-  kStale,       // the last slope is older than stale_after_ns
+  kStale,       // the last slope is older than stale_after_ns (and its SYNCs, see SyncPdoAge)
   kOutOfRange,  // the last slope is beyond max_abs_angle_rad
 };
 
@@ -54,6 +58,8 @@ class Cia410Inclinometer {
 
   // Time of the value: frame.timestamp_ns, or now_ns when the frame has none.
   InclinometerFrameStatus on_frame(const CanFrame& frame, std::uint64_t now_ns);
+  // The master sent a SYNC (after the frames of this tick were passed to on_frame).
+  void sync_sent() { age_.sync_sent(); }
   InclinometerReading read(std::uint64_t now_ns) const;
 
   // The angle a raw slope value means with the configured resolution, sign and offset.
@@ -70,6 +76,7 @@ class Cia410Inclinometer {
   bool have_value_ = false;
   std::int16_t raw_ = 0;
   std::uint64_t time_ns_ = 0;
+  canopen::SyncPdoAge age_;
   std::uint64_t malformed_frames_ = 0;
 };
 

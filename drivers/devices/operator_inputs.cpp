@@ -81,7 +81,8 @@ bool bit_of(const CanFrame& f, unsigned bit) { return (f.data[bit / 8] >> (bit %
 Cia401Inputs::Cia401Inputs(const Cia401InputsConfig& config)
     : config_(checked(config)),
       cob_id_(config.tpdo1_cob_id ? config.tpdo1_cob_id : canopen::tpdo_cob_id(1, config.node)),
-      decoder_(config.debounce_samples, config.active_low) {}
+      decoder_(config.debounce_samples, config.active_low),
+      age_(config.stale_after_ns, config.sync_period_ns) {}
 
 InputFrameStatus Cia401Inputs::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
   if (frame.extended || frame.id != cob_id_) return InputFrameStatus::kNotForThisDevice;
@@ -96,7 +97,7 @@ InputFrameStatus Cia401Inputs::on_frame(const CanFrame& frame, std::uint64_t now
   if (health_ != InputHealth::kOk) decoder_.reset();  // a press after a gap is debounced anew
   decoder_.update(bit_of(frame, config_.forward_bit), bit_of(frame, config_.backward_bit));
   have_sample_ = true;
-  last_sample_ns_ = frame.timestamp_ns ? frame.timestamp_ns : now_ns;
+  age_.arrived(frame.timestamp_ns ? frame.timestamp_ns : now_ns);
   health_ = InputHealth::kOk;
   return InputFrameStatus::kSample;
 }
@@ -106,8 +107,7 @@ ButtonState Cia401Inputs::update(std::uint64_t now_ns) {
     health_ = InputHealth::kNoData;
     return {};
   }
-  if (config_.stale_after_ns != 0 && now_ns > last_sample_ns_ &&
-      now_ns - last_sample_ns_ > config_.stale_after_ns) {
+  if (age_.stale(now_ns)) {
     health_ = InputHealth::kStale;
     return {};
   }

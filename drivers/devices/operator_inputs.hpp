@@ -9,6 +9,7 @@
 
 #include "drivers/can/can_frame.hpp"
 #include "drivers/canopen/cob_id.hpp"
+#include "drivers/canopen/sync_pdo_age.hpp"
 
 struct gpiod_chip;
 struct gpiod_line;
@@ -86,6 +87,9 @@ struct Cia401InputsConfig {
   unsigned debounce_samples = 3;
   // Buttons read released when no PDO came for this long (0 = never stale).
   std::uint64_t stale_after_ns = 100'000'000;
+  // The SYNC period of the master that triggers the module's TPDO1 (transmission type 1); > 0:
+  // stale only once that many SYNCs went unanswered too (canopen::SyncPdoAge), 0: on time alone.
+  std::uint64_t sync_period_ns = 0;
 };
 
 enum class InputFrameStatus : std::uint8_t { kNotForThisDevice, kSample, kMalformed };
@@ -98,6 +102,8 @@ class Cia401Inputs final : public OperatorInputs {
   // Each PDO of the module is one debounce sample; time is frame.timestamp_ns or else now_ns.
   InputFrameStatus on_frame(const CanFrame& frame, std::uint64_t now_ns);
   ButtonState update(std::uint64_t now_ns) override;
+  // The master sent a SYNC (after the frames of this tick were passed to on_frame).
+  void sync_sent() { age_.sync_sent(); }
   bool both_pressed() const override { return decoder_.both_pressed(); }
   InputHealth health() const override { return health_; }
 
@@ -109,7 +115,7 @@ class Cia401Inputs final : public OperatorInputs {
   std::uint32_t cob_id_;
   ButtonDecoder decoder_;
   bool have_sample_ = false;
-  std::uint64_t last_sample_ns_ = 0;
+  canopen::SyncPdoAge age_;
   InputHealth health_ = InputHealth::kNoData;
   std::uint64_t malformed_frames_ = 0;
 };

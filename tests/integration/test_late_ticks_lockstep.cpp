@@ -155,6 +155,8 @@ TEST_P(LateLoop, DrivesAsTheLoopOnTime) {
     SCOPED_TRACE(l.name);
     EXPECT_GT(o.late_ticks, 100u);
     EXPECT_FALSE(o.fault_s.has_value()) << o.fault_reason;
+    // A loop that sent no SYNC for a while got no slope for it: no inclinometer fault.
+    EXPECT_FALSE(o.r.health.degraded) << o.r.health.degraded_reason;
     EXPECT_LE(o.peak_speed_mps, kSpeedBoundMps);
     EXPECT_LE(o.overshoot_mps, base.overshoot_mps + 0.03);
     EXPECT_LE(o.residual_sway_deg, base.residual_sway_deg + 0.3);
@@ -284,6 +286,7 @@ TEST_P(LateLoop, LongStallStaysWithinTheLimitWithOrWithoutTheDriveDeadline) {
     EXPECT_LE(o.peak_speed_mps, kSpeedBoundMps);
     if (deadline_ms == 0) {
       EXPECT_FALSE(o.fault_s.has_value()) << o.fault_reason;
+      EXPECT_FALSE(o.r.health.degraded) << o.r.health.degraded_reason;
     } else {
       ASSERT_TRUE(o.fault_s.has_value());
       EXPECT_EQ(o.fault_reason, "EMCY from the drive");

@@ -580,6 +580,7 @@ TEST(CanPlans, InputConfigs) {
   EXPECT_NEAR(incl.mounting_offset_rad, 1.5 * std::numbers::pi / 180.0, 1e-15);
   EXPECT_TRUE(incl.invert_sign);
   EXPECT_EQ(incl.stale_after_ns, 50'000'000u);
+  EXPECT_EQ(incl.sync_period_ns, 1'000'000u);  // can.sync_period_s, default 1 ms
   const auto can = cia401_inputs_config(c);
   EXPECT_EQ(can.node, 3);
   EXPECT_EQ(can.tpdo1_cob_id, 0x183u);
@@ -588,6 +589,7 @@ TEST(CanPlans, InputConfigs) {
   EXPECT_TRUE(can.active_low);
   EXPECT_EQ(can.debounce_samples, 2u);
   EXPECT_EQ(can.stale_after_ns, 100'000'000u);
+  EXPECT_EQ(can.sync_period_ns, 1'000'000u);
   const auto gpio = gpio_inputs_config(c);
   EXPECT_EQ(gpio.chip, "gpiochip2");
   EXPECT_EQ(gpio.forward_line, 7u);

@@ -71,6 +71,22 @@ TEST(Cia410Inclinometer, StaleAfterTimeoutFromFrameStamp) {
   EXPECT_EQ(inc.read(29'000'000).status, InclinometerStatus::kOk);  // stamp after now: fresh
 }
 
+// With the SYNC period given, a master's stall (no SYNC sent) does not age the slope; the
+// SYNCs that go out unanswered afterwards do.
+TEST(Cia410Inclinometer, StaleOnlyAfterUnansweredSyncsWhenTheSyncPeriodIsGiven) {
+  Cia410InclinometerConfig c;
+  c.stale_after_ns = 20'000'000;
+  c.sync_period_ns = 1'000'000;
+  Cia410Inclinometer inc(c);
+  inc.sync_sent();
+  inc.on_frame(slope(0x10, 0x00, 1'000'000), 1'000'000);
+  EXPECT_EQ(inc.read(40'000'000).status, InclinometerStatus::kOk);  // 39 ms stall, no SYNC
+  for (int k = 0; k < 20; ++k) inc.sync_sent();
+  EXPECT_EQ(inc.read(60'000'000).status, InclinometerStatus::kOk);
+  inc.sync_sent();
+  EXPECT_EQ(inc.read(61'000'000).status, InclinometerStatus::kStale);
+}
+
 TEST(Cia410Inclinometer, RangeCheck) {
   Cia410InclinometerConfig c;
   c.resolution_millideg = 10;

@@ -120,6 +120,22 @@ TEST(Cia401Inputs, StaleInputsReadReleased) {
   EXPECT_EQ(in.health(), InputHealth::kStale);
 }
 
+TEST(Cia401Inputs, AStalledMasterDoesNotReleaseTheButtonsWhenTheSyncPeriodIsGiven) {
+  Cia401InputsConfig c;
+  c.debounce_samples = 1;
+  c.stale_after_ns = 100'000'000;
+  c.sync_period_ns = 1'000'000;
+  Cia401Inputs in(c);
+  in.sync_sent();
+  in.on_frame(inputs(0x01), 1'000'000);
+  EXPECT_EQ(in.update(300'000'000), (ButtonState{true, false}));  // no SYNC in 299 ms
+  for (int k = 0; k < 100; ++k) in.sync_sent();
+  EXPECT_EQ(in.update(400'000'000), (ButtonState{true, false}));
+  in.sync_sent();
+  EXPECT_EQ(in.update(401'000'000), (ButtonState{}));
+  EXPECT_EQ(in.health(), InputHealth::kStale);
+}
+
 TEST(Cia401Inputs, ForeignFramesAndBadConfiguration) {
   Cia401Inputs in(Cia401InputsConfig{});
   CanFrame f = inputs(0x01);

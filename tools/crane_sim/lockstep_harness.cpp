@@ -171,6 +171,9 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
 
   // Start-up: power on, then SDO commissioning of every node, crane-sim answering in between.
   std::int64_t now_ns = 1000 * kMs;
+  // Frames carry the time they were sent, as the kernel's receive stamps do on SocketCAN: a late
+  // tick drains answers that are periods old, and judges them by that.
+  bus.set_clock([&] { return static_cast<std::uint64_t>(now_ns); });
   sim.power_on(static_cast<std::uint64_t>(now_ns));
   if (o.before_commissioning) o.before_commissioning(sim);
   supervisor.begin_commissioning(now_ns);
