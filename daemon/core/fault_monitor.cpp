@@ -8,6 +8,28 @@ namespace {
 // A fault reset needs the drive's statusword of the last few cycles (its PDOs flow again).
 constexpr std::int64_t kFreshStatusNs = 50'000'000;
 
+// The refusal that also starts the drive (answer_fault_reset compares the pointer).
+constexpr const char* kDrivePreOperational =
+    "drive pre-operational: NMT start sent; reset again once its PDOs flow";
+
+const char* inclinometer_unhealthy_reason(const FaultResetInputs& in) {
+  if (in.inclinometer_heartbeat_missing) return "the inclinometer still fails: heartbeat missing";
+  switch (in.inclinometer_status) {
+    case drivers::InclinometerStatus::kStale:
+      return "the inclinometer still fails: stale (no slope PDO in time)";
+    case drivers::InclinometerStatus::kOutOfRange:
+      return "the inclinometer still fails: out of range";
+    case drivers::InclinometerStatus::kNoData:
+      return "the inclinometer still fails: no slope received";
+    case drivers::InclinometerStatus::kOk:
+      break;
+  }
+  if (in.inclinometer_frozen) {
+    return "the inclinometer still fails: frozen (value unchanged while the cart accelerates)";
+  }
+  return "the inclinometer still fails";
+}
+
 const char* buttons_lost_reason(drivers::InputHealth health) {
   switch (health) {
     case drivers::InputHealth::kStale:
@@ -49,14 +71,18 @@ FaultDecision FaultMonitor::on_heartbeat(const co::HeartbeatEvent& e, bool commi
   if (now_operational) was_operational = true;
   const bool is_io = config_.io_node != 0 && e.node == config_.io_node;
   if (is_io && e.kind == co::HeartbeatEventKind::kRecovered) io_lost_ = false;  // then re-arm
-  if (!lost && !rebooted && !left_operational) return d;
-  if (left_operational && *e.state == co::NmtState::kPreOperational) {
-    // CiA 301 0x1029: a node drops to pre-operational on a communication error (e.g. the
-    // master's heartbeat missing during a bus-off). The master starts it again so that its
-    // PDOs flow; the fault below stays latched until the operator's reset.
+  // CiA 301 0x1029: a node drops to pre-operational on a communication error (e.g. the
+  // master's heartbeat missing during a bus-off or while its cable was cut). The master starts
+  // it again so that its PDOs flow; a fault stays latched until the operator's reset. A node
+  // whose heartbeat comes back pre-operational after a loss is started the same way (its loss
+  // was the fault; its return is none).
+  const bool pre_operational = e.state && *e.state == co::NmtState::kPreOperational;
+  if (pre_operational &&
+      (left_operational || (e.kind == co::HeartbeatEventKind::kRecovered && was_operational))) {
     d.send_nmt_start = true;
     d.nmt_start_node = e.node;
   }
+  if (!lost && !rebooted && !left_operational) return d;
   if (e.node == config_.drive_node) {
     if (rebooted) drive_rebooted_ = true;
     d.fault = lost       ? "drive heartbeat lost"
@@ -189,8 +215,11 @@ ButtonsDecision FaultMonitor::on_buttons(const ButtonInputs& in) {
 
 const char* FaultMonitor::fault_reset_refusal(const FaultResetInputs& in) const {
   if (in.drive_heartbeat_missing) return "the drive's heartbeat is still missing";
-  if (!in.drive_have_status || in.drive_status_age_ns >= kFreshStatusNs)
-    return "no fresh statusword from the drive (its PDOs are missing)";
+  if (!in.drive_have_status || in.drive_status_age_ns >= kFreshStatusNs) {
+    // A drive that came back pre-operational sends no PDOs until it is started.
+    return in.drive_pre_operational ? kDrivePreOperational
+                                    : "no fresh statusword from the drive (its PDOs are missing)";
+  }
   if (drive_rebooted_) {
     return "the drive rebooted since commissioning (its PDO set-up is gone): restart antiswayd";
   }
@@ -212,6 +241,10 @@ FaultResetAnswer FaultMonitor::answer_fault_reset(const char* refused, bool incl
     ++status_.fault_resets_refused;
     status_.last_fault_reset = refused;
     a.text = refused;
+    if (refused == kDrivePreOperational) {
+      a.decision.send_nmt_start = true;
+      a.decision.nmt_start_node = config_.drive_node;
+    }
     return a;
   }
   ++status_.fault_resets_accepted;
@@ -228,6 +261,32 @@ FaultResetAnswer FaultMonitor::answer_fault_reset(const char* refused, bool incl
   // process PDOs again; for operational nodes the command changes nothing.
   a.decision.send_nmt_start = true;
   a.decision.nmt_start_node = 0;
+  return a;
+}
+
+FaultResetAnswer FaultMonitor::answer_inclinometer_reset(bool ready, const FaultResetInputs& in) {
+  FaultResetAnswer a;
+  const char* refused = nullptr;
+  if (!ready) {
+    refused =
+        "the crane is not at rest in ready: reset the inclinometer once the cart has stopped "
+        "(no switch from the open-loop fallback to closed loop in motion)";
+  } else if (!in.inclinometer_healthy || in.inclinometer_heartbeat_missing) {
+    refused = inclinometer_unhealthy_reason(in);
+  }
+  if (refused) {
+    ++status_.fault_resets_refused;
+    status_.last_fault_reset = refused;
+    a.text = refused;
+    return a;
+  }
+  ++status_.fault_resets_accepted;
+  status_.last_fault_reset = "accepted: the inclinometer is healthy again: sway feedback back";
+  a.accepted = true;
+  a.text = status_.last_fault_reset;
+  status_.inclinometer_failed = false;
+  status_.inclinometer_reason = "";
+  a.inclinometer_cleared = true;
   return a;
 }
 

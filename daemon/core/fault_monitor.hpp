@@ -67,6 +67,13 @@ struct FaultResetInputs {
   bool drive_have_status = false;
   std::int64_t drive_status_age_ns = 0;  // since the drive's last statusword
   bool inclinometer_healthy = false;     // reading ok and not frozen
+  // The drive's last heartbeat says pre-operational (its PDOs stopped, e.g. its consumer of the
+  // master's heartbeat expired while its cable was cut).
+  bool drive_pre_operational = false;
+  // Why the inclinometer is unhealthy, for the answer in ready (answer_inclinometer_reset).
+  drivers::InclinometerStatus inclinometer_status = drivers::InclinometerStatus::kOk;
+  bool inclinometer_frozen = false;
+  bool inclinometer_heartbeat_missing = false;
 };
 struct FaultResetAnswer {
   bool accepted = false;
@@ -119,6 +126,12 @@ class FaultMonitor {
   // (null: accepted).
   const char* fault_reset_refusal(const FaultResetInputs& in) const;
   FaultResetAnswer answer_fault_reset(const char* refused, bool inclinometer_healthy);
+  // A fault reset while the supervisor is in neither fault nor stopped, with the inclinometer
+  // latched failed: in ready (crane at rest, drive enabled) it clears the latch when the
+  // inclinometer is healthy again (the axis leaves the fallback; the drive stays enabled), else
+  // it is refused naming why; anywhere else (the cart moving) it is refused, since switching
+  // from the open-loop fallback to closed loop in motion is not wanted.
+  FaultResetAnswer answer_inclinometer_reset(bool ready, const FaultResetInputs& in);
 
   bool inclinometer_failed() const { return status_.inclinometer_failed; }
   const char* inclinometer_reason() const { return status_.inclinometer_reason; }

@@ -246,11 +246,29 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
   in.drive_have_status = fb.have_status;
   in.drive_status_age_ns = now_ns - static_cast<std::int64_t>(fb.status_time_ns);
   in.inclinometer_healthy = theta.ok() && !axis_.inclinometer_frozen();
+  const co::NodeHeartbeatStatus drive_hb = heartbeats_.status(drive_.node());
+  in.drive_pre_operational = drive_hb.seen && drive_hb.state == co::NmtState::kPreOperational;
+  in.inclinometer_status = theta.status;
+  in.inclinometer_frozen = axis_.inclinometer_frozen();
+  in.inclinometer_heartbeat_missing = heartbeats_.status(config_.inclinometer.node).timed_out;
+  const SupervisorState state = supervisor_.state();
+  if (state != SupervisorState::kFault && state != SupervisorState::kStopped &&
+      monitor_.inclinometer_failed()) {
+    // Nothing to re-enable: only the inclinometer's latch, and only at rest in ready.
+    const FaultResetAnswer a =
+        monitor_.answer_inclinometer_reset(state == SupervisorState::kReady, in);
+    push(EventKind::kFaultReset, now_ns, a.text);
+    if (a.inclinometer_cleared) axis_.restart_after_fault_reset(true, "");
+    return;
+  }
   const char* refused = monitor_.fault_reset_refusal(in);
   if (!refused) supervisor_.operator_fault_reset(now_ns, refused);  // false: it says why
   const FaultResetAnswer a = monitor_.answer_fault_reset(refused, in.inclinometer_healthy);
   push(EventKind::kFaultReset, now_ns, a.text);
-  if (!a.accepted) return;
+  if (!a.accepted) {
+    apply(a.decision, now_ns);  // a drive back pre-operational is started
+    return;
+  }
   speed_guard_.rearm();
   axis_.restart_after_fault_reset(a.inclinometer_cleared, monitor_.inclinometer_reason());
   apply(a.decision, now_ns);

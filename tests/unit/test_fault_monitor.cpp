@@ -99,6 +99,37 @@ TEST(FaultMonitor, LeavingOperationalAfterItWasSeen) {
   EXPECT_FALSE(d.send_nmt_start) << "only pre-operational is started again";
 }
 
+// A cut cable: the node's heartbeat is lost (the fault), its own consumer of the master's
+// heartbeat expires meanwhile (CiA 301 0x1029: pre-operational, no PDOs), and its heartbeat
+// comes back saying pre-operational. The master starts it (the fault stays for the operator).
+TEST(FaultMonitor, HeartbeatBackInPreOperationalGetsAnNmtStart) {
+  for (const co::NodeId node : {1, 2, 3, 4}) {
+    FaultMonitor m = monitor(true);
+    m.on_heartbeat(event(Kind::kStateChanged, node, kOperational), true);
+    m.on_heartbeat(event(Kind::kTimeout, node, {}), true);
+    const FaultDecision d = m.on_heartbeat(event(Kind::kRecovered, node, kPreOperational), true);
+    EXPECT_TRUE(d.send_nmt_start) << "node " << int{node};
+    EXPECT_EQ(d.nmt_start_node, node);
+    EXPECT_EQ(d.fault, nullptr) << "its return is no new fault";
+    EXPECT_EQ(d.controlled_stop, nullptr);
+  }
+  // Back operational (a silent transmitter, not a cut cable): nothing to start.
+  FaultMonitor m = monitor(true);
+  m.on_heartbeat(event(Kind::kStateChanged, 1, kOperational), true);
+  m.on_heartbeat(event(Kind::kTimeout, 1, {}), true);
+  EXPECT_FALSE(m.on_heartbeat(event(Kind::kRecovered, 1, kOperational), true).send_nmt_start);
+  // Never seen operational since commissioning (still being started): not this rule's business.
+  FaultMonitor fresh = monitor(true);
+  fresh.on_heartbeat(event(Kind::kTimeout, 1, {}), true);
+  EXPECT_FALSE(
+      fresh.on_heartbeat(event(Kind::kRecovered, 1, kPreOperational), true).send_nmt_start);
+  // Before commissioning nothing.
+  FaultMonitor early = monitor(true);
+  early.on_heartbeat(event(Kind::kStateChanged, 1, kOperational), true);
+  EXPECT_FALSE(
+      early.on_heartbeat(event(Kind::kRecovered, 1, kPreOperational), false).send_nmt_start);
+}
+
 TEST(FaultMonitor, InclinometerFailureReactionPerFallbackAndSetting) {
   struct Row {
     bool fallback;
@@ -274,7 +305,11 @@ TEST(FaultMonitor, FaultResetRefusals) {
     bool fallback;
     const char* refused;
   };
-  const FaultResetInputs ok{false, true, 10'000'000, true};
+  FaultResetInputs ok;
+  ok.drive_heartbeat_missing = false;
+  ok.drive_have_status = true;
+  ok.drive_status_age_ns = 10'000'000;
+  ok.inclinometer_healthy = true;
   auto with = [&](auto change) {
     FaultResetInputs in = ok;
     change(in);
@@ -290,6 +325,19 @@ TEST(FaultMonitor, FaultResetRefusals) {
       {"status 49 ms", with([](auto& i) { i.drive_status_age_ns = 49'000'000; }), true, nullptr},
       {"status 50 ms", with([](auto& i) { i.drive_status_age_ns = 50'000'000; }), true,
        "no fresh statusword from the drive (its PDOs are missing)"},
+      {"pre-operational", with([](auto& i) {
+         i.drive_have_status = false;
+         i.drive_pre_operational = true;
+       }),
+       true, "drive pre-operational: NMT start sent; reset again once its PDOs flow"},
+      {"pre-operational, stale", with([](auto& i) {
+         i.drive_status_age_ns = 2'000'000'000;
+         i.drive_pre_operational = true;
+       }),
+       true, "drive pre-operational: NMT start sent; reset again once its PDOs flow"},
+      // Its statusword still fresh: pre-operational alone decides nothing here.
+      {"pre-operational, fresh", with([](auto& i) { i.drive_pre_operational = true; }), true,
+       nullptr},
       {"inclinometer, fallback", with([](auto& i) { i.inclinometer_healthy = false; }), true,
        nullptr},
       {"inclinometer, no fallback", with([](auto& i) { i.inclinometer_healthy = false; }), false,
@@ -337,6 +385,85 @@ TEST(FaultMonitor, FaultResetAnswers) {
   EXPECT_TRUE(a.decision.send_nmt_start);
   EXPECT_EQ(a.decision.nmt_start_node, 0);
   EXPECT_EQ(m.status().fault_resets_accepted, 2u);
+}
+
+// The refusal for a drive back pre-operational starts the drive (node 1), and only the drive.
+TEST(FaultMonitor, FaultResetRefusedForAPreOperationalDriveStartsIt) {
+  FaultMonitor m = monitor(true);
+  FaultResetInputs in;
+  in.drive_have_status = true;
+  in.drive_status_age_ns = 1'000'000'000;
+  in.drive_pre_operational = true;
+  in.inclinometer_healthy = true;
+  const char* refused = m.fault_reset_refusal(in);
+  FaultResetAnswer a = m.answer_fault_reset(refused, true);
+  EXPECT_FALSE(a.accepted);
+  EXPECT_EQ(text(a.text), "drive pre-operational: NMT start sent; reset again once its PDOs flow");
+  EXPECT_TRUE(a.decision.send_nmt_start);
+  EXPECT_EQ(a.decision.nmt_start_node, 1);
+  EXPECT_EQ(m.status().fault_resets_refused, 1u);
+  // Any other refusal sends nothing.
+  in.drive_pre_operational = false;
+  a = m.answer_fault_reset(m.fault_reset_refusal(in), true);
+  EXPECT_EQ(text(a.text), "no fresh statusword from the drive (its PDOs are missing)");
+  EXPECT_FALSE(a.decision.send_nmt_start);
+}
+
+// In ready (drive enabled, crane at rest) a reset gives a degraded axis its sway feedback back
+// when the inclinometer is healthy again; unhealthy, the answer names why; elsewhere (moving)
+// it is refused and the latch stays.
+TEST(FaultMonitor, InclinometerResetInReady) {
+  using S = drivers::InclinometerStatus;
+  struct Row {
+    const char* name;
+    bool ready;
+    bool healthy;
+    S status;
+    bool frozen;
+    bool heartbeat_missing;
+    const char* text;
+  };
+  const Row rows[] = {
+      {"healthy", true, true, S::kOk, false, false,
+       "accepted: the inclinometer is healthy again: sway feedback back"},
+      {"stale", true, false, S::kStale, false, false,
+       "the inclinometer still fails: stale (no slope PDO in time)"},
+      {"out of range", true, false, S::kOutOfRange, false, false,
+       "the inclinometer still fails: out of range"},
+      {"no data", true, false, S::kNoData, false, false,
+       "the inclinometer still fails: no slope received"},
+      {"frozen", true, false, S::kOk, true, false,
+       "the inclinometer still fails: frozen (value unchanged while the cart accelerates)"},
+      {"heartbeat", true, true, S::kOk, false, true,
+       "the inclinometer still fails: heartbeat missing"},
+      {"moving", false, true, S::kOk, false, false,
+       "the crane is not at rest in ready: reset the inclinometer once the cart has stopped (no "
+       "switch from the open-loop fallback to closed loop in motion)"},
+  };
+  for (const Row& row : rows) {
+    FaultMonitor m = monitor(true);
+    m.check_inclinometer(S::kStale, false, true, true);
+    ASSERT_TRUE(m.inclinometer_failed());
+    FaultResetInputs in;
+    in.inclinometer_healthy = row.healthy;
+    in.inclinometer_status = row.status;
+    in.inclinometer_frozen = row.frozen;
+    in.inclinometer_heartbeat_missing = row.heartbeat_missing;
+    const FaultResetAnswer a = m.answer_inclinometer_reset(row.ready, in);
+    const bool accept = row.ready && row.healthy && !row.heartbeat_missing;
+    EXPECT_EQ(text(a.text), row.text) << row.name;
+    EXPECT_EQ(a.accepted, accept) << row.name;
+    EXPECT_EQ(a.inclinometer_cleared, accept) << row.name;
+    EXPECT_EQ(m.inclinometer_failed(), !accept) << row.name;
+    EXPECT_EQ(text(m.status().last_fault_reset), row.text) << row.name;
+    EXPECT_EQ(m.status().fault_resets_accepted, accept ? 1u : 0u) << row.name;
+    EXPECT_EQ(m.status().fault_resets_refused, accept ? 0u : 1u) << row.name;
+    EXPECT_FALSE(a.decision.send_nmt_start) << row.name << ": the drive stays as it is";
+    if (accept) {
+      // Latch cleared: a new failure latches (and degrades) again.
+      EXPECT_NE(m.check_inclinometer(S::kStale, false, true, true).inclinometer_failed, nullptr);
+    }
+  }
 }
 
 // A button held through the fault does not start the cart after the reset.
