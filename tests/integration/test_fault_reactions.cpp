@@ -185,6 +185,62 @@ TEST(FaultReactions, DriveHeartbeatLostIsAFaultAndTheDriveStopsByItself) {
   print_row("drive heartbeat lost", *t_fault - kInjectS, s);
 }
 
+// A cut drive cable, mended after 1 s: the drive's consumer of the master's heartbeat (0x1016,
+// 250 ms) expired meanwhile, so it faulted and dropped to pre-operational (CiA 301 0x1029) and
+// sends no PDOs. Its heartbeat comes back saying so; the master starts it (NMT start), its PDOs
+// flow again, and the operator's fault reset is accepted: the next press drives.
+TEST(FaultReactions, DriveCableCutAndMendedIsResetByTheOperatorAndDrivesAgain) {
+  LockstepOptions o = base_options(18.0);
+  o.sim.buttons = {{true, 1.0, 6.0}, {true, 10.0, 14.0}};
+  o.sim.faults = {fault(SimDevice::kDrive, FaultKind::kDisconnected, kInjectS, kInjectS + 1.0)};
+  std::optional<std::uint8_t> drive_nmt_at_reset;
+  o.before_tick = [&](double t, LockstepHooks& h) {
+    // The operator resets 1 s after the cable is back, and again each second while refused.
+    for (double at = kInjectS + 2.0; at < 9.5; at += 1.0) {
+      if (t >= at && t < at + 0.0005 && h.supervisor.state() == SupervisorState::kFault) {
+        if (!drive_nmt_at_reset) drive_nmt_at_reset = h.cycle.health().drive_heartbeat.nmt_state;
+        h.cycle.request_fault_reset();
+      }
+    }
+  };
+  std::vector<std::uint8_t> nmt_starts_to;  // the node byte of every NMT start after the cut
+  std::optional<double> first_start_s;
+  o.on_frame = [&](const drivers::CanFrame& f, const std::string& sender, double t) {
+    if (sender == "daemon" && f.id == 0x000 && f.len == 2 && f.data[0] == 0x01 && t > kInjectS) {
+      nmt_starts_to.push_back(f.data[1]);  // CiA 301: 0x000 [0x01 start, node]
+      if (!first_start_s) first_start_s = t;
+    }
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  const std::optional<double> t_fault = entered(r, SupervisorState::kFault, "drive heartbeat lost");
+  ASSERT_TRUE(t_fault.has_value());
+  // The master started the drive (node 1) when its heartbeat came back pre-operational, before
+  // any reset (the first reset's own NMT start to all, node 0, comes after).
+  ASSERT_FALSE(nmt_starts_to.empty());
+  EXPECT_EQ(nmt_starts_to.front(), 1);
+  ASSERT_TRUE(drive_nmt_at_reset.has_value());
+  EXPECT_EQ(*drive_nmt_at_reset, 0x05) << "the drive is operational again by the first reset";
+  const std::optional<double> t_reset =
+      event_of(r, EventKind::kFaultReset, "accepted: enabling the drive again");
+  ASSERT_TRUE(t_reset.has_value()) << r.health.last_fault_reset;
+  EXPECT_NEAR(*t_reset, kInjectS + 2.0, 0.002) << "the first reset is accepted";
+  EXPECT_EQ(r.health.fault_resets_refused, 0u) << r.health.last_fault_reset;
+  EXPECT_EQ(r.health.drive_heartbeat.nmt_state, 0x05);
+  // The second press drives the cart again; the run ends out of fault.
+  EXPECT_EQ(r.trace[row_at(r, 12.0)].w_mps, 1.0);
+  EXPECT_GT(r.trace[row_at(r, 13.0)].cart_vel_mps, 0.9);
+  EXPECT_NE(r.final_state, SupervisorState::kFault);
+  // The drive stopped by itself on its lost master heartbeat: at rest before the reset.
+  const StopFigures first_stop = stop_figures_before(r, kInjectS, kInjectS + 2.0);
+  EXPECT_TRUE(first_stop.at_rest);
+  std::printf(
+      "FAULT-ROW drive cable cut 1 s and mended: NMT start %.0f ms after the cable is "
+      "back, speed 3 s into the next press %.3f m/s\n",
+      (*first_start_s - (kInjectS + 1.0)) * 1e3, r.trace[row_at(r, 13.0)].cart_vel_mps);
+  print_row("drive cable cut 1 s", *t_fault - kInjectS, first_stop);
+}
+
 TEST(FaultReactions, DriveEmcyIsAFaultWithItsCodeAndOnlyTheOperatorResetsIt) {
   LockstepOptions o = base_options(22.0);
   FaultInjection emcy = fault(SimDevice::kDrive, FaultKind::kEmcy);
@@ -363,6 +419,92 @@ TEST(FaultReactions, InclinometerSilentWithControlledStopStopsOnTheFallbackAndDi
   const double sway_at_failure_deg = amplitude_deg_at(r, *t_stop);
   EXPECT_LT(s.residual_deg, sway_at_failure_deg + 1.0) << "sway at failure " << sway_at_failure_deg;
   print_row("inclinometer silent (controlled_stop)", *t_stop - kInjectS, s);
+}
+
+// The inclinometer silent for 0.5 s while the cart runs: degraded (the open-loop fallback
+// finishes the motion). Back and at rest in ready, the operator's fault reset gives the axis its
+// sway feedback back (drive left enabled), and the next press runs closed loop: the stop after
+// it leaves the scheme's small residual sway, not the sway the fallback left.
+TEST(FaultReactions, InclinometerBackAtRestInReadyIsResetToClosedLoop) {
+  LockstepOptions o = base_options(26.0);
+  o.sim.buttons = {{true, 1.0, kReleaseS}, {true, 16.0, 20.0}};
+  o.sim.faults = {fault(SimDevice::kInclinometer, FaultKind::kSilent, kInjectS, kInjectS + 0.5)};
+  constexpr double kMovingResetS = 6.0, kResetS = 14.0;
+  std::optional<SupervisorState> state_at_reset, state_at_moving_reset;
+  bool degraded_before_reset = false, degraded_after_reset = true;
+  std::uint64_t degraded_ticks_at_reset = 0;
+  std::optional<std::uint32_t> enable_transitions_at_reset;
+  o.before_tick = [&](double t, LockstepHooks& h) {
+    if (t >= kMovingResetS && t < kMovingResetS + 0.0005) {
+      state_at_moving_reset = h.supervisor.state();
+      h.cycle.request_fault_reset();  // the cart is moving: refused
+    }
+    if (t >= kResetS && t < kResetS + 0.0005) {
+      state_at_reset = h.supervisor.state();
+      degraded_before_reset = h.cycle.health().degraded;
+      h.cycle.request_fault_reset();
+    }
+    if (t >= kResetS + 0.01 && t < kResetS + 0.0105) {
+      const core::CycleHealth health = h.cycle.health();
+      degraded_after_reset = health.degraded;
+      degraded_ticks_at_reset = h.cycle.counters().degraded_ticks;
+    }
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  ASSERT_TRUE(event_of(r, EventKind::kDegraded, "inclinometer stale (no slope PDO in time)"));
+  ASSERT_EQ(state_at_moving_reset, SupervisorState::kOperating);
+  ASSERT_EQ(state_at_reset, SupervisorState::kReady);
+  EXPECT_TRUE(degraded_before_reset) << "latched for the rest of the run until the reset";
+  const std::optional<double> t_refused = event_of(
+      r, EventKind::kFaultReset,
+      "the crane is not at rest in ready: reset the inclinometer once the cart has stopped (no "
+      "switch from the open-loop fallback to closed loop in motion)");
+  ASSERT_TRUE(t_refused.has_value());
+  EXPECT_NEAR(*t_refused, kMovingResetS, 0.002);
+  const std::optional<double> t_reset = event_of(
+      r, EventKind::kFaultReset, "accepted: the inclinometer is healthy again: sway feedback back");
+  ASSERT_TRUE(t_reset.has_value()) << r.health.last_fault_reset;
+  EXPECT_NEAR(*t_reset, kResetS, 0.002);
+  EXPECT_FALSE(degraded_after_reset);
+  EXPECT_FALSE(r.health.degraded);
+  EXPECT_FALSE(r.health.inclinometer_failed);
+  EXPECT_EQ(r.health.fault_resets_accepted, 1u);
+  EXPECT_EQ(r.health.fault_resets_refused, 1u);
+  // The drive was not disabled and re-enabled: the supervisor never left ready/operating after
+  // the reset (no commissioning, stop or fault).
+  for (const core::CoreEvent& e : r.events) {
+    if ((e.kind != EventKind::kStateChange && e.kind != EventKind::kFault) || e.from == e.to ||
+        r.sim_time_at(e.time_ns) < kResetS) {
+      continue;
+    }
+    EXPECT_TRUE(e.to == static_cast<std::uint8_t>(SupervisorState::kOperating) ||
+                e.to == static_cast<std::uint8_t>(SupervisorState::kReady))
+        << "entered " << to_string(static_cast<SupervisorState>(e.to)) << " at "
+        << r.sim_time_at(e.time_ns);
+  }
+  // The second press runs closed loop: no tick on the fallback after the reset.
+  EXPECT_EQ(r.counters.degraded_ticks, degraded_ticks_at_reset);
+  EXPECT_GT(r.trace[row_at(r, 19.0)].cart_vel_mps, 0.9);
+  // The same 4 s press from rest on a run that never degraded (the closed loop's own stop): the
+  // sway the second stop leaves, 6 s after its release, is that run's (the fallback's ZV stop
+  // would leave only what swung before it, ~0.1 deg here).
+  LockstepOptions ref = base_options(11.0);
+  ref.sim.buttons = {{true, 1.0, 5.0}};
+  const LockstepResult closed = crane_sim::run_lockstep(ref);
+  ASSERT_EQ(closed.counters.degraded_ticks, 0u);
+  const StopFigures expected = stop_figures(closed, 5.0);
+  const StopFigures s = stop_figures(r, 20.0);
+  const StopFigures degraded_stop = stop_figures_before(r, kReleaseS, kResetS);
+  EXPECT_NEAR(s.residual_deg, expected.residual_deg, std::max(0.05, 0.1 * expected.residual_deg))
+      << "the fallback's stop left " << degraded_stop.residual_deg << " deg";
+  EXPECT_NEAR(s.distance_m, expected.distance_m, 0.03);
+  std::printf(
+      "FAULT-ROW inclinometer silent 0.5 s, reset in ready: residual sway after the "
+      "degraded stop %.2f deg; after the closed-loop stop %.2f deg, stop distance %.3f m "
+      "(never-degraded run: %.2f deg, %.3f m)\n",
+      degraded_stop.residual_deg, s.residual_deg, s.distance_m, expected.residual_deg,
+      expected.distance_m);
 }
 
 // ---- I/O module and buttons -----------------------------------------------------------------
