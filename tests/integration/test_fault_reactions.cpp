@@ -217,8 +217,10 @@ TEST(FaultReactions, DriveCableCutAndMendedIsResetByTheOperatorAndDrivesAgain) {
   ASSERT_TRUE(t_fault.has_value());
   // The master started the drive (node 1) when its heartbeat came back pre-operational, before
   // any reset (the first reset's own NMT start to all, node 0, comes after).
-  ASSERT_FALSE(nmt_starts_to.empty());
-  EXPECT_EQ(nmt_starts_to.front(), 1);
+  EXPECT_FALSE(nmt_starts_to.empty());
+  if (!nmt_starts_to.empty()) {
+    EXPECT_EQ(nmt_starts_to.front(), 1);
+  }
   ASSERT_TRUE(drive_nmt_at_reset.has_value());
   EXPECT_EQ(*drive_nmt_at_reset, 0x05) << "the drive is operational again by the first reset";
   const std::optional<double> t_reset =
@@ -460,8 +462,10 @@ TEST(FaultReactions, InclinometerBackAtRestInReadyIsResetToClosedLoop) {
       r, EventKind::kFaultReset,
       "the crane is not at rest in ready: reset the inclinometer once the cart has stopped (no "
       "switch from the open-loop fallback to closed loop in motion)");
-  ASSERT_TRUE(t_refused.has_value());
-  EXPECT_NEAR(*t_refused, kMovingResetS, 0.002);
+  EXPECT_TRUE(t_refused.has_value());
+  if (t_refused) {
+    EXPECT_NEAR(*t_refused, kMovingResetS, 0.002);
+  }
   const std::optional<double> t_reset = event_of(
       r, EventKind::kFaultReset, "accepted: the inclinometer is healthy again: sway feedback back");
   ASSERT_TRUE(t_reset.has_value()) << r.health.last_fault_reset;
