@@ -16,10 +16,9 @@
 #   drive emcy                 fault within 0.01 s (the EMCY frame)
 #   drive silent 0.4-2 s,      fault within 0.27 s (heartbeat consumer 250 ms, a tick or more)
 #   drive disconnected 0.4-2 s (only with --drive-disconnect: the drive's own master-heartbeat
-#                              consumer drops it to pre-operational, and antiswayd refuses every
-#                              fault reset for want of a statusword, while the NMT start that would
-#                              bring its PDOs back is sent only by an accepted reset: the run then
-#                              stays in fault; a daemon finding, not fixed here)
+#                              consumer drops it to pre-operational; antiswayd sends it NMT start
+#                              when its heartbeat comes back pre-operational, then the reset is
+#                              accepted once its PDOs flow)
 # A drive fault must bring the cart to rest (below 0.02 m/s) within 3 s; 1 s after the fault's
 # end the operator sends fault-reset (again each second while refused, at most 15 s); the
 # supervisor must be out of fault within 3 s of an accepted reset. An inclinometer fault is drawn
