@@ -22,8 +22,12 @@ namespace {
 //
 // The drive's position and velocity get histories of A entries the same way (the lagged innovation
 // with the undelayed gain was tried first: with the drive's micrometre noise its gain is high, and
-// three periods of delay around it made the filter unstable). One gain per pair of ages: a sensor
-// whose answers straddle ticks while the drive's do not has its own steady state.
+// three periods of delay around it made the filter unstable). A gain is solved for each theta age
+// with the drive's answers on time (a sensor whose answers straddle ticks while the drive's do
+// not has its own steady state) and for equal ages (a late drain); another pair uses the gain of
+// equal drive and theta ages with the theta innovation still taken at the sample's own lag. Each
+// solve costs about a millisecond at construction, which the retuner pays on the MPC thread:
+// 2A + 1 joint and A + 1 drive-only solves rather than (A + 1)^2 + A + 1.
 
 constexpr int kCore = 5;
 constexpr int kForce = 4;
@@ -79,7 +83,7 @@ struct StateEstimator::Impl {
   Eigen::Matrix<double, kCore, kCore> core_transition;  // [[Ad, Bd], [0, 1 or 0]]
   Eigen::Matrix<double, kCore, 1> core_input;           // [Bd; 0]
   Eigen::VectorXd z;                                    // augmented state, sized once
-  // Per drive age d and theta age a, at d * (A + 1) + a: n x 3 (position, velocity, theta).
+  // n x 3 (position, velocity, theta): theta ages 0..A with the drive's 0, then equal ages 1..A.
   std::vector<Eigen::MatrixXd> gain_all;
   std::vector<Eigen::MatrixXd> gain_drive;  // per drive age: n x 2 (position, velocity)
 
@@ -153,15 +157,19 @@ StateEstimator::StateEstimator(const EstimatorConfig& c) : impl_(std::make_uniqu
   // Each gain is the steady state of a filter that always sees its samples this old: for an age
   // that changes rarely (a late tick, a slow drain) nearly optimal, and it never reads a lag the
   // histories do not hold.
-  for (int drive_age = 0; drive_age <= m.max_age; ++drive_age) {
-    H_all.topRows(2).setZero();
+  const auto solve_for = [&](int drive_age, int theta_age) {
+    H_all.setZero();
     H_all(0, m.position_index(drive_age)) = 1.0;
     H_all(1, m.velocity_index(drive_age)) = 1.0;
-    for (int theta_age = 0; theta_age <= m.max_age; ++theta_age) {
-      H_all.row(2).setZero();
-      H_all(2, m.theta_index(m.delay + theta_age)) = 1.0;
-      m.gain_all.push_back(steady_state_gain(F, Q, H_all, R_all));
-    }
+    H_all(2, m.theta_index(m.delay + theta_age)) = 1.0;
+    m.gain_all.push_back(steady_state_gain(F, Q, H_all, R_all));
+  };
+  for (int theta_age = 0; theta_age <= m.max_age; ++theta_age) solve_for(0, theta_age);
+  for (int age = 1; age <= m.max_age; ++age) solve_for(age, age);
+  for (int drive_age = 0; drive_age <= m.max_age; ++drive_age) {
+    H_all.setZero();
+    H_all(0, m.position_index(drive_age)) = 1.0;
+    H_all(1, m.velocity_index(drive_age)) = 1.0;
     m.gain_drive.push_back(steady_state_gain(F, Q, H_all.topRows(2), R_all.topLeftCorner(2, 2)));
   }
 
@@ -223,8 +231,8 @@ void StateEstimator::correct(double cart_position_m, double cart_velocity_mps, d
   const double e_pos = cart_position_m - m.z(m.position_index(drive_age));
   const double e_vel = cart_velocity_mps - m.z(m.velocity_index(drive_age));
   if (theta_valid && std::isfinite(theta_rad)) {
-    const Eigen::MatrixXd& gain =
-        m.gain_all[static_cast<std::size_t>(drive_age * (m.max_age + 1) + theta_age)];
+    const int solved = drive_age == 0 ? theta_age : m.max_age + drive_age;
+    const Eigen::MatrixXd& gain = m.gain_all[static_cast<std::size_t>(solved)];
     const double e_theta = theta_rad - m.z(m.theta_index(m.delay + theta_age));
     for (int i = 0; i < m.n; ++i) {
       m.z(i) += gain(i, 0) * e_pos + gain(i, 1) * e_vel + gain(i, 2) * e_theta;

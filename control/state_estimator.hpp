@@ -26,7 +26,7 @@ struct EstimatorConfig {
   double theta_accel_noise_rad_s2 = 0.05;  // process noise on theta'' (nonlinearity, damping error)
   // The most periods a reading may be older than one answering the last SYNC (its transport age:
   // a late drain, an earlier SYNC's answer); older ones count as this old. Sizes the history.
-  int max_measurement_age_steps = 4;
+  int max_measurement_age_steps = 2;
 };
 
 // How many periods older than "the answer to the last SYNC" this tick's readings are, by their

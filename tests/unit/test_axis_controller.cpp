@@ -389,7 +389,8 @@ TEST(AxisController, ReadingsAreCorrectedAtTheirAgeByTheirStamps) {
   expect(tick(1, now - kMs + 200'000, now - 2 * kMs + 300'000), 1, {0, 1});
   EXPECT_EQ(rig.axis.counters().aged_corrections, 1u);
   EXPECT_EQ(rig.axis.counters().max_reading_age_periods, 1);
-  now += kMs;  // drained late on an on-time tick: the drive 3 periods, the slope 5 (taken as 4)
+  now += kMs;  // drained late on an on-time tick: the drive 3 periods, the slope 5 (both
+  // taken as the estimator's bound, 2 by default)
   expect(tick(1, now - 4 * kMs + 200'000, now - 6 * kMs + 200'000), 1, {3, 5});
   EXPECT_EQ(rig.axis.counters().aged_corrections, 2u);
   EXPECT_EQ(rig.axis.counters().max_reading_age_periods, 5);

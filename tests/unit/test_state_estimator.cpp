@@ -3,6 +3,7 @@
 // (noisy, quantised, inclinometer 10 ms late). Truth is the plant's own state.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -98,6 +99,8 @@ Errors run(const RunOptions& o, Errors* during_outage = nullptr) {
   const sim::SensorParams sensor_params;  // the device defaults
   control::EstimatorConfig config = matched_to(sensor_params);
   if (o.estimator_delay_steps >= 0) config.theta_delay_steps = o.estimator_delay_steps;
+  config.max_measurement_age_steps =
+      std::max(config.max_measurement_age_steps, o.transport_age_steps);
   control::StateEstimator estimator(config);
   estimator.reset(o.initial_estimate);
   sim::NonlinearCrane plant(o.section_v_plant ? section_v_plant() : sim::PlantParams{});
