@@ -91,6 +91,7 @@ struct RunOptions {
   // The readings reach the estimator this many periods after they were taken (a late drain), on
   // top of the inclinometer's own delay; told to it as their age, or not.
   int transport_age_steps = 0;
+  int theta_extra_age_steps = 0;  // the inclinometer's readings this much older still
   bool age_given = true;
   bool section_v_plant = true;  // false: the plant the estimator models (Table I, no Coulomb)
 };
@@ -99,8 +100,8 @@ Errors run(const RunOptions& o, Errors* during_outage = nullptr) {
   const sim::SensorParams sensor_params;  // the device defaults
   control::EstimatorConfig config = matched_to(sensor_params);
   if (o.estimator_delay_steps >= 0) config.theta_delay_steps = o.estimator_delay_steps;
-  config.max_measurement_age_steps =
-      std::max(config.max_measurement_age_steps, o.transport_age_steps);
+  const int oldest = o.transport_age_steps + o.theta_extra_age_steps;
+  config.max_measurement_age_steps = std::max(config.max_measurement_age_steps, oldest);
   control::StateEstimator estimator(config);
   estimator.reset(o.initial_estimate);
   sim::NonlinearCrane plant(o.section_v_plant ? section_v_plant() : sim::PlantParams{});
@@ -115,14 +116,16 @@ Errors run(const RunOptions& o, Errors* during_outage = nullptr) {
     plant.step(force, disturbance(t_start), kPeriod);
     const double t = k * kPeriod;
     in_transit.push_back(sensors.sample(plant.state()));
-    if (static_cast<int>(in_transit.size()) > o.transport_age_steps + 1) {
-      in_transit.erase(in_transit.begin());
-    }
-    const sim::SensorReadings r = in_transit.front();
-    const int age = static_cast<int>(in_transit.size()) - 1;
+    if (static_cast<int>(in_transit.size()) > oldest + 1) in_transit.erase(in_transit.begin());
+    // The newest reading that is old enough (the oldest there is while the queue fills).
+    const int size = static_cast<int>(in_transit.size());
+    const int drive_age = std::min(o.transport_age_steps, size - 1);
+    const int theta_age = std::min(oldest, size - 1);
+    sim::SensorReadings r = in_transit[static_cast<std::size_t>(size - 1 - drive_age)];
+    r.theta_rad = in_transit[static_cast<std::size_t>(size - 1 - theta_age)].theta_rad;
     const bool valid = !(t >= o.outage_from_s && t < o.outage_to_s);
     estimator.predict(force);
-    const control::MeasurementAges ages{o.age_given ? age : 0, o.age_given ? age : 0};
+    const control::MeasurementAges ages{o.age_given ? drive_age : 0, o.age_given ? theta_age : 0};
     estimator.correct(r.cart_pos_m, r.cart_vel_mps, r.theta_rad, valid, ages);
     if (t >= o.score_from_s && t < o.score_to_s)
       errors.add(plant.state(), estimator.state(), r.theta_rad);
@@ -197,6 +200,30 @@ TEST(StateEstimator, ReadingsOfAKnownAgeEstimateNearlyAsReadingsOnTime) {
   EXPECT_LT(aged.theta_rms, 0.5 * blind.theta_rms);
   EXPECT_LT(aged.theta_dot_rms, 1.2 * on_time.theta_dot_rms);
   EXPECT_LT(aged.cart_vel_rms, 1.1 * blind.cart_vel_rms);
+}
+
+// Ages that differ (the drive 1 period, the slope 3): a pair with its own gain only for the drive
+// on time or equal ages, so this one takes the gain of equal ages with the slope's own lag. It
+// stays as close to the readings on time as the filter for readings of one age.
+TEST(StateEstimator, ReadingsOfDifferentAgesEstimateNearlyAsReadingsOnTime) {
+  RunOptions on_time_run;
+  on_time_run.section_v_plant = false;
+  on_time_run.score_to_s = 9.5;
+  RunOptions late = on_time_run;
+  late.transport_age_steps = 1;
+  late.theta_extra_age_steps = 2;
+  RunOptions ignored = late;
+  ignored.age_given = false;
+  const Errors on_time = run(on_time_run);
+  const Errors aged = run(late);
+  const Errors blind = run(ignored);
+  std::printf(
+      "drive 1 and slope 3 periods late: theta %.3g rad, theta_dot %.3g rad/s (ignored: %.3g, "
+      "%.3g)\n",
+      aged.theta_rms, aged.theta_dot_rms, blind.theta_rms, blind.theta_dot_rms);
+  EXPECT_LT(aged.theta_rms, 1.2 * on_time.theta_rms);
+  EXPECT_LT(aged.theta_rms, 0.5 * blind.theta_rms);
+  EXPECT_LT(aged.theta_dot_rms, 1.2 * on_time.theta_dot_rms);
 }
 
 // Ages of 0 are the filter without ages: the same estimate from the same readings.
