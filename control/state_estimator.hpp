@@ -42,8 +42,8 @@ struct MeasurementAges {
 // No allocation after construction. The inclinometer delay is handled by augmenting the state with
 // the last theta_delay_steps + max_measurement_age_steps values of theta (and the last
 // max_measurement_age_steps of the cart's position and velocity); the gains are the steady-state
-// Kalman gains (without the inclinometer, and with it, for each pair of ages), computed at
-// construction by solving the Riccati equation.
+// Kalman gains (without the inclinometer per drive age; with it per slope age with the drive on
+// time, and per equal ages), computed at construction by solving the Riccati equation.
 // Construction throws std::invalid_argument naming a bad field.
 class StateEstimator {
  public:
