@@ -1,34 +1,15 @@
 #include "control/state_estimator.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
 namespace antisway::control {
 namespace {
 
-// Augmented state z = (x, x', theta, theta', d, theta[k-1], ..., theta[k-D-A]): the drive's model
-// state, the unmodelled force d, and the last D + A values of theta (D the sensor's own delay, A
-// the most transport age), so that a reading delayed by D + a periods is an ordinary measurement
-// of entry D + a.
-//
-// Why augmentation (and not re-propagating from a stored past estimate): the history entries are
-// states of the same filter, so a late sample corrects the present through the steady-state
-// cross-covariances, with a gain solved for its own lag, and ages that change from tick to tick
-// (or samples that arrive out of order) need no replay. Ages of 0 leave the filter exactly as it
-// was (the extra entries are delays nothing reads), and the per-tick cost grows by A entries.
-//
-// The drive's position and velocity get histories of A entries the same way (the lagged innovation
-// with the undelayed gain was tried first: with the drive's micrometre noise its gain is high, and
-// three periods of delay around it made the filter unstable). A gain is solved for each theta age
-// with the drive's answers on time (a sensor whose answers straddle ticks while the drive's do
-// not has its own steady state) and for equal ages (a late drain); another pair uses the gain of
-// equal drive and theta ages with the theta innovation still taken at the sample's own lag. Each
-// solve costs about a millisecond at construction, which the retuner pays on the MPC thread:
-// 2A + 1 joint and A + 1 drive-only solves rather than (A + 1)^2 + A + 1.
-
+// Augmented state z = (x, x', theta, theta', d, theta[k-1], ..., theta[k-D]): the drive's model
+// state, the unmodelled force d, and the last D values of theta, so that a reading delayed by D
+// periods is an ordinary measurement of the last entry.
 constexpr int kCore = 5;
 constexpr int kForce = 4;
 
@@ -75,21 +56,14 @@ Eigen::MatrixXd steady_state_gain(const Eigen::MatrixXd& F, const Eigen::MatrixX
 }  // namespace
 
 struct StateEstimator::Impl {
-  int delay = 0;     // the sensor's own, D
-  int max_age = 0;   // A
-  int history = 0;   // D + A
-  int pos_base = 0;  // z index of the position 1 period ago (then velocity's at pos_base + A)
+  int delay = 0;
   int n = kCore;
   Eigen::Matrix<double, kCore, kCore> core_transition;  // [[Ad, Bd], [0, 1 or 0]]
   Eigen::Matrix<double, kCore, 1> core_input;           // [Bd; 0]
   Eigen::VectorXd z;                                    // augmented state, sized once
-  // n x 3 (position, velocity, theta): theta ages 0..A with the drive's 0, then equal ages 1..A.
-  std::vector<Eigen::MatrixXd> gain_all;
-  std::vector<Eigen::MatrixXd> gain_drive;  // per drive age: n x 2 (position, velocity)
-
-  int theta_index(int lag) const { return lag == 0 ? kTheta : kCore + lag - 1; }
-  int position_index(int age) const { return age == 0 ? kCartPos : pos_base + age - 1; }
-  int velocity_index(int age) const { return age == 0 ? kCartVel : pos_base + max_age + age - 1; }
+  Eigen::MatrixXd gain_all;                             // n x 3: position, velocity, theta
+  Eigen::MatrixXd gain_drive;                           // n x 2: position, velocity
+  int theta_measured_index = 2;                         // z index the inclinometer reads
 };
 
 StateEstimator::StateEstimator(const EstimatorConfig& c) : impl_(std::make_unique<Impl>()) {
@@ -104,17 +78,12 @@ StateEstimator::StateEstimator(const EstimatorConfig& c) : impl_(std::make_uniqu
           "force_drift_n_per_sqrt_s must be non-negative");
   require(non_negative_finite(c.theta_accel_noise_rad_s2),
           "theta_accel_noise_rad_s2 must be non-negative");
-  require(c.max_measurement_age_steps >= 0 && c.max_measurement_age_steps <= 100,
-          "max_measurement_age_steps must be in [0, 100]");
 
   Impl& m = *impl_;
   const DiscreteModel d = discretize_zoh(continuous_model(c.model), c.period_s);
   const bool estimate_force = c.force_drift_n_per_sqrt_s > 0.0;
   m.delay = c.theta_delay_steps;
-  m.max_age = c.max_measurement_age_steps;
-  m.history = m.delay + m.max_age;
-  m.pos_base = kCore + m.history;
-  m.n = kCore + m.history + 2 * m.max_age;
+  m.n = kCore + m.delay;
   m.core_transition.setZero();
   m.core_transition.topLeftCorner<4, 4>() = d.Ad;
   m.core_transition.block<4, 1>(0, kForce) = d.Bd;
@@ -125,12 +94,8 @@ StateEstimator::StateEstimator(const EstimatorConfig& c) : impl_(std::make_uniqu
   const int n = m.n;
   Eigen::MatrixXd F = Eigen::MatrixXd::Zero(n, n);
   F.topLeftCorner<kCore, kCore>() = m.core_transition;
-  if (m.history > 0) F(kCore, kTheta) = 1.0;
-  for (int i = 1; i < m.history; ++i) F(kCore + i, kCore + i - 1) = 1.0;
-  for (int age = 1; age <= m.max_age; ++age) {
-    F(m.position_index(age), m.position_index(age - 1)) = 1.0;
-    F(m.velocity_index(age), m.velocity_index(age - 1)) = 1.0;
-  }
+  if (m.delay > 0) F(kCore, kTheta) = 1.0;
+  for (int i = 1; i < m.delay; ++i) F(kCore + i, kCore + i - 1) = 1.0;
 
   // Process noise: a white unmodelled force over each period, the random walk of d, and a white
   // theta'' for what the linear pendulum misses; tiny terms keep Q positive definite on the core.
@@ -147,31 +112,17 @@ StateEstimator::StateEstimator(const EstimatorConfig& c) : impl_(std::make_uniqu
       estimate_force ? c.force_drift_n_per_sqrt_s * c.force_drift_n_per_sqrt_s * T : 0.0;
   for (int i = 0; i < 4; ++i) Q(i, i) += 1e-16;
 
+  m.theta_measured_index = m.delay > 0 ? kCore + m.delay - 1 : kTheta;
   Eigen::MatrixXd H_all = Eigen::MatrixXd::Zero(3, n);
   H_all(0, kCartPos) = 1.0;
   H_all(1, kCartVel) = 1.0;
+  H_all(2, m.theta_measured_index) = 1.0;
   Eigen::MatrixXd R_all = Eigen::MatrixXd::Zero(3, 3);
   R_all(0, 0) = c.cart_position_noise_m * c.cart_position_noise_m;
   R_all(1, 1) = c.cart_velocity_noise_mps * c.cart_velocity_noise_mps;
   R_all(2, 2) = c.theta_noise_rad * c.theta_noise_rad;
-  // Each gain is the steady state of a filter that always sees its samples this old: for an age
-  // that changes rarely (a late tick, a slow drain) nearly optimal, and it never reads a lag the
-  // histories do not hold.
-  const auto solve_for = [&](int drive_age, int theta_age) {
-    H_all.setZero();
-    H_all(0, m.position_index(drive_age)) = 1.0;
-    H_all(1, m.velocity_index(drive_age)) = 1.0;
-    H_all(2, m.theta_index(m.delay + theta_age)) = 1.0;
-    m.gain_all.push_back(steady_state_gain(F, Q, H_all, R_all));
-  };
-  for (int theta_age = 0; theta_age <= m.max_age; ++theta_age) solve_for(0, theta_age);
-  for (int age = 1; age <= m.max_age; ++age) solve_for(age, age);
-  for (int drive_age = 0; drive_age <= m.max_age; ++drive_age) {
-    H_all.setZero();
-    H_all(0, m.position_index(drive_age)) = 1.0;
-    H_all(1, m.velocity_index(drive_age)) = 1.0;
-    m.gain_drive.push_back(steady_state_gain(F, Q, H_all.topRows(2), R_all.topLeftCorner(2, 2)));
-  }
+  m.gain_all = steady_state_gain(F, Q, H_all, R_all);
+  m.gain_drive = steady_state_gain(F, Q, H_all.topRows(2), R_all.topLeftCorner(2, 2));
 
   m.z = Eigen::VectorXd::Zero(n);
   reset(State::Zero());
@@ -183,13 +134,8 @@ void StateEstimator::reset(const State& x0) {
   Impl& m = *impl_;
   m.z.setZero();
   m.z.head<4>() = x0;
-  // The pendulum is assumed to have been at this angle for the whole delay window, the cart here
-  // at this speed (a reset is where the estimate starts; the past is not known better).
-  for (int i = 0; i < m.history; ++i) m.z(kCore + i) = x0(kTheta);
-  for (int age = 1; age <= m.max_age; ++age) {
-    m.z(m.position_index(age)) = x0(kCartPos);
-    m.z(m.velocity_index(age)) = x0(kCartVel);
-  }
+  // The pendulum is assumed to have been at this angle for the whole delay window.
+  for (int i = 0; i < m.delay; ++i) m.z(kCore + i) = x0(kTheta);
 }
 
 void StateEstimator::adopt_state(const StateEstimator& other) {
@@ -200,46 +146,32 @@ void StateEstimator::adopt_state(const StateEstimator& other) {
   impl_->z = other.impl_->z;
 }
 
-int StateEstimator::max_measurement_age_steps() const { return impl_->max_age; }
-
 void StateEstimator::predict(double force_n) {
   Impl& m = *impl_;
   if (!std::isfinite(force_n)) force_n = 0.0;  // a bad input must not poison the state
-  // Shift the histories (oldest first), then advance the model.
-  for (int i = m.history - 1; i > 0; --i) m.z(kCore + i) = m.z(kCore + i - 1);
-  if (m.history > 0) m.z(kCore) = m.z(kTheta);
-  for (int age = m.max_age; age > 0; --age) {
-    m.z(m.position_index(age)) = m.z(m.position_index(age - 1));
-    m.z(m.velocity_index(age)) = m.z(m.velocity_index(age - 1));
-  }
+  // Shift the theta history (oldest first), then advance the model.
+  for (int i = m.delay - 1; i > 0; --i) m.z(kCore + i) = m.z(kCore + i - 1);
+  if (m.delay > 0) m.z(kCore) = m.z(kTheta);
   const Eigen::Matrix<double, kCore, 1> core = m.z.head<kCore>();
   m.z.head<kCore>() = m.core_transition * core + m.core_input * force_n;
 }
 
 void StateEstimator::correct(double cart_position_m, double cart_velocity_mps, double theta_rad,
                              bool theta_valid) {
-  correct(cart_position_m, cart_velocity_mps, theta_rad, theta_valid, MeasurementAges{});
-}
-
-void StateEstimator::correct(double cart_position_m, double cart_velocity_mps, double theta_rad,
-                             bool theta_valid, const MeasurementAges& ages) {
   Impl& m = *impl_;
   // Non-finite drive readings skip the whole update; a non-finite angle skips the inclinometer.
   if (!std::isfinite(cart_position_m) || !std::isfinite(cart_velocity_mps)) return;
-  const int drive_age = std::clamp(ages.drive_periods, 0, m.max_age);
-  const int theta_age = std::clamp(ages.theta_periods, 0, m.max_age);
-  const double e_pos = cart_position_m - m.z(m.position_index(drive_age));
-  const double e_vel = cart_velocity_mps - m.z(m.velocity_index(drive_age));
+  const double e_pos = cart_position_m - m.z(kCartPos);
+  const double e_vel = cart_velocity_mps - m.z(kCartVel);
   if (theta_valid && std::isfinite(theta_rad)) {
-    const int solved = drive_age == 0 ? theta_age : m.max_age + drive_age;
-    const Eigen::MatrixXd& gain = m.gain_all[static_cast<std::size_t>(solved)];
-    const double e_theta = theta_rad - m.z(m.theta_index(m.delay + theta_age));
+    const double e_theta = theta_rad - m.z(m.theta_measured_index);
     for (int i = 0; i < m.n; ++i) {
-      m.z(i) += gain(i, 0) * e_pos + gain(i, 1) * e_vel + gain(i, 2) * e_theta;
+      m.z(i) += m.gain_all(i, 0) * e_pos + m.gain_all(i, 1) * e_vel + m.gain_all(i, 2) * e_theta;
     }
   } else {
-    const Eigen::MatrixXd& gain = m.gain_drive[static_cast<std::size_t>(drive_age)];
-    for (int i = 0; i < m.n; ++i) m.z(i) += gain(i, 0) * e_pos + gain(i, 1) * e_vel;
+    for (int i = 0; i < m.n; ++i) {
+      m.z(i) += m.gain_drive(i, 0) * e_pos + m.gain_drive(i, 1) * e_vel;
+    }
   }
 }
 

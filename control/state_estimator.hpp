@@ -24,26 +24,13 @@ struct EstimatorConfig {
   // theta_dot. Its intensity: std dev of the change of d over one second, N/sqrt(s). 0 removes d.
   double force_drift_n_per_sqrt_s = 3000.0;
   double theta_accel_noise_rad_s2 = 0.05;  // process noise on theta'' (nonlinearity, damping error)
-  // The most periods a reading may be older than one answering the last SYNC (its transport age:
-  // a late drain, an earlier SYNC's answer); older ones count as this old. Sizes the history.
-  int max_measurement_age_steps = 2;
-};
-
-// How many periods older than "the answer to the last SYNC" this tick's readings are, by their
-// receive stamps (the caller's clock; 0: the usual case). The inclinometer's sample is then
-// theta_delay_steps + theta_periods behind the present.
-struct MeasurementAges {
-  int drive_periods = 0;
-  int theta_periods = 0;
 };
 
 // Kalman filter on the 1 ms model: measures cart position and velocity (drive) and theta
 // (inclinometer, noisy, quantised, delayed); estimates the full state including theta_dot.
 // No allocation after construction. The inclinometer delay is handled by augmenting the state with
-// the last theta_delay_steps + max_measurement_age_steps values of theta (and the last
-// max_measurement_age_steps of the cart's position and velocity); the gains are the steady-state
-// Kalman gains (without the inclinometer per drive age; with it per slope age with the drive on
-// time, and per equal ages), computed at construction by solving the Riccati equation.
+// the last theta_delay_steps values of theta; the gains are the steady-state Kalman gains (with and
+// without the inclinometer), computed at construction by iterating the Riccati equation.
 // Construction throws std::invalid_argument naming a bad field.
 class StateEstimator {
  public:
@@ -61,12 +48,6 @@ class StateEstimator {
   // older state: theta_delay_steps). theta_valid = false skips the inclinometer.
   void correct(double cart_position_m, double cart_velocity_mps, double theta_rad,
                bool theta_valid);
-  // The same with readings that are older than the last SYNC's answers: each is compared with the
-  // estimate of its own time (ages beyond max_measurement_age_steps are taken as that; negative
-  // as 0). No allocation.
-  void correct(double cart_position_m, double cart_velocity_mps, double theta_rad, bool theta_valid,
-               const MeasurementAges& ages);
-  int max_measurement_age_steps() const;
   State state() const;
   // Extension: the estimated unmodelled force on the cart (friction, disturbance, mass error), N.
   double force_disturbance_n() const;

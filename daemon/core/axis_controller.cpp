@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "daemon/core/feedback_age.hpp"
-
 namespace antisway::core {
 
 namespace {
@@ -92,22 +90,7 @@ const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
     // the loaded test VM, where the simulated drive's answers sometimes straddle two ticks, that
     // jump made the PID command full force back and forth at a steady 1 m/s.
     if (drive_current) {
-      // The readings' ages by their receive stamps, as the estimate stands now: predicted once
-      // since the last tick, so a late tick's answers to the SYNC before the stall (elapsed - 1
-      // periods older by the clock) are of age 0 to it; the periods after it come below.
-      const int caught_up = std::max(1, in.elapsed_periods) - 1;
-      const std::uint64_t drive_time_ns = std::max(fb.position_time_ns, fb.status_time_ns);
-      control::MeasurementAges ages;
-      ages.drive_periods =
-          std::max(0, periods_old(in.now_ns, drive_time_ns, config_.period_ns) - caught_up);
-      ages.theta_periods =
-          theta_new
-              ? std::max(0, periods_old(in.now_ns, theta.time_ns, config_.period_ns) - caught_up)
-              : 0;
-      const int oldest = std::max(ages.drive_periods, ages.theta_periods);
-      counters_.aged_corrections += oldest > 0;
-      counters_.max_reading_age_periods = std::max(counters_.max_reading_age_periods, oldest);
-      estimator_->correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new, ages);
+      estimator_->correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
     } else {
       ++counters_.stale_feedback_ticks;
       counters_.old_feedback_ticks += sync_answers_.answered();

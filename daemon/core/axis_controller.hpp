@@ -48,8 +48,6 @@ struct AxisControllerConfig {
   InclinometerWatchConfig inclinometer_watch;
   control::RopeLengthEstimatorConfig rope;
   std::uint64_t feedback_forgive_ticks = 5;  // SyncAnswers
-  // The PID period: the readings' ages (by their receive stamps) count in it.
-  std::int64_t period_ns = 1'000'000;
 };
 
 // The axis's devices as of this tick.
@@ -119,10 +117,6 @@ struct AxisCounters {
   // Times the answer count started again from the present (a drive TPDO taken as lost).
   std::uint64_t feedback_recounts = 0;
   std::uint64_t degraded_ticks = 0;
-  // Corrections with a reading older than the last SYNC's answer (by its receive stamp, beyond the
-  // periods a late tick caught up), and the most periods seen (before the estimator's bound).
-  std::uint64_t aged_corrections = 0;
-  int max_reading_age_periods = 0;
 };
 
 class AxisController {

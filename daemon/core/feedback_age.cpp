@@ -13,13 +13,6 @@ std::int64_t age(std::int64_t now_ns, bool have, std::uint64_t time_ns) {
 
 }  // namespace
 
-int periods_old(std::int64_t now_ns, std::uint64_t time_ns, std::int64_t period_ns) {
-  if (time_ns == 0 || period_ns <= 0) return 0;
-  const std::int64_t age_ns = now_ns - static_cast<std::int64_t>(time_ns);
-  const std::int64_t periods = (age_ns + period_ns / 2) / period_ns - 1;
-  return static_cast<int>(std::clamp<std::int64_t>(periods, 0, 1'000'000));
-}
-
 FeedbackAges::FeedbackAges(std::int64_t period_ns) : period_ns_(period_ns) {
   if (period_ns <= 0) throw std::invalid_argument("FeedbackAges: period_ns must be > 0");
 }

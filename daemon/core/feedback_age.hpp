@@ -24,13 +24,6 @@
 
 namespace antisway::core {
 
-// A frame's age at the tick's time in whole periods beyond "an answer to the last SYNC": that one
-// arrives a fraction of a period after the SYNC, i.e. (0, 1] periods before the tick; rounded at
-// half periods so that a tick woken a little late, or an answer right after the SYNC, still
-// counts 0; an earlier SYNC's answer, or one drained late, counts each period more. 0 before the
-// first frame (time_ns 0) and for a stamp after now. Pure.
-int periods_old(std::int64_t now_ns, std::uint64_t time_ns, std::int64_t period_ns);
-
 class FeedbackAges {
  public:
   // Throws std::invalid_argument for a period <= 0.

@@ -43,13 +43,8 @@ JogConfig jog_config(const RtCycleConfig& c) {
 }
 
 AxisControllerConfig axis_config(const RtCycleConfig& c) {
-  return {c.drive.mode,
-          c.state_source,
-          c.plan,
-          c.inclinometer_watch,
-          c.rope,
-          c.feedback_forgive_ticks,
-          std::max<std::int64_t>(1, std::llround(c.plan.substep_period_s * 1e9))};
+  return {c.drive.mode,         c.state_source, c.plan,
+          c.inclinometer_watch, c.rope,         c.feedback_forgive_ticks};
 }
 
 }  // namespace

@@ -339,63 +339,6 @@ TEST(AxisController, ARetunedFilterIsTakenOverWithTheEstimate) {
       << "the old filter is left as it was at the hand-over";
 }
 
-// The readings' ages by their receive stamps (period 1 ms): answers to the last SYNC 0.2 ms after
-// it are of age 0, also those a late tick drains after a stall (they answered the SYNC before it,
-// and the periods since are predicted after the correction); a slope one SYNC older is of age 1.
-// The estimate is that of a filter given these ages by hand.
-TEST(AxisController, ReadingsAreCorrectedAtTheirAgeByTheirStamps) {
-  AxisRig rig;
-  control::StateEstimator reference(rig.cc.estimator);
-  std::int64_t now = 10 * kMs;
-  const auto tick = [&](int elapsed, std::int64_t drive_sent_ns, std::int64_t theta_sent_ns) {
-    rig.axis.sync_sent();
-    rig.axis.drive_answered(SyncAnswers::Channel::kTpdo1);
-    rig.axis.drive_answered(SyncAnswers::Channel::kTpdo2);
-    rig.axis.slope_arrived();
-    AxisMeasurements m;
-    m.now_ns = now;
-    m.elapsed_periods = elapsed;
-    m.drive.have_status = m.drive.have_position = true;
-    m.drive.statusword = 0x1637;
-    m.drive.position_m = 0.01 * static_cast<double>(now / kMs);
-    m.drive.velocity_mps = 0.3;
-    m.drive.force_n = 50.0;
-    m.drive.status_time_ns = m.drive.position_time_ns = static_cast<std::uint64_t>(drive_sent_ns);
-    m.theta.status = drivers::InclinometerStatus::kOk;
-    m.theta.angle_rad = 0.001 * static_cast<double>(now / kMs);
-    m.theta.time_ns = static_cast<std::uint64_t>(theta_sent_ns);
-    rig.axis.estimate(m);
-    return m;
-  };
-  const AxisMeasurements first = tick(1, now - kMs + 200'000, now - kMs + 200'000);
-  reference.reset(control::State(first.drive.position_m, 0.3, first.theta.angle_rad, 0.0));
-  const auto expect = [&](const AxisMeasurements& m, int elapsed, control::MeasurementAges ages) {
-    reference.predict(50.0);
-    reference.correct(m.drive.position_m, 0.3, m.theta.angle_rad, true, ages);
-    for (int k = 1; k < elapsed; ++k) reference.predict(50.0);
-    for (int i = 0; i < 4; ++i) {
-      EXPECT_DOUBLE_EQ(rig.estimator.state()(i), reference.state()(i))
-          << "state " << i << " at " << m.now_ns;
-    }
-  };
-  now += kMs;  // on time
-  expect(tick(1, now - kMs + 200'000, now - kMs + 200'000), 1, {0, 0});
-  EXPECT_EQ(rig.axis.counters().aged_corrections, 0u);
-  const std::int64_t sync_before_stall = now;
-  now += 4 * kMs;  // a tick 3 periods late: the answers to the SYNC before the stall
-  expect(tick(4, sync_before_stall + 200'000, sync_before_stall + 200'000), 4, {0, 0});
-  EXPECT_EQ(rig.axis.counters().aged_corrections, 0u);
-  now += kMs;  // the slope straddled the tick: the SYNC before last's
-  expect(tick(1, now - kMs + 200'000, now - 2 * kMs + 300'000), 1, {0, 1});
-  EXPECT_EQ(rig.axis.counters().aged_corrections, 1u);
-  EXPECT_EQ(rig.axis.counters().max_reading_age_periods, 1);
-  now += kMs;  // drained late on an on-time tick: the drive 3 periods, the slope 5 (both
-  // taken as the estimator's bound, 2 by default)
-  expect(tick(1, now - 4 * kMs + 200'000, now - 6 * kMs + 200'000), 1, {3, 5});
-  EXPECT_EQ(rig.axis.counters().aged_corrections, 2u);
-  EXPECT_EQ(rig.axis.counters().max_reading_age_periods, 5);
-}
-
 TEST(AxisController, EstimateAndUpdateAllocateNothing) {
   if (rt::alloc_counter::coverage() == rt::alloc_counter::Coverage::kNone) GTEST_SKIP();
   AxisRig rig(drivers::cia402::Mode::kCyclicSynchronousVelocity);

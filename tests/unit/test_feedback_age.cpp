@@ -66,21 +66,6 @@ TEST(FeedbackAges, NoFrameOrStampAfterTheTickIsAgeZero) {
   EXPECT_EQ(ages.theta_extra_periods(), 0);
 }
 
-// The estimator's age: ticks at 100 ms (period 1 ms); the answer to the SYNC of the last tick
-// (99 ms) arrives 0.1 to 0.9 ms after it, or right after it while this tick woke 0.3 ms late.
-TEST(PeriodsOld, AnAnswerToTheLastSyncIsZeroEachEarlierSyncOneMore) {
-  const std::int64_t now = 100 * kMs;
-  const auto at = [](std::int64_t ns) { return static_cast<std::uint64_t>(ns); };
-  EXPECT_EQ(periods_old(now, at(99 * kMs + 100'000), kMs), 0);
-  EXPECT_EQ(periods_old(now, at(99 * kMs + 900'000), kMs), 0);
-  EXPECT_EQ(periods_old(now + 300'000, at(99 * kMs + 10'000), kMs), 0);
-  EXPECT_EQ(periods_old(now, at(99 * kMs), kMs), 0);            // the lockstep harness's
-  EXPECT_EQ(periods_old(now, at(98 * kMs + 100'000), kMs), 1);  // the SYNC before
-  EXPECT_EQ(periods_old(now, at(95 * kMs + 100'000), kMs), 4);  // 4 periods before that
-  EXPECT_EQ(periods_old(now, 0, kMs), 0);                       // nothing received yet
-  EXPECT_EQ(periods_old(now, at(now + 5'000), kMs), 0);         // received during the tick
-}
-
 TEST(FeedbackAges, RejectsANonPositivePeriod) {
   EXPECT_THROW(FeedbackAges(0), std::invalid_argument);
 }

@@ -3,12 +3,10 @@
 // (noisy, quantised, inclinometer 10 ms late). Truth is the plant's own state.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <stdexcept>
-#include <vector>
 
 #include "control/state_estimator.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
@@ -88,45 +86,28 @@ struct RunOptions {
   double outage_from_s = -1.0, outage_to_s = -1.0;  // theta_valid = false in [from, to)
   double score_from_s = 0.0, score_to_s = 15.0;
   int estimator_delay_steps = -1;  // -1: the sensors' delay
-  // The readings reach the estimator this many periods after they were taken (a late drain), on
-  // top of the inclinometer's own delay; told to it as their age, or not.
-  int transport_age_steps = 0;
-  int theta_extra_age_steps = 0;  // the inclinometer's readings this much older still
-  bool age_given = true;
-  bool section_v_plant = true;  // false: the plant the estimator models (Table I, no Coulomb)
 };
 
 Errors run(const RunOptions& o, Errors* during_outage = nullptr) {
   const sim::SensorParams sensor_params;  // the device defaults
   control::EstimatorConfig config = matched_to(sensor_params);
   if (o.estimator_delay_steps >= 0) config.theta_delay_steps = o.estimator_delay_steps;
-  const int oldest = o.transport_age_steps + o.theta_extra_age_steps;
-  config.max_measurement_age_steps = std::max(config.max_measurement_age_steps, oldest);
   control::StateEstimator estimator(config);
   estimator.reset(o.initial_estimate);
-  sim::NonlinearCrane plant(o.section_v_plant ? section_v_plant() : sim::PlantParams{});
+  sim::NonlinearCrane plant(section_v_plant());
   plant.reset(sim::PlantState{});
   sim::CraneSensors sensors(sensor_params);
   Errors errors;
   double force = 0.0;
-  std::vector<sim::SensorReadings> in_transit;  // oldest first
   for (int k = 1; k <= 15000; ++k) {
     const double t_start = (k - 1) * kPeriod;
     force = drive_force(t_start);
     plant.step(force, disturbance(t_start), kPeriod);
     const double t = k * kPeriod;
-    in_transit.push_back(sensors.sample(plant.state()));
-    if (static_cast<int>(in_transit.size()) > oldest + 1) in_transit.erase(in_transit.begin());
-    // The newest reading that is old enough (the oldest there is while the queue fills).
-    const int size = static_cast<int>(in_transit.size());
-    const int drive_age = std::min(o.transport_age_steps, size - 1);
-    const int theta_age = std::min(oldest, size - 1);
-    sim::SensorReadings r = in_transit[static_cast<std::size_t>(size - 1 - drive_age)];
-    r.theta_rad = in_transit[static_cast<std::size_t>(size - 1 - theta_age)].theta_rad;
+    const sim::SensorReadings r = sensors.sample(plant.state());
     const bool valid = !(t >= o.outage_from_s && t < o.outage_to_s);
     estimator.predict(force);
-    const control::MeasurementAges ages{o.age_given ? drive_age : 0, o.age_given ? theta_age : 0};
-    estimator.correct(r.cart_pos_m, r.cart_vel_mps, r.theta_rad, valid, ages);
+    estimator.correct(r.cart_pos_m, r.cart_vel_mps, r.theta_rad, valid);
     if (t >= o.score_from_s && t < o.score_to_s)
       errors.add(plant.state(), estimator.state(), r.theta_rad);
     if (during_outage != nullptr && !valid)
@@ -168,79 +149,6 @@ TEST(StateEstimator, ModellingTheInclinometerDelayMatters) {
               without.theta_dot_rms);
   EXPECT_LT(with.theta_rms, 0.2 * without.theta_rms);          // measured 0.02
   EXPECT_LT(with.theta_dot_rms, 0.4 * without.theta_dot_rms);  // measured 0.14
-}
-
-// Readings drained 3 periods late (drive and inclinometer, the inclinometer's own 10 ms on top):
-// told their age, the estimate is nearly that of readings on time, since it knows the force of
-// the periods in between; taken as current, the position 3 ms behind reads as an error of the
-// filter's micrometre position model and the angle as 3 ms more delay. On the plant the filter
-// models: with section V's unmodelled 150 N stick-slip no prediction over 3 ms knows the cart's
-// velocity (a few m/s^2 unknown), and the two come out alike in it (theta still 14 times better).
-TEST(StateEstimator, ReadingsOfAKnownAgeEstimateNearlyAsReadingsOnTime) {
-  RunOptions on_time_run;
-  on_time_run.section_v_plant = false;
-  on_time_run.score_to_s = 9.5;  // before the kick that no model knows (3 ms of it unseen)
-  RunOptions late = on_time_run;
-  late.transport_age_steps = 3;
-  RunOptions ignored = late;
-  ignored.age_given = false;
-  const Errors on_time = run(on_time_run);
-  const Errors aged = run(late);
-  const Errors blind = run(ignored);
-  std::printf(
-      "on time: theta %.3g rad, theta_dot %.3g rad/s, cart vel %.3g m/s; 3 periods late, age "
-      "given: %.3g, %.3g, %.3g; age ignored: %.3g, %.3g, %.3g\n",
-      on_time.theta_rms, on_time.theta_dot_rms, on_time.cart_vel_rms, aged.theta_rms,
-      aged.theta_dot_rms, aged.cart_vel_rms, blind.theta_rms, blind.theta_dot_rms,
-      blind.cart_vel_rms);
-  // Measured: theta 6.9e-4 rad given, 6.6e-4 on time, 2.5e-3 ignored. The cart's velocity 3 ms
-  // ahead is as uncertain as the filter's own model of the unmodelled force (its 3000 N/sqrt(s)
-  // drift) makes it: 3.2e-3 m/s given or ignored, 0.9e-3 on time; theta_dot alike in all three.
-  EXPECT_LT(aged.theta_rms, 1.2 * on_time.theta_rms);
-  EXPECT_LT(aged.theta_rms, 0.5 * blind.theta_rms);
-  EXPECT_LT(aged.theta_dot_rms, 1.2 * on_time.theta_dot_rms);
-  EXPECT_LT(aged.cart_vel_rms, 1.1 * blind.cart_vel_rms);
-}
-
-// Ages that differ (the drive 1 period, the slope 3): a pair with its own gain only for the drive
-// on time or equal ages, so this one takes the gain of equal ages with the slope's own lag. It
-// stays as close to the readings on time as the filter for readings of one age.
-TEST(StateEstimator, ReadingsOfDifferentAgesEstimateNearlyAsReadingsOnTime) {
-  RunOptions on_time_run;
-  on_time_run.section_v_plant = false;
-  on_time_run.score_to_s = 9.5;
-  RunOptions late = on_time_run;
-  late.transport_age_steps = 1;
-  late.theta_extra_age_steps = 2;
-  RunOptions ignored = late;
-  ignored.age_given = false;
-  const Errors on_time = run(on_time_run);
-  const Errors aged = run(late);
-  const Errors blind = run(ignored);
-  std::printf(
-      "drive 1 and slope 3 periods late: theta %.3g rad, theta_dot %.3g rad/s (ignored: %.3g, "
-      "%.3g)\n",
-      aged.theta_rms, aged.theta_dot_rms, blind.theta_rms, blind.theta_dot_rms);
-  EXPECT_LT(aged.theta_rms, 1.2 * on_time.theta_rms);
-  EXPECT_LT(aged.theta_rms, 0.5 * blind.theta_rms);
-  EXPECT_LT(aged.theta_dot_rms, 1.2 * on_time.theta_dot_rms);
-}
-
-// Ages of 0 are the filter without ages: the same estimate from the same readings.
-TEST(StateEstimator, AgesOfZeroChangeNothing) {
-  control::EstimatorConfig c = matched_to(sim::SensorParams{});
-  control::EstimatorConfig without = c;
-  without.max_measurement_age_steps = 0;
-  control::StateEstimator a(c), b(without);
-  for (int k = 0; k < 2000; ++k) {
-    const double f = 100.0 * std::sin(0.01 * k);
-    a.predict(f);
-    b.predict(f);
-    const double x = 1e-3 * k, v = 0.3 * std::sin(0.002 * k), th = 0.05 * std::sin(0.003 * k);
-    a.correct(x, v, th, k % 7 != 0, control::MeasurementAges{});
-    b.correct(x, v, th, k % 7 != 0);
-  }
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(a.state()(i), b.state()(i), 1e-9) << "state " << i;
 }
 
 TEST(StateEstimator, ConvergesFromAWrongInitialState) {
