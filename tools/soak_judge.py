@@ -33,6 +33,10 @@ RSS_GROWTH_BOUND_KB = 2048
 OVERRUNS_PER_MINUTE = 200
 MAX_ABS_ANGLE_RAD = 0.5  # config/sim/daemon-sim.yaml inclinometer.max_abs_angle_deg 28.65
 OVERRUN_FAULT_COUNT = 20  # config rt.overrun_fault_count within rt.overrun_window_s (1 s)
+DRIVE_OFF_STATES = ("fault", "stopped", "commissioning", "start-up")
+# The daemon's own time (its period count, late ticks' caught-up periods included), which
+# states.csv and faults.json use; the operator's resets.csv sim_s counts ticks only.
+ACCEPTED_RE = re.compile(r"t=([0-9.]+) s fault reset: accepted")
 FAULT_RE = re.compile(r"error: t=[0-9.]+ s fault: ")
 OVERRUN_RE = re.compile(r"t=([0-9.]+) s overrun: tick (\d+) period")
 
@@ -100,6 +104,20 @@ class States:
         return None
 
 
+def scenario_presses(path):
+    """(press_s, release_s) of the scenario's buttons, without a YAML library: the soak writes
+    one press per line as `- {direction: forward, press_s: 1.0, release_s: 2.0}`."""
+    presses = []
+    if not os.path.exists(path):
+        return presses
+    for line in open(path):
+        p = re.search(r"press_s:\s*([0-9.eE+-]+)", line)
+        q = re.search(r"release_s:\s*([0-9.eE+-]+)", line)
+        if p and q:
+            presses.append((float(p.group(1)), float(q.group(1))))
+    return presses
+
+
 def main():
     out = sys.argv[1]
     failures = []
@@ -109,16 +127,18 @@ def main():
     trace = Trace(out + "/trace.csv")
     states = States(out + "/states.csv")
     resets = list(csv.DictReader(open(out + "/resets.csv")))
+    log = open(out + "/daemon.log", errors="replace").read().splitlines()
     end_s = trace.t[-1] if trace.t else 0.0
-    # The speed limit holds while the daemon drives the cart; in fault the drive is off and
-    # nothing holds the cart against the scenario's pushes (its peak there is reported).
+    # The speed limit holds while the daemon drives the cart; in fault, stopped and while the
+    # drive is enabled again after a reset (commissioning) the drive is off and nothing holds
+    # the cart against the scenario's pushes (its peak there is reported).
     peak, peak_t, peak_off, peak_off_t = 0.0, 0.0, 0.0, 0.0
     j = 0
     for k in range(len(trace.t)):
         while j + 1 < len(states.times) and states.times[j + 1] <= trace.t[k]:
             j += 1
         v = abs(trace.v[k])
-        if states.rows[j]["state"] == "fault":
+        if states.rows[j]["state"] in DRIVE_OFF_STATES:
             if v > peak_off:
                 peak_off, peak_off_t = v, trace.t[k]
         elif v > peak:
@@ -135,7 +155,8 @@ def main():
     judged = {}
     notes = []  # (fault, why not judged, where)
     frozen_after = []  # frozen: detection after the freeze itself
-    accepted = [float(r["sim_s"]) for r in resets if r["accepted"] == "1"]
+    accepted = [float(m.group(1)) for m in (ACCEPTED_RE.search(l) for l in log) if m]
+    presses_s = scenario_presses(out + "/scenario.yaml")
     fault_windows = []  # (from, to): the supervisor may be in fault
     for f in faults:
         key = (f["node"], f["kind"])
@@ -150,8 +171,15 @@ def main():
         reaction = None
         if f["node"] == "io":
             before = states.at(at - 1e-4)
+            last_reset = max((r for r in accepted if r <= at), default=None)
+            held_through_reset = last_reset is not None and any(
+                p <= last_reset and at <= q for p, q in presses_s)
             if before["buttons_lost"]:
                 notes.append((name, "buttons already read released (not re-armed)", where))
+            elif held_through_reset:
+                # A button held through a fault reset counts only after both were seen released
+                # (FaultMonitor: not armed), so the buttons already read released.
+                notes.append((name, "buttons not armed (a button held through the reset)", where))
             else:
                 t = states.first(at, until + 1.0, lambda r: r["buttons_lost"])
                 reaction = t - at if t is not None else math.inf
@@ -233,16 +261,20 @@ def main():
     # than the latch's stale timeout: in lockstep the simulated devices send only on a SYNC, so a
     # stalled loop finds its newest frame as old as the stall (crane-sim's artefact; on the bus a
     # real device sends on while the loop stalls). Counted and reported.
-    log = open(out + "/daemon.log", errors="replace").read().splitlines()
     stalls = []  # (loop time, periods late): the simulated time lags the loop by their sum
     for l in log:
         m = OVERRUN_RE.search(l)
         if m:
             stalls.append((float(m.group(1)), int(m.group(2))))
     period_s = 0.001
+    # Without the late-tick catch-up (rt.catch_up_late_ticks: false) a late tick stepped the
+    # plant once for the n periods it missed, and the simulated time lags the loop's by their
+    # sum; with it (the daemon's summary counts caught-up periods) both are the period count.
+    caught_up = any(re.search(r"they caught up [1-9]", l) for l in log)
     sim_of_stall, lag = [], 0.0
-    for loop_t, n in stalls:  # the late tick steps the plant once for the n periods it missed
-        lag += n * period_s
+    for loop_t, n in stalls:
+        if not caught_up:
+            lag += n * period_s
         sim_of_stall.append((loop_t - lag, n))
 
     def stall_at(sim_t, at_least_s):
@@ -277,6 +309,13 @@ def main():
                and (i == 0 or states.rows[i - 1]["state"] != "fault")]
     for t in entered:
         if not any(a <= t <= b for a, b in fault_windows):
+            k = trace.index(t)
+            prev = states.at(t - 1e-4)["state"]
+            if (prev in DRIVE_OFF_STATES and k < len(trace.v)
+                    and abs(trace.v[k]) > LIMIT_MPS + MARGIN_MPS):
+                artefacts.append("over-speed fault at %.3f s: a push on the free cart (%s, "
+                                 "%.2f m/s)" % (t, prev, abs(trace.v[k])))
+                continue
             if stall_at(t, 0.25):
                 artefacts.append("fault at %.3f s after a loop stall over 250 ms" % t)
                 continue
