@@ -26,6 +26,8 @@ class SyncPdoAge {
   bool stale(std::uint64_t now_ns) const;
   // SYNCs sent since the last value arrived.
   std::uint64_t syncs_since_value() const { return syncs_ - syncs_at_value_; }
+  bool has_value() const { return have_value_; }
+  std::uint64_t time_ns() const { return time_ns_; }  // of the last value (0 before any)
   std::uint64_t stale_after_syncs() const { return stale_after_syncs_; }
 
  private:

@@ -75,17 +75,15 @@ InclinometerFrameStatus Cia410Inclinometer::on_frame(const CanFrame& frame, std:
     return InclinometerFrameStatus::kMalformed;
   }
   raw_ = static_cast<std::int16_t>(v[0]);
-  time_ns_ = frame.timestamp_ns ? frame.timestamp_ns : now_ns;
-  age_.arrived(time_ns_);
-  have_value_ = true;
+  age_.arrived(frame.timestamp_ns ? frame.timestamp_ns : now_ns);
   return InclinometerFrameStatus::kSlope;
 }
 
 InclinometerReading Cia410Inclinometer::read(std::uint64_t now_ns) const {
   InclinometerReading r;
-  if (!have_value_) return r;
+  if (!age_.has_value()) return r;
   r.raw = raw_;
-  r.time_ns = time_ns_;
+  r.time_ns = age_.time_ns();
   r.angle_rad = angle_rad(raw_);
   if (age_.stale(now_ns)) {
     r.status = InclinometerStatus::kStale;

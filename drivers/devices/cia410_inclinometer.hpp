@@ -73,9 +73,7 @@ class Cia410Inclinometer {
   std::uint32_t cob_id_;
   canopen::PdoMapping mapping_;
   double rad_per_count_ = 0.0;
-  bool have_value_ = false;
   std::int16_t raw_ = 0;
-  std::uint64_t time_ns_ = 0;
   canopen::SyncPdoAge age_;
   std::uint64_t malformed_frames_ = 0;
 };

@@ -96,14 +96,13 @@ InputFrameStatus Cia401Inputs::on_frame(const CanFrame& frame, std::uint64_t now
   }
   if (health_ != InputHealth::kOk) decoder_.reset();  // a press after a gap is debounced anew
   decoder_.update(bit_of(frame, config_.forward_bit), bit_of(frame, config_.backward_bit));
-  have_sample_ = true;
   age_.arrived(frame.timestamp_ns ? frame.timestamp_ns : now_ns);
   health_ = InputHealth::kOk;
   return InputFrameStatus::kSample;
 }
 
 ButtonState Cia401Inputs::update(std::uint64_t now_ns) {
-  if (!have_sample_) {
+  if (!age_.has_value()) {
     health_ = InputHealth::kNoData;
     return {};
   }

@@ -114,7 +114,6 @@ class Cia401Inputs final : public OperatorInputs {
   Cia401InputsConfig config_;
   std::uint32_t cob_id_;
   ButtonDecoder decoder_;
-  bool have_sample_ = false;
   canopen::SyncPdoAge age_;
   InputHealth health_ = InputHealth::kNoData;
   std::uint64_t malformed_frames_ = 0;
