@@ -24,13 +24,18 @@ struct EstimatorConfig {
   // theta_dot. Its intensity: std dev of the change of d over one second, N/sqrt(s). 0 removes d.
   double force_drift_n_per_sqrt_s = 3000.0;
   double theta_accel_noise_rad_s2 = 0.05;  // process noise on theta'' (nonlinearity, damping error)
+  // The most periods the inclinometer's reading may be older than an answer to the last SYNC (its
+  // answer straddled ticks: the caller counts answers against SYNCs); older ones count as this
+  // old. Sizes the history.
+  int max_theta_age_steps = 2;
 };
 
 // Kalman filter on the 1 ms model: measures cart position and velocity (drive) and theta
 // (inclinometer, noisy, quantised, delayed); estimates the full state including theta_dot.
 // No allocation after construction. The inclinometer delay is handled by augmenting the state with
-// the last theta_delay_steps values of theta; the gains are the steady-state Kalman gains (with and
-// without the inclinometer), computed at construction by iterating the Riccati equation.
+// the last theta_delay_steps + max_theta_age_steps values of theta; the gains are the steady-state
+// Kalman gains (without the inclinometer, and with it for each slope age), computed at
+// construction by solving the Riccati equation.
 // Construction throws std::invalid_argument naming a bad field.
 class StateEstimator {
  public:
@@ -48,6 +53,13 @@ class StateEstimator {
   // older state: theta_delay_steps). theta_valid = false skips the inclinometer.
   void correct(double cart_position_m, double cart_velocity_mps, double theta_rad,
                bool theta_valid);
+  // The same with an inclinometer reading that answers a SYNC theta_age_periods before the last
+  // one (so it is theta_delay_steps + theta_age_periods behind the present; beyond
+  // max_theta_age_steps taken as that, negative as 0). The drive's readings answer the last SYNC.
+  // No allocation.
+  void correct(double cart_position_m, double cart_velocity_mps, double theta_rad, bool theta_valid,
+               int theta_age_periods);
+  int max_theta_age_steps() const;
   State state() const;
   // Extension: the estimated unmodelled force on the cart (friction, disturbance, mass error), N.
   double force_disturbance_n() const;

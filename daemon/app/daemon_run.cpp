@@ -196,6 +196,12 @@ void print_loop_statistics(const DaemonThreads& threads) {
       static_cast<unsigned long long>(loop.stale_feedback_ticks),
       static_cast<unsigned long long>(loop.old_feedback_ticks),
       static_cast<unsigned long long>(loop.feedback_recounts));
+  std::printf(
+      "slope feedback:  %llu slopes of an earlier SYNC than the drive's (corrected at their age), "
+      "%llu older than the filter's history (not used), at most %llu SYNCs behind\n",
+      static_cast<unsigned long long>(loop.aged_slopes),
+      static_cast<unsigned long long>(loop.too_old_slopes),
+      static_cast<unsigned long long>(loop.max_slope_age_periods));
   std::printf("mpc plans:       %llu taken, %llu late (two or more ticks after their snapshot)\n",
               static_cast<unsigned long long>(loop.plans_taken),
               static_cast<unsigned long long>(loop.late_plans_taken));

@@ -200,6 +200,9 @@ void DaemonThreads::rt_loop() {
       p.stale_feedback_ticks = c.stale_feedback_ticks;
       p.old_feedback_ticks = c.old_feedback_ticks;
       p.feedback_recounts = c.feedback_recounts;
+      p.aged_slopes = c.aged_slopes;
+      p.too_old_slopes = c.too_old_slopes;
+      p.max_slope_age_periods = c.max_slope_age_periods;
       p.estimator_resets = c.estimator_resets;
       p.estimator_retunes = c.estimator_retunes;
       p.late_ticks = c.late_ticks;
@@ -231,6 +234,9 @@ void DaemonThreads::rt_loop() {
   p.stale_feedback_ticks = cycle_.counters().stale_feedback_ticks;
   p.old_feedback_ticks = cycle_.counters().old_feedback_ticks;
   p.feedback_recounts = cycle_.counters().feedback_recounts;
+  p.aged_slopes = cycle_.counters().aged_slopes;
+  p.too_old_slopes = cycle_.counters().too_old_slopes;
+  p.max_slope_age_periods = cycle_.counters().max_slope_age_periods;
   p.estimator_resets = cycle_.counters().estimator_resets;
   p.estimator_retunes = cycle_.counters().estimator_retunes;
   p.late_ticks = cycle_.counters().late_ticks;

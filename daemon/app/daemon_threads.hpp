@@ -74,6 +74,7 @@ struct LoopPublic {
   std::uint64_t shifted_plan_ticks = 0, expired_plan_ticks = 0, emcys = 0;
   std::uint64_t plans_taken = 0, late_plans_taken = 0;
   std::uint64_t stale_feedback_ticks = 0, old_feedback_ticks = 0, feedback_recounts = 0;
+  std::uint64_t aged_slopes = 0, too_old_slopes = 0, max_slope_age_periods = 0;
   std::uint64_t estimator_resets = 0, estimator_retunes = 0;
   std::uint64_t late_ticks = 0, caught_up_periods = 0;  // RtCycleCounters'
 };

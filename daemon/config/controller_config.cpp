@@ -78,6 +78,7 @@ void read_estimator(Section s, control::EstimatorConfig& e) {
   s.number("cart_velocity_noise_mps", e.cart_velocity_noise_mps, Range::positive());
   s.number("theta_noise_rad", e.theta_noise_rad, Range::positive());
   s.integer("theta_delay_steps", e.theta_delay_steps, Range::closed(0, 1000));
+  s.integer("max_theta_age_steps", e.max_theta_age_steps, Range::closed(0, 20));
   s.number("force_noise_n", e.force_noise_n, Range::positive());
   s.number("force_drift_n_per_sqrt_s", e.force_drift_n_per_sqrt_s, Range::non_negative());
   s.number("theta_accel_noise_rad_s2", e.theta_accel_noise_rad_s2, Range::positive());

@@ -25,6 +25,7 @@ AxisController::AxisController(const AxisControllerConfig& config,
       inclinometer_watch_(config.inclinometer_watch),
       rope_(config.rope),
       sync_answers_(config.feedback_forgive_ticks),
+      slope_age_(estimator.max_theta_age_steps()),
       rope_filter_m_(config.rope.nominal_length_m) {}
 
 void AxisController::set_fallback(control::FallbackScheme* fallback) {
@@ -90,7 +91,19 @@ const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
     // the loaded test VM, where the simulated drive's answers sometimes straddle two ticks, that
     // jump made the PID command full force back and forth at a steady 1 m/s.
     if (drive_current) {
-      estimator_->correct(fb.position_m, fb.velocity_mps, theta.angle_rad, theta_new);
+      // The slope's age by the SYNC it answers (SlopeAge, from its receive stamp): 0 when it
+      // came after the last SYNC like the drive's pair; each SYNC sent after it one period more
+      // behind the present than the sensor's own delay. One older than the filter's history is
+      // not used: an angle at a lag the filter does not hold is no measurement.
+      const int age = theta_new ? slope_age_.age(theta.time_ns) : 0;
+      const int max_age = slope_age_.max_age();
+      const bool use_theta = theta_new && age <= max_age;
+      counters_.aged_slopes += use_theta && age > 0;
+      counters_.too_old_slopes += theta_new && !use_theta;
+      counters_.max_slope_age_periods =
+          std::max<std::uint64_t>(counters_.max_slope_age_periods, static_cast<std::uint64_t>(age));
+      estimator_->correct(fb.position_m, fb.velocity_mps, theta.angle_rad, use_theta,
+                          std::min(age, max_age));
     } else {
       ++counters_.stale_feedback_ticks;
       counters_.old_feedback_ticks += sync_answers_.answered();

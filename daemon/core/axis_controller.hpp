@@ -26,6 +26,7 @@
 #include "daemon/core/estimator_handover.hpp"
 #include "daemon/core/inclinometer_watch.hpp"
 #include "daemon/core/plan_selector.hpp"
+#include "daemon/core/slope_age.hpp"
 #include "daemon/core/state_snapshot.hpp"
 #include "daemon/core/sync_answers.hpp"
 #include "drivers/devices/cia402_drive.hpp"
@@ -117,6 +118,12 @@ struct AxisCounters {
   // Times the answer count started again from the present (a drive TPDO taken as lost).
   std::uint64_t feedback_recounts = 0;
   std::uint64_t degraded_ticks = 0;
+  // Slopes that answered an earlier SYNC than the drive's pair (SlopeAge, by their receive stamps):
+  // corrected at their age, or not used when older than the filter's history; the most SYNCs
+  // behind seen (up to the history + 1).
+  std::uint64_t aged_slopes = 0;
+  std::uint64_t too_old_slopes = 0;
+  std::uint64_t max_slope_age_periods = 0;
 };
 
 class AxisController {
@@ -135,7 +142,11 @@ class AxisController {
   // inclinometer, and a SYNC sent (the drive answers each with one TPDO1 and one TPDO2).
   void drive_answered(SyncAnswers::Channel channel) { sync_answers_.answer(channel); }
   void slope_arrived() { slope_fresh_ = true; }
-  void sync_sent() { sync_answers_.sync_sent(); }
+  // time_ns: the tick's, on the clock of the frames' receive stamps.
+  void sync_sent(std::int64_t time_ns) {
+    sync_answers_.sync_sent();
+    slope_age_.sync_sent(time_ns);
+  }
 
   const AxisEstimate& estimate(const AxisMeasurements& in);
   AxisOutput update(const AxisDemand& in);
@@ -186,6 +197,7 @@ class AxisController {
   InclinometerWatch inclinometer_watch_;
   control::RopeLengthEstimator rope_;
   SyncAnswers sync_answers_;
+  SlopeAge slope_age_;  // sized by the estimator's history of slope ages
 
   // take()'s buffer, kept so that a tick does not clear a whole plan (kilobytes) on its stack.
   PlanMessage plan_in_{};

@@ -513,7 +513,7 @@ void RtCycle::transmit(const SupervisorCommand& cmd, const AxisOutput& out, std:
     send(rpdo, now_ns);
     ++counters_.rpdo_sent;
     send(sync_.next_frame(), now_ns);
-    axis_.sync_sent();
+    axis_.sync_sent(now_ns);
     inclinometer_.sync_sent();
     inputs_.sync_sent();
     ++counters_.syncs_sent;

@@ -2,6 +2,8 @@
 // faster than real time the 15 s section V run goes (counter "x_realtime").
 #include <benchmark/benchmark.h>
 
+#include <string>
+
 #include "control/controller_scheme.hpp"
 #include "control/pid.hpp"
 #include "control/state_estimator.hpp"
@@ -23,20 +25,45 @@ void BM_PidStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PidStep);
 
+// Arg 0: max_theta_age_steps (0: the filter before the ages, its history only the
+// inclinometer's 10 periods; 2: the default); arg 1: the ages the readings are given (periods).
 void BM_EstimatorStep(benchmark::State& state) {
   control::EstimatorConfig c;
   c.theta_delay_steps = 10;
+  c.max_theta_age_steps = static_cast<int>(state.range(0));
+  const int age = static_cast<int>(state.range(1));
   control::StateEstimator est(c);
   est.reset(control::State::Zero());
   double t = 0.0;
   for (auto _ : state) {
     est.predict(100.0);
-    est.correct(0.01 * t, 0.01, 1e-3, true);
+    est.correct(0.01 * t, 0.01, 1e-3, true, age);
     t += 1e-3;
     benchmark::DoNotOptimize(est.state());
   }
 }
-BENCHMARK(BM_EstimatorStep);
+BENCHMARK(BM_EstimatorStep)->Args({0, 0})->Args({2, 0})->Args({2, 1})->Args({4, 1});
+
+// What the ages cost at construction (A + 2 Riccati solves for A, 2 without ages), which the
+// retuner pays on the MPC thread. Args: max_theta_age_steps, theta_delay_steps.
+void BM_EstimatorConstruction(benchmark::State& state) {
+  control::EstimatorConfig c;
+  c.theta_delay_steps = static_cast<int>(state.range(1));
+  c.max_theta_age_steps = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+    control::StateEstimator est(c);
+    benchmark::DoNotOptimize(&est);
+  }
+  state.SetLabel("max age " + std::to_string(state.range(0)) + ", delay " +
+                 std::to_string(state.range(1)));
+}
+BENCHMARK(BM_EstimatorConstruction)
+    ->Args({0, 10})
+    ->Args({2, 10})
+    ->Args({4, 10})
+    ->Args({0, 40})
+    ->Args({2, 40})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_MpcPidTick(benchmark::State& state) {
   control::SchemeConfig c;

@@ -71,7 +71,7 @@ struct AxisRig {
   AxisOutput tick(bool run, double reference_mps = 0.0, double position_m = 0.0,
                   double velocity_mps = 0.0, double theta_rad = 0.0, double force_n = 0.0) {
     ++k;
-    axis.sync_sent();
+    axis.sync_sent((k - 1) * kMs);  // the SYNC the last tick sent
     axis.drive_answered(SyncAnswers::Channel::kTpdo1);
     axis.drive_answered(SyncAnswers::Channel::kTpdo2);
     axis.slope_arrived();
@@ -84,6 +84,7 @@ struct AxisRig {
     m.drive.force_n = force_n;
     m.theta.status = drivers::InclinometerStatus::kOk;
     m.theta.angle_rad = theta_rad;
+    m.theta.time_ns = static_cast<std::uint64_t>(m.now_ns - kMs / 2);  // an answer to that SYNC
     m.inclinometer_failed = inclinometer_failed;
     last_estimate = axis.estimate(m);
     return axis.update({m.now_ns, static_cast<std::uint64_t>(k), reference_mps, run});
@@ -337,6 +338,62 @@ TEST(AxisController, ARetunedFilterIsTakenOverWithTheEstimate) {
   EXPECT_NEAR(offered->state()[control::kTheta], before[control::kTheta], 1e-3);
   EXPECT_DOUBLE_EQ(rig.estimator.state()[control::kCartPos], before[control::kCartPos])
       << "the old filter is left as it was at the hand-over";
+}
+
+// The slope's age is the SYNC it answers, by its receive stamp against the SYNCs' send times
+// (period 1 ms; the drive's pair answers the last SYNC on every tick here). Age 0: received after
+// the last SYNC, also on a tick woken 0.7 ms late (the age rounded from the tick's time called
+// that 1) and on a late tick after a stall; age 1: received just before the last SYNC went out
+// (drained a tick late); older than the filter's history of 2: not used. The estimate is that of
+// a filter given these ages by hand.
+TEST(AxisController, TheSlopeIsCorrectedAtTheAgeOfTheSyncItAnswers) {
+  AxisRig rig;
+  control::StateEstimator reference(rig.cc.estimator);
+  ASSERT_EQ(reference.max_theta_age_steps(), 2);
+  std::int64_t last_sync_ns = 9 * kMs;
+  const auto tick = [&](std::int64_t now_ns, int elapsed, std::int64_t slope_received_ns) {
+    rig.axis.sync_sent(last_sync_ns);  // the SYNC the last tick sent
+    last_sync_ns = now_ns;             // this tick's, sent as the next tick starts here
+    rig.axis.drive_answered(SyncAnswers::Channel::kTpdo1);
+    rig.axis.drive_answered(SyncAnswers::Channel::kTpdo2);
+    rig.axis.slope_arrived();
+    AxisMeasurements m;
+    m.now_ns = now_ns;
+    m.elapsed_periods = elapsed;
+    m.drive.have_status = m.drive.have_position = true;
+    m.drive.statusword = 0x1637;
+    m.drive.position_m = 1e-8 * static_cast<double>(now_ns);
+    m.drive.velocity_mps = 0.3;
+    m.drive.force_n = 50.0;
+    m.theta.status = drivers::InclinometerStatus::kOk;
+    m.theta.angle_rad = 1e-9 * static_cast<double>(now_ns);
+    m.theta.time_ns = static_cast<std::uint64_t>(slope_received_ns);
+    rig.axis.estimate(m);
+    return m;
+  };
+  const AxisMeasurements first = tick(10 * kMs, 1, 9 * kMs + 200'000);
+  reference.reset(control::State(first.drive.position_m, 0.3, first.theta.angle_rad, 0.0));
+  const auto expect = [&](const AxisMeasurements& m, int elapsed, bool theta_used, int age) {
+    reference.predict(50.0);
+    reference.correct(m.drive.position_m, 0.3, m.theta.angle_rad, theta_used, age);
+    for (int k = 1; k < elapsed; ++k) reference.predict(50.0);
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_DOUBLE_EQ(rig.estimator.state()(i), reference.state()(i))
+          << "state " << i << " at " << m.now_ns;
+    }
+  };
+  expect(tick(11 * kMs, 1, 10 * kMs + 200'000), 1, true, 0);            // on time
+  expect(tick(12 * kMs + 700'000, 1, 11 * kMs + 200'000), 1, true, 0);  // woken 0.7 ms late
+  expect(tick(16 * kMs + 700'000, 4, 12 * kMs + 900'000), 4, true, 0);  // after a 3-period stall
+  EXPECT_EQ(rig.axis.counters().aged_slopes, 0u);
+  expect(tick(17 * kMs + 700'000, 1, 16 * kMs + 650'000), 1, true, 1);  // before the last SYNC
+  EXPECT_EQ(rig.axis.counters().aged_slopes, 1u);
+  EXPECT_EQ(rig.axis.counters().max_slope_age_periods, 1u);
+  // SYNCs at 17.7, 16.7 and 12.7 ms went out after it: older than the history.
+  expect(tick(18 * kMs + 700'000, 1, 12 * kMs), 1, false, 0);
+  EXPECT_EQ(rig.axis.counters().aged_slopes, 1u);
+  EXPECT_EQ(rig.axis.counters().too_old_slopes, 1u);
+  EXPECT_EQ(rig.axis.counters().max_slope_age_periods, 3u);
 }
 
 TEST(AxisController, EstimateAndUpdateAllocateNothing) {

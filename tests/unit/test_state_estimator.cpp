@@ -3,10 +3,12 @@
 // (noisy, quantised, inclinometer 10 ms late). Truth is the plant's own state.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "control/state_estimator.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
@@ -86,28 +88,43 @@ struct RunOptions {
   double outage_from_s = -1.0, outage_to_s = -1.0;  // theta_valid = false in [from, to)
   double score_from_s = 0.0, score_to_s = 15.0;
   int estimator_delay_steps = -1;  // -1: the sensors' delay
+  // The inclinometer's readings reach the estimator this many periods after the drive's (its
+  // answers drained a tick or two late), on top of its own delay; told to it as their age, or not.
+  int theta_age_steps = 0;
+  bool age_given = true;
+  bool section_v_plant = true;  // false: the plant the estimator models (Table I, no Coulomb)
 };
 
 Errors run(const RunOptions& o, Errors* during_outage = nullptr) {
   const sim::SensorParams sensor_params;  // the device defaults
   control::EstimatorConfig config = matched_to(sensor_params);
   if (o.estimator_delay_steps >= 0) config.theta_delay_steps = o.estimator_delay_steps;
+  const int oldest = o.theta_age_steps;
+  config.max_theta_age_steps = std::max(config.max_theta_age_steps, oldest);
   control::StateEstimator estimator(config);
   estimator.reset(o.initial_estimate);
-  sim::NonlinearCrane plant(section_v_plant());
+  sim::NonlinearCrane plant(o.section_v_plant ? section_v_plant() : sim::PlantParams{});
   plant.reset(sim::PlantState{});
   sim::CraneSensors sensors(sensor_params);
   Errors errors;
   double force = 0.0;
+  std::vector<sim::SensorReadings> in_transit;  // oldest first
   for (int k = 1; k <= 15000; ++k) {
     const double t_start = (k - 1) * kPeriod;
     force = drive_force(t_start);
     plant.step(force, disturbance(t_start), kPeriod);
     const double t = k * kPeriod;
-    const sim::SensorReadings r = sensors.sample(plant.state());
+    in_transit.push_back(sensors.sample(plant.state()));
+    if (static_cast<int>(in_transit.size()) > oldest + 1) in_transit.erase(in_transit.begin());
+    // The newest reading that is old enough (the oldest there is while the queue fills).
+    const int size = static_cast<int>(in_transit.size());
+    const int theta_age = std::min(oldest, size - 1);
+    sim::SensorReadings r = in_transit.back();
+    r.theta_rad = in_transit[static_cast<std::size_t>(size - 1 - theta_age)].theta_rad;
     const bool valid = !(t >= o.outage_from_s && t < o.outage_to_s);
     estimator.predict(force);
-    estimator.correct(r.cart_pos_m, r.cart_vel_mps, r.theta_rad, valid);
+    estimator.correct(r.cart_pos_m, r.cart_vel_mps, r.theta_rad, valid,
+                      o.age_given ? theta_age : 0);
     if (t >= o.score_from_s && t < o.score_to_s)
       errors.add(plant.state(), estimator.state(), r.theta_rad);
     if (during_outage != nullptr && !valid)
@@ -149,6 +166,49 @@ TEST(StateEstimator, ModellingTheInclinometerDelayMatters) {
               without.theta_dot_rms);
   EXPECT_LT(with.theta_rms, 0.2 * without.theta_rms);          // measured 0.02
   EXPECT_LT(with.theta_dot_rms, 0.4 * without.theta_dot_rms);  // measured 0.14
+}
+
+// The inclinometer's readings 2 periods behind the drive's (its answers straddling ticks), its own
+// 10 ms on top: told their age, the filter compares each with its estimate of that moment, and the
+// estimate is nearly that of readings on time; taken as current, each is 2 ms more delay than the
+// filter models. On the plant the filter models (section V's unmodelled stick-slip would hide
+// the difference in its own error), scored before the kick no model knows.
+TEST(StateEstimator, ASlopeOfAKnownAgeEstimatesNearlyAsOneOnTime) {
+  RunOptions on_time_run;
+  on_time_run.section_v_plant = false;
+  on_time_run.score_to_s = 9.5;
+  RunOptions late = on_time_run;
+  late.theta_age_steps = 2;
+  RunOptions ignored = late;
+  ignored.age_given = false;
+  const Errors on_time = run(on_time_run);
+  const Errors aged = run(late);
+  const Errors blind = run(ignored);
+  std::printf(
+      "on time: theta %.3g rad, theta_dot %.3g rad/s; slope 2 periods late, age given: %.3g, "
+      "%.3g; age ignored: %.3g, %.3g\n",
+      on_time.theta_rms, on_time.theta_dot_rms, aged.theta_rms, aged.theta_dot_rms, blind.theta_rms,
+      blind.theta_dot_rms);
+  EXPECT_LT(aged.theta_rms, 1.2 * on_time.theta_rms);
+  EXPECT_LT(aged.theta_rms, 0.7 * blind.theta_rms);
+  EXPECT_LT(aged.theta_dot_rms, 1.2 * on_time.theta_dot_rms);
+}
+
+// Ages of 0 are the filter without ages: the same estimate from the same readings.
+TEST(StateEstimator, AgesOfZeroChangeNothing) {
+  control::EstimatorConfig c = matched_to(sim::SensorParams{});
+  control::EstimatorConfig without = c;
+  without.max_theta_age_steps = 0;
+  control::StateEstimator a(c), b(without);
+  for (int k = 0; k < 2000; ++k) {
+    const double f = 100.0 * std::sin(0.01 * k);
+    a.predict(f);
+    b.predict(f);
+    const double x = 1e-3 * k, v = 0.3 * std::sin(0.002 * k), th = 0.05 * std::sin(0.003 * k);
+    a.correct(x, v, th, k % 7 != 0, 0);
+    b.correct(x, v, th, k % 7 != 0);
+  }
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(a.state()(i), b.state()(i), 1e-9) << "state " << i;
 }
 
 TEST(StateEstimator, ConvergesFromAWrongInitialState) {

@@ -71,7 +71,8 @@ class HeldBackPlans final : public core::PlanSource {
 class LateAnswerBus final : public drivers::CanBus {
  public:
   using Lose = std::function<bool(const drivers::CanFrame&)>;
-  LateAnswerBus(drivers::CanBus& bus, Lose lose) : bus_(bus), lose_(std::move(lose)) {}
+  LateAnswerBus(drivers::CanBus& bus, Lose lose, Lose hold = nullptr)
+      : bus_(bus), lose_(std::move(lose)), hold_(std::move(hold)) {}
   drivers::SendResult send(const drivers::CanFrame& frame) override { return bus_.send(frame); }
   bool receive(drivers::CanFrame& frame) override {
     if (released_ < held_.size()) {
@@ -90,13 +91,21 @@ class LateAnswerBus final : public drivers::CanBus {
     held_.erase(held_.begin(), held_.begin() + static_cast<std::ptrdiff_t>(released_));
     released_ = 0;
     holding_ = false;
-    if (in_time < 0) return;
+    if (in_time < 0 && !hold_) return;
     std::vector<drivers::CanFrame> waiting;
     drivers::CanFrame f;
     while (pull(f)) waiting.push_back(f);
-    const auto n = std::min(waiting.size(), static_cast<std::size_t>(in_time));
-    held_.insert(held_.end(), waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(n));
-    late_.assign(waiting.begin() + static_cast<std::ptrdiff_t>(n), waiting.end());
+    late_.clear();
+    int seen = 0;
+    for (const drivers::CanFrame& w : waiting) {
+      if (hold_ && hold_(w)) {
+        late_.push_back(w);
+      } else if (in_time < 0 || seen++ < in_time) {
+        held_.push_back(w);
+      } else {
+        late_.push_back(w);
+      }
+    }
     holding_ = true;
   }
   // After the tick: the late frames come first for the next one.
@@ -118,7 +127,7 @@ class LateAnswerBus final : public drivers::CanBus {
   }
 
   drivers::CanBus& bus_;
-  Lose lose_;
+  Lose lose_, hold_;
   std::vector<drivers::CanFrame> held_, late_;
   std::size_t released_ = 0;
   bool holding_ = false;
@@ -212,7 +221,11 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   if (o.lose_answer) {
     lose = [&](const drivers::CanFrame& f) { return o.lose_answer(f, loop_tick); };
   }
-  LateAnswerBus daemon_bus(*daemon_ep, std::move(lose));
+  LateAnswerBus::Lose hold;
+  if (o.hold_answer) {
+    hold = [&](const drivers::CanFrame& f) { return o.hold_answer(f, loop_tick); };
+  }
+  LateAnswerBus daemon_bus(*daemon_ep, std::move(lose), std::move(hold));
   const core::EstimatorRetuning retuning =
       core::make_estimator_retuning(scheme_config, o.controller.estimator, estimator);
   HeldBackPlans plans(mpc, o.plan_delay_periods);

@@ -95,6 +95,9 @@ struct LockstepOptions {
   // Frames to crane-sim's answers that never reach the daemon (lost on the way), with the loop
   // tick about to read them.
   std::function<bool(const drivers::CanFrame&, std::uint64_t tick)> lose_answer;
+  // Frames to crane-sim's answers that the tick about to read them does not see: the next tick
+  // reads them first (one device's answers straddling the tick while the others' do not).
+  std::function<bool(const drivers::CanFrame&, std::uint64_t tick)> hold_answer;
   // Every frame on the bus, with its sender ("daemon" or "crane-sim") and crane-sim's time.
   std::function<void(const drivers::CanFrame&, const std::string& sender, double sim_time_s)>
       on_frame;
