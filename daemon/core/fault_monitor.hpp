@@ -74,6 +74,9 @@ struct FaultResetInputs {
   drivers::InclinometerStatus inclinometer_status = drivers::InclinometerStatus::kOk;
   bool inclinometer_frozen = false;
   bool inclinometer_heartbeat_missing = false;
+  // The drive's velocity actual is beyond the speed guard's limit + margin (a pushed or coasting
+  // cart): enabled now, the drive would trip the guard again at once.
+  bool cart_beyond_speed_limit = false;
 };
 struct FaultResetAnswer {
   bool accepted = false;

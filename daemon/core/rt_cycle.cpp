@@ -251,6 +251,7 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
   in.inclinometer_status = theta.status;
   in.inclinometer_frozen = axis_.inclinometer_frozen();
   in.inclinometer_heartbeat_missing = heartbeats_.status(config_.inclinometer.node).timed_out;
+  in.cart_beyond_speed_limit = fb.have_status && speed_guard_.beyond_limit(fb.velocity_mps);
   const SupervisorState state = supervisor_.state();
   if (state != SupervisorState::kFault && state != SupervisorState::kStopped &&
       monitor_.inclinometer_failed()) {

@@ -16,10 +16,22 @@ SpeedGuard::SpeedGuard(const SpeedGuardConfig& config) : config_(config) {
   }
 }
 
+namespace {
+
+double excess_mps(const SpeedGuardConfig& c, double velocity_mps) {
+  return std::max(velocity_mps - (c.velocity_max_mps + c.margin_mps),
+                  (c.velocity_min_mps - c.margin_mps) - velocity_mps);
+}
+
+}  // namespace
+
+bool SpeedGuard::beyond_limit(double velocity_mps) const {
+  return !std::isfinite(velocity_mps) || excess_mps(config_, velocity_mps) > 0.0;
+}
+
 const char* SpeedGuard::check(std::int64_t now_ns, double velocity_mps, bool fresh) {
   if (!fresh || !std::isfinite(velocity_mps)) return nullptr;
-  const double excess = std::max(velocity_mps - (config_.velocity_max_mps + config_.margin_mps),
-                                 (config_.velocity_min_mps - config_.margin_mps) - velocity_mps);
+  const double excess = excess_mps(config_, velocity_mps);
   if (excess <= 0.0) {
     over_ = false;
     return nullptr;

@@ -29,6 +29,10 @@ class SpeedGuard {
   // the fault's reason once, on the tick the speed has been above the limit + margin for hold_s.
   const char* check(std::int64_t now_ns, double velocity_mps, bool fresh);
 
+  // Whether a velocity is beyond the limits + margin, i.e. would trip the guard (a fault reset
+  // is refused then: the enabled drive would fault again a few milliseconds later).
+  bool beyond_limit(double velocity_mps) const;
+
   // The set-point clipped to the limits; `clamped` set when it had to be.
   double clamp_velocity(double velocity_mps, bool& clamped) const;
   double clamp_force(double force_n, bool& clamped) const;

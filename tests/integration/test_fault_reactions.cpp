@@ -288,6 +288,50 @@ TEST(FaultReactions, DriveEmcyIsAFaultWithItsCodeAndOnlyTheOperatorResetsIt) {
   print_row("drive EMCY / CiA 402 fault", *t_fault - kInjectS, first_stop);
 }
 
+// A fault reset while something pushes the free (faulted) cart faster than the speed guard allows:
+// refused, naming why, since the drive enabled then would trip the guard a few milliseconds later
+// (the 60-minute soak saw a reset accepted at 2.7 m/s and the guard's fault 6 ms after it). Once
+// the cart has slowed, the same reset is accepted. Truth: crane-sim's cart speed at the reset.
+TEST(FaultReactions, FaultResetIsRefusedWhileThePushedCartIsBeyondTheSpeedLimit) {
+  LockstepOptions o = base_options(14.0);
+  FaultInjection emcy = fault(SimDevice::kDrive, FaultKind::kEmcy);
+  emcy.emcy_code = 0x2310;
+  o.sim.faults = {emcy};
+  o.sim.buttons = {{true, 1.0, 4.5}};
+  o.sim.disturbances = {{5.0, 5.3, 600.0}};  // (600 - 150 N friction) / 48 kg for 0.3 s
+  double speed_at_refusal = 0.0, speed_at_acceptance = 0.0;
+  std::uint64_t refused = 0;
+  o.before_tick = [&](double t, LockstepHooks& h) {
+    if (t >= 5.35 && t < 5.3505) h.cycle.request_fault_reset();
+    if (t >= 5.36 && t < 5.3605) refused = h.cycle.health().fault_resets_refused;
+    if (t >= 12.0 && t < 12.0005) h.cycle.request_fault_reset();
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  ASSERT_TRUE(r.commissioned);
+  speed_at_refusal = std::abs(r.trace[row_at(r, 5.35)].cart_vel_mps);
+  speed_at_acceptance = std::abs(r.trace[row_at(r, 12.0)].cart_vel_mps);
+  std::printf("pushed free cart: %.2f m/s at the refused reset, %.3f m/s at the accepted one\n",
+              speed_at_refusal, speed_at_acceptance);
+  EXPECT_GT(speed_at_refusal, 1.3 + 0.5);  // well beyond the paper's 1.2 m/s + 0.1 margin
+  EXPECT_EQ(refused, 1u);
+  EXPECT_TRUE(event_of(r, EventKind::kFaultReset,
+                       "the cart runs faster than the speed limit + "
+                       "safety.overspeed_margin_mps (pushed or coasting): reset once it has "
+                       "slowed")
+                  .has_value());
+  EXPECT_FALSE(entered(r, SupervisorState::kFault,
+                       "cart over speed (velocity actual beyond the limit + "
+                       "safety.overspeed_margin_mps)")
+                   .has_value());
+  const std::optional<double> t_reset =
+      event_of(r, EventKind::kFaultReset, "accepted: enabling the drive again");
+  ASSERT_TRUE(t_reset.has_value());
+  EXPECT_NEAR(*t_reset, 12.0, 0.002);
+  EXPECT_LT(speed_at_acceptance, 0.01);
+  EXPECT_EQ(r.health.fault_resets_accepted, 1u);
+  EXPECT_EQ(r.health.fault_resets_refused, 1u);
+}
+
 // A fault of the daemon itself while the drive and the sensors still work (the overrun burst of
 // DaemonThreads): a controlled stop with anti-sway first, then the fault, latched.
 TEST(FaultReactions, OverrunBurstFaultStopsWithAntiSwayThenLatches) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include "daemon/core/speed_guard.hpp"
@@ -41,6 +42,19 @@ TEST(SpeedGuard, BackwardLimitIsItsOwn) {
   for (int i = 0; i <= 10; ++i) EXPECT_EQ(g.check(i * kMs, -1.05, true), nullptr);  // -1 - 0.1
   EXPECT_EQ(g.check(11 * kMs, -1.2, true), nullptr);
   EXPECT_NE(g.check(16 * kMs, -1.2, true), nullptr);
+}
+
+// What a fault reset is refused for: the speed that would trip the guard (limits -1.0 and 1.2 m/s,
+// margin 0.1), or no number at all.
+TEST(SpeedGuard, BeyondTheLimitIsWhatWouldTripIt) {
+  const SpeedGuard g(config());
+  EXPECT_FALSE(g.beyond_limit(0.0));
+  EXPECT_FALSE(g.beyond_limit(1.3));  // at limit + margin
+  EXPECT_TRUE(g.beyond_limit(1.31));
+  EXPECT_TRUE(g.beyond_limit(2.7));  // the soak's pushed free cart
+  EXPECT_FALSE(g.beyond_limit(-1.1));
+  EXPECT_TRUE(g.beyond_limit(-1.11));
+  EXPECT_TRUE(g.beyond_limit(std::numeric_limits<double>::quiet_NaN()));
 }
 
 TEST(SpeedGuard, ASampleBackInsideRestartsTheHoldAndStaleSamplesDoNotCount) {
