@@ -299,9 +299,20 @@ void write_estimate_trace(const std::string& dir, const TraceRing& ring,
   spdlog::info("wrote {} ({} rows of the loop's state estimate)", path, rows.size());
 }
 
+bool refuse_unsupported(const config::DaemonConfig& config) {
+  if (!config.can.hoist) return false;
+  spdlog::error(
+      "config: hoist: this antiswayd has no hoist axis yet, so it would neither drive node {} "
+      "nor follow its rope length: remove the hoist section to run with the fixed rope length "
+      "(--check-config reads the section and counts its PDOs)",
+      unsigned{config.can.hoist->node.node_id});
+  return true;
+}
+
 int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
                const RunOptions& options) {
   spdlog::set_level(spdlog::level::from_str(config.logging.level));
+  if (refuse_unsupported(config)) return 2;
 
   // Signals go to the main thread's signalfd only: blocked before any other thread exists.
   sigset_t signals;

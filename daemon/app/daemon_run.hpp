@@ -44,6 +44,11 @@ struct RunOptions {
 // commissioning or a stop that did not complete.
 int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus, const RunOptions& options);
 
+// What a configuration asks for that this build cannot do yet, logged as an error (true: do not
+// start, exit 2): a `hoist` section (read and checked, its PDOs counted by --check-config, but
+// there is no hoist axis to drive it yet). run_daemon() asks it first.
+bool refuse_unsupported(const config::DaemonConfig& config);
+
 // DIR/loop_stats.json: the loop's histograms (non-empty bins as [lower_ns, upper_ns, count]; the
 // overflow bin's upper bound is -1), its percentiles, overruns, page faults and resident memory,
 // for tools/perf/rt_vs_cyclictest.sh. Throws std::runtime_error naming the file.

@@ -6,6 +6,7 @@
 #include "drivers/canopen/cob_id.hpp"
 #include "drivers/devices/cia402_drive.hpp"
 #include "drivers/devices/cia410_inclinometer.hpp"
+#include "drivers/devices/hoist_pdos.hpp"
 
 namespace antisway::config {
 
@@ -37,6 +38,14 @@ BusLoadEstimate estimate_bus_load(const CanConfig& c, double cycle_s) {
       drivers::cia410_tpdo1_mapping().byte_length(), per_cycle);
   const bool io_on_bus = c.buttons.source == ButtonSource::kCan;
   if (io_on_bus) add("I/O module TPDO1", c.buttons.tpdo1_cob_id, 1, per_cycle);  // 0x6000:01
+  if (c.hoist) {
+    add("hoist RPDO1", c.hoist->rpdo1_cob_id, drivers::hoist_rpdo1_mapping().byte_length(),
+        per_cycle);
+    add("hoist TPDO1", c.hoist->tpdo1_cob_id, drivers::cia402_tpdo1_mapping().byte_length(),
+        per_cycle);
+    add("hoist TPDO2", c.hoist->tpdo2_cob_id, drivers::cia402_tpdo2_mapping().byte_length(),
+        per_cycle);
+  }
   auto heartbeat = [&](std::string name, co::NodeId node, std::uint16_t period_ms) {
     if (period_ms != 0) add(std::move(name), co::heartbeat_cob_id(node), 1, 1000.0 / period_ms);
   };
@@ -46,6 +55,9 @@ BusLoadEstimate estimate_bus_load(const CanConfig& c, double cycle_s) {
             c.inclinometer.node.heartbeat_producer_ms);
   if (io_on_bus) {
     heartbeat("I/O module heartbeat", c.buttons.node.node_id, c.buttons.node.heartbeat_producer_ms);
+  }
+  if (c.hoist) {
+    heartbeat("hoist heartbeat", c.hoist->node.node_id, c.hoist->node.heartbeat_producer_ms);
   }
   for (const BusLoadFrame& f : e.frames) e.bits_per_s += f.bits * f.frames_per_s;
   e.load = e.bits_per_s / e.bitrate_bps;

@@ -243,6 +243,80 @@ void read_drive(Section& s, DriveCanConfig& d) {
   read_scaling(s.child("scaling"), d);
 }
 
+void read_drum(Section s, drivers::HoistDrumConfig& d) {
+  const bool per_metre = s.has("increments_per_metre");
+  const bool per_rev = s.has("increments_per_motor_revolution");
+  s.number("increments_per_metre", d.increments_per_metre, Range::positive());
+  s.number("increments_per_motor_revolution", d.increments_per_motor_revolution, Range::positive());
+  s.number("gear_ratio", d.gear_ratio, Range::positive());
+  s.number("drum_diameter_m", d.drum_diameter_m, {0.0, 10.0, true, false});
+  s.integer("reeving", d.reeving, Range::closed(1, 16));
+  s.number("velocity_unit_increments_per_s", d.velocity_unit_increments_per_s, Range::positive());
+  s.number("rated_torque_mnm", d.rated_torque_mnm, {0.0, 4294967295.0, true, false});
+  s.number("gear_efficiency", d.gear_efficiency, {0.0, 1.0, true, false});
+  s.boolean("invert_direction", d.invert_direction);
+  s.number("rope_length_at_reference_m", d.rope_length_at_reference_m, {0.0, 200.0, true, false});
+  int reference = d.reference_position_increments;
+  if (s.integer("reference_position_increments", reference)) {
+    d.reference_position_increments = reference;
+  }
+  if (per_metre && per_rev) {
+    s.error("increments_per_metre",
+            "give the rope scale one way only: increments_per_metre, or "
+            "increments_per_motor_revolution with gear_ratio, drum_diameter_m and reeving");
+  } else if (per_metre) {
+    d.increments_per_motor_revolution = 0.0;
+  } else if (per_rev) {
+    d.increments_per_metre = 0.0;
+  }
+  try {
+    const drivers::HoistDrum check(d);
+    (void)check;
+  } catch (const std::invalid_argument& e) {
+    s.log().add(s.node(), s.path(), e.what());
+  }
+  s.finish();
+}
+
+void read_hoist(Section& s, HoistCanConfig& h) {
+  const co::NodeId before = read_node(s, h.node);
+  const co::NodeId after = h.node.node_id;
+  read_pdo_cob_id(s, "tpdo1_cob_id", h.tpdo1_cob_id, co::tpdo_cob_id(1, before),
+                  co::tpdo_cob_id(1, after));
+  read_pdo_cob_id(s, "tpdo2_cob_id", h.tpdo2_cob_id, co::tpdo_cob_id(2, before),
+                  co::tpdo_cob_id(2, after));
+  read_pdo_cob_id(s, "rpdo1_cob_id", h.rpdo1_cob_id, co::rpdo_cob_id(1, before),
+                  co::rpdo_cob_id(1, after));
+  s.number("rope_length_min_m", h.rope_length_min_m, {0.0, 200.0, true, false});
+  s.number("rope_length_max_m", h.rope_length_max_m, {0.0, 200.0, true, false});
+  s.number("speed_max_mps", h.speed_max_mps, {0.0, 10.0, true, false});
+  s.number("acceleration_max_mps2", h.acceleration_max_mps2, {0.0, 10.0, true, false});
+  read_unsigned_int(s, "up_bit", h.up_bit, 0, 7);
+  read_unsigned_int(s, "down_bit", h.down_bit, 0, 7);
+  if (h.rope_length_min_m >= h.rope_length_max_m) {
+    s.error("rope_length_max_m",
+            "must exceed rope_length_min_m = " + std::to_string(h.rope_length_min_m) + " m");
+  }
+  if (h.up_bit == h.down_bit) {
+    s.error("down_bit", "up_bit and down_bit are both " + std::to_string(h.up_bit) +
+                            ": each button needs its own input");
+  }
+  read_drum(s.child("drum"), h.drum);
+}
+
+// The hoist's buttons share the I/O module's input byte with the travel buttons.
+void check_hoist_bits(Section& hoist, const HoistCanConfig& h, const ButtonsConfig& b) {
+  if (b.source != ButtonSource::kCan) return;
+  for (const auto& [key, bit] :
+       {std::pair{"up_bit", h.up_bit}, std::pair{"down_bit", h.down_bit}}) {
+    if (bit == b.forward_bit || bit == b.backward_bit) {
+      hoist.error(key, std::string(key) + " " + std::to_string(bit) +
+                           " is already a travel button (buttons.can.forward_bit / "
+                           "backward_bit): each button needs its own input");
+    }
+  }
+}
+
 // RPDO1 comes every SYNC: a deadline within two periods trips on one late frame.
 void check_rpdo_deadline(Section& s, const DriveCanConfig& d, double sync_period_s) {
   if (d.rpdo1_deadline_ms == 0) return;
@@ -450,6 +524,13 @@ void read_can_config(Section& root, CanConfig& out) {
   Section buttons_can = buttons.child("can");
   read_buttons_can(buttons_can, out.buttons, out.sync_period_s);
   read_buttons_gpio(buttons.child("gpio"), out.buttons.gpio);
+  const bool with_hoist = root.has("hoist");
+  Section hoist = root.child("hoist");
+  if (with_hoist) {
+    if (!out.hoist) out.hoist.emplace();
+    read_hoist(hoist, *out.hoist);
+    check_hoist_bits(hoist, *out.hoist, out.buttons);
+  }
 
   // Across sections.
   const bool io_on_bus = out.buttons.source == ButtonSource::kCan;
@@ -458,18 +539,25 @@ void read_can_config(Section& root, CanConfig& out) {
       {&drive, out.drive.node.node_id, "drive.node_id"},
       {&inclinometer, out.inclinometer.node.node_id, "inclinometer.node_id"}};
   if (io_on_bus) nodes.push_back({&buttons_can, out.buttons.node.node_id, "buttons.can.node_id"});
+  if (out.hoist) nodes.push_back({&hoist, out.hoist->node.node_id, "hoist.node_id"});
   check_node_ids(can, nodes);
 
   check_master_heartbeat(drive, out.drive.node, out.master_heartbeat_ms);
   check_rpdo_deadline(drive, out.drive, out.sync_period_s);
   check_master_heartbeat(inclinometer, out.inclinometer.node, out.master_heartbeat_ms);
   if (io_on_bus) check_master_heartbeat(buttons_can, out.buttons.node, out.master_heartbeat_ms);
+  if (out.hoist) check_master_heartbeat(hoist, out.hoist->node, out.master_heartbeat_ms);
 
   std::vector<PdoUse> pdos = {{&drive, "tpdo1_cob_id", out.drive.tpdo1_cob_id},
                               {&drive, "tpdo2_cob_id", out.drive.tpdo2_cob_id},
                               {&drive, "rpdo1_cob_id", out.drive.rpdo1_cob_id},
                               {&inclinometer, "tpdo1_cob_id", out.inclinometer.tpdo1_cob_id}};
   if (io_on_bus) pdos.push_back({&buttons_can, "tpdo1_cob_id", out.buttons.tpdo1_cob_id});
+  if (out.hoist) {
+    pdos.push_back({&hoist, "tpdo1_cob_id", out.hoist->tpdo1_cob_id});
+    pdos.push_back({&hoist, "tpdo2_cob_id", out.hoist->tpdo2_cob_id});
+    pdos.push_back({&hoist, "rpdo1_cob_id", out.hoist->rpdo1_cob_id});
+  }
   std::vector<co::NodeId> ids;
   for (const NodeUse& n : nodes) ids.push_back(n.id);
   check_pdo_ids(pdos, ids);
@@ -484,6 +572,7 @@ void read_can_config(Section& root, CanConfig& out) {
     can.error("bitrate_bps", e.what());
   }
 
+  if (with_hoist) hoist.finish();
   buttons_can.finish();
   buttons.finish();
   inclinometer.finish();

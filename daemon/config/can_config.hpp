@@ -4,10 +4,10 @@
 // times, PDO COB-IDs and device settings: the CiA 402 drive (mode, scaling), the CiA 410
 // inclinometer (resolution, mounting), and the operator's buttons (CiA 401 over CAN or GPIO).
 //
-// Sections read: can, drive, inclinometer, buttons. Every key is optional (absent keys keep
-// CanConfig's defaults, which are the README's CANopen defaults ("CANopen on the bus") and
-// crane-sim's scaling); the values are checked against each other. Integers that CANopen writes in
-// hex (identity, COB-IDs) may be given as 0x... or in decimal.
+// Sections read: can, drive, inclinometer, buttons, hoist (optional). Every key is optional (absent
+// keys keep CanConfig's defaults, which are the README's CANopen defaults ("CANopen on the bus")
+// and crane-sim's scaling); the values are checked against each other. Integers that CANopen writes
+// in hex (identity, COB-IDs) may be given as 0x... or in decimal.
 //
 // Times in the object dictionary are whole milliseconds (0x1016, 0x1017): those keys say _ms and
 // are kept in ms; everything else is SI.
@@ -22,6 +22,7 @@
 #include "drivers/devices/cia402_state.hpp"
 #include "drivers/devices/commissioning.hpp"
 #include "drivers/devices/drive_scaling.hpp"
+#include "drivers/devices/hoist_drum.hpp"
 #include "drivers/devices/operator_inputs.hpp"
 
 namespace antisway::config {
@@ -96,6 +97,32 @@ struct InclinometerCanConfig {
   double max_abs_angle_rad = 0.5;
 };
 
+// The hoist drive (issue 15): a CiA 402 drive in velocity mode (its own speed loop and brake),
+// whose position actual gives the rope length through the drum (HoistDrumConfig). The section is
+// optional: without it the rope length is the configured one, fixed, as before.
+struct HoistCanConfig {
+  CanNodeConfig node = can_node(4, 250);
+  // Cyclic synchronous velocity (mode 9): the drive's own speed loop follows the target
+  // velocity of each SYNC (profile velocity is not supported yet).
+  drivers::HoistDrumConfig drum{.increments_per_motor_revolution = 4096.0,
+                                .gear_ratio = 20.0,
+                                .drum_diameter_m = 0.2,
+                                .reeving = 1,
+                                .rated_torque_mnm = 2000.0,
+                                .rope_length_at_reference_m = 1.5};
+  std::uint32_t tpdo1_cob_id = 0x184;  // statusword + velocity actual
+  std::uint32_t tpdo2_cob_id = 0x284;  // position actual (rope length) + torque actual
+  std::uint32_t rpdo1_cob_id = 0x204;  // controlword + target velocity
+  // Soft limits: the hoist's reference is ramped to stop at them (the hook's end positions).
+  double rope_length_min_m = 0.5;
+  double rope_length_max_m = 10.0;
+  double speed_max_mps = 0.5;
+  double acceleration_max_mps2 = 0.5;
+  // The CiA 401 module's input bits for the hoist buttons (buttons.source can).
+  unsigned up_bit = 2;
+  unsigned down_bit = 3;
+};
+
 enum class ButtonSource : std::uint8_t { kCan, kGpio };
 
 struct ButtonsConfig {
@@ -122,11 +149,13 @@ struct CanConfig {
   DriveCanConfig drive;
   InclinometerCanConfig inclinometer;
   ButtonsConfig buttons;
+  std::optional<HoistCanConfig> hoist;  // the `hoist` section, when the file has one
 };
 
-// Reads the sections can, drive, inclinometer, buttons of `root` into `out` (absent keys keep
-// out's values) and checks them against each other. Issues go to root's log, each with file,
-// line, column and key. Other top-level sections are left alone: root.finish() is the caller's.
+// Reads the sections can, drive, inclinometer, buttons and hoist (when present) of `root` into
+// `out` (absent keys keep out's values) and checks them against each other. Issues go to root's
+// log, each with file, line, column and key. Other top-level sections are left alone: root.finish()
+// is the caller's.
 void read_can_config(Section& root, CanConfig& out);
 
 // What a configuration that is valid still leaves unsafe, for --check-config: torque mode

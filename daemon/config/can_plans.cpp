@@ -7,6 +7,8 @@
 #include <string>
 #include <utility>
 
+#include "drivers/devices/hoist_pdos.hpp"
+
 namespace antisway::config {
 
 namespace co = drivers::canopen;
@@ -129,6 +131,18 @@ drivers::NodeCommissioning inclinometer_commissioning(const CanConfig& c) {
 drivers::NodeCommissioning io_module_commissioning(const CanConfig& c) {
   drivers::NodeCommissioning p = node_plan("I/O module", c.buttons.node, c);
   p.pdos = drivers::cia401_pdos(c.buttons.tpdo1_cob_id);
+  return p;
+}
+
+drivers::NodeCommissioning hoist_commissioning(const CanConfig& c) {
+  if (!c.hoist) throw std::invalid_argument("hoist commissioning: the configuration has no hoist");
+  const HoistCanConfig& h = *c.hoist;
+  drivers::NodeCommissioning p = node_plan("hoist drive", h.node, c);
+  p.pdos = drivers::hoist_pdos(h.tpdo1_cob_id, h.tpdo2_cob_id, h.rpdo1_cob_id);
+  p.writes.push_back({kCyclePeriodIndex, 0,
+                      static_cast<std::uint32_t>(std::llround(c.sync_period_s * 1e6)), 4,
+                      "communication cycle period (can.sync_period_s)"});
+  p.mode_of_operation = static_cast<std::int8_t>(drivers::cia402::Mode::kCyclicSynchronousVelocity);
   return p;
 }
 

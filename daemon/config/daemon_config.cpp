@@ -174,6 +174,22 @@ std::string describe_daemon_config(const DaemonConfig& c) {
   }
   const BusLoadEstimate load = estimate_bus_load(c.can, c.can.sync_period_s);
   s << "bus load: " << 100.0 * load.load << " % of " << c.can.bitrate_bps / 1e3 << " kbit/s\n";
+  for (const BusLoadFrame& f : load.frames) {
+    s << "  " << f.name << " 0x" << std::hex << std::uppercase << f.cob_id << std::dec
+      << std::nouppercase << ": " << f.data_bytes << " bytes, " << f.frames_per_s << "/s, "
+      << f.bits << " bits worst case\n";
+  }
+  if (c.can.hoist) {
+    const HoistCanConfig& h = *c.can.hoist;
+    const drivers::HoistDrum drum(h.drum);
+    s << "hoist: node " << unsigned{h.node.node_id} << ", " << drum.increments_per_metre()
+      << " increments per metre of hook travel, rope " << h.drum.rope_length_at_reference_m
+      << " m at " << h.drum.reference_position_increments << " increments, soft limits "
+      << h.rope_length_min_m << ".." << h.rope_length_max_m << " m\n";
+    s << "warning: hoist: this antiswayd reads the section and counts its PDOs, but has no hoist "
+         "axis yet: it refuses to start with it (remove the section to run with the fixed rope "
+         "length)\n";
+  }
   // MPC budget: time a few solves from representative states against the period.
   control::Mpc solver(mpc);
   control::MpcPlan plan;
@@ -206,6 +222,7 @@ std::string describe_daemon_config(const DaemonConfig& c) {
   placeholder("drive", c.can.drive.node);
   placeholder("inclinometer", c.can.inclinometer.node);
   if (c.can.buttons.source == ButtonSource::kCan) placeholder("buttons.can", c.can.buttons.node);
+  if (c.can.hoist) placeholder("hoist", c.can.hoist->node);
   return s.str();
 }
 

@@ -336,6 +336,65 @@ TEST(CanConfig, OverloadedBusIsAnError) {
   EXPECT_EQ(issues[0].line, 2);
 }
 
+// ---------------------------------------------------------------------------- hoist
+
+TEST(CanConfig, WithoutAHoistSectionThereIsNoHoist) {
+  CanConfig c;
+  const auto issues = load("drive: {node_id: 1}\n", c);
+  ASSERT_TRUE(issues.empty()) << all(issues);
+  EXPECT_FALSE(c.hoist.has_value());
+}
+
+TEST(CanConfig, HoistSectionWithItsDefaults) {
+  CanConfig c;
+  const auto issues = load(
+      "hoist:\n  drum: {increments_per_motor_revolution: 4096, gear_ratio: 20, drum_diameter_m: "
+      "0.2, reeving: 2, rated_torque_mnm: 2000, rope_length_at_reference_m: 1.5, "
+      "reference_position_increments: 1000}\n",
+      c);
+  ASSERT_TRUE(issues.empty()) << all(issues);
+  ASSERT_TRUE(c.hoist.has_value());
+  EXPECT_EQ(c.hoist->node.node_id, 4);
+  EXPECT_EQ(c.hoist->tpdo1_cob_id, 0x184u);  // DESIGN's pattern: 0x180 + node
+  EXPECT_EQ(c.hoist->tpdo2_cob_id, 0x284u);
+  EXPECT_EQ(c.hoist->rpdo1_cob_id, 0x204u);
+  EXPECT_EQ(c.hoist->drum.reeving, 2);
+  EXPECT_EQ(c.hoist->drum.reference_position_increments, 1000);
+  EXPECT_EQ(c.hoist->up_bit, 2u);
+  EXPECT_EQ(c.hoist->down_bit, 3u);
+  // A changed node id moves the predefined COB-IDs with it.
+  CanConfig moved;
+  ASSERT_TRUE(load("hoist: {node_id: 6}\n", moved).empty());
+  EXPECT_EQ(moved.hoist->tpdo1_cob_id, 0x186u);
+  EXPECT_EQ(moved.hoist->rpdo1_cob_id, 0x206u);
+}
+
+TEST(CanConfig, HoistMistakesAreNamedAtTheirKey) {
+  const struct {
+    const char* yaml;
+    const char* key;
+  } rows[] = {
+      {"hoist: {node_id: 1}\n", "hoist.node_id"},  // the travel drive's
+      {"hoist: {tpdo1_cob_id: 0x181}\n", "hoist.tpdo1_cob_id"},
+      {"hoist: {rope_length_min_m: 5, rope_length_max_m: 4}\n", "hoist.rope_length_max_m"},
+      {"hoist: {up_bit: 3, down_bit: 3}\n", "hoist.down_bit"},
+      {"hoist: {up_bit: 0}\n", "hoist.up_bit"},  // buttons.can.forward_bit
+      {"hoist: {drum: {reeving: 0}}\n", "hoist.drum.reeving"},
+      {"hoist: {drum: {increments_per_metre: 1000, increments_per_motor_revolution: 4096}}\n",
+       "hoist.drum.increments_per_metre"},
+      {"hoist: {speed_max_mps: 0}\n", "hoist.speed_max_mps"},
+      {"hoist: {lenght_max_m: 4}\n", "hoist.lenght_max_m"},
+  };
+  for (const auto& row : rows) {
+    CanConfig c;
+    const auto issues = load(row.yaml, c);
+    ASSERT_FALSE(issues.empty()) << row.yaml;
+    bool named = false;
+    for (const ConfigIssue& i : issues) named |= i.key == row.key;
+    EXPECT_TRUE(named) << row.yaml << " gave: " << all(issues);
+  }
+}
+
 // ---------------------------------------------------------------------------- plans
 
 void expect_pdo(const PdoCommissioning& p, PdoDirection dir, unsigned number, std::uint32_t cob_id,
@@ -348,6 +407,25 @@ void expect_pdo(const PdoCommissioning& p, PdoDirection dir, unsigned number, st
   std::vector<std::uint32_t> got;
   for (const auto& e : p.entries) got.push_back(e.mapping_value());
   EXPECT_EQ(got, mapping);
+}
+
+TEST(CanPlans, HoistPlanIsAVelocityDriveWithItsThreePdos) {
+  CanConfig c;
+  c.hoist.emplace();
+  const NodeCommissioning p = hoist_commissioning(c);
+  EXPECT_EQ(p.node, 4);
+  ASSERT_EQ(p.pdos.size(), 3u);
+  // CiA 402 mapping values (index << 16 | sub << 8 | bits): 0x6041 u16, 0x606C i32; 0x6064 i32,
+  // 0x6077 i16; 0x6040 u16, 0x60FF i32.
+  expect_pdo(p.pdos[0], PdoDirection::kTpdo, 1, 0x184, {0x60410010, 0x606C0020});
+  expect_pdo(p.pdos[1], PdoDirection::kTpdo, 2, 0x284, {0x60640020, 0x60770010});
+  expect_pdo(p.pdos[2], PdoDirection::kRpdo, 1, 0x204, {0x60400010, 0x60FF0020});
+  ASSERT_TRUE(p.mode_of_operation.has_value());
+  EXPECT_EQ(*p.mode_of_operation, 9);  // cyclic synchronous velocity
+  bool cycle = false;
+  for (const auto& w : p.writes) cycle |= w.index == 0x1006 && w.value == 1000;
+  EXPECT_TRUE(cycle) << "0x1006 = 1000 us";
+  EXPECT_THROW(hoist_commissioning(CanConfig{}), std::invalid_argument);
 }
 
 TEST(CanPlans, DrivePlanInTorqueMode) {
@@ -637,6 +715,13 @@ TEST(BusLoad, DefaultConfigurationAgainstAHandCount) {
   slow.bitrate_bps = 500'000.0;
   EXPECT_NEAR(bus_load(slow, 0.001), 2 * expected, 1e-12);
   EXPECT_THROW(bus_load(c, 0.0), std::invalid_argument);
+
+  // A hoist adds RPDO1 (controlword + target velocity, 6 bytes: 115 bits), TPDO1 and TPDO2
+  // (115 each) per cycle and its heartbeat (65 bits every 100 ms).
+  CanConfig h;
+  h.hoist.emplace();
+  EXPECT_NEAR(bus_load(h, 0.001), (520'000.0 + 3 * 115'000.0 + 5 * 650.0) / 1e6, 1e-12);
+  EXPECT_EQ(estimate_bus_load(h, 0.001).frames.size(), 14u);
 }
 
 // ---------------------------------------------------------------------------- crane-sim

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "daemon/app/daemon_run.hpp"
 #include "daemon/config/daemon_config.hpp"
 #include "daemon/core/daemon_assembly.hpp"
 #include "daemon/core/supervisor.hpp"
@@ -213,6 +214,36 @@ TEST(DaemonConfig, DescribeReportsWhatTheConfigurationImplies) {
   EXPECT_NE(d.find("discrete model poles at 24 ms"), std::string::npos);
   EXPECT_NE(d.find("bus load: "), std::string::npos);
   EXPECT_NE(d.find("MPC budget: 24 ms period"), std::string::npos);
+  // Each counted frame on its own line: the drive's TPDO1 (statusword + velocity, 6 bytes:
+  // 47 + 48 + 20 = 115 bits worst case) every 1 ms.
+  EXPECT_NE(d.find("  drive TPDO1 0x181: 6 bytes, 1000/s, 115 bits worst case"), std::string::npos)
+      << d;
+  EXPECT_EQ(d.find("hoist"), std::string::npos) << "no hoist section, no hoist";
+}
+
+// A hoist section: --check-config counts its PDOs and prints the drum's scale (4096 x 20 x 1 /
+// (pi x 0.2) = 130 379.7 increments per metre with the defaults), and says that this build does
+// not start with it.
+TEST(DaemonConfig, CheckConfigCountsTheHoistAndSaysItIsNotDrivenYet) {
+  const std::string path = ::testing::TempDir() + "hoist_daemon.yaml";
+  {
+    std::ifstream in(source("config/sim/daemon-sim.yaml"));
+    std::ofstream out(path);
+    out << in.rdbuf() << "\nhoist:\n  rope_length_max_m: 6\n";
+  }
+  const DaemonConfig c = load_daemon_config(path);
+  ASSERT_TRUE(c.can.hoist.has_value());
+  const std::string d = antisway::config::describe_daemon_config(c);
+  for (const char* line :
+       {"  hoist RPDO1 0x204: 6 bytes, 1000/s, 115 bits worst case", "  hoist TPDO1 0x184: 6 bytes",
+        "  hoist TPDO2 0x284: 6 bytes", "  hoist heartbeat 0x704: 1 bytes, 10/s",
+        "hoist: node 4, 130380", "soft limits 0.5..6 m", "warning: hoist: this antiswayd"}) {
+    EXPECT_NE(d.find(line), std::string::npos) << line << "\n" << d;
+  }
+  EXPECT_TRUE(antisway::app::refuse_unsupported(c)) << "antiswayd does not start with it";
+  EXPECT_FALSE(
+      antisway::app::refuse_unsupported(load_daemon_config(source("config/sim/daemon-sim.yaml"))));
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -309,6 +309,7 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path, bo
       sim,
       static_cast<std::size_t>((run_s + config.safety.stop_max_duration_s + 10.0) / pid_period_s),
       stream.get());
+  if (as::app::refuse_unsupported(config)) return 2;
   if (commission_only) {
     as::app::CommissionCheckOptions check;
     check.plant = &plant;
