@@ -210,6 +210,11 @@ drivers::Cia401InputsConfig cia401_inputs_config(const CanConfig& c) {
   out.debounce_samples = b.debounce_samples;
   out.stale_after_ns = ns_from_s(b.stale_after_s);
   out.sync_period_ns = ns_from_s(c.sync_period_s);  // TPDO1 is commissioned synchronous
+  if (c.hoist) {
+    out.hoist_buttons = true;
+    out.hoist_up_bit = c.hoist->up_bit;
+    out.hoist_down_bit = c.hoist->down_bit;
+  }
   return out;
 }
 

@@ -2,6 +2,7 @@
 
 #include <gpiod.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -72,7 +73,30 @@ const Cia401InputsConfig& checked(const Cia401InputsConfig& c) {
     throw std::invalid_argument("CiA 401 inputs: forward and backward use the same bit " +
                                 std::to_string(c.forward_bit));
   }
+  if (!c.hoist_buttons) return c;
+  if (c.hoist_up_bit > 63 || c.hoist_down_bit > 63) {
+    throw std::invalid_argument("CiA 401 inputs: hoist button bit numbers must be 0..63, got up " +
+                                std::to_string(c.hoist_up_bit) + ", down " +
+                                std::to_string(c.hoist_down_bit));
+  }
+  for (unsigned bit : {c.hoist_up_bit, c.hoist_down_bit}) {
+    if (bit == c.forward_bit || bit == c.backward_bit) {
+      throw std::invalid_argument("CiA 401 inputs: hoist button bit " + std::to_string(bit) +
+                                  " is already a travel button's");
+    }
+  }
+  if (c.hoist_up_bit == c.hoist_down_bit) {
+    throw std::invalid_argument("CiA 401 inputs: hoist up and down use the same bit " +
+                                std::to_string(c.hoist_up_bit));
+  }
   return c;
+}
+
+// The payload bytes the configured bits need.
+unsigned needed_bytes(const Cia401InputsConfig& c) {
+  unsigned top = std::max(c.forward_bit, c.backward_bit);
+  if (c.hoist_buttons) top = std::max({top, c.hoist_up_bit, c.hoist_down_bit});
+  return top / 8 + 1;
 }
 
 bool bit_of(const CanFrame& f, unsigned bit) { return (f.data[bit / 8] >> (bit % 8)) & 1u; }
@@ -82,20 +106,24 @@ Cia401Inputs::Cia401Inputs(const Cia401InputsConfig& config)
     : config_(checked(config)),
       cob_id_(config.tpdo1_cob_id ? config.tpdo1_cob_id : canopen::tpdo_cob_id(1, config.node)),
       decoder_(config.debounce_samples, config.active_low),
+      hoist_decoder_(config.debounce_samples, config.active_low),
       age_(config.stale_after_ns, config.sync_period_ns) {}
 
 InputFrameStatus Cia401Inputs::on_frame(const CanFrame& frame, std::uint64_t now_ns) {
   if (frame.extended || frame.id != cob_id_) return InputFrameStatus::kNotForThisDevice;
-  const unsigned needed_bytes =
-      (config_.forward_bit > config_.backward_bit ? config_.forward_bit : config_.backward_bit) /
-          8 +
-      1;
-  if (frame.rtr || frame.len < needed_bytes || frame.len > 8) {
+  if (frame.rtr || frame.len < needed_bytes(config_) || frame.len > 8) {
     ++malformed_frames_;
     return InputFrameStatus::kMalformed;
   }
-  if (health_ != InputHealth::kOk) decoder_.reset();  // a press after a gap is debounced anew
+  if (health_ != InputHealth::kOk) {  // a press after a gap is debounced anew
+    decoder_.reset();
+    hoist_decoder_.reset();
+  }
   decoder_.update(bit_of(frame, config_.forward_bit), bit_of(frame, config_.backward_bit));
+  if (config_.hoist_buttons) {
+    hoist_decoder_.update(bit_of(frame, config_.hoist_up_bit),
+                          bit_of(frame, config_.hoist_down_bit));
+  }
   age_.arrived(frame.timestamp_ns ? frame.timestamp_ns : now_ns);
   health_ = InputHealth::kOk;
   return InputFrameStatus::kSample;
@@ -111,7 +139,11 @@ ButtonState Cia401Inputs::update(std::uint64_t now_ns) {
     return {};
   }
   health_ = InputHealth::kOk;
-  return decoder_.state();
+  ButtonState b = decoder_.state();
+  const ButtonState hoist = hoist_decoder_.state();  // released without hoist buttons
+  b.hoist_up = hoist.forward;
+  b.hoist_down = hoist.backward;
+  return b;
 }
 
 GpioInputs::GpioInputs(const GpioInputsConfig& config)

@@ -2,7 +2,9 @@
 // The operator's two buttons (forward, backward), from a CiA 401 I/O module's digital inputs
 // (TPDO1, 0x6000 sub 1..) or from GPIO lines through libgpiod (v1 API). Both share the pure
 // part: active-low inversion, debounce over N samples, and "both at once reads as none" (the
-// paper's reference (6): forward -> +alpha, backward -> -alpha, neither or both -> 0).
+// paper's reference (6): forward -> +alpha, backward -> -alpha, neither or both -> 0). With a
+// hoist the CiA 401 module also carries its two buttons (up, down), decoded the same way on their
+// own pair (issue 15; GPIO hoist lines are not read yet).
 
 #include <cstdint>
 #include <string>
@@ -19,11 +21,15 @@ namespace antisway::drivers {
 struct ButtonState {
   bool forward = false;
   bool backward = false;
+  bool hoist_up = false;  // the hoist's pair; never both, and false without a hoist
+  bool hoist_down = false;
   bool operator==(const ButtonState&) const = default;
 };
 
 // +1 forward, -1 backward, 0 neither (a combined state never has both).
 constexpr int direction(ButtonState b) { return b.forward ? 1 : (b.backward ? -1 : 0); }
+// +1 up (the rope shortens), -1 down, 0 neither.
+constexpr int hoist_direction(ButtonState b) { return b.hoist_up ? 1 : (b.hoist_down ? -1 : 0); }
 
 // Both pressed at once means neither.
 constexpr ButtonState combine_buttons(bool forward, bool backward) {
@@ -83,6 +89,11 @@ struct Cia401InputsConfig {
   // Bit numbers in the PDO payload: bit n is bit n % 8 of byte n / 8 (byte 0 = 0x6000 sub 1).
   unsigned forward_bit = 0;
   unsigned backward_bit = 1;
+  // The hoist's buttons on the same module (a configuration with a hoist), with the same
+  // polarity and debounce; distinct bits from the travel buttons'.
+  bool hoist_buttons = false;
+  unsigned hoist_up_bit = 2;
+  unsigned hoist_down_bit = 3;
   bool active_low = false;
   unsigned debounce_samples = 3;
   // Buttons read released when no PDO came for this long (0 = never stale).
@@ -105,6 +116,7 @@ class Cia401Inputs final : public OperatorInputs {
   // The master sent a SYNC (after the frames of this tick were passed to on_frame).
   void sync_sent() { age_.sync_sent(); }
   bool both_pressed() const override { return decoder_.both_pressed(); }
+  bool both_hoist_pressed() const { return hoist_decoder_.both_pressed(); }
   InputHealth health() const override { return health_; }
 
   std::uint32_t tpdo1_cob_id() const { return cob_id_; }
@@ -114,6 +126,7 @@ class Cia401Inputs final : public OperatorInputs {
   Cia401InputsConfig config_;
   std::uint32_t cob_id_;
   ButtonDecoder decoder_;
+  ButtonDecoder hoist_decoder_;  // up as "forward", down as "backward"
   canopen::SyncPdoAge age_;
   InputHealth health_ = InputHealth::kNoData;
   std::uint64_t malformed_frames_ = 0;

@@ -3,6 +3,7 @@
 // touched. GPIO on a real chip (gpio-sim): tests/vcan/test_vcan_gpio_sim.cpp.
 #include <gtest/gtest.h>
 
+#include <stdexcept>
 #include <string>
 
 #include "drivers/devices/operator_inputs.hpp"
@@ -107,6 +108,60 @@ TEST(Cia401Inputs, BitsBeyondByteZeroNeedALongerFrame) {
   EXPECT_EQ(in.on_frame(f, 2), InputFrameStatus::kSample);
   EXPECT_EQ(in.update(2), (ButtonState{true, false}));
   EXPECT_EQ(in.malformed_frames(), 1u);
+}
+
+// With a hoist, bits 2 and 3 (the defaults of hoist.up_bit / down_bit) are its own pair: each
+// debounced, both at once read as neither, independent of the travel pair on bits 0 and 1.
+TEST(Cia401Inputs, HoistButtonsAreTheirOwnPair) {
+  Cia401InputsConfig c;
+  c.hoist_buttons = true;
+  c.debounce_samples = 2;
+  Cia401Inputs in(c);
+  const auto state = [](bool f, bool b, bool up, bool down) {
+    ButtonState s;
+    s.forward = f;
+    s.backward = b;
+    s.hoist_up = up;
+    s.hoist_down = down;
+    return s;
+  };
+  in.on_frame(inputs(0x05), 1);  // forward (bit 0) and up (bit 2): first sample
+  EXPECT_EQ(in.update(1), state(false, false, false, false));
+  in.on_frame(inputs(0x05), 2);
+  EXPECT_EQ(in.update(2), state(true, false, true, false));
+  EXPECT_EQ(hoist_direction(in.update(2)), 1);
+  EXPECT_EQ(direction(in.update(2)), 1);
+  in.on_frame(inputs(0x0D), 3);  // down pressed too (bit 3): both, after its debounce
+  in.on_frame(inputs(0x0D), 4);
+  EXPECT_EQ(in.update(4), state(true, false, false, false));
+  EXPECT_TRUE(in.both_hoist_pressed());
+  EXPECT_FALSE(in.both_pressed());
+  in.on_frame(inputs(0x08), 5);  // down alone
+  in.on_frame(inputs(0x08), 6);
+  EXPECT_EQ(in.update(6), state(false, false, false, true));
+  EXPECT_EQ(hoist_direction(in.update(6)), -1);
+}
+
+TEST(Cia401Inputs, WithoutAHoistItsBitsAreIgnored) {
+  Cia401InputsConfig c;
+  c.debounce_samples = 1;
+  Cia401Inputs in(c);
+  in.on_frame(inputs(0x0C), 1);
+  EXPECT_EQ(in.update(1), (ButtonState{}));
+}
+
+TEST(Cia401Inputs, HoistBitsMustBeTheirOwn) {
+  Cia401InputsConfig c;
+  c.hoist_buttons = true;
+  c.hoist_up_bit = 1;  // the backward button's
+  EXPECT_THROW(Cia401Inputs{c}, std::invalid_argument);
+  c.hoist_up_bit = 3;  // the same as down
+  EXPECT_THROW(Cia401Inputs{c}, std::invalid_argument);
+  c.hoist_up_bit = 64;
+  EXPECT_THROW(Cia401Inputs{c}, std::invalid_argument);
+  c.hoist_up_bit = 9;  // byte 1: a one-byte PDO is too short
+  Cia401Inputs in(c);
+  EXPECT_EQ(in.on_frame(inputs(0x00, 1), 1), InputFrameStatus::kMalformed);
 }
 
 TEST(Cia401Inputs, StaleInputsReadReleased) {
