@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "daemon/ctl/trace_csv.hpp"
 #include "drivers/canopen/cob_id.hpp"
@@ -49,12 +50,14 @@ const char* to_string(StepTrigger trigger) {
   return "?";
 }
 
-bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& rows) {
-  return ctl::write_csv_file(
-      path,
+bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& rows,
+                     bool hoist) {
+  std::string header =
       "time_s,cart_pos_m,cart_vel_mps,theta_rad,theta_dot_rad_s,drive_force_n,drive_state,trigger,"
-      "buttons",
-      rows.size(), [&](std::string& out, std::size_t k) {
+      "buttons";
+  if (hoist) header += ",rope_length_m,rope_speed_mps,hoist_force_n,hoist_state,brake_closed";
+  return ctl::write_csv_file(
+      path, header.c_str(), rows.size(), [&](std::string& out, std::size_t k) {
         const PlantTraceRow& r = rows[k];
         char line[256];
         const int n = std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.6g,%s,%s,%u\n",
@@ -63,6 +66,14 @@ bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& 
                                     to_string(r.trigger), unsigned{r.buttons});
         if (n > 0)
           out.append(line, std::min<std::size_t>(static_cast<std::size_t>(n), sizeof line - 1));
+        if (!hoist) return;
+        const int m = std::snprintf(line, sizeof line, ",%.9g,%.9g,%.6g,%s,%d\n", r.rope_length_m,
+                                    r.rope_speed_mps, r.hoist_force_n, to_string(r.hoist_state),
+                                    r.brake_closed ? 1 : 0);
+        if (m > 0 && !out.empty() && out.back() == '\n') {
+          out.pop_back();
+          out.append(line, std::min<std::size_t>(static_cast<std::size_t>(m), sizeof line - 1));
+        }
       });
 }
 
@@ -86,7 +97,35 @@ CraneSim::CraneSim(CanBus& bus, const SimScenario& scenario, Stepping stepping)
       sensors_(chain_params(scenario.sensors)),
       fault_active_(scenario.faults.size(), 0) {
   plant_.reset(scenario.initial_state);
-  readings_ = sensors_.sample(plant_.state());
+  if (scenario.hoist) {
+    const HoistSettings& h = *scenario.hoist;
+    hoist_.emplace(bus, h, identity(0x00020192, 0x402, "crane-sim CiA 402 hoist drive", h.node),
+                   scenario.comm);
+    sim::HoistingPlantParams p;
+    p.crane = scenario.plant.crane;
+    p.crane.rope_length_m = h.initial_rope_length_m;
+    p.drum_mass_kg = h.drum_mass_kg;
+    p.hoist_friction_ns_per_m = h.hoist_friction_ns_per_m;
+    p.min_rope_length_m = h.min_rope_length_m - hoist_->end_stop_margin_m();
+    p.max_rope_length_m = h.max_rope_length_m + hoist_->end_stop_margin_m();
+    p.coulomb_static_n = scenario.plant.coulomb_static_n;
+    p.coulomb_sliding_n = scenario.plant.coulomb_sliding_n;
+    p.stick_velocity_mps = scenario.plant.stick_velocity_mps;
+    p.max_substep_s = scenario.plant.max_substep_s;
+    hoist_plant_.emplace(p, h.drive, h.loop_period_s);
+    const sim::PlantState& x = scenario.initial_state;
+    sim::HoistingState hs;
+    hs.cart_pos_m = x.cart_pos_m;
+    hs.cart_vel_mps = x.cart_vel_mps;
+    hs.theta_rad = x.theta_rad;
+    hs.theta_dot_rad_s = x.theta_dot_rad_s;
+    hs.rope_length_m = h.initial_rope_length_m;
+    hs.stuck = x.stuck;
+    hoist_plant_->reset(hs);
+    update_hoist_view();
+    hoist_->update_feedback(hs.rope_length_m, 0.0, 0.0);
+  }
+  readings_ = sensors_.sample(plant_state());
   drive_.update_feedback(readings_);
   inclinometer_.update(readings_.theta_rad);
   io_.set_inputs(button_bits());
@@ -101,8 +140,40 @@ SlaveNode& CraneSim::node(SimDevice device) {
       return inclinometer_;
     case SimDevice::kIo:
       break;
+    case SimDevice::kHoist:
+      if (hoist_) return *hoist_;
+      throw std::invalid_argument("crane-sim: the scenario has no hoist");
   }
   return io_;
+}
+
+double CraneSim::payload_velocity_mps() const {
+  return hoist_plant_ ? hoist_plant_->plant().payload_velocity_mps()
+                      : plant_.payload_velocity_mps();
+}
+
+void CraneSim::update_hoist_view() {
+  const sim::HoistingState& h = hoist_plant_->plant().state();
+  hoist_view_.cart_pos_m = h.cart_pos_m;
+  hoist_view_.cart_vel_mps = h.cart_vel_mps;
+  hoist_view_.theta_rad = h.theta_rad;
+  hoist_view_.theta_dot_rad_s = h.theta_dot_rad_s;
+  hoist_view_.stuck = h.stuck;
+}
+
+// One loop period of the hoist node: its state machine opens or closes the brake, the plant
+// advances, an end stop passed closes the brake at once.
+void CraneSim::hoist_substep(double drive_force_n, double disturbance_n, double dt_s) {
+  const double cart_n = drive_force_n + disturbance_n;
+  hoist_->before_step(hoist_plant_->plant().state().rope_speed_mps,
+                      hoist_plant_->drive().ramped_reference_mps());
+  hoist_plant_->set_hoist_enabled(hoist_->brake_open(), cart_n);
+  hoist_force_n_ = hoist_plant_->step(drive_force_n, disturbance_n, hoist_->speed_reference_mps(),
+                                      dt_s);
+  const sim::HoistingState& h = hoist_plant_->plant().state();
+  hoist_->update_feedback(h.rope_length_m, h.rope_speed_mps, hoist_force_n_);
+  if (!hoist_->brake_open()) hoist_plant_->set_hoist_enabled(false, cart_n);
+  update_hoist_view();
 }
 
 double CraneSim::period_s() const {
@@ -114,6 +185,7 @@ void CraneSim::power_on(std::uint64_t now_ns) {
   drive_.power_on(now_ns);
   inclinometer_.power_on(now_ns);
   io_.power_on(now_ns);
+  if (hoist_) hoist_->power_on(now_ns);
 }
 
 std::uint8_t CraneSim::button_bits() const {
@@ -148,6 +220,8 @@ void CraneSim::apply_faults() {
       case FaultKind::kEmcy:
         if (f.device == SimDevice::kDrive) {
           drive_.raise_fault(f.emcy_code, f.error_register);
+        } else if (f.device == SimDevice::kHoist) {
+          hoist_->raise_fault(f.emcy_code, f.error_register);
         } else {
           target.send_emcy(f.emcy_code, f.error_register);
         }
@@ -167,7 +241,11 @@ void CraneSim::step(StepTrigger trigger) {
   // The drive's own loop at its own rate: the first sub-step on the sensor chain's reading (the
   // one its PDOs report), the others on its encoder directly; the disturbance and the buttons
   // change only at whole periods.
-  const double loop_s = scenario_.drive.loop_period_s;
+  double loop_s = scenario_.drive.loop_period_s;
+  if (hoist_) {
+    const double hoist_s = scenario_.hoist->loop_period_s;
+    loop_s = loop_s > 0.0 ? std::min(loop_s, hoist_s) : hoist_s;
+  }
   const int substeps =
       loop_s > 0.0 ? std::max(1, static_cast<int>(std::ceil(dt / loop_s - 1e-9))) : 1;
   const double sub_dt = dt / substeps;
@@ -176,22 +254,35 @@ void CraneSim::step(StepTrigger trigger) {
   sim::SensorReadings drive_view = readings_;
   for (int k = 0; k < substeps; ++k) {
     if (k > 0) {
-      drive_view.cart_pos_m = plant_.state().cart_pos_m;
-      drive_view.cart_vel_mps = plant_.state().cart_vel_mps;
+      drive_view.cart_pos_m = plant_state().cart_pos_m;
+      drive_view.cart_vel_mps = plant_state().cart_vel_mps;
     }
     force_n = drive_.compute_force_n(drive_view, sub_dt);
-    plant_.step(force_n, disturbance_n, sub_dt);
+    if (hoist_) {
+      hoist_substep(force_n, disturbance_n, sub_dt);
+    } else {
+      plant_.step(force_n, disturbance_n, sub_dt);
+    }
   }
   ++counters_.steps;
   time_s_ = static_cast<double>(counters_.steps) * dt;
-  readings_ = sensors_.sample(plant_.state());
+  readings_ = sensors_.sample(plant_state());
   drive_.update_feedback(readings_);
   inclinometer_.update(readings_.theta_rad);
   io_.set_inputs(button_bits());  // sampled at the same instant as the sensors
   if (tracing_) {
-    const sim::PlantState& x = plant_.state();
+    const sim::PlantState& x = plant_state();
     trace_.push_back({time_s_, x.cart_pos_m, x.cart_vel_mps, x.theta_rad, x.theta_dot_rad_s,
                       force_n, drive_.state(), trigger, button_bits()});
+    if (hoist_) {
+      PlantTraceRow& r = trace_.back();
+      const sim::HoistingState& h = hoist_plant_->plant().state();
+      r.rope_length_m = h.rope_length_m;
+      r.rope_speed_mps = h.rope_speed_mps;
+      r.hoist_force_n = hoist_force_n_;
+      r.hoist_state = hoist_->state();
+      r.brake_closed = h.brake_closed;
+    }
   }
 }
 
@@ -209,10 +300,12 @@ void CraneSim::handle_frame(const CanFrame& frame, std::uint64_t now_ns) {
     drive_.on_sync();
     inclinometer_.on_sync();
     io_.on_sync();
+    if (hoist_) hoist_->on_sync();
     if (stepping_ == Stepping::kLockstep) step(StepTrigger::kSync);
     drive_.transmit_sync_pdos();
     inclinometer_.transmit_sync_pdos();
     io_.transmit_sync_pdos();
+    if (hoist_) hoist_->transmit_sync_pdos();
     return;
   }
   const std::uint32_t external = scenario_.io.external_buttons_cob_id;
@@ -241,6 +334,7 @@ void CraneSim::handle_frame(const CanFrame& frame, std::uint64_t now_ns) {
   drive_.on_frame(frame, now_ns);
   inclinometer_.on_frame(frame, now_ns);
   io_.on_frame(frame, now_ns);
+  if (hoist_) hoist_->on_frame(frame, now_ns);
 }
 
 // Before the SYNC's own step, with the set-points of the last SYNC still in force: the periods
@@ -301,6 +395,7 @@ void CraneSim::poll(std::uint64_t now_ns) {
   drive_.poll(now_ns);
   inclinometer_.poll(now_ns);
   io_.poll(now_ns);
+  if (hoist_) hoist_->poll(now_ns);
 }
 
 }  // namespace antisway::crane_sim

@@ -26,6 +26,14 @@
 //    A SYNC's slot is the period it arrived in, on the grid of the earliest arrivals (a SYNC
 //    comes late, never before its master's timer), as core::RtCycle counts its ticks.
 //
+// Hoist (issue 15, optional: the scenario's hoist section): node 4, Hoist402, on the same
+// endpoint, and the plant is sim::CraneWithHoist (variable rope length, the hoist drive's speed
+// loop and brake) instead of sim::NonlinearCrane. Each period is then stepped in sub-steps no
+// longer than either drive's loop period; per sub-step the hoist node follows its controlword,
+// the brake opens or closes with it, the plant advances, and the node checks its end stops.
+// Without a hoist section nothing of this runs: the fixed-rope plant and the sub-steps are as
+// before (test_crane_sim_hoist compares the two with the brake closed).
+//
 // Trace (optional, record_trace): the true plant after each physics step, with the drive's
 // force and CiA 402 state and what triggered the step, kept in memory (written by the caller,
 // write_trace_csv, so that a signal handler need not do I/O).
@@ -42,14 +50,17 @@
 // COB-ID from another sender are counted (foreign_tpdo_frames) and logged once.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "drivers/can/can_bus.hpp"
 #include "tools/crane_sim/drive_402.hpp"
+#include "tools/crane_sim/hoist_402.hpp"
 #include "tools/crane_sim/inclinometer_410.hpp"
 #include "tools/crane_sim/io_module_401.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
+#include "tools/sim/crane_with_hoist.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
 #include "tools/sim/sensors.hpp"
 
@@ -71,13 +82,21 @@ struct PlantTraceRow {
   Cia402State drive_state = Cia402State::kNotReadyToSwitchOn;
   StepTrigger trigger = StepTrigger::kSync;
   std::uint8_t buttons = 0;  // the I/O module's input bits sampled after the step
+  // With a hoist only (written only then):
+  double rope_length_m = 0.0;
+  double rope_speed_mps = 0.0;
+  double hoist_force_n = 0.0;
+  Cia402State hoist_state = Cia402State::kNotReadyToSwitchOn;
+  bool brake_closed = true;
 };
 
 // CSV with a header: time_s,cart_pos_m,cart_vel_mps,theta_rad,theta_dot_rad_s,drive_force_n,
 // drive_state,trigger,buttons (state as to_string(Cia402State), e.g. "operation enabled"; trigger
-// sync, wall-clock or free-run; buttons the input bits in decimal). Returns false if the file
-// cannot be written.
-bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& rows);
+// sync, wall-clock or free-run; buttons the input bits in decimal). With `hoist` five columns
+// follow: rope_length_m,rope_speed_mps,hoist_force_n,hoist_state,brake_closed (0/1); without
+// it the header is exactly the one above. Returns false if the file cannot be written.
+bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& rows,
+                     bool hoist = false);
 
 struct CraneSimCounters {
   std::uint64_t frames_received = 0;
@@ -116,8 +135,14 @@ class CraneSim {
   double time_s() const { return time_s_; }
   double period_s() const;
   Stepping stepping() const { return stepping_; }
-  const sim::PlantState& plant_state() const { return plant_.state(); }
+  // The cart and pendulum (with a hoist: of the hoisting plant).
+  const sim::PlantState& plant_state() const { return hoist_plant_ ? hoist_view_ : plant_.state(); }
+  // The fixed-rope plant: not stepped when there is a hoist.
   sim::NonlinearCrane& plant() { return plant_; }
+  double payload_velocity_mps() const;
+  bool has_hoist() const { return hoist_.has_value(); }
+  Hoist402& hoist() { return *hoist_; }             // has_hoist() only
+  const sim::CraneWithHoist& hoist_plant() const { return *hoist_plant_; }
   const sim::SensorReadings& readings() const { return readings_; }
   Drive402& drive() { return drive_; }
   Inclinometer410& inclinometer() { return inclinometer_; }
@@ -132,6 +157,8 @@ class CraneSim {
   void free_run(std::uint64_t now_ns);
   void catch_up(std::uint64_t now_ns);
   std::uint8_t button_bits() const;
+  void hoist_substep(double drive_force_n, double disturbance_n, double dt_s);
+  void update_hoist_view();
 
   CanBus& bus_;
   SimScenario scenario_;
@@ -140,6 +167,10 @@ class CraneSim {
   Inclinometer410 inclinometer_;
   IoModule401 io_;
   sim::NonlinearCrane plant_;
+  std::optional<Hoist402> hoist_;
+  std::optional<sim::CraneWithHoist> hoist_plant_;
+  sim::PlantState hoist_view_;  // the hoisting plant's cart and pendulum
+  double hoist_force_n_ = 0.0;
   sim::CraneSensors sensors_;
   sim::SensorReadings readings_;
   double time_s_ = 0.0;

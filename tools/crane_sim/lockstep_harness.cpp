@@ -263,7 +263,7 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
     }
     const double t = sim.time_s();
     const sim::PlantState truth = sim.plant_state();
-    const double payload_vel = sim.plant().payload_velocity_mps();
+    const double payload_vel = sim.payload_velocity_mps();
     if (o.stop_at_s && !stop_sent && t >= *o.stop_at_s) {
       cycle.request_stop();
       stop_sent = true;

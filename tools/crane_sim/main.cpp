@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
       const std::string& path;
       ~TraceWriter() {
         if (path.empty()) return;
-        if (antisway::crane_sim::write_trace_csv(path, sim.trace())) {
+        if (antisway::crane_sim::write_trace_csv(path, sim.trace(), sim.has_hoist())) {
           spdlog::info("trace: {} rows to {}", sim.trace().size(), path);
         } else {
           spdlog::error("trace: cannot write {}", path);
@@ -181,7 +181,8 @@ int main(int argc, char** argv) {
         sim.plant_state().cart_pos_m);
     for (const auto device :
          {antisway::crane_sim::SimDevice::kDrive, antisway::crane_sim::SimDevice::kInclinometer,
-          antisway::crane_sim::SimDevice::kIo}) {
+          antisway::crane_sim::SimDevice::kIo, antisway::crane_sim::SimDevice::kHoist}) {
+      if (device == antisway::crane_sim::SimDevice::kHoist && !sim.has_hoist()) continue;
       const auto& n = sim.node(device).counters();
       spdlog::info(
           "node {} ({}): {} frames sent, {} refused by the bus, {} heartbeats, {} EMCYs, {} "

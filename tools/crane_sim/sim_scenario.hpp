@@ -28,7 +28,17 @@
 //   scenario:      duration_s (antiswayd-sim's run without --duration; default 15),
 //                  buttons: [{direction: forward|backward, press_s, release_s}],
 //                  disturbances: [{start_s, end_s, force_n}]
-//   faults:        [{at_s, until_s, node: drive|inclinometer|io,
+//   hoist:         (optional: present, crane-sim runs sim::CraneWithHoist with the hoist drive
+//                  as node 4, hoist_402.hpp; absent, sim::NonlinearCrane as before)
+//                  node_id (default 4), initial_rope_length_m, min_rope_length_m,
+//                  max_rope_length_m, encoder_increments_per_rev, gear_motor_revs, gear_drum_revs,
+//                  drum_diameter_m, reeving, rope_length_at_reference_m (default: the initial
+//                  length), reference_position_increments, rated_torque_mnm,
+//                  speed_bandwidth_rad_s, integral_corner_rad_s, tuned_mass_kg, max_speed_mps,
+//                  max_accel_mps2, max_force_n, loop_period_s, velocity_window_mps, drum_mass_kg,
+//                  hoist_friction_ns_per_m. The plant's rope length is initial_rope_length_m
+//                  (plant.rope_length_m does not apply).
+//   faults:        [{at_s, until_s, node: drive|inclinometer|io|hoist,
 //                    kind: silent|emcy|frozen|disconnected|out_of_range, code, error_register,
 //                    slope_deg}]
 //                  silent: the node sends nothing but still receives (a dead transmitter);
@@ -45,10 +55,12 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "tools/crane_sim/drive_402.hpp"
+#include "tools/crane_sim/hoist_402.hpp"
 #include "tools/crane_sim/inclinometer_410.hpp"
 #include "tools/crane_sim/io_module_401.hpp"
 #include "tools/crane_sim/slave_side.hpp"
@@ -59,7 +71,7 @@
 namespace antisway::crane_sim {
 
 enum class FaultKind { kSilent, kEmcy, kFrozenSensor, kDisconnected, kOutOfRange };
-enum class SimDevice { kDrive, kInclinometer, kIo };
+enum class SimDevice { kDrive, kInclinometer, kIo, kHoist };
 
 const char* to_string(FaultKind kind);
 const char* to_string(SimDevice device);
@@ -84,6 +96,7 @@ struct SimScenario : sim::Timeline {
   DriveSettings drive;
   InclinometerSettings inclinometer;
   IoModuleSettings io;
+  std::optional<HoistSettings> hoist;  // absent: the fixed-rope plant
   std::vector<FaultInjection> faults;
 };
 
