@@ -275,9 +275,17 @@ TEST_F(CraneSimHoistTest, EmcyInjectionFaultsTheHoistAndClosesTheBrake) {
   sync();
   rpdo1(0x000F, 0);
   sync();
+  std::vector<CanFrame> out;
   const CanFrame* emcy = nullptr;
-  for (int k = 0; k < 20 && !emcy; ++k) emcy = find(sync(), 0x084);
+  int syncs = 0;
+  for (; syncs < 20 && !emcy; ++syncs) {
+    out = sync();
+    emcy = find(out, 0x084);
+  }
   ASSERT_NE(emcy, nullptr);
+  // Faults apply at the start of a step, at the time reached so far: 11 ms >= 10.5 ms is the
+  // start of step 12, the 10th SYNC after the two above.
+  EXPECT_EQ(syncs, 10);
   EXPECT_EQ(emcy->data, (Bytes{0x10, 0x23, 0x01, 0, 0, 0, 0, 0}));
   EXPECT_EQ(sim_->hoist().state(), Cia402State::kFault);
   EXPECT_TRUE(sim_->hoist_plant().plant().state().brake_closed);
@@ -368,8 +376,9 @@ TEST(CraneSimHoistTrace, HeaderGainsTheHoistColumnsOnlyWithAHoist) {
   EXPECT_EQ(line_a,
             "time_s,cart_pos_m,cart_vel_mps,theta_rad,theta_dot_rad_s,drive_force_n,drive_state,"
             "trigger,buttons");
-  EXPECT_EQ(line_b, line_a + ",rope_length_m,rope_speed_mps,hoist_force_n,hoist_state,brake_closed");
-  EXPECT_NE(row_b.find(",1.25,0,0,operation enabled,0"), std::string::npos) << row_b;
+  EXPECT_EQ(line_b,
+            line_a + ",rope_length_m,rope_speed_mps,hoist_force_n,hoist_state,brake_closed");
+  EXPECT_NE(row_b.find(",1.25,0,0,Operation enabled,0"), std::string::npos) << row_b;
 }
 
 std::string issues_of(const std::string& name, const std::string& text) {

@@ -50,8 +50,7 @@ const char* to_string(StepTrigger trigger) {
   return "?";
 }
 
-bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& rows,
-                     bool hoist) {
+bool write_trace_csv(const std::string& path, const std::vector<PlantTraceRow>& rows, bool hoist) {
   std::string header =
       "time_s,cart_pos_m,cart_vel_mps,theta_rad,theta_dot_rad_s,drive_force_n,drive_state,trigger,"
       "buttons";
@@ -168,8 +167,8 @@ void CraneSim::hoist_substep(double drive_force_n, double disturbance_n, double 
   hoist_->before_step(hoist_plant_->plant().state().rope_speed_mps,
                       hoist_plant_->drive().ramped_reference_mps());
   hoist_plant_->set_hoist_enabled(hoist_->brake_open(), cart_n);
-  hoist_force_n_ = hoist_plant_->step(drive_force_n, disturbance_n, hoist_->speed_reference_mps(),
-                                      dt_s);
+  hoist_force_n_ =
+      hoist_plant_->step(drive_force_n, disturbance_n, hoist_->speed_reference_mps(), dt_s);
   const sim::HoistingState& h = hoist_plant_->plant().state();
   hoist_->update_feedback(h.rope_length_m, h.rope_speed_mps, hoist_force_n_);
   if (!hoist_->brake_open()) hoist_plant_->set_hoist_enabled(false, cart_n);

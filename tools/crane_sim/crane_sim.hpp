@@ -141,7 +141,7 @@ class CraneSim {
   sim::NonlinearCrane& plant() { return plant_; }
   double payload_velocity_mps() const;
   bool has_hoist() const { return hoist_.has_value(); }
-  Hoist402& hoist() { return *hoist_; }             // has_hoist() only
+  Hoist402& hoist() { return *hoist_; }  // has_hoist() only
   const sim::CraneWithHoist& hoist_plant() const { return *hoist_plant_; }
   const sim::SensorReadings& readings() const { return readings_; }
   Drive402& drive() { return drive_; }

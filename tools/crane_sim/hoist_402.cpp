@@ -71,9 +71,9 @@ Hoist402::Hoist402(CanBus& bus, const HoistSettings& s, const NodeIdentity& iden
   mode_->allowed = {kModePv, kModeCsv};
   mode_display_ =
       &mappable(d.add(0x6061, 0, T::kInteger8, A::kRo, kModeCsv, "modes of operation display"));
-  position_actual_ = &mappable(d.add(0x6064, 0, T::kInteger32, A::kRo,
-                                     position_increments(s.initial_rope_length_m),
-                                     "position actual value"));
+  position_actual_ =
+      &mappable(d.add(0x6064, 0, T::kInteger32, A::kRo,
+                      position_increments(s.initial_rope_length_m), "position actual value"));
   velocity_actual_ = &mappable(d.add(0x606C, 0, T::kInteger32, A::kRo, 0, "velocity actual value"));
   velocity_window_ =
       &d.add(0x606D, 0, T::kUnsigned16, A::kRw,
