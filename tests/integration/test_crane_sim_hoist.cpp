@@ -291,6 +291,34 @@ TEST_F(CraneSimHoistTest, EmcyInjectionFaultsTheHoistAndClosesTheBrake) {
   EXPECT_TRUE(sim_->hoist_plant().plant().state().brake_closed);
 }
 
+TEST_F(CraneSimHoistTest, MasterHeartbeatLossFaultsTheHoistAndTheBrakeHoldsTheRope) {
+  start(hoist_scenario());
+  // Consume master node 0x7F's heartbeat with 100 ms (0x1016:1 = 0x007F0064), by SDO download.
+  EXPECT_EQ(sdo(kHoist, {0x23, 0x16, 0x10, 0x01, 0x64, 0x00, 0x7F, 0x00}),
+            (Bytes{0x60, 0x16, 0x10, 0x01, 0, 0, 0, 0}));
+  round_trip(0x000, {0x01, kHoist});
+  round_trip(0x77F, {0x05});
+  const std::uint64_t last_heartbeat = now_;
+  rpdo1(0x0006, 0);
+  sync();
+  rpdo1(0x000F, 13038);  // lowering at 0.1 m/s
+  std::vector<CanFrame> out;
+  for (int k = 0; k < 97; ++k) out = sync();  // the SYNCs go on, the heartbeats stopped
+  EXPECT_EQ(sim_->hoist().state(), Cia402State::kOperationEnabled);
+  EXPECT_GT(sim_->hoist_plant().plant().state().rope_speed_mps, 0.02);
+  now_ = last_heartbeat + 101 * kMs;
+  out = round_trip(0x080, {});
+  // EMCY 0x8130 (heartbeat error), error register generic | communication = 0x11.
+  const CanFrame* emcy = find(out, 0x084);
+  ASSERT_NE(emcy, nullptr);
+  EXPECT_EQ(emcy->data, (Bytes{0x30, 0x81, 0x11, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(sim_->hoist().state(), Cia402State::kFault);
+  EXPECT_TRUE(sim_->hoist_plant().plant().state().brake_closed);
+  const double held = rope_length_m();
+  for (int k = 0; k < 50; ++k) sync();
+  EXPECT_EQ(rope_length_m(), held);
+}
+
 // The cart pushed by the travel drive in CST for 0.5 s and left to swing: without a hoist section
 // the trace is sim::NonlinearCrane stepped with the traced forces (each SYNC one 1 ms step, the
 // drive's loop period), bit for bit; with a hoist whose brake stays closed (node 4 never enabled)

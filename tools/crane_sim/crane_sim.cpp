@@ -263,6 +263,7 @@ void CraneSim::step(StepTrigger trigger) {
       plant_.step(force_n, disturbance_n, sub_dt);
     }
   }
+  last_force_n_ = force_n;
   ++counters_.steps;
   time_s_ = static_cast<double>(counters_.steps) * dt;
   readings_ = sensors_.sample(plant_state());
@@ -333,7 +334,10 @@ void CraneSim::handle_frame(const CanFrame& frame, std::uint64_t now_ns) {
   drive_.on_frame(frame, now_ns);
   inclinometer_.on_frame(frame, now_ns);
   io_.on_frame(frame, now_ns);
-  if (hoist_) hoist_->on_frame(frame, now_ns);
+  if (hoist_) {
+    hoist_->on_frame(frame, now_ns);
+    close_brake_if_stopped();  // a controlword by SDO (disable, shutdown) brakes now
+  }
 }
 
 // Before the SYNC's own step, with the set-points of the last SYNC still in force: the periods
@@ -394,7 +398,16 @@ void CraneSim::poll(std::uint64_t now_ns) {
   drive_.poll(now_ns);
   inclinometer_.poll(now_ns);
   io_.poll(now_ns);
-  if (hoist_) hoist_->poll(now_ns);
+  if (hoist_) {
+    hoist_->poll(now_ns);
+    close_brake_if_stopped();  // a fault from the timers (lost master heartbeat) brakes now
+  }
+}
+
+void CraneSim::close_brake_if_stopped() {
+  if (hoist_->brake_open() || hoist_plant_->plant().state().brake_closed) return;
+  hoist_plant_->set_hoist_enabled(false, last_force_n_ + scenario_.disturbance_n(time_s_));
+  update_hoist_view();
 }
 
 }  // namespace antisway::crane_sim

@@ -159,6 +159,7 @@ class CraneSim {
   std::uint8_t button_bits() const;
   void hoist_substep(double drive_force_n, double disturbance_n, double dt_s);
   void update_hoist_view();
+  void close_brake_if_stopped();
 
   CanBus& bus_;
   SimScenario scenario_;
@@ -171,6 +172,7 @@ class CraneSim {
   std::optional<sim::CraneWithHoist> hoist_plant_;
   sim::PlantState hoist_view_;  // the hoisting plant's cart and pendulum
   double hoist_force_n_ = 0.0;
+  double last_force_n_ = 0.0;  // the travel drive's, last sub-step
   sim::CraneSensors sensors_;
   sim::SensorReadings readings_;
   double time_s_ = 0.0;
