@@ -319,6 +319,73 @@ TEST_F(CraneSimHoistTest, MasterHeartbeatLossFaultsTheHoistAndTheBrakeHoldsTheRo
   EXPECT_EQ(rope_length_m(), held);
 }
 
+TEST_F(CraneSimHoistTest, ProfileVelocityModeAndHalt) {
+  start(hoist_scenario());
+  // 0x6060 = 3 by SDO (expedited download, one byte): the response 0x60.
+  EXPECT_EQ(sdo(kHoist, {0x2F, 0x60, 0x60, 0x00, 0x03, 0, 0, 0}),
+            (Bytes{0x60, 0x60, 0x60, 0x00, 0, 0, 0, 0}));
+  // Mode 10 is not the hoist's: abort 0x06090030 (value range exceeded).
+  EXPECT_EQ(sdo(kHoist, {0x2F, 0x60, 0x60, 0x00, 0x0A, 0, 0, 0}),
+            (Bytes{0x80, 0x60, 0x60, 0x00, 0x30, 0x00, 0x09, 0x06}));
+  round_trip(0x000, {0x01, kHoist});
+  rpdo1(0x0006, 0);
+  sync();
+  rpdo1(0x000F, 0);
+  // PV: bit 12 is "speed = 0", bit 10 target reached: at rest with target 0, 0x1637.
+  EXPECT_EQ(statusword_of(sync()), 0x1637);
+  rpdo1(0x000F, 26076);
+  std::vector<CanFrame> out;
+  for (int k = 0; k < 800; ++k) out = sync();
+  EXPECT_EQ(statusword_of(out), 0x0637);  // moving at the target: bit 12 clear
+  rpdo1(0x010F, 26076);  // halt: reference 0 through the ramp, the brake stays open
+  for (int k = 0; k < 800; ++k) out = sync();
+  EXPECT_EQ(statusword_of(out), 0x1637);
+  EXPECT_FALSE(sim_->hoist_plant().plant().state().brake_closed);
+  EXPECT_NEAR(sim_->hoist_plant().plant().state().rope_speed_mps, 0.0, 1e-4);
+}
+
+TEST_F(CraneSimHoistTest, DisconnectedHoistSendsNothingAndAnswersNothing) {
+  SimScenario s = hoist_scenario();
+  FaultInjection f;
+  f.at_s = 0.0;
+  f.device = SimDevice::kHoist;
+  f.kind = FaultKind::kDisconnected;
+  s.faults = {f};
+  start(s);
+  EXPECT_NE(find(frames_, 0x704), nullptr) << "booted before the cut";
+  round_trip(0x000, {0x01, 0x00});
+  sync();  // the first step applies the fault
+  std::vector<CanFrame> all;
+  for (int k = 0; k < 300; ++k) {
+    const std::vector<CanFrame> out = sync();
+    all.insert(all.end(), out.begin(), out.end());
+  }
+  EXPECT_NE(find(all, 0x181), nullptr) << "the travel drive goes on";
+  for (const std::uint32_t id : {0x184u, 0x284u, 0x704u, 0x084u}) {
+    EXPECT_EQ(find(all, id), nullptr) << std::hex << "0x" << id;
+  }
+  send(0x604, {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0});
+  sim_->poll(now_);
+  EXPECT_EQ(find(drain(), 0x584), nullptr);
+}
+
+TEST_F(CraneSimHoistTest, ShippedHoistFileHoldsTheLoadWhenTheBrakeOpens) {
+  const SimScenario s =
+      load_sim_scenario(std::string(ANTISWAY_SOURCE_DIR) + "/config/sim/hoist.yaml");
+  ASSERT_TRUE(s.hoist.has_value());
+  EXPECT_EQ(s.hoist->max_rope_length_m, 3.0);
+  EXPECT_EQ(s.hoist->drive.integral_corner_rad_s, 2.0);
+  start(s);
+  round_trip(0x000, {0x01, kHoist});
+  rpdo1(0x0006, 0);
+  sync();
+  rpdo1(0x000F, 0);
+  for (int k = 0; k < 900; ++k) sync();  // before the forward button at 1 s
+  // The integrator preloaded with the weight: the drive takes the load over without a sag.
+  EXPECT_FALSE(sim_->hoist_plant().plant().state().brake_closed);
+  EXPECT_NEAR(rope_length_m(), 1.5, 1e-6);
+}
+
 // The cart pushed by the travel drive in CST for 0.5 s and left to swing: without a hoist section
 // the trace is sim::NonlinearCrane stepped with the traced forces (each SYNC one 1 ms step, the
 // drive's loop period), bit for bit; with a hoist whose brake stays closed (node 4 never enabled)

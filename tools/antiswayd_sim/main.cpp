@@ -172,7 +172,7 @@ class SimulatedCrane final : public as::app::SimulatedPlant {
     try {
       const double t = sim_.time_s();
       const as::sim::PlantState truth = sim_.plant_state();
-      const double payload_vel = sim_.plant().payload_velocity_mps();
+      const double payload_vel = sim_.payload_velocity_mps();
       const std::uint64_t syncs_before = sim_.counters().syncs;
       sim_.poll(static_cast<std::uint64_t>(now_ns));
       if (sim_.counters().syncs == syncs_before) return;

@@ -147,6 +147,12 @@ int main(int argc, char** argv) {
         "on {}: drive node {}, inclinometer node {}, I/O node {}, {} stepping, period {} s",
         opt.interface_name, scenario.drive.node, scenario.inclinometer.node, scenario.io.node,
         opt.stepping == Stepping::kLockstep ? "lockstep (per SYNC)" : "wall-clock", sim.period_s());
+    if (sim.has_hoist()) {
+      spdlog::info("hoist drive node {}: rope {} m in [{}, {}] m, {:.1f} increments per metre",
+                   scenario.hoist->node, scenario.hoist->initial_rope_length_m,
+                   scenario.hoist->min_rope_length_m, scenario.hoist->max_rope_length_m,
+                   sim.hoist().increments_per_metre());
+    }
     sim.power_on(monotonic_ns());
     const auto period_ns = static_cast<std::uint64_t>(sim.period_s() * 1e9);
     std::uint64_t next_tick_ns = monotonic_ns() + period_ns;
