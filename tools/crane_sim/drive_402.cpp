@@ -7,14 +7,13 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "tools/crane_sim/cia402_transitions.hpp"
+
 namespace antisway::crane_sim {
 
 namespace {
 
-[[maybe_unused]] constexpr std::uint16_t kCwSwitchOn =
-    0x0001;  // bit 0 of the 0x07 / 0x0F masks below
-constexpr std::uint16_t kCwEnableVoltage = 0x0002;
-constexpr std::uint16_t kCwQuickStop = 0x0004;  // active low
+// Bits 0-3 (switch on, enable voltage, quick stop, enable operation): cia402_transitions.
 constexpr std::uint16_t kCwFaultReset = 0x0080;
 constexpr std::uint16_t kCwHalt = 0x0100;
 
@@ -176,56 +175,8 @@ void Drive402::evaluate_controlword() {
     return;
   }
   if (cw & kCwFaultReset) return;  // bit 7 set: no device control command (CiA 402 table)
-  const bool disable_voltage = !(cw & kCwEnableVoltage);
-  const bool quick_stop = !disable_voltage && !(cw & kCwQuickStop);
-  const bool shutdown = (cw & 0x07) == 0x06;
-  const bool switch_on = (cw & 0x0F) == 0x07;
-  const bool enable_operation = (cw & 0x0F) == 0x0F;
-  switch (state_) {
-    case Cia402State::kSwitchOnDisabled:
-      if (shutdown) enter(Cia402State::kReadyToSwitchOn);  // 2
-      break;
-    case Cia402State::kReadyToSwitchOn:
-      if (disable_voltage || quick_stop) {
-        enter(Cia402State::kSwitchOnDisabled);  // 7
-      } else if (switch_on) {
-        enter(Cia402State::kSwitchedOn);  // 3
-      } else if (enable_operation) {
-        enter(Cia402State::kSwitchedOn);  // 3 + 4
-        enter(Cia402State::kOperationEnabled);
-      }
-      break;
-    case Cia402State::kSwitchedOn:
-      if (disable_voltage || quick_stop) {
-        enter(Cia402State::kSwitchOnDisabled);  // 10
-      } else if (shutdown) {
-        enter(Cia402State::kReadyToSwitchOn);  // 6
-      } else if (enable_operation) {
-        enter(Cia402State::kOperationEnabled);  // 4
-      }
-      break;
-    case Cia402State::kOperationEnabled:
-      if (disable_voltage) {
-        enter(Cia402State::kSwitchOnDisabled);  // 9
-      } else if (quick_stop) {
-        enter(quick_stop_option_->value == 0 ? Cia402State::kSwitchOnDisabled
-                                             : Cia402State::kQuickStopActive);  // 11
-      } else if (shutdown) {
-        enter(Cia402State::kReadyToSwitchOn);  // 8
-      } else if (switch_on) {
-        enter(Cia402State::kSwitchedOn);  // 5
-      }
-      break;
-    case Cia402State::kQuickStopActive:
-      if (disable_voltage) {
-        enter(Cia402State::kSwitchOnDisabled);  // 12
-      } else if (enable_operation && quick_stop_option_->value >= 5) {
-        enter(Cia402State::kOperationEnabled);  // 16
-      }
-      break;
-    default:
-      break;
-  }
+  const Cia402Transitions t = cia402_transitions(state_, cw, quick_stop_option_->value);
+  for (int i = 0; i < t.count; ++i) enter(t.to[static_cast<std::size_t>(i)]);
   update_statusword();
 }
 

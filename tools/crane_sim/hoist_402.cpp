@@ -7,12 +7,12 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "tools/crane_sim/cia402_transitions.hpp"
+
 namespace antisway::crane_sim {
 
 namespace {
 
-constexpr std::uint16_t kCwEnableVoltage = 0x0002;
-constexpr std::uint16_t kCwQuickStop = 0x0004;  // active low
 constexpr std::uint16_t kCwFaultReset = 0x0080;
 constexpr std::uint16_t kCwHalt = 0x0100;
 
@@ -155,55 +155,8 @@ void Hoist402::evaluate_controlword() {
     return;
   }
   if (cw & kCwFaultReset) return;
-  const bool disable_voltage = !(cw & kCwEnableVoltage);
-  const bool quick_stop = !disable_voltage && !(cw & kCwQuickStop);
-  const bool shutdown = (cw & 0x07) == 0x06;
-  const bool switch_on = (cw & 0x0F) == 0x07;
-  const bool enable_operation = (cw & 0x0F) == 0x0F;
-  switch (state_) {
-    case State::kSwitchOnDisabled:
-      if (shutdown) enter(State::kReadyToSwitchOn);  // 2
-      break;
-    case State::kReadyToSwitchOn:
-      if (disable_voltage || quick_stop) {
-        enter(State::kSwitchOnDisabled);  // 7
-      } else if (switch_on) {
-        enter(State::kSwitchedOn);  // 3
-      } else if (enable_operation) {
-        enter(State::kSwitchedOn);  // 3 + 4
-        enter(State::kOperationEnabled);
-      }
-      break;
-    case State::kSwitchedOn:
-      if (disable_voltage || quick_stop) {
-        enter(State::kSwitchOnDisabled);  // 10
-      } else if (shutdown) {
-        enter(State::kReadyToSwitchOn);  // 6
-      } else if (enable_operation) {
-        enter(State::kOperationEnabled);  // 4
-      }
-      break;
-    case State::kOperationEnabled:
-      if (disable_voltage) {
-        enter(State::kSwitchOnDisabled);  // 9
-      } else if (quick_stop) {
-        enter_quick_stop();  // 11
-      } else if (shutdown) {
-        enter(State::kReadyToSwitchOn);  // 8
-      } else if (switch_on) {
-        enter(State::kSwitchedOn);  // 5
-      }
-      break;
-    case State::kQuickStopActive:
-      if (disable_voltage) {
-        enter(State::kSwitchOnDisabled);  // 12
-      } else if (enable_operation && quick_stop_option_->value >= 5) {
-        enter(State::kOperationEnabled);  // 16
-      }
-      break;
-    default:
-      break;
-  }
+  const Cia402Transitions t = cia402_transitions(state_, cw, quick_stop_option_->value);
+  for (int i = 0; i < t.count; ++i) enter(t.to[static_cast<std::size_t>(i)]);
   update_statusword();
 }
 

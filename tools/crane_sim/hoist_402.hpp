@@ -38,20 +38,20 @@
 // default 1 = every SYNC): RPDO1 0x200+id controlword + target velocity; TPDO1 0x180+id
 // statusword + velocity actual; TPDO2 0x280+id position actual + torque actual.
 //
-// State machine: CiA 402's, as Drive402's (the same commands and statusword patterns: switch on
-// disabled 0x0250, ready to switch on 0x0231, switched on 0x0233, operation enabled 0x0637 at the
-// target (0x1637 with bit 12 in CSV), fault 0x0218). Operation enabled opens the brake (the drive
-// takes the load over from it); every other state closes it: disable voltage, shutdown, switch
-// on, fault (the rope stops at once: a rigid brake). Quick stop (controlword xxxx x01x, or an
-// RPDO1 deadline miss): the speed reference goes to 0 through HoistDrive's ramp (max_accel_mps2),
-// then, with |l'| within the velocity window, the brake closes: option 1/2 end in switch on
-// disabled, 5/6 stay in quick stop active (brake closed), 0 closes the brake at once. Halt (bit
-// 8): reference 0, the brake stays open. Fault reset on the rising edge of bit 7.
-// Lost master heartbeat (0x1016): fault 0x8130, brake closed.
-// End stops: after each loop period, a rope length beyond [min_rope_length_m, max_rope_length_m]
-// is fault 0x8612 (CiA 402 "reference limit"), EMCY with error register generic | device profile
-// (0x21), brake closed. The plant's physical stops (where sim::HoistingCrane throws) lie
-// end_stop_margin_m() beyond, so the rigid brake always catches the rope first.
+// State machine: CiA 402's, Drive402's table (cia402_transitions.hpp: the same commands and
+// statusword patterns: switch on disabled 0x0250, ready to switch on 0x0231, switched on 0x0233,
+// operation enabled 0x0637 at the target (0x1637 with bit 12 in CSV), fault 0x0218). Operation
+// enabled opens the brake (the drive takes the load over from it); every other state closes it:
+// disable voltage, shutdown, switch on, fault (the rope stops at once: a rigid brake). Quick stop
+// (controlword xxxx x01x, or an RPDO1 deadline miss): the speed reference goes to 0 through
+// HoistDrive's ramp (max_accel_mps2), then, with |l'| within the velocity window, the brake closes:
+// option 1/2 end in switch on disabled, 5/6 stay in quick stop active (brake closed), 0 closes the
+// brake at once. Halt (bit 8): reference 0, the brake stays open. Fault reset on the rising edge of
+// bit 7. Lost master heartbeat (0x1016): fault 0x8130, brake closed. End stops: after each loop
+// period, a rope length beyond [min_rope_length_m, max_rope_length_m] is fault 0x8612 (CiA 402
+// "reference limit"), EMCY with error register generic | device profile (0x21), brake closed. The
+// plant's physical stops (where sim::HoistingCrane throws) lie end_stop_margin_m() beyond, so the
+// rigid brake always catches the rope first.
 
 #include <cstdint>
 
