@@ -195,13 +195,15 @@ TEST_F(CraneSimHoistTest, TargetVelocityMovesTheRopeByTheRampAndTheLag) {
   // 0.2 m/s of rope: 0.2 * 130379.73 = 26076 increments/s. The ramp at 0.5 m/s^2 reaches it after
   // 0.4 s; over 1 s the reference covers 0.5 * 0.5 * 0.4^2 + 0.2 * 0.6 = 0.16 m, and the lag
   // of the first-order loop, integral of (vr - v) = v(1 s) / wb = 0.2 / 20 = 0.01 m, leaves
-  // 0.15 m (the lag's transient exp(-20 * 0.6) is gone).
+  // 0.15 m (the lag's transient exp(-20 * 0.6) is gone). The drive's ramp steps at the start of
+  // each 1 ms loop period, so it leads the continuous ramp by one period: 0.2 m/s * 1 ms more.
   const double l0 = rope_length_m();
   EXPECT_NEAR(l0, 1.5, 1e-6);
   rpdo1(0x000F, 26076);
   for (int k = 0; k < 1000; ++k) out = sync();
   const double l1 = rope_length_m();
-  EXPECT_NEAR(l1 - l0, 0.15, 1e-3);
+  EXPECT_NEAR(l1 - l0, 0.15 + 0.0002, 5e-5);
+  RecordProperty("rope_moved_um", std::to_string(std::lround((l1 - l0) * 1e6)));
   // TPDO2: the position by the documented formula, the torque F = m g (steady speed) referred to
   // the motor: 98.1 N * 0.1 m / 20 / 2 Nm = 245.25 per mille.
   t2 = find(out, 0x284);
@@ -224,6 +226,7 @@ TEST_F(CraneSimHoistTest, TargetVelocityMovesTheRopeByTheRampAndTheLag) {
   }
   ASSERT_NE(emcy, nullptr) << "no EMCY at the end stop";
   EXPECT_NEAR(syncs, (1.7 - l1) / 0.2 * 1000, 3);
+  RecordProperty("syncs_to_end_stop", syncs);
   EXPECT_EQ(emcy->len, 8);
   EXPECT_EQ(emcy->data, (Bytes{0x12, 0x86, 0x21, 0, 0, 0, 0, 0}));
   EXPECT_EQ(statusword_of(out), 0x0218);  // fault
@@ -249,15 +252,17 @@ TEST_F(CraneSimHoistTest, QuickStopRampsToRestThenTheBrakeCloses) {
   rpdo1(0x000B, -26076);  // quick stop (bit 2 low), option 2: ramp down, switch on disabled
   std::vector<CanFrame> out = sync();
   EXPECT_EQ(statusword_of(out), 0x0217);  // quick stop active
-  // The ramp at 0.5 m/s^2 takes 0.4 s from 0.2 m/s; the lag of 1 / wb = 50 ms follows.
+  // The ramp at 0.5 m/s^2 takes 0.4 s from 0.2 m/s; the first-order loop lags a ramp by a / wb =
+  // 0.025 m/s, which decays as exp(-wb t) into the 0.01 m/s window after ln(2.5) / 20 = 45.8 ms:
+  // 446 SYNCs.
   int syncs = 1;
   while (statusword_of(out) != 0x0250 && syncs < 1000) {
     out = sync();
     ++syncs;
   }
   EXPECT_EQ(statusword_of(out), 0x0250);
-  EXPECT_GT(syncs, 400);
-  EXPECT_LT(syncs, 600);
+  RecordProperty("quick_stop_syncs", syncs);
+  EXPECT_NEAR(syncs, 446, 2);
   EXPECT_TRUE(sim_->hoist_plant().plant().state().brake_closed);
 }
 
