@@ -167,6 +167,36 @@ TEST_F(CraneSimHoistTest, BootsAndAnswersSdoUploadsWithTheDrumScaling) {
             (Bytes{0x4B, 0x41, 0x60, 0x00, 0x50, 0x02, 0x00, 0x00}));
 }
 
+TEST_F(CraneSimHoistTest, ReevingGearAndDrumEnterTheScaling) {
+  SimScenario s = hoist_scenario();
+  s.hoist->reeving = 2;
+  s.hoist->gear_motor_revs = 10;
+  s.hoist->drum_diameter_m = 0.25;
+  s.hoist->initial_rope_length_m = 1.6;
+  s.hoist->rope_length_at_reference_m = 1.1;
+  s.hoist->reference_position_increments = 0;
+  s.hoist->drive.integral_corner_rad_s = 2.0;
+  start(s);
+  // 4096 * 10 * 2 / (pi * 0.25) = 104303.78 increments per metre; 0.5 m beyond the reference:
+  // 52151.89 -> 52152 = 0x0000CBB8.
+  EXPECT_EQ(sdo(kHoist, {0x40, 0x64, 0x60, 0x00, 0, 0, 0, 0}),
+            (Bytes{0x43, 0x64, 0x60, 0x00, 0xB8, 0xCB, 0x00, 0x00}));
+  // 0x6092:1, rope per drum revolution: pi * 0.25 / 2 m = 392699.08 um -> 392699 = 0x0005FDFB.
+  EXPECT_EQ(sdo(kHoist, {0x40, 0x92, 0x60, 0x01, 0, 0, 0, 0}),
+            (Bytes{0x43, 0x92, 0x60, 0x01, 0xFB, 0xFD, 0x05, 0x00}));
+  round_trip(0x000, {0x01, kHoist});
+  rpdo1(0x0006, 0);
+  sync();
+  rpdo1(0x000F, 0);
+  std::vector<CanFrame> out;
+  for (int k = 0; k < 100; ++k) out = sync();
+  // Holding 10 kg: 98.1 N / 2 falls * 0.125 m / 10 = 0.613 Nm on the motor, of 2 Nm: 306.6
+  // per mille.
+  const CanFrame* t2 = find(out, 0x284);
+  ASSERT_NE(t2, nullptr);
+  EXPECT_NEAR(static_cast<std::int16_t>(t2->data[4] | t2->data[5] << 8), 307, 1);
+}
+
 TEST_F(CraneSimHoistTest, TargetVelocityMovesTheRopeByTheRampAndTheLag) {
   start(hoist_scenario());
   round_trip(0x000, {0x01, kHoist});  // NMT start node 4 only
@@ -264,6 +294,48 @@ TEST_F(CraneSimHoistTest, QuickStopRampsToRestThenTheBrakeCloses) {
   RecordProperty("quick_stop_syncs", syncs);
   EXPECT_NEAR(syncs, 446, 2);
   EXPECT_TRUE(sim_->hoist_plant().plant().state().brake_closed);
+}
+
+TEST_F(CraneSimHoistTest, RpdoDeadlineMissQuickStopsAndOption6HoldsOnTheBrake) {
+  start(hoist_scenario());
+  // 0x1400:5 RPDO1 deadline 20 ms (u16), 0x605A quick stop option 6 (i16): expedited downloads.
+  EXPECT_EQ(sdo(kHoist, {0x2B, 0x00, 0x14, 0x05, 0x14, 0x00, 0, 0}),
+            (Bytes{0x60, 0x00, 0x14, 0x05, 0, 0, 0, 0}));
+  EXPECT_EQ(sdo(kHoist, {0x2B, 0x5A, 0x60, 0x00, 0x06, 0x00, 0, 0}),
+            (Bytes{0x60, 0x5A, 0x60, 0x00, 0, 0, 0, 0}));
+  round_trip(0x000, {0x01, kHoist});
+  rpdo1(0x0006, 0);
+  sync();
+  std::vector<CanFrame> out;
+  for (int k = 0; k < 300; ++k) {  // the master's RPDO1 every SYNC, lowering at 0.1 m/s
+    rpdo1(0x000F, 13038);
+    out = sync();
+  }
+  ASSERT_EQ(statusword_of(out), 0x1637);
+  // The RPDOs stop, the SYNCs go on: 20 ms after the last one, EMCY 0x8250 (RPDO timeout, error
+  // register generic | communication) and quick stop active.
+  const CanFrame* emcy = nullptr;
+  int syncs = 0;
+  for (; syncs < 40 && !emcy; ++syncs) {
+    out = sync();
+    emcy = find(out, 0x084);
+  }
+  ASSERT_NE(emcy, nullptr);
+  EXPECT_NEAR(syncs, 20, 1);
+  EXPECT_EQ(emcy->data, (Bytes{0x50, 0x82, 0x11, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(sim_->hoist().state(), Cia402State::kQuickStopActive);
+  // Ramped to rest (0.2 s + the lag), then held by the brake in quick stop active: statusword
+  // quick stop active | target reached = 0x0617.
+  for (int k = 0; k < 400; ++k) out = sync();
+  EXPECT_EQ(statusword_of(out), 0x0617);
+  EXPECT_TRUE(sim_->hoist_plant().plant().state().brake_closed);
+  const double held = rope_length_m();
+  for (int k = 0; k < 100; ++k) out = sync();
+  EXPECT_EQ(rope_length_m(), held);
+  // Enable operation again (transition 16, option 6): the brake opens.
+  rpdo1(0x000F, 0);
+  EXPECT_EQ(statusword_of(sync()), 0x1637);
+  EXPECT_FALSE(sim_->hoist_plant().plant().state().brake_closed);
 }
 
 TEST_F(CraneSimHoistTest, EmcyInjectionFaultsTheHoistAndClosesTheBrake) {
