@@ -40,7 +40,9 @@
 //
 // State machine: CiA 402's, Drive402's table (cia402_transitions.hpp: the same commands and
 // statusword patterns: switch on disabled 0x0250, ready to switch on 0x0231, switched on 0x0233,
-// operation enabled 0x0637 at the target (0x1637 with bit 12 in CSV), fault 0x0218). Operation
+// operation enabled 0x0637 at the target (0x1637 with bit 12: in CSV "follows the command", in
+// PV "speed 0"), quick stop active 0x0217 (0x0617 once held by the brake, options 5/6), fault
+// 0x0218). Operation
 // enabled opens the brake (the drive takes the load over from it); every other state closes it:
 // disable voltage, shutdown, switch on, fault (the rope stops at once: a rigid brake). Quick stop
 // (controlword xxxx x01x, or an RPDO1 deadline miss): the speed reference goes to 0 through
