@@ -42,18 +42,18 @@
 // statusword patterns: switch on disabled 0x0250, ready to switch on 0x0231, switched on 0x0233,
 // operation enabled 0x0637 at the target (0x1637 with bit 12: in CSV "follows the command", in
 // PV "speed 0"), quick stop active 0x0217 (0x0617 once held by the brake, options 5/6), fault
-// 0x0218). Operation
-// enabled opens the brake (the drive takes the load over from it); every other state closes it:
-// disable voltage, shutdown, switch on, fault (the rope stops at once: a rigid brake). Quick stop
-// (controlword xxxx x01x, or an RPDO1 deadline miss): the speed reference goes to 0 through
-// HoistDrive's ramp (max_accel_mps2), then, with |l'| within the velocity window, the brake closes:
-// option 1/2 end in switch on disabled, 5/6 stay in quick stop active (brake closed), 0 closes the
-// brake at once. Halt (bit 8): reference 0, the brake stays open. Fault reset on the rising edge of
-// bit 7. Lost master heartbeat (0x1016): fault 0x8130, brake closed. End stops: after each loop
-// period, a rope length beyond [min_rope_length_m, max_rope_length_m] is fault 0x8612 (CiA 402
-// "reference limit"), EMCY with error register generic | device profile (0x21), brake closed. The
-// plant's physical stops (where sim::HoistingCrane throws) lie end_stop_margin_m() beyond, so the
-// rigid brake always catches the rope first.
+// 0x0218).
+// Brake: operation enabled opens it (the drive takes the load over from it); every other state
+// closes it: disable voltage, shutdown, switch on, fault (the rope stops at once: a rigid brake).
+// Quick stop (controlword xxxx x01x, or an RPDO1 deadline miss): the speed reference goes to 0
+// through HoistDrive's ramp (max_accel_mps2), then, with |l'| within the velocity window, the
+// brake closes: option 1/2 end in switch on disabled, 5/6 stay in quick stop active (brake
+// closed), 0 closes the brake at once. Halt (bit 8): reference 0, the brake stays open. Fault
+// reset on the rising edge of bit 7. Lost master heartbeat (0x1016): fault 0x8130, brake closed.
+// End stops: after each loop period, a rope length beyond [min_rope_length_m, max_rope_length_m] is
+// fault 0x8612 (CiA 402 "reference limit"), EMCY with error register generic | device profile
+// (0x21), brake closed. The plant's physical stops (where sim::HoistingCrane throws) lie
+// end_stop_margin_m() beyond, so the rigid brake always catches the rope first.
 
 #include <cstdint>
 
