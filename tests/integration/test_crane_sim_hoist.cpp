@@ -267,6 +267,29 @@ TEST_F(CraneSimHoistTest, TargetVelocityMovesTheRopeByTheRampAndTheLag) {
   EXPECT_EQ(rope_length_m(), stopped) << "the brake holds after the fault";
   EXPECT_EQ(sdo(kHoist, {0x40, 0x3F, 0x60, 0x00, 0, 0, 0, 0}),
             (Bytes{0x4B, 0x3F, 0x60, 0x00, 0x12, 0x86, 0x00, 0x00}));
+
+  // Fault reset (bit 7 rising: EMCY error reset, 0x603F 0), enable again: beyond the stop at
+  // rest is no fault, hauling in brings the rope back into range.
+  rpdo1(0x0080, 0);
+  out = sync();
+  EXPECT_EQ(statusword_of(out), 0x0250);
+  emcy = find(out, 0x084);
+  ASSERT_NE(emcy, nullptr);
+  EXPECT_EQ(emcy->data, (Bytes{0, 0, 0, 0, 0, 0, 0, 0}));
+  rpdo1(0x0006, 0);
+  sync();
+  rpdo1(0x000F, -13038);  // hauling in at 0.1 m/s
+  std::vector<CanFrame> all;
+  for (int k = 0; k < 300; ++k) {
+    out = sync();
+    all.insert(all.end(), out.begin(), out.end());
+  }
+  EXPECT_EQ(find(all, 0x084), nullptr);
+  EXPECT_EQ(statusword_of(out), 0x1637);
+  // 0.3 s: the ramp to 0.1 m/s takes 0.2 s (0.01 m), then 0.1 s at 0.1 m/s (0.01 m), less the
+  // lag v(0.3 s) / wb, v = 0.1 - 0.025 (1 - exp(-4)) exp(-2) = 0.0967 m/s: 0.0048 m; plus the
+  // ramp's one-period lead 0.1 mm: 0.0153 m back in.
+  EXPECT_NEAR(stopped - rope_length_m(), 0.0153, 3e-4);
 }
 
 TEST_F(CraneSimHoistTest, QuickStopRampsToRestThenTheBrakeCloses) {

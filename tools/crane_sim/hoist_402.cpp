@@ -191,8 +191,10 @@ void Hoist402::update_feedback(double rope_length_m, double rope_speed_mps, doub
   velocity_actual_->value = clamp_to(rope_speed_mps * increments_per_m_, INT32_MIN, INT32_MAX);
   torque_actual_->value =
       brake_open() ? clamp_to(hoist_force_n * permille_per_newton(), -32768, 32767) : 0;
-  if (state_ != State::kFault && (rope_length_m > settings_.max_rope_length_m ||
-                                  rope_length_m < settings_.min_rope_length_m)) {
+  // Only moving outwards: after a fault reset the master may drive the rope back into range.
+  const bool past_max = rope_length_m > settings_.max_rope_length_m && rope_speed_mps > 0.0;
+  const bool past_min = rope_length_m < settings_.min_rope_length_m && rope_speed_mps < 0.0;
+  if (state_ != State::kFault && (past_max || past_min)) {
     spdlog::warn("hoist node {}: rope length {:.4f} m beyond the end stop [{}, {}] m", id(),
                  rope_length_m, settings_.min_rope_length_m, settings_.max_rope_length_m);
     raise_fault(kHoistEndStopEmcy, error_register::kDeviceProfile);

@@ -50,10 +50,11 @@
 // brake closes: option 1/2 end in switch on disabled, 5/6 stay in quick stop active (brake
 // closed), 0 closes the brake at once. Halt (bit 8): reference 0, the brake stays open. Fault
 // reset on the rising edge of bit 7. Lost master heartbeat (0x1016): fault 0x8130, brake closed.
-// End stops: after each loop period, a rope length beyond [min_rope_length_m, max_rope_length_m] is
-// fault 0x8612 (CiA 402 "reference limit"), EMCY with error register generic | device profile
-// (0x21), brake closed. The plant's physical stops (where sim::HoistingCrane throws) lie
-// end_stop_margin_m() beyond, so the rigid brake always catches the rope first.
+// End stops: after each loop period, a rope length beyond [min_rope_length_m, max_rope_length_m]
+// and moving further out is fault 0x8612 (CiA 402 "reference limit"), EMCY with error register
+// generic | device profile (0x21), brake closed. The plant's physical stops (where
+// sim::HoistingCrane throws) lie end_stop_margin_m() beyond, so the rigid brake always catches the
+// rope first.
 
 #include <cstdint>
 
@@ -97,7 +98,8 @@ class Hoist402 final : public SlaveNode {
   void before_step(double rope_speed_mps, double ramped_reference_mps);
   bool brake_open() const;
   double speed_reference_mps() const;
-  // After the period: the actual values; a rope length past an end stop faults (EMCY 0x8612).
+  // After the period: the actual values; a rope past an end stop and moving outwards faults
+  // (EMCY 0x8612). Moving back in range, after a fault reset, is allowed.
   void update_feedback(double rope_length_m, double rope_speed_mps, double hoist_force_n);
 
   void raise_fault(std::uint16_t code, std::uint8_t register_bits);
