@@ -194,7 +194,7 @@ TEST_F(CraneSimHoistTest, ReevingGearAndDrumEnterTheScaling) {
   // per mille.
   const CanFrame* t2 = find(out, 0x284);
   ASSERT_NE(t2, nullptr);
-  EXPECT_NEAR(static_cast<std::int16_t>(t2->data[4] | t2->data[5] << 8), 307, 1);
+  EXPECT_NEAR(static_cast<std::int16_t>(t2->data[4] | t2->data[5] << 8), -307, 1);
 }
 
 TEST_F(CraneSimHoistTest, TargetVelocityMovesTheRopeByTheRampAndTheLag) {
@@ -235,11 +235,11 @@ TEST_F(CraneSimHoistTest, TargetVelocityMovesTheRopeByTheRampAndTheLag) {
   EXPECT_NEAR(l1 - l0, 0.15 + 0.0002, 5e-5);
   RecordProperty("rope_moved_um", std::to_string(std::lround((l1 - l0) * 1e6)));
   // TPDO2: the position by the documented formula, the torque F = m g (steady speed) referred to
-  // the motor: 98.1 N * 0.1 m / 20 / 2 Nm = 245.25 per mille.
+  // the motor, negative (it pulls against the paying-out direction): 98.1 N * 0.1 m / 20 / 2 Nm = 245.25 per mille.
   t2 = find(out, 0x284);
   ASSERT_NE(t2, nullptr);
   EXPECT_EQ(le32(t2->data.data()), std::lround(1000 + (l1 - 1.0) * kIncrementsPerMetre));
-  EXPECT_NEAR(static_cast<std::int16_t>(t2->data[4] | t2->data[5] << 8), 245, 1);
+  EXPECT_NEAR(static_cast<std::int16_t>(t2->data[4] | t2->data[5] << 8), -245, 1);
   const CanFrame* t1 = find(out, 0x184);
   ASSERT_NE(t1, nullptr);
   EXPECT_NEAR(le32(t1->data.data() + 2), 26076, 0.0005 * kIncrementsPerMetre);

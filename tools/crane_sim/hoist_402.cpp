@@ -189,8 +189,10 @@ void Hoist402::update_feedback(double rope_length_m, double rope_speed_mps, doub
   rope_speed_mps_ = rope_speed_mps;
   position_actual_->value = position_increments(rope_length_m);
   velocity_actual_->value = clamp_to(rope_speed_mps * increments_per_m_, INT32_MIN, INT32_MAX);
+  // CiA 402: a positive torque drives the positive direction, paying out; holding the load up
+  // is the opposite sense, so the holding torque reads negative.
   torque_actual_->value =
-      brake_open() ? clamp_to(hoist_force_n * permille_per_newton(), -32768, 32767) : 0;
+      brake_open() ? clamp_to(-hoist_force_n * permille_per_newton(), -32768, 32767) : 0;
   // Only moving outwards: after a fault reset the master may drive the rope back into range.
   const bool past_max = rope_length_m > settings_.max_rope_length_m && rope_speed_mps > 0.0;
   const bool past_min = rope_length_m < settings_.min_rope_length_m && rope_speed_mps < 0.0;

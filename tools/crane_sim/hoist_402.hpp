@@ -28,11 +28,13 @@
 //   velocity actual = l' * increments_per_metre; positive = rope paying out (lowering: l grows).
 //   Target velocity [increments/s] / increments_per_metre is the speed reference in m/s of rope
 //   (HoistDrive clamps it to max_speed_mps and ramps it at max_accel_mps2).
-//   Torque actual = the hoist force F_h on the rope (HoistDrive's output, > 0 holds the payload)
-//   referred to the motor: T_motor = F_h / reeving * drum_diameter_m / 2 * gear_drum_revs /
-//   gear_motor_revs, in per mille of 0x6076 (no losses, no drum inertia term).
+//   Torque actual = minus the hoist force F_h on the rope (HoistDrive's output, > 0 holds the
+//   payload) referred to the motor: T_motor = -F_h / reeving * drum_diameter_m / 2 *
+//   gear_drum_revs / gear_motor_revs, in per mille of 0x6076 (no losses, no drum inertia term).
+//   Negative: CiA 402's positive torque drives the positive direction (paying out), and holding
+//   the load pulls the other way.
 //   Defaults: 4096 increments/rev, gear 20:1, drum 0.2 m, reeving 1: 130 379.7 increments per
-//   metre; rated 2 Nm, so 10 kg hanging (98.1 N) reads 245 per mille.
+//   metre; rated 2 Nm, so 10 kg hanging (98.1 N) reads -245 per mille.
 //
 // Default PDOs (all synchronous, transmission type of the scenario's communication section,
 // default 1 = every SYNC): RPDO1 0x200+id controlword + target velocity; TPDO1 0x180+id
