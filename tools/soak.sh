@@ -41,13 +41,17 @@
 # Reactions are timed on the plant's clock: antiswayd-sim's DIR/states.csv (every change of the
 # supervisor state and the latches) and DIR/trace.csv against the scenario's fault times.
 # Usage: tools/soak.sh [--minutes N] [--seed S] [--out DIR] [--build DIR] [--drive-disconnect]
-#        tools/soak.sh --judge DIR   (judge an earlier run's DIR again)
+#                      [--overrun-bursts invariant|report]
+#        tools/soak.sh --judge DIR [--overrun-bursts ...]   (judge an earlier run's DIR again)
+#   --overrun-bursts report: a burst that would trip antiswayd's overrun fault is reported as the
+#   machine's, not judged as an invariant (CI's shared machine: tools/test.sh); the default,
+#   invariant, judges it (the 60-minute run on an idle machine, the crane's PC).
 #   (defaults: 2 minutes, seed 1, a temporary directory, build/release). Exit 0 when every
 #   invariant held, 1 when one did not (the report says which), 2 for a usage error.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-minutes=2 seed=1 out="" build=build/release judge_only="" drive_disconnect=0
+minutes=2 seed=1 out="" build=build/release judge_only="" drive_disconnect=0 bursts=invariant
 while [ $# -gt 0 ]; do
   case "$1" in
     --minutes) minutes=$2; shift 2 ;;
@@ -56,11 +60,14 @@ while [ $# -gt 0 ]; do
     --build) build=$2; shift 2 ;;
     --judge) judge_only=$2; shift 2 ;;
     --drive-disconnect) drive_disconnect=1; shift ;;
+    --overrun-bursts)
+      case "${2:-}" in invariant | report) bursts=$2 ;; *) echo "soak.sh: --overrun-bursts invariant|report" >&2; exit 2 ;; esac
+      shift 2 ;;
     -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d'; exit 0 ;;
     *) echo "soak.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-judge() { /usr/bin/python3 tools/soak_judge.py "$1"; }
+judge() { /usr/bin/python3 tools/soak_judge.py "$1" --overrun-bursts "$bursts"; }
 if [ -n "$judge_only" ]; then
   judge "$judge_only"
   exit

@@ -119,8 +119,16 @@ def scenario_presses(path):
 
 
 def main():
-    out = sys.argv[1]
+    # soak_judge.py DIR [--overrun-bursts invariant|report]
+    args = sys.argv[1:]
+    out = args[0]
+    bursts_judged = True
+    if len(args) == 3 and args[1] == "--overrun-bursts" and args[2] in ("invariant", "report"):
+        bursts_judged = args[2] == "invariant"
+    elif len(args) != 1:
+        sys.exit("usage: soak_judge.py DIR [--overrun-bursts invariant|report]")
     failures = []
+    machine = []  # what the machine did that the daemon's code did not (reported, not judged)
     plan = json.load(open(out + "/faults.json"))
     faults = plan["faults"]
     status = int(open(out + "/exit_status").read()) if os.path.exists(out + "/exit_status") else -1
@@ -338,8 +346,17 @@ def main():
         if j - i > burst:
             burst, burst_t = j - i, overrun_t[i]
     if burst >= OVERRUN_FAULT_COUNT:
-        failures.append("%d overruns within 1 s from %.3f s: antiswayd's overrun fault would fire"
-                        % (burst, burst_t))
+        text = ("%d overruns within 1 s from %.3f s: antiswayd's overrun fault would fire"
+                % (burst, burst_t))
+        # A machine that does not hold the cycle is the machine's, not the code's: on a shared
+        # CI machine that is reported (--overrun-bursts report); a soak on the crane's PC, or
+        # the 60-minute run on an idle machine, judges it.
+        if bursts_judged:
+            failures.append(text)
+        else:
+            machine.append(text + " (the machine did not hold the 1 kHz cycle; antiswayd's "
+                           "fault would be its right answer there; reported, not judged: "
+                           "--overrun-bursts report)")
     if status != 0:
         failures.append("antiswayd-sim exited %d" % status)
 
@@ -408,6 +425,8 @@ def main():
         report.append("  inclinometer frozen: detected %.3f-%.3f s after the freeze (the rule "
                       "needs 0.2 s unchanged and a 0.1 m/s speed change)"
                       % (min(frozen_after), max(frozen_after)))
+    for m in machine:
+        report.append("  machine: " + m)
     print("\n".join(report))
     text = "\n".join(report) + "\n"
     if failures:

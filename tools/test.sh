@@ -54,13 +54,16 @@ fi
 # stopped and before .ci/run's sanitizer builds, since beside a compile or the VM its real-time
 # loop would measure their load. Cost: 122 s wall, 10 s of CPU. ANTISWAY_SOAK_MINUTES (default 2;
 # 0 skips it), ANTISWAY_SOAK_SEED (default 12: its 2 minutes draw a drive EMCY, a silent drive, a
-# silent and an out-of-range inclinometer and an I/O-module outage).
+# silent and an out-of-range inclinometer and an I/O-module outage). A burst of overruns that
+# would trip antiswayd's overrun fault is reported as the machine's (--overrun-bursts report):
+# CI's shared machine is no real-time target (a fresh-clone run on an idle machine of its kind
+# saw 42 within 1 s, each a period late, with nothing else running).
 soak_minutes=${ANTISWAY_SOAK_MINUTES:-2}
 soak_status=0
 soak_line="not run (ANTISWAY_SOAK_MINUTES=0)"
 if [ "$soak_minutes" != 0 ]; then
   run_stage soak tools/soak.sh --minutes "$soak_minutes" --seed "${ANTISWAY_SOAK_SEED:-12}" \
-    --out build/release/soak --build build/release
+    --out build/release/soak --build build/release --overrun-bursts report
   soak_status=$stage_status
   soak_line=$(tail -n 1 "$log_dir/soak.log")
 fi
