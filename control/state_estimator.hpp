@@ -25,7 +25,7 @@ struct EstimatorConfig {
   double force_drift_n_per_sqrt_s = 3000.0;
   double theta_accel_noise_rad_s2 = 0.05;  // process noise on theta'' (nonlinearity, damping error)
   // The most periods the inclinometer's reading may be older than an answer to the last SYNC (its
-  // answer straddled ticks: the caller counts answers against SYNCs); older ones count as this
+  // answer straddled ticks: the caller tells from its receive stamp); older ones count as this
   // old. Sizes the history.
   int max_theta_age_steps = 2;
 };

@@ -312,7 +312,6 @@ bool refuse_unsupported(const config::DaemonConfig& config) {
 int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
                const RunOptions& options) {
   spdlog::set_level(spdlog::level::from_str(config.logging.level));
-  if (refuse_unsupported(config)) return 2;
 
   // Signals go to the main thread's signalfd only: blocked before any other thread exists.
   sigset_t signals;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "drivers/can/inproc_bus.hpp"
+#include "tests/common/crane_sim_master.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
 
@@ -32,48 +33,8 @@ SimScenario quiet_scenario() {
   return s;
 }
 
-class CraneSimTest : public ::testing::Test {
+class CraneSimTest : public CraneSimMaster {
  protected:
-  void start(const SimScenario& scenario) {
-    master_ = bus_.attach("master", 1 << 16);
-    sim_ep_ = bus_.attach("crane-sim", 1 << 16);
-    sim_ = std::make_unique<CraneSim>(*sim_ep_, scenario, Stepping::kLockstep);
-    sim_->power_on(now_);
-    frames_ = drain();
-  }
-
-  void send(std::uint32_t id, std::vector<std::uint8_t> data) {
-    CanFrame f;
-    f.id = id;
-    f.len = static_cast<std::uint8_t>(data.size());
-    for (std::size_t i = 0; i < data.size(); ++i) f.data[i] = data[i];
-    ASSERT_EQ(master_->send(f), drivers::SendResult::kSent);
-  }
-
-  std::vector<CanFrame> drain() {
-    std::vector<CanFrame> out;
-    CanFrame f;
-    while (master_->receive(f)) out.push_back(f);
-    return out;
-  }
-
-  // Sends, lets the simulator handle it, returns what came back.
-  std::vector<CanFrame> round_trip(std::uint32_t id, std::vector<std::uint8_t> data) {
-    send(id, std::move(data));
-    sim_->poll(now_);
-    return drain();
-  }
-
-  Bytes sdo(std::uint8_t node, const Bytes& request) {
-    send(0x600u + node, std::vector<std::uint8_t>(request.begin(), request.end()));
-    sim_->poll(now_);
-    for (const CanFrame& f : drain()) {
-      if (f.id == 0x580u + node) return f.data;
-    }
-    ADD_FAILURE() << "no SDO response from node " << int(node);
-    return {};
-  }
-
   void sdo_write_u16(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint16_t v) {
     const Bytes resp =
         sdo(node, {0x2B, static_cast<std::uint8_t>(index), static_cast<std::uint8_t>(index >> 8),
@@ -115,24 +76,6 @@ class CraneSimTest : public ::testing::Test {
     sdo_write_u16(1, 0x6040, 0, 0x000F);
     ASSERT_EQ(sim_->drive().state(), Cia402State::kOperationEnabled);
   }
-
-  static int count(const std::vector<CanFrame>& frames, std::uint32_t id) {
-    int n = 0;
-    for (const CanFrame& f : frames) n += f.id == id;
-    return n;
-  }
-  static const CanFrame* find(const std::vector<CanFrame>& frames, std::uint32_t id) {
-    for (const CanFrame& f : frames) {
-      if (f.id == id) return &f;
-    }
-    return nullptr;
-  }
-
-  drivers::InprocBus bus_;
-  std::unique_ptr<drivers::InprocBus::Endpoint> master_, sim_ep_;
-  std::unique_ptr<CraneSim> sim_;
-  std::vector<CanFrame> frames_;
-  std::uint64_t now_ = 1 * kMs;
 };
 
 TEST_F(CraneSimTest, EachNodeSendsItsBootUpMessage) {

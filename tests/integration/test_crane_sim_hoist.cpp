@@ -17,6 +17,7 @@
 
 #include "common/config/config_error.hpp"
 #include "drivers/can/inproc_bus.hpp"
+#include "tests/common/crane_sim_master.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
@@ -68,47 +69,8 @@ std::int32_t le32(const std::uint8_t* p) {
                                    std::uint32_t{p[2]} << 16 | std::uint32_t{p[3]} << 24);
 }
 
-class CraneSimHoistTest : public ::testing::Test {
+class CraneSimHoistTest : public CraneSimMaster {
  protected:
-  void start(const SimScenario& scenario) {
-    master_ = bus_.attach("master", 1 << 16);
-    sim_ep_ = bus_.attach("crane-sim", 1 << 16);
-    sim_ = std::make_unique<CraneSim>(*sim_ep_, scenario, Stepping::kLockstep);
-    sim_->power_on(now_);
-    frames_ = drain();
-  }
-
-  void send(std::uint32_t id, std::vector<std::uint8_t> data) {
-    CanFrame f;
-    f.id = id;
-    f.len = static_cast<std::uint8_t>(data.size());
-    for (std::size_t i = 0; i < data.size(); ++i) f.data[i] = data[i];
-    ASSERT_EQ(master_->send(f), drivers::SendResult::kSent);
-  }
-
-  std::vector<CanFrame> drain() {
-    std::vector<CanFrame> out;
-    CanFrame f;
-    while (master_->receive(f)) out.push_back(f);
-    return out;
-  }
-
-  std::vector<CanFrame> round_trip(std::uint32_t id, std::vector<std::uint8_t> data) {
-    send(id, std::move(data));
-    sim_->poll(now_);
-    return drain();
-  }
-
-  Bytes sdo(std::uint8_t node, const Bytes& request) {
-    send(0x600u + node, std::vector<std::uint8_t>(request.begin(), request.end()));
-    sim_->poll(now_);
-    for (const CanFrame& f : drain()) {
-      if (f.id == 0x580u + node) return f.data;
-    }
-    ADD_FAILURE() << "no SDO response from node " << int(node);
-    return {};
-  }
-
   std::vector<CanFrame> sync() {
     now_ += kMs;
     return round_trip(0x080, {});
@@ -122,13 +84,6 @@ class CraneSimHoistTest : public ::testing::Test {
                  static_cast<std::uint8_t>(v >> 16), static_cast<std::uint8_t>(v >> 24)});
   }
 
-  static const CanFrame* find(const std::vector<CanFrame>& frames, std::uint32_t id) {
-    for (const CanFrame& f : frames) {
-      if (f.id == id) return &f;
-    }
-    return nullptr;
-  }
-
   // The statusword in the TPDO1 of this SYNC's answer.
   static std::uint16_t statusword_of(const std::vector<CanFrame>& frames) {
     const CanFrame* t = find(frames, 0x184);
@@ -139,12 +94,6 @@ class CraneSimHoistTest : public ::testing::Test {
   }
 
   double rope_length_m() const { return sim_->hoist_plant().plant().state().rope_length_m; }
-
-  drivers::InprocBus bus_;
-  std::unique_ptr<drivers::InprocBus::Endpoint> master_, sim_ep_;
-  std::unique_ptr<CraneSim> sim_;
-  std::vector<CanFrame> frames_;
-  std::uint64_t now_ = 1 * kMs;
 };
 
 TEST_F(CraneSimHoistTest, BootsAndAnswersSdoUploadsWithTheDrumScaling) {
@@ -235,7 +184,8 @@ TEST_F(CraneSimHoistTest, TargetVelocityMovesTheRopeByTheRampAndTheLag) {
   EXPECT_NEAR(l1 - l0, 0.15 + 0.0002, 5e-5);
   RecordProperty("rope_moved_um", std::to_string(std::lround((l1 - l0) * 1e6)));
   // TPDO2: the position by the documented formula, the torque F = m g (steady speed) referred to
-  // the motor, negative (it pulls against the paying-out direction): 98.1 N * 0.1 m / 20 / 2 Nm = 245.25 per mille.
+  // the motor, negative (it pulls against the paying-out direction): 98.1 N * 0.1 m / 20 / 2 Nm =
+  // 245.25 per mille.
   t2 = find(out, 0x284);
   ASSERT_NE(t2, nullptr);
   EXPECT_EQ(le32(t2->data.data()), std::lround(1000 + (l1 - 1.0) * kIncrementsPerMetre));

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "drivers/can/inproc_bus.hpp"
+#include "tests/common/crane_sim_master.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
 
@@ -47,37 +48,8 @@ FaultInjection fault(double at_s, double until_s, SimDevice device, FaultKind ki
   return f;
 }
 
-class CraneSimFaults : public ::testing::Test {
+class CraneSimFaults : public CraneSimMaster {
  protected:
-  void start(const SimScenario& scenario) {
-    master_ = bus_.attach("master", 1 << 16);
-    sim_ep_ = bus_.attach("crane-sim", 1 << 16);
-    sim_ = std::make_unique<CraneSim>(*sim_ep_, scenario, Stepping::kLockstep);
-    sim_->power_on(now_);
-    drain();
-  }
-
-  void send(std::uint32_t id, std::vector<std::uint8_t> data) {
-    CanFrame f;
-    f.id = id;
-    f.len = static_cast<std::uint8_t>(data.size());
-    for (std::size_t i = 0; i < data.size(); ++i) f.data[i] = data[i];
-    ASSERT_EQ(master_->send(f), drivers::SendResult::kSent);
-  }
-
-  std::vector<CanFrame> drain() {
-    std::vector<CanFrame> out;
-    CanFrame f;
-    while (master_->receive(f)) out.push_back(f);
-    return out;
-  }
-
-  std::vector<CanFrame> round_trip(std::uint32_t id, std::vector<std::uint8_t> data) {
-    send(id, std::move(data));
-    sim_->poll(now_);
-    return drain();
-  }
-
   // Expedited SDO download of 2 or 4 bytes to the drive; true if confirmed (0x60).
   bool sdo_write(std::uint16_t index, std::uint8_t sub, std::uint32_t v, int bytes) {
     const std::uint8_t cmd = bytes == 2 ? 0x2B : 0x23;
@@ -98,17 +70,6 @@ class CraneSimFaults : public ::testing::Test {
 
   void master_heartbeat() { round_trip(0x77F, {0x05}); }
 
-  static int count(const std::vector<CanFrame>& frames, std::uint32_t id) {
-    int n = 0;
-    for (const CanFrame& f : frames) n += f.id == id;
-    return n;
-  }
-  static const CanFrame* find(const std::vector<CanFrame>& frames, std::uint32_t id) {
-    for (const CanFrame& f : frames) {
-      if (f.id == id) return &f;
-    }
-    return nullptr;
-  }
   static std::int16_t slope_of(const CanFrame& f) {
     return static_cast<std::int16_t>(f.data[0] | (f.data[1] << 8));
   }
@@ -125,11 +86,6 @@ class CraneSimFaults : public ::testing::Test {
     ASSERT_TRUE(sdo_write(0x6071, 0, static_cast<std::uint16_t>(torque_permille), 2));
     ASSERT_EQ(sim_->drive().state(), Cia402State::kOperationEnabled);
   }
-
-  drivers::InprocBus bus_;
-  std::unique_ptr<drivers::InprocBus::Endpoint> master_, sim_ep_;
-  std::unique_ptr<CraneSim> sim_;
-  std::uint64_t now_ = 1 * kMs;
 };
 
 TEST_F(CraneSimFaults, DisconnectedDriveHearsNothingSaysNothingAndStopsOnItsOwnConsumer) {

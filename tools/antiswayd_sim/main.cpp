@@ -262,6 +262,7 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path, bo
     return 2;
   }
   spdlog::set_level(spdlog::level::from_str(config.logging.level));
+  if (as::app::refuse_unsupported(config)) return 2;
   const std::string path = resolve(scenario_path);
   as::crane_sim::SimScenario scenario;
   try {
@@ -309,7 +310,6 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path, bo
       sim,
       static_cast<std::size_t>((run_s + config.safety.stop_max_duration_s + 10.0) / pid_period_s),
       stream.get());
-  if (as::app::refuse_unsupported(config)) return 2;
   if (commission_only) {
     as::app::CommissionCheckOptions check;
     check.plant = &plant;

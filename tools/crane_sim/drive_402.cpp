@@ -11,27 +11,7 @@
 
 namespace antisway::crane_sim {
 
-namespace {
-
-// Bits 0-3 (switch on, enable voltage, quick stop, enable operation): cia402_transitions.
-constexpr std::uint16_t kCwFaultReset = 0x0080;
-constexpr std::uint16_t kCwHalt = 0x0100;
-
-constexpr std::uint16_t kSwVoltageEnabled = 0x0010;
-constexpr std::uint16_t kSwRemote = 0x0200;
-constexpr std::uint16_t kSwTargetReached = 0x0400;
-constexpr std::uint16_t kSwInternalLimit = 0x0800;
-constexpr std::uint16_t kSwFollowsCommand = 0x1000;
-
-std::int64_t clamp_to(double v, std::int64_t lo, std::int64_t hi) {
-  if (!(v == v)) return 0;  // NaN
-  const double r = std::round(v);
-  if (r < static_cast<double>(lo)) return lo;
-  if (r > static_cast<double>(hi)) return hi;
-  return static_cast<std::int64_t>(r);
-}
-
-}  // namespace
+using namespace cia402;  // the bit and mode names of cia402_objects.hpp
 
 Drive402::Drive402(CanBus& bus, const DriveSettings& s, const NodeIdentity& identity,
                    const NodeCommSettings& comm)
@@ -62,7 +42,7 @@ Drive402::Drive402(CanBus& bus, const DriveSettings& s, const NodeIdentity& iden
   d.add(0x605D, 0, T::kInteger16, A::kRw, 1, "halt option code").allowed = {1};
   d.add(0x605E, 0, T::kInteger16, A::kRw, 0, "fault reaction option code").allowed = {0};
   mode_ = &mappable(d.add(0x6060, 0, T::kInteger8, A::kRw, s.initial_mode, "modes of operation"));
-  mode_->allowed = {0, cia402::kModeCsv, cia402::kModeCst};
+  mode_->allowed = {0, kModeCsv, kModeCst};
   mode_display_ = &mappable(
       d.add(0x6061, 0, T::kInteger8, A::kRo, s.initial_mode, "modes of operation display"));
   position_actual_ = &mappable(d.add(0x6064, 0, T::kInteger32, A::kRo, 0, "position actual value"));
@@ -204,15 +184,15 @@ void Drive402::update_statusword() {
       bool reached = false;
       if (halted) {
         reached = at_rest;
-      } else if (mode == cia402::kModeCsv) {
+      } else if (mode == kModeCsv) {
         const double target_mps = static_cast<double>(target_velocity_->value) / increments_per_m_;
         reached = std::abs(measured_velocity_mps_ - target_mps) <= window_mps;
-      } else if (mode == cia402::kModeCst) {
+      } else if (mode == kModeCst) {
         reached = !torque_limited_;
       }
       if (reached) sw |= kSwTargetReached;
-      if (!halted && (mode == cia402::kModeCsv || mode == cia402::kModeCst)) {
-        sw |= kSwFollowsCommand;
+      if (!halted && (mode == kModeCsv || mode == kModeCst)) {
+        sw |= kSwOperationModeSpecific;
       }
       break;
     }
@@ -291,13 +271,13 @@ double Drive402::compute_force_n(const sim::SensorReadings& readings, double dt_
     if (cw & kCwHalt) {
       const double decel = static_cast<double>(profile_deceleration_->value) / increments_per_m_;
       force = velocity_loop(ramp_toward_zero(decel, dt_s), measured_velocity_mps_, 0.0, dt_s);
-    } else if (mode == cia402::kModeCsv) {
+    } else if (mode == kModeCsv) {
       ramp_active_ = false;
       const double limit_mps = speed_limit_mps();
       const double target_mps = std::clamp(
           static_cast<double>(target_velocity_->value) / increments_per_m_, -limit_mps, limit_mps);
       force = velocity_loop(target_mps, measured_velocity_mps_, offset_n, dt_s);
-    } else if (mode == cia402::kModeCst) {
+    } else if (mode == kModeCst) {
       ramp_active_ = false;
       const double limit_mps = speed_limit_mps();
       const double kp = settings_.velocity_kp_n_per_mps;

@@ -73,6 +73,7 @@
 #include <utility>
 
 #include "drivers/devices/cia402_state.hpp"
+#include "tools/crane_sim/cia402_objects.hpp"
 #include "tools/crane_sim/slave_side.hpp"
 #include "tools/sim/sensors.hpp"
 
@@ -109,11 +110,6 @@ struct DriveSettings {
 // The CiA 402 state machine's states, the master's own vocabulary (its to_string too).
 using Cia402State = drivers::cia402::State;
 using drivers::cia402::to_string;
-
-namespace cia402 {
-inline constexpr std::int8_t kModeCsv = 9;
-inline constexpr std::int8_t kModeCst = 10;
-}  // namespace cia402
 
 class Drive402 final : public SlaveNode {
  public:

@@ -7,32 +7,12 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "tools/crane_sim/cia402_objects.hpp"
 #include "tools/crane_sim/cia402_transitions.hpp"
 
 namespace antisway::crane_sim {
 
-namespace {
-
-constexpr std::uint16_t kCwFaultReset = 0x0080;
-constexpr std::uint16_t kCwHalt = 0x0100;
-
-constexpr std::uint16_t kSwVoltageEnabled = 0x0010;
-constexpr std::uint16_t kSwRemote = 0x0200;
-constexpr std::uint16_t kSwTargetReached = 0x0400;
-constexpr std::uint16_t kSwBit12 = 0x1000;  // CSV: follows the command; PV: speed is 0
-
-constexpr std::int8_t kModePv = 3;
-constexpr std::int8_t kModeCsv = 9;
-
-std::int64_t clamp_to(double v, std::int64_t lo, std::int64_t hi) {
-  if (!(v == v)) return 0;  // NaN
-  const double r = std::round(v);
-  if (r < static_cast<double>(lo)) return lo;
-  if (r > static_cast<double>(hi)) return hi;
-  return static_cast<std::int64_t>(r);
-}
-
-}  // namespace
+using namespace cia402;  // the bit and mode names of cia402_objects.hpp
 
 Hoist402::Hoist402(CanBus& bus, const HoistSettings& s, const NodeIdentity& identity,
                    const NodeCommSettings& comm)
@@ -226,8 +206,8 @@ void Hoist402::update_statusword() {
                               -settings_.drive.max_speed_mps, settings_.drive.max_speed_mps);
       if (std::abs(rope_speed_mps_ - target_mps) <= window_mps()) sw |= kSwTargetReached;
       const auto mode = static_cast<std::int8_t>(mode_->value);
-      if (mode == kModeCsv && !halted) sw |= kSwBit12;
-      if (mode == kModePv && at_rest) sw |= kSwBit12;
+      if (mode == kModeCsv && !halted) sw |= kSwOperationModeSpecific;
+      if (mode == kModePv && at_rest) sw |= kSwOperationModeSpecific;
       break;
     }
     case State::kQuickStopActive:
