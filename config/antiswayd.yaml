@@ -187,6 +187,7 @@ safety:
   bus_recovery_max_s: 5.0               # ... up to this interval
   overspeed_margin_mps: 0.1             # measured cart speed beyond limits.cart_velocity_* by more
   overspeed_hold_s: 0.005               #   than this, this long: fault, the drive's quick stop
+  # drive_feedback_stale_s: 0.020       # drive enabled, no TPDO1 for this long and as many SYNCs: fault (> 2 SYNC periods; 0: the heartbeat alone). Not given: 20 SYNC periods
 
 logging:
   level: info                           # trace | debug | info | warn | error (to the journal via stderr)

@@ -14,7 +14,8 @@
 #                              unchanged 0.2 s while the cart speed changed by 0.1 m/s: judged
 #                              once it changed by 0.12 m/s); not required when it never changed
 #   drive emcy                 fault within 0.01 s (the EMCY frame)
-#   drive silent 0.4-2 s,      fault within 0.27 s (heartbeat consumer 250 ms, a tick or more)
+#   drive silent 0.4-2 s,      fault within 0.05 s (drive feedback lost: no TPDO1 for 20 ms and as
+#                              many SYNCs, a tick or more; the heartbeat consumer's 250 ms later)
 #   drive disconnected 0.4-2 s (only with --drive-disconnect: the drive's own master-heartbeat
 #                              consumer drops it to pre-operational; antiswayd sends it NMT start
 #                              when its heartbeat comes back pre-operational, then the reset is

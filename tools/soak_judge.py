@@ -19,14 +19,15 @@ from array import array
 LIMIT_MPS, MARGIN_MPS = 1.2, 0.1  # config/sim/daemon-sim.yaml (paper.yaml's limits)
 IO_BOUND_S = 0.13
 INCLINOMETER_BOUND_S = 0.05
+DRIVE_FEEDBACK_BOUND_S = 0.05  # safety.drive_feedback_stale_s 20 ms and as many SYNCs, a tick or more
 FROZEN_CHANGE_MPS, FROZEN_AFTER_S = 0.12, 0.2
 REACTION_BOUND_S = {("io", "silent"): IO_BOUND_S,
                     ("inclinometer", "silent"): INCLINOMETER_BOUND_S,
                     ("inclinometer", "out_of_range"): INCLINOMETER_BOUND_S,
                     ("inclinometer", "frozen"): INCLINOMETER_BOUND_S,
                     ("drive", "emcy"): 0.01,
-                    ("drive", "silent"): 0.27,
-                    ("drive", "disconnected"): 0.27}
+                    ("drive", "silent"): DRIVE_FEEDBACK_BOUND_S,
+                    ("drive", "disconnected"): DRIVE_FEEDBACK_BOUND_S}
 REST_MPS, REST_BOUND_S = 0.02, 3.0
 RESET_ACCEPTED_WITHIN_S, OUT_OF_FAULT_S = 15.0, 3.0
 RSS_GROWTH_BOUND_KB = 2048

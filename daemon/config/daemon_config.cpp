@@ -85,6 +85,11 @@ void read_safety(Section s, SafetyConfig& c) {
   s.number("bus_recovery_max_s", c.bus_recovery_max_s, Range::closed(0.001, 600.0));
   s.number("overspeed_margin_mps", c.overspeed_margin_mps, Range::closed(0.0, 5.0));
   s.number("overspeed_hold_s", c.overspeed_hold_s, Range::closed(0.0, 1.0));
+  if (s.has("drive_feedback_stale_s")) {
+    double stale_s = 0.0;
+    s.number("drive_feedback_stale_s", stale_s, Range::closed(0.0, 10.0));
+    c.drive_feedback_stale_s = stale_s;
+  }
   if (c.bus_recovery_max_s < c.bus_recovery_first_s) {
     s.error("bus_recovery_max_s", "must be at least bus_recovery_first_s");
   }
@@ -145,6 +150,14 @@ DaemonConfig load_daemon_config(const std::string& path) {
     can.error("sync_period_s", "the SYNC period must equal pid.period_s (" +
                                    std::to_string(c.controller.scheme.pid.period_s) +
                                    " s): one SYNC per control cycle");
+  }
+  if (c.safety.drive_feedback_stale_s && *c.safety.drive_feedback_stale_s != 0.0 &&
+      *c.safety.drive_feedback_stale_s <= 2.0 * c.can.sync_period_s) {
+    Section safety = root.child("safety");
+    safety.error(
+        "drive_feedback_stale_s",
+        "must exceed two SYNC periods (can.sync_period_s = " + std::to_string(c.can.sync_period_s) +
+            " s): one late TPDO would stop the crane (or be 0: the heartbeat alone)");
   }
   if (c.controller.scheme.kind == control::SchemeKind::kMpc &&
       c.can.drive.mode != drivers::cia402::Mode::kCyclicSynchronousTorque) {

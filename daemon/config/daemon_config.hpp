@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "daemon/config/can_config.hpp"
@@ -50,6 +51,11 @@ struct SafetyConfig {
   // overspeed_hold_s, is a fault (the drive's quick stop), whatever the scheme or mode.
   double overspeed_margin_mps = 0.1;
   double overspeed_hold_s = 0.005;
+  // The drive enabled and no TPDO1 from it for this long, and for as many SYNCs, is a fault (the
+  // drive's quick stop by RPDO1, which a drive with a dead transmitter still obeys), well before
+  // its heartbeat consumer notices. 0: off (the heartbeat alone). Not given: 20 SYNC periods
+  // (RtCycleConfig's default), 20 ms at the 1 ms cycle.
+  std::optional<double> drive_feedback_stale_s;
 };
 
 struct LoggingConfig {

@@ -84,6 +84,10 @@ void apply_safety(const config::SafetyConfig& safety, RtCycleConfig& cycle) {
   cycle.jog.at_rest_velocity_mps = safety.at_rest_velocity_mps;
   cycle.speed_guard.margin_mps = safety.overspeed_margin_mps;
   cycle.speed_guard.hold_s = safety.overspeed_hold_s;
+  if (safety.drive_feedback_stale_s) {
+    cycle.drive_feedback_stale_after_ns =
+        static_cast<std::uint64_t>(std::llround(*safety.drive_feedback_stale_s * 1e9));
+  }
 }
 
 void apply_safety(const config::SafetyConfig& safety, SupervisorConfig& supervisor) {

@@ -42,6 +42,15 @@ JogConfig jog_config(const RtCycleConfig& c) {
   return j;
 }
 
+std::int64_t period_ns_of(const RtCycleConfig& c) {
+  return std::max<std::int64_t>(1, std::llround(c.plan.substep_period_s * 1e9));
+}
+
+std::uint64_t drive_feedback_stale_after_ns(const RtCycleConfig& c) {
+  return c.drive_feedback_stale_after_ns.value_or(
+      static_cast<std::uint64_t>(RtCycleConfig::kDriveFeedbackStalePeriods * period_ns_of(c)));
+}
+
 AxisControllerConfig axis_config(const RtCycleConfig& c) {
   return {c.drive.mode,         c.state_source, c.plan,
           c.inclinometer_watch, c.rope,         c.feedback_forgive_ticks};
@@ -69,7 +78,9 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
       axis_(axis_config(config), scheme, estimator, snapshots, plans),
       jog_(jog_config(config)),
       speed_guard_(config.speed_guard),
-      period_ns_(std::max<std::int64_t>(1, std::llround(config.plan.substep_period_s * 1e9))) {
+      drive_feedback_age_(drive_feedback_stale_after_ns(config),
+                          static_cast<std::uint64_t>(period_ns_of(config))),
+      period_ns_(period_ns_of(config)) {
   if (config.max_catch_up_periods < 1) {
     throw std::invalid_argument("RtCycleConfig.max_catch_up_periods must be >= 1");
   }
@@ -162,6 +173,7 @@ bool RtCycle::claimed_by_devices(const drivers::CanFrame& frame, std::int64_t no
   switch (drive_.on_frame(frame, now)) {
     case drivers::DriveFrameStatus::kTpdo1:
       axis_.drive_answered(SyncAnswers::Channel::kTpdo1);
+      drive_feedback_age_.arrived(drive_.feedback().status_time_ns);
       return true;
     case drivers::DriveFrameStatus::kTpdo2:
       axis_.drive_answered(SyncAnswers::Channel::kTpdo2);
@@ -331,6 +343,7 @@ void RtCycle::tick(std::int64_t now_ns) {
         now_ns);
   const control::State x = est.state;
   check_speed(now_ns, fb);
+  check_drive_feedback(now_ns);
   handle_jog_request(now_ns, fb, x);
 
   // 3. Supervisor and reference.
@@ -378,6 +391,27 @@ void RtCycle::check_speed(std::int64_t now_ns, const drivers::DriveFeedback& fb)
   if (const char* reason = speed_guard_.check(now_ns, fb.velocity_mps, fresh)) {
     supervisor_.fault(now_ns, reason);
   }
+}
+
+// The drive enabled but its feedback gone (its transmitter dead, its PDOs stopped while it still
+// obeys RPDO1): the loop would drive on the estimator's prediction alone, whose drift the stiff
+// velocity loop turns into force, until the heartbeat consumer notices (a soak saw a silent drive
+// take the cart from 1.0 to 1.34 m/s in the 195 ms before the heartbeat timeout). Counted in SYNCs
+// as well as in time (SyncPdoAge), so that a stalled loop, which sends no SYNC, is no loss.
+void RtCycle::check_drive_feedback(std::int64_t now_ns) {
+  const SupervisorState state = supervisor_.state();
+  const bool enabled = state == SupervisorState::kReady || state == SupervisorState::kOperating ||
+                       state == SupervisorState::kStopping || state == SupervisorState::kJogging;
+  if (!supervisor_.commissioned() || !enabled || !drive_feedback_age_.has_value()) return;
+  if (!drive_feedback_age_.stale(static_cast<std::uint64_t>(now_ns))) {
+    drive_feedback_lost_ = false;
+    return;
+  }
+  if (drive_feedback_lost_) return;
+  drive_feedback_lost_ = true;
+  supervisor_.fault(now_ns,
+                    "drive feedback lost (no TPDO1 for safety.drive_feedback_stale_s and as many "
+                    "SYNCs)");
 }
 
 // A jog request from the control socket: started when the supervisor is ready and the jog's own
@@ -515,6 +549,7 @@ void RtCycle::transmit(const SupervisorCommand& cmd, const AxisOutput& out, std:
     ++counters_.rpdo_sent;
     send(sync_.next_frame(), now_ns);
     axis_.sync_sent(now_ns);
+    drive_feedback_age_.sync_sent();
     inclinometer_.sync_sent();
     inputs_.sync_sent();
     ++counters_.syncs_sent;

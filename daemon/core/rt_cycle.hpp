@@ -37,6 +37,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "common/rt/seqlock.hpp"
@@ -59,6 +60,7 @@
 #include "drivers/can/tx_retry_queue.hpp"
 #include "drivers/canopen/heartbeat.hpp"
 #include "drivers/canopen/sync.hpp"
+#include "drivers/canopen/sync_pdo_age.hpp"
 #include "drivers/devices/cia402_drive.hpp"
 #include "drivers/devices/cia410_inclinometer.hpp"
 #include "drivers/devices/operator_inputs.hpp"
@@ -94,6 +96,12 @@ struct RtCycleConfig {
   JogConfig jog;
   // Speed supervision and the last clamp of every set-point (limits, safety.overspeed_*).
   SpeedGuardConfig speed_guard;
+  // The drive's TPDO1 missing for this long and as many SYNCs while the drive is enabled is a
+  // fault (safety.drive_feedback_stale_s): the loop would otherwise drive on its prediction alone
+  // until the heartbeat consumer notices (a drive whose transmitter died still obeys RPDO1).
+  // 0: off; not given: kDriveFeedbackStalePeriods loop periods.
+  std::optional<std::uint64_t> drive_feedback_stale_after_ns;
+  static constexpr int kDriveFeedbackStalePeriods = 20;
   // A late tick (the thread woke periods late and skipped them) catches up at most this many
   // periods of the estimator's prediction and the scheme (PID, shaper, plan sub-steps); a longer
   // stall counts as this long for them (the tick count and the timeouts still see all of it).
@@ -226,6 +234,7 @@ class RtCycle {
   void handle_fault_reset(std::int64_t now_ns);
   int elapsed_periods(std::int64_t now_ns);
   void check_speed(std::int64_t now_ns, const drivers::DriveFeedback& fb);
+  void check_drive_feedback(std::int64_t now_ns);
   void handle_jog_request(std::int64_t now_ns, const drivers::DriveFeedback& fb,
                           const control::State& x);
   void run_jog(std::int64_t now_ns, const SupervisorCommand& cmd, const drivers::DriveFeedback& fb,
@@ -260,6 +269,8 @@ class RtCycle {
   std::atomic<bool> fault_reset_requested_{false};
   JogSession jog_;
   SpeedGuard speed_guard_;
+  drivers::canopen::SyncPdoAge drive_feedback_age_;  // the drive's TPDO1, counted in SYNCs too
+  bool drive_feedback_lost_ = false;                 // reported until a TPDO1 comes again
   bool last_clamped_ = false;
   rt::Seqlock<JogRequest> jog_request_;
   std::atomic<std::uint32_t> jog_requested_id_{0};

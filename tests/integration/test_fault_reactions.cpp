@@ -24,6 +24,7 @@
 
 #include "daemon/core/supervisor.hpp"
 #include "drivers/can/inproc_bus.hpp"
+#include "drivers/canopen/heartbeat.hpp"
 #include "drivers/devices/cia402_state.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
@@ -166,23 +167,91 @@ void expect_running_at_injection(const LockstepResult& r) {
 
 // ---- drive ----------------------------------------------------------------------------------
 
+// The reason of the drive-feedback fault (RtCycle::check_drive_feedback).
+constexpr const char* kFeedbackLost =
+    "drive feedback lost (no TPDO1 for safety.drive_feedback_stale_s and as many SYNCs)";
+
+// The cart's highest real speed from `from_s` on (the trace's rows).
+double peak_speed_from(const LockstepResult& r, double from_s) {
+  double peak = 0.0;
+  for (std::size_t i = row_at(r, from_s); i < r.trace.size(); ++i) {
+    peak = std::max(peak, std::abs(r.trace[i].cart_vel_mps));
+  }
+  return peak;
+}
+
+// The first heartbeat timeout of node 1 (the drive), in crane-sim time.
+std::optional<double> drive_heartbeat_timeout(const LockstepResult& r) {
+  return first_event(r, [](const core::CoreEvent& e) {
+    return e.kind == EventKind::kHeartbeat && e.node == 1 &&
+           e.code == static_cast<std::uint32_t>(drivers::canopen::HeartbeatEventKind::kTimeout);
+  });
+}
+
+// A cut drive cable: nothing from the drive and nothing to it. The loop faults on the missing
+// TPDO1 (safety.drive_feedback_stale_s, 20 ms, and as many SYNCs) long before the heartbeat
+// consumer (250 ms) notices; its quick stop cannot reach the drive, which stops by itself on
+// the master heartbeat it no longer hears.
 TEST(FaultReactions, DriveHeartbeatLostIsAFaultAndTheDriveStopsByItself) {
   LockstepOptions o = base_options();
   o.sim.faults = {fault(SimDevice::kDrive, FaultKind::kDisconnected)};
   const LockstepResult r = crane_sim::run_lockstep(o);
   expect_running_at_injection(r);
-  const std::optional<double> t_fault = entered(r, SupervisorState::kFault, "drive heartbeat lost");
+  const std::optional<double> t_fault = entered(r, SupervisorState::kFault, kFeedbackLost);
   ASSERT_TRUE(t_fault.has_value());
-  // The consumer time is 250 ms after the last heartbeat (sent every 100 ms).
-  EXPECT_GE(*t_fault - kInjectS, 0.15 - 0.002);
-  EXPECT_LE(*t_fault - kInjectS, 0.25 + 0.002);
+  // The last TPDO1 answered the SYNC before the cut: stale once 20 ms and 20 SYNCs passed.
+  EXPECT_GE(*t_fault - kInjectS, 0.020);
+  EXPECT_LE(*t_fault - kInjectS, 0.020 + 0.003);
+  // The heartbeat consumer still reports its timeout (250 ms after the last heartbeat, which
+  // comes every 100 ms).
+  const std::optional<double> t_timeout = drive_heartbeat_timeout(r);
+  ASSERT_TRUE(t_timeout.has_value());
+  EXPECT_GE(*t_timeout - kInjectS, 0.15 - 0.002);
+  EXPECT_LE(*t_timeout - kInjectS, 0.25 + 0.002);
   EXPECT_EQ(r.final_state, SupervisorState::kFault);
   // The drive, cut off from the master's heartbeat (0x1016, 250 ms), left Operation enabled by
   // itself and the cart stopped: 150 N of friction on 59.4 kg takes 1 m/s away in about 0.4 s.
   const StopFigures s = stop_figures(r, kInjectS);
   EXPECT_TRUE(s.at_rest);
   EXPECT_LT(s.distance_m, 0.25 + 0.25 + 0.5);  // detection + the drive's consumer time + coasting
-  print_row("drive heartbeat lost", *t_fault - kInjectS, s);
+  EXPECT_LE(peak_speed_from(r, kInjectS), 1.02);
+  print_row("drive heartbeat lost (cable cut)", *t_fault - kInjectS, s);
+}
+
+// The drive's transmitter dead while it still obeys RPDO1 (soak seed 62): no TPDO and no
+// heartbeat from it. Before the drive-feedback fault the loop drove 250 ms on its prediction
+// alone, which the stiff velocity loop turned into force, until the heartbeat consumer noticed:
+// the soak saw 1.0 -> 1.34 m/s. Now the loop faults 20 ms after the last TPDO1, and its quick
+// stop reaches the drive, which still listens.
+TEST(FaultReactions, DriveSilentWhileDrivingFaultsOnTheLostFeedbackAndQuickStops) {
+  LockstepOptions o = base_options();
+  o.sim.faults = {fault(SimDevice::kDrive, FaultKind::kSilent)};
+  std::vector<std::pair<double, std::uint16_t>> controlwords;
+  o.on_frame = [&](const drivers::CanFrame& f, const std::string& sender, double t) {
+    if (sender == "daemon" && f.id == 0x201 && t >= kInjectS) {
+      controlwords.emplace_back(t, static_cast<std::uint16_t>(f.data[0] | (f.data[1] << 8)));
+    }
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  expect_running_at_injection(r);
+  // No over-speed on the way (the cart ran at 1.0 m/s; without the feedback fault it reached
+  // 1.055 m/s here before the heartbeat fault, 1.34 m/s in the soak).
+  EXPECT_LE(peak_speed_from(r, kInjectS), 1.02);
+  const std::optional<double> t_fault = entered(r, SupervisorState::kFault, kFeedbackLost);
+  ASSERT_TRUE(t_fault.has_value());
+  EXPECT_GE(*t_fault - kInjectS, 0.020);
+  EXPECT_LE(*t_fault - kInjectS, 0.020 + 0.003);
+  // The quick stop goes out on the fault's own tick (CiA 402 controlword 0x0002).
+  const auto quick_stop = std::find_if(controlwords.begin(), controlwords.end(), [](const auto& c) {
+    return c.second == cia402::controlword::kQuickStop;
+  });
+  ASSERT_NE(quick_stop, controlwords.end());
+  EXPECT_LE(quick_stop->first - *t_fault, 0.002);
+  // A short stop: the drive's quick-stop ramp, not coasting.
+  const StopFigures s = stop_figures(r, kInjectS);
+  EXPECT_TRUE(s.at_rest);
+  EXPECT_LT(s.distance_m, 0.6);
+  print_row("drive silent, still obeying RPDO1", *t_fault - kInjectS, s);
 }
 
 // A cut drive cable, mended after 1 s: the drive's consumer of the master's heartbeat (0x1016,
@@ -213,8 +282,9 @@ TEST(FaultReactions, DriveCableCutAndMendedIsResetByTheOperatorAndDrivesAgain) {
   };
   const LockstepResult r = crane_sim::run_lockstep(o);
   expect_running_at_injection(r);
-  const std::optional<double> t_fault = entered(r, SupervisorState::kFault, "drive heartbeat lost");
+  const std::optional<double> t_fault = entered(r, SupervisorState::kFault, kFeedbackLost);
   ASSERT_TRUE(t_fault.has_value());
+  ASSERT_TRUE(drive_heartbeat_timeout(r).has_value());
   // The master started the drive (node 1) when its heartbeat came back pre-operational, before
   // any reset (the first reset's own NMT start to all, node 0, comes after).
   EXPECT_FALSE(nmt_starts_to.empty());

@@ -108,6 +108,37 @@ TEST(DaemonConfig, SyncPeriodMustBeThePidPeriod) {
   EXPECT_EQ(issues[0].line, 2);
 }
 
+// safety.drive_feedback_stale_s: in nanoseconds into the loop's configuration; at most two SYNC
+// periods (one late TPDO1 would stop the crane) is refused, 0 turns it off.
+TEST(DaemonConfig, TheDriveFeedbackTimeoutReachesTheLoopAndMustExceedTwoSyncs) {
+  const std::string path = write_temp("safety:\n  drive_feedback_stale_s: 0.05\n");
+  const DaemonConfig c = load_daemon_config(path);
+  std::remove(path.c_str());
+  antisway::core::RtCycleConfig cycle;
+  antisway::core::apply_safety(c.safety, cycle);
+  EXPECT_EQ(cycle.drive_feedback_stale_after_ns, 50'000'000u);
+  // Not given (the template has it as a comment): the loop's default of 20 SYNC periods, which
+  // a 10 ms cycle does not turn into an error.
+  antisway::core::RtCycleConfig from_template;
+  antisway::core::apply_safety(load_daemon_config(source("config/antiswayd.yaml")).safety,
+                               from_template);
+  EXPECT_FALSE(from_template.drive_feedback_stale_after_ns.has_value());
+  EXPECT_EQ(antisway::core::RtCycleConfig::kDriveFeedbackStalePeriods, 20);
+  EXPECT_TRUE(issues_of("can:\n  sync_period_s: 0.01\npid:\n  period_s: 0.01\nmpc:\n"
+                        "  period_s: 0.03\n")
+                  .empty());
+
+  const auto issues = issues_of("safety:\n  drive_feedback_stale_s: 0.002\n");  // SYNC 1 ms
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key, "safety.drive_feedback_stale_s");
+  EXPECT_NE(issues[0].message.find("two SYNC periods"), std::string::npos) << issues[0].message;
+  EXPECT_TRUE(issues_of("safety:\n  drive_feedback_stale_s: 0.0021\n").empty());
+  EXPECT_TRUE(issues_of("safety:\n  drive_feedback_stale_s: 0\n").empty());
+  const auto negative = issues_of("safety:\n  drive_feedback_stale_s: -1\n");
+  ASSERT_EQ(negative.size(), 1u);
+  EXPECT_EQ(negative[0].key, "safety.drive_feedback_stale_s");
+}
+
 TEST(DaemonConfig, StandardMpcNeedsTorqueMode) {
   const auto issues = issues_of("controller:\n  scheme: mpc\ndrive:\n  mode: velocity\n");
   ASSERT_EQ(issues.size(), 1u);

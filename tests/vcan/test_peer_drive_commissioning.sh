@@ -60,7 +60,8 @@ for line in '^nodes: {drive: 9, inclinometer: 2, io: 3}$' '^  buttons: \[\]$' '^
 done
 
 # The daemon: config/sim/daemon-sim.yaml at the calibrated cycle, with the VM's allowances of
-# test_vcan_daemon.cpp (staleness and heartbeat limits 2 s both ways, overruns never fault) and
+# test_vcan_daemon.cpp (staleness, the drive's feedback and heartbeat limits 2 s both ways,
+# overruns never fault) and
 # SDO answers within 2 s (node under the VM's emulation may take longer than 0.2 s for one).
 cycle_us=$(awk -v c="$cycle_s" 'BEGIN { printf "%d", c * 1e6 + 0.5 }')
 mpc_s=$(awk -v c="$cycle_s" 'BEGIN { m = int(0.024 / c - 1e-9); if (m * c < 0.024 - 1e-12) m++; if (m < 1) m = 1; printf "%.6f", m * c }')
@@ -72,7 +73,7 @@ config=$work/daemon-peer.yaml
     "$source_dir/config/sim/daemon-sim.yaml"
   printf '\npid:\n  period_s: %s\nmpc:\n  period_s: %s\n' "$cycle_s" "$mpc_s"
   printf 'rt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n'
-  printf 'safety:\n  enable_timeout_s: 20.0\n'
+  printf 'safety:\n  enable_timeout_s: 20.0\n  drive_feedback_stale_s: 2.0\n'
 } >"$config"
 
 wait_for_line() { # FILE TEXT SECONDS

@@ -68,7 +68,7 @@ std::string daemon_config(const std::string& dir) {
   std::ofstream(path) << daemon_yaml_at_cycle(text)
                       << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
                       << "  catch_up_late_ticks: false\n"
-                      << "safety:\n  enable_timeout_s: 20.0\n"
+                      << "safety:\n  enable_timeout_s: 20.0\n  drive_feedback_stale_s: 2.0\n"
                       << "controller:\n  scheme: mpc-pid\n";
   return path;
 }

@@ -75,7 +75,8 @@ constexpr int kDriveHeartbeatTimeoutMs = 2000;   // the daemon's consumer of the
 constexpr int kMasterHeartbeatTimeoutMs = 2000;  // the drive's consumer of the daemon (0x1016)
 constexpr int kMasterHeartbeatPeriodMs = 100;    // can.master_heartbeat_ms
 constexpr double kInclinometerStaleS = 1.0;
-constexpr double kFaultAtS = 4.0;  // config/sim/faults/*.yaml
+constexpr double kDriveFeedbackStaleS = 1.5;  // safety.drive_feedback_stale_s
+constexpr double kFaultAtS = 4.0;             // config/sim/faults/*.yaml
 
 std::string antiswayd_path() { return binary_dir() + "/daemon/antiswayd"; }
 std::string antiswayctl_path() { return binary_dir() + "/tools/antiswayctl"; }
@@ -114,16 +115,16 @@ std::string replace_once(std::string text, const std::string& from, const std::s
 
 // config/sim/daemon-sim.yaml with the wall-clock limits set for the VM: heartbeat consumers both
 // ways `heartbeat_timeout_ms` (2 s where the row measures them, else 5 s; producers 100 ms), the
-// inclinometer stale after 1 s, the buttons after 2 s. With five builds sharing the host's two
-// cores the whole TCG VM was seen to stall for over a second (heartbeats lost both ways at once,
-// then recovered), which tripped 1 s consumers, and once for over 2 s;
-// overruns never fault (as in test_vcan_daemon.cpp), MPC plans may be up to 100 periods (2.4 s)
-// late before the daemon calls them unusable. And the drive in CSV (mode velocity): the velocity
-// loop then runs in the drive, i.e. in crane-sim's process, right at each physics step. With the
-// daemon's PID closing the loop over the bus instead (CST), the VM's stalls of the daemon (up to
-// 150 ms) delay its feedback by as much, and the loop was seen to overshoot to 2.5 m/s with the
-// force saturated at +-1000 N in the loaded VM: a test of the VM, not of the fault reactions.
-// `safety_extra`: more safety keys. `extra_yaml`: more sections.
+// inclinometer stale after 1 s, the drive's feedback (TPDO1) after 1.5 s, the buttons after 2 s.
+// With five builds sharing the host's two cores the whole TCG VM was seen to stall for over a
+// second (heartbeats lost both ways at once, then recovered), which tripped 1 s consumers, and once
+// for over 2 s; overruns never fault (as in test_vcan_daemon.cpp), MPC plans may be up to 100
+// periods (2.4 s) late before the daemon calls them unusable. And the drive in CSV (mode velocity):
+// the velocity loop then runs in the drive, i.e. in crane-sim's process, right at each physics
+// step. With the daemon's PID closing the loop over the bus instead (CST), the VM's stalls of the
+// daemon (up to 150 ms) delay its feedback by as much, and the loop was seen to overshoot to 2.5
+// m/s with the force saturated at +-1000 N in the loaded VM: a test of the VM, not of the fault
+// reactions. `safety_extra`: more safety keys. `extra_yaml`: more sections.
 std::string daemon_config(const std::string& dir, const std::string& safety_extra,
                           const std::string& extra_yaml, int heartbeat_timeout_ms) {
   const std::string path = dir + "/daemon-vcan-faults.yaml";
@@ -142,6 +143,7 @@ std::string daemon_config(const std::string& dir, const std::string& safety_extr
                       << "\nrt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
                       << "  catch_up_late_ticks: false\n"
                       << "safety:\n  enable_timeout_s: 20.0\n  max_plan_age_periods: 100\n"
+                      << "  drive_feedback_stale_s: " << kDriveFeedbackStaleS << "\n"
                       << safety_extra << extra_yaml
                       << (extra_yaml.find("controller:") == std::string::npos ? kMpcPidController
                                                                               : "");
@@ -472,19 +474,22 @@ class VcanFaults : public ::testing::Test {
   std::vector<DumpLine> frames_;
 };
 
-// 1. The drive's cable is cut while cruising: the daemon's heartbeat consumer reports "drive
-// heartbeat lost" (fault), and the drive, hearing no master heartbeat either, stops by itself.
+// 1. The drive's cable is cut while cruising: the daemon faults on the missing TPDO1 ("drive
+// feedback lost", safety.drive_feedback_stale_s) before its heartbeat consumer reports the timeout,
+// and the drive, hearing no master heartbeat either, stops by itself.
 TEST_F(VcanFaults, DriveHeartbeatLostFaultsAndTheDriveStopsByItself) {
   ASSERT_NO_FATAL_FAILURE(start("drive_disconnected", "drive-disconnected", "", /*free_run=*/true,
                                 kZvPidController, kDriveHeartbeatTimeoutMs));
   ASSERT_NO_FATAL_FAILURE(press_forward());
-  ASSERT_TRUE(wait_log("drive heartbeat lost", 240'000)) << read_file(daemon_log_);
+  ASSERT_TRUE(wait_log("drive feedback lost", 240'000)) << read_file(daemon_log_);
   const auto s = status();
   ASSERT_TRUE(s);
   EXPECT_EQ(s->supervisor_state.view(), "fault");
   const auto json = status_json();
-  EXPECT_TRUE(json && json->find("drive heartbeat lost") != std::string::npos)
+  EXPECT_TRUE(json && json->find("drive feedback lost") != std::string::npos)
       << json.value_or("no status");
+  // The heartbeat consumer still reports the drive's silence, later.
+  EXPECT_TRUE(wait_log("heartbeat of node 1: heartbeat timeout", 60'000)) << read_file(daemon_log_);
   // 3 s of crane time for the coasting cart to come to rest and a second of sway to measure;
   // without SYNCs (a daemon that stopped its loop) the plant runs free: wait on the wall clock.
   const std::uint64_t t = ticks();
@@ -496,7 +501,7 @@ TEST_F(VcanFaults, DriveHeartbeatLostFaultsAndTheDriveStopsByItself) {
   const DumpLine* last_drive =
       last_frame([](const DumpLine& d) { return d.id == "181" || d.id == "281" || d.id == "701"; });
   ASSERT_NE(last_drive, nullptr);
-  const std::optional<double> reaction = reaction_ms(last_drive->time_us, {"drive heartbeat lost"});
+  const std::optional<double> reaction = reaction_ms(last_drive->time_us, {"drive feedback lost"});
   // Nothing from the drive after the cut, not even its EMCY 0x8130: it is lost on the cable.
   EXPECT_EQ(first_frame(last_drive->time_us, [](const DumpLine& d) { return d.id == "081"; }),
             nullptr);
@@ -526,11 +531,11 @@ TEST_F(VcanFaults, DriveHeartbeatLostFaultsAndTheDriveStopsByItself) {
   EXPECT_LE(trace_[drive_stop].t - trace_[inject].t, kMasterHeartbeatTimeoutMs / 1000.0 + slack_s_);
   EXPECT_LT(stop_m, limit_m);
   ASSERT_TRUE(reaction);
-  // The daemon's consumer fires its timeout after the drive's last heartbeat, which came at most
-  // one producer period (100 ms) before its last PDO; margin for the VM's late wake-ups: the
+  // The fault comes once the last TPDO1 (within a period of the drive's last frame) is older than
+  // drive_feedback_stale_s and as many SYNCs went out; margin for the VM's late wake-ups: the
   // slack derived from the latency this run measured.
-  EXPECT_GE(*reaction, kDriveHeartbeatTimeoutMs - 2 * 100 - 100);
-  EXPECT_LE(*reaction, kDriveHeartbeatTimeoutMs + 1000.0 * slack_s_);
+  EXPECT_GE(*reaction, 1000.0 * kDriveFeedbackStaleS - 20.0);
+  EXPECT_LE(*reaction, 1000.0 * kDriveFeedbackStaleS + 1000.0 * slack_s_);
 }
 
 // 4. SIGKILL of the daemon while cruising: no controlled stop is possible; the drive's consumer of

@@ -81,6 +81,7 @@ Measurement measure(double cycle, double seconds, const std::string& work) {
                              << "rt:\n  overrun_fault_count: 100000\n  overrun_window_s: 0.001\n"
                              << "  catch_up_late_ticks: false\n"
                              << "safety:\n  enable_timeout_s: 20.0\n"
+                             << "  drive_feedback_stale_s: 5.0\n"
                              << "controller:\n  scheme: mpc-pid\n";
 
   const std::string sim_log = run_dir + "/crane-sim.log";
