@@ -302,9 +302,11 @@ void write_estimate_trace(const std::string& dir, const TraceRing& ring,
 bool refuse_unsupported(const config::DaemonConfig& config) {
   if (!config.can.hoist) return false;
   spdlog::error(
-      "config: hoist: this antiswayd has no hoist axis yet, so it would neither drive node {} "
-      "nor follow its rope length: remove the hoist section to run with the fixed rope length "
-      "(--check-config reads the section and counts its PDOs)",
+      "config: hoist: this antiswayd's travel controller does not follow the rope length yet "
+      "(its model, filter and shaper are built for mpc.rope_length_m), so a lift would leave "
+      "the sway-free stop planning for the wrong pendulum: remove the hoist section to run with "
+      "the fixed rope length on node {}'s travel (--check-config reads the section and counts "
+      "its PDOs)",
       unsigned{config.can.hoist->node.node_id});
   return true;
 }

@@ -94,9 +94,15 @@ EventLine describe_event(const core::CoreEvent& e, std::int64_t t0_ns) {
       return {EventSeverity::kError,
               fmt::format("t={:.3f} s buttons read as released: {}", t, reason)};
     case EventKind::kJog:
-      return {EventSeverity::kInfo,
-              fmt::format("t={:.3f} s jog {} ({:+.3f} m/s, {:.3f} m): {}", t, e.code, e.value_a,
-                          e.value_b, reason)};
+      return {EventSeverity::kInfo, fmt::format("t={:.3f} s jog {} ({:+.3f} m/s, {:.3f} m): {}", t,
+                                                e.code, e.value_a, e.value_b, reason)};
+    case EventKind::kHoist: {
+      // A hoist fault is an error; reaching or leaving a soft limit and enabling are the normal
+      // course.
+      const EventSeverity s = e.code == 0 ? EventSeverity::kError : EventSeverity::kInfo;
+      return {s, fmt::format("t={:.3f} s hoist: {} (rope {:.3f} m, {:+.3f} m/s)", t, reason,
+                             e.value_a, e.value_b)};
+    }
     case EventKind::kSendRetried:
       return {EventSeverity::kWarning,
               fmt::format("t={:.3f} s {:.0f} frame(s) kept after a full transmit queue sent a "

@@ -150,6 +150,7 @@ std::vector<drivers::NodeCommissioning> commissioning_plans(const CanConfig& c) 
   std::vector<drivers::NodeCommissioning> plans = {drive_commissioning(c),
                                                    inclinometer_commissioning(c)};
   if (c.buttons.source == ButtonSource::kCan) plans.push_back(io_module_commissioning(c));
+  if (c.hoist) plans.push_back(hoist_commissioning(c));
   return plans;
 }
 
@@ -169,6 +170,7 @@ std::vector<HeartbeatWatch> heartbeat_watches(const CanConfig& c) {
   watch(c.drive.node);
   watch(c.inclinometer.node);
   if (c.buttons.source == ButtonSource::kCan) watch(c.buttons.node);
+  if (c.hoist) watch(c.hoist->node);
   return out;
 }
 

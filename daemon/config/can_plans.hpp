@@ -21,11 +21,11 @@ namespace antisway::config {
 drivers::NodeCommissioning drive_commissioning(const CanConfig& config);
 drivers::NodeCommissioning inclinometer_commissioning(const CanConfig& config);
 drivers::NodeCommissioning io_module_commissioning(const CanConfig& config);
-// The hoist drive's (node 4 by default): its three PDOs, the cycle period, mode 9. Not in
-// commissioning_plans() yet: antiswayd has no hoist axis to drive it (issue 15). Throws
+// The hoist drive's (node 4 by default): its three PDOs, the cycle period, mode 9. Throws
 // std::invalid_argument for a configuration without a hoist.
 drivers::NodeCommissioning hoist_commissioning(const CanConfig& config);
-// Drive, inclinometer, and the I/O module when the buttons come over CAN, in that order.
+// Drive, inclinometer, the I/O module when the buttons come over CAN, and the hoist drive when
+// there is one, in that order.
 std::vector<drivers::NodeCommissioning> commissioning_plans(const CanConfig& config);
 drivers::CommissioningOptions commissioning_options(const CanConfig& config);
 

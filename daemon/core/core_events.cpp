@@ -46,6 +46,8 @@ const char* to_string(EventKind kind) {
       return "send retried";
     case EventKind::kJog:
       return "jog";
+    case EventKind::kHoist:
+      return "hoist";
   }
   return "unknown event";
 }

@@ -31,6 +31,8 @@ enum class EventKind : std::uint8_t {
   kSendRetried,        // frames kept after ENOBUFS went out a tick later (value_a: frames)
   kJog,                // the bring-up jog started, was refused or ended (code: its id; value_a:
                        // speed m/s, value_b: distance m; reason: what happened)
+  kHoist,              // the hoist: code 0 a fault (reason), 1 at a soft limit, 2 left it, 3
+                       // enabled; value_a: rope length m, value_b: rope speed m/s
 };
 
 const char* to_string(EventKind kind);

@@ -61,7 +61,26 @@ RtCycleConfig make_rt_cycle_config(const config::CanConfig& can,
   c.speed_guard.velocity_max_mps = s.mpc.limits.cart_velocity_max_mps;
   c.speed_guard.force_min_n = s.mpc.limits.force_min_n;
   c.speed_guard.force_max_n = s.mpc.limits.force_max_n;
+  if (can.hoist) c.hoist = hoist_axis_config(*can.hoist, s.pid.period_s);
   return c;
+}
+
+HoistAxisConfig hoist_axis_config(const config::HoistCanConfig& hoist, double period_s) {
+  HoistAxisConfig h;
+  h.drive.node = hoist.node.node_id;
+  h.drive.drum = hoist.drum;
+  h.drive.tpdo1_cob_id = hoist.tpdo1_cob_id;
+  h.drive.tpdo2_cob_id = hoist.tpdo2_cob_id;
+  h.drive.rpdo1_cob_id = hoist.rpdo1_cob_id;
+  h.reference.rope_length_min_m = hoist.rope_length_min_m;
+  h.reference.rope_length_max_m = hoist.rope_length_max_m;
+  h.reference.speed_max_mps = hoist.speed_max_mps;
+  h.reference.acceleration_max_mps2 = hoist.acceleration_max_mps2;
+  h.reference.period_s = period_s;
+  // As the travel drive's feedback: 20 periods unless safety.drive_feedback_stale_s says.
+  h.watch.feedback_stale_after_ns = static_cast<std::uint64_t>(
+      std::llround(RtCycleConfig::kDriveFeedbackStalePeriods * period_s * 1e9));
+  return h;
 }
 
 SupervisorConfig make_supervisor_config(SupervisorConfig base,
@@ -87,6 +106,18 @@ void apply_safety(const config::SafetyConfig& safety, RtCycleConfig& cycle) {
   if (safety.drive_feedback_stale_s) {
     cycle.drive_feedback_stale_after_ns =
         static_cast<std::uint64_t>(std::llround(*safety.drive_feedback_stale_s * 1e9));
+  }
+  if (cycle.hoist) {
+    // The hoist drive is enabled and watched by the travel drive's rules.
+    if (cycle.drive_feedback_stale_after_ns) {
+      cycle.hoist->watch.feedback_stale_after_ns = *cycle.drive_feedback_stale_after_ns;
+    }
+    cycle.hoist->enable.sequence_timeout_s = safety.enable_timeout_s;
+    cycle.hoist->enable.step_timeout_s = safety.enable_step_timeout_s;
+    cycle.hoist->enable.fault_reset_low_s = safety.fault_reset_low_s;
+    cycle.hoist->enable.fault_reset_timeout_s = safety.fault_reset_timeout_s;
+    cycle.hoist->enable.max_fault_resets = static_cast<unsigned>(safety.fault_reset_attempts);
+    cycle.hoist->quick_stop_timeout_s = safety.fault_quick_stop_timeout_s;
   }
 }
 

@@ -32,6 +32,10 @@ RtCycleConfig make_rt_cycle_config(const config::CanConfig& can,
                                    StateSource state_source = StateSource::kKalman,
                                    int max_shift_periods = 4);
 
+// The hoist axis from the `hoist` section at the cycle's period (apply_safety then sets its
+// enable sequence and feedback watch from the safety section, as the travel drive's).
+HoistAxisConfig hoist_axis_config(const config::HoistCanConfig& hoist, double period_s);
+
 // `base` with the pendulum frequency of the controller's model (the at-rest test of the stop).
 SupervisorConfig make_supervisor_config(SupervisorConfig base,
                                         const config::ControllerConfig& controller);

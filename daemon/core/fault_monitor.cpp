@@ -95,6 +95,10 @@ FaultDecision FaultMonitor::on_heartbeat(const co::HeartbeatEvent& e, bool commi
                                      : "inclinometer left NMT operational");
     d.inclinometer_failed = failed.inclinometer_failed;
     d.controlled_stop = failed.controlled_stop;
+  } else if (config_.hoist_node != 0 && e.node == config_.hoist_node) {
+    d.fault_after_stop = lost       ? "hoist drive heartbeat lost"
+                         : rebooted ? "hoist drive rebooted (boot-up message)"
+                                    : "hoist drive left NMT operational";
   } else if (is_io) {
     io_lost_ = true;
     d.buttons_lost = lose_buttons(lost       ? "I/O module heartbeat lost"
@@ -138,6 +142,9 @@ FaultDecision FaultMonitor::on_emcy(const co::Emcy& emcy, bool commissioned) {
   if (!commissioned) return d;
   if (emcy.node == config_.drive_node) {
     d.fault = "EMCY from the drive";
+  } else if (config_.hoist_node != 0 && emcy.node == config_.hoist_node) {
+    // The hoist drive's own fault reaction and brake hold the load; the travel stops sway-free.
+    d.fault_after_stop = "EMCY from the hoist drive";
   } else {
     d.controlled_stop = "EMCY from a sensor node";
   }
@@ -202,9 +209,11 @@ ButtonsDecision FaultMonitor::on_buttons(const ButtonInputs& in) {
   }
   both_pressed_ = false;
   if (!buttons_armed_) {
-    // Presses count again only after both buttons were seen released (a button held while
-    // the inputs were away, or at start-up, does not start the cart).
-    if (in.sample.forward || in.sample.backward) return d;
+    // Presses count again only after every button was seen released (a travel or hoist button
+    // held while the inputs were away, or at start-up, starts neither the cart nor the hook).
+    if (in.sample.forward || in.sample.backward || in.sample.hoist_up || in.sample.hoist_down) {
+      return d;
+    }
     buttons_armed_ = true;
     status_.buttons_lost = false;
     status_.buttons_reason = "";

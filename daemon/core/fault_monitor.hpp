@@ -33,12 +33,17 @@ struct FaultMonitorConfig {
   drivers::canopen::NodeId inclinometer_node = 2;
   drivers::canopen::NodeId io_node = 3;  // 0: the buttons are not a CANopen node (e.g. GPIO)
   InclinometerFaultReaction on_inclinometer_fault = InclinometerFaultReaction::kZvOpenLoop;
+  drivers::canopen::NodeId hoist_node = 0;  // 0: no hoist
 };
 
-// What the caller does; null / false: nothing. At most one of fault and controlled_stop is set.
+// What the caller does; null / false: nothing. At most one of fault, controlled_stop and
+// fault_after_stop is set.
 struct FaultDecision {
   const char* fault = nullptr;            // Supervisor::fault with this reason
   const char* controlled_stop = nullptr;  // Supervisor::request_stop with this reason
+  // Supervisor::fault_after_stop: the travel's controlled stop, then fault (the hoist lost: its
+  // own brake holds the load, the travel stops without sway).
+  const char* fault_after_stop = nullptr;
   // The inclinometer has just failed (latched): the open-loop fallback, when there is one, takes
   // over on the next tick that runs a scheme.
   const char* inclinometer_failed = nullptr;

@@ -104,6 +104,12 @@ void HoistAxis::start(std::int64_t now_ns) {
   state_ = HoistState::kEnabling;
 }
 
+bool HoistAxis::plausible_length(double l) const {
+  const control::HoistReferenceConfig& r = config_.reference;
+  const double margin = config_.watch.rope_length_margin_m;
+  return std::isfinite(l) && l >= r.rope_length_min_m - margin && l <= r.rope_length_max_m + margin;
+}
+
 // The newest rope length: plausible, it is the rope; implausible, the rope keeps its last
 // plausible value, is marked invalid, and the hoist faults (latched until a fault reset).
 void HoistAxis::take_position() {
@@ -111,9 +117,8 @@ void HoistAxis::take_position() {
   new_position_ = false;
   const double l = drive_.feedback().rope_length_m;
   const control::HoistReferenceConfig& r = config_.reference;
-  const double margin = config_.watch.rope_length_margin_m;
   const char* implausible = nullptr;
-  if (!std::isfinite(l) || l < r.rope_length_min_m - margin || l > r.rope_length_max_m + margin) {
+  if (!plausible_length(l)) {
     implausible = kOutOfRange;
   } else if (have_previous_) {
     const auto syncs = static_cast<double>(std::max<std::uint64_t>(1, syncs_ - syncs_at_previous_));
@@ -245,22 +250,26 @@ HoistOutput HoistAxis::tick(const HoistInputs& in) {
   return out;
 }
 
+const char* HoistAxis::reset_refusal(std::int64_t now_ns) const {
+  if (state_ != HoistState::kFault) return nullptr;  // nothing of the hoist's to reset
+  const drivers::HoistFeedback& fb = drive_.feedback();
+  const auto now = static_cast<std::uint64_t>(now_ns);
+  if (!fb.have_status || status_age_.stale(now) || !fb.have_position || position_age_.stale(now)) {
+    return "the hoist drive does not answer (no TPDO1 or TPDO2)";
+  }
+  if (!plausible_length(fb.rope_length_m)) {
+    return "the rope length is still implausible (outside the soft limits)";
+  }
+  return nullptr;
+}
+
 bool HoistAxis::fault_reset(std::int64_t now_ns, const char*& refused_reason) {
   if (state_ != HoistState::kFault) {
     refused_reason = "the hoist is not in fault";
     return false;
   }
-  const drivers::HoistFeedback& fb = drive_.feedback();
-  const auto now = static_cast<std::uint64_t>(now_ns);
-  if (!fb.have_status || status_age_.stale(now) || !fb.have_position || position_age_.stale(now)) {
-    refused_reason = "the hoist drive does not answer (no TPDO1 or TPDO2)";
-    return false;
-  }
-  const control::HoistReferenceConfig& r = config_.reference;
-  const double l = fb.rope_length_m;
-  const double margin = config_.watch.rope_length_margin_m;
-  if (!std::isfinite(l) || l < r.rope_length_min_m - margin || l > r.rope_length_max_m + margin) {
-    refused_reason = "the rope length is still implausible (outside the soft limits)";
+  if (const char* refused = reset_refusal(now_ns)) {
+    refused_reason = refused;
     return false;
   }
   rope_implausible_ = false;

@@ -96,6 +96,8 @@ class HoistAxis {
   // The operator's fault reset: from kFault through the enable sequence again, when the drive
   // answers and the rope is plausible; false with the reason otherwise (nothing changes).
   bool fault_reset(std::int64_t now_ns, const char*& refused_reason);
+  // Why fault_reset() would refuse now (nullptr: it would not, or the hoist is not in fault).
+  const char* reset_refusal(std::int64_t now_ns) const;
 
   HoistState state() const { return state_; }
   HoistRope rope() const { return rope_; }
@@ -106,6 +108,7 @@ class HoistAxis {
 
  private:
   const char* check(std::int64_t now_ns);
+  bool plausible_length(double rope_length_m) const;  // within the soft limits and the margin
   void take_position();
   std::uint16_t stopping_controlword(const HoistInputs& in);
 

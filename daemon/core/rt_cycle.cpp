@@ -33,7 +33,7 @@ drivers::Cia402Drive make_drive(const RtCycleConfig& c, const control::Controlle
 
 FaultMonitorConfig monitor_config(const RtCycleConfig& c, bool external_buttons) {
   return {c.drive.node, c.inclinometer.node, external_buttons ? co::NodeId{0} : c.inputs.node,
-          c.on_inclinometer_fault};
+          c.on_inclinometer_fault, c.hoist ? c.hoist->drive.node : co::NodeId{0}};
 }
 
 JogConfig jog_config(const RtCycleConfig& c) {
@@ -81,6 +81,7 @@ RtCycle::RtCycle(const RtCycleConfig& config, drivers::CanBus& bus,
       drive_feedback_age_(drive_feedback_stale_after_ns(config),
                           static_cast<std::uint64_t>(period_ns_of(config))),
       period_ns_(period_ns_of(config)) {
+  if (config.hoist) hoist_.emplace(*config.hoist);
   if (config.max_catch_up_periods < 1) {
     throw std::invalid_argument("RtCycleConfig.max_catch_up_periods must be >= 1");
   }
@@ -125,6 +126,7 @@ void RtCycle::apply(const FaultDecision& d, std::int64_t now_ns) {
   if (d.inclinometer_failed) axis_.request_fallback(d.inclinometer_failed);
   if (d.buttons_lost) push(EventKind::kButtonsLost, now_ns, d.buttons_lost);
   if (d.controlled_stop) supervisor_.request_stop(now_ns, d.controlled_stop);
+  if (d.fault_after_stop) supervisor_.fault_after_stop(now_ns, d.fault_after_stop);
 }
 
 void RtCycle::on_heartbeat_event(const co::HeartbeatEvent& e, std::int64_t now_ns) {
@@ -182,6 +184,15 @@ bool RtCycle::claimed_by_devices(const drivers::CanFrame& frame, std::int64_t no
       return malformed("drive PDO of the wrong length or RTR");
     case drivers::DriveFrameStatus::kNotForThisDrive:
       break;
+  }
+  if (hoist_) {
+    const std::uint64_t malformed_before = hoist_->malformed_frames();
+    if (hoist_->on_frame(frame, now)) {
+      if (hoist_->malformed_frames() != malformed_before) {
+        return malformed("hoist drive PDO of the wrong length or RTR");
+      }
+      return true;
+    }
   }
   switch (inclinometer_.on_frame(frame, now)) {
     case drivers::InclinometerFrameStatus::kSlope:
@@ -275,6 +286,7 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
     return;
   }
   const char* refused = monitor_.fault_reset_refusal(in);
+  if (!refused && hoist_) refused = hoist_->reset_refusal(now_ns);
   if (!refused) supervisor_.operator_fault_reset(now_ns, refused);  // false: it says why
   const FaultResetAnswer a = monitor_.answer_fault_reset(refused, in.inclinometer_healthy);
   push(EventKind::kFaultReset, now_ns, a.text);
@@ -283,6 +295,10 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
     return;
   }
   speed_guard_.rearm();
+  if (hoist_ && hoist_->state() == HoistState::kFault) {
+    const char* hoist_refused = nullptr;
+    hoist_->fault_reset(now_ns, hoist_refused);  // checked above: it enables again
+  }
   axis_.restart_after_fault_reset(a.inclinometer_cleared, monitor_.inclinometer_reason());
   apply(a.decision, now_ns);
 }
@@ -358,6 +374,7 @@ void RtCycle::tick(std::int64_t now_ns) {
   in.plan_expired = axis_.plan_expired() && !axis_.has_fallback();  // else it stops on that
   in.scheme_at_rest = axis_.scheme_at_rest();
   const SupervisorCommand cmd = supervisor_.step(in);
+  tick_hoist(now_ns, periods);
   const double w = cmd.operator_reference
                        ? control::operator_reference(buttons_.forward, buttons_.backward,
                                                      config_.reference_speed_mps)
@@ -412,6 +429,44 @@ void RtCycle::check_drive_feedback(std::int64_t now_ns) {
   supervisor_.fault(now_ns,
                     "drive feedback lost (no TPDO1 for safety.drive_feedback_stale_s and as many "
                     "SYNCs)");
+}
+
+// The hoist: enabled once commissioning is done, its buttons drive it while the travel may drive
+// (ready, operating: an operator's release stop included), else it holds. A hoist fault brings
+// the travel to a controlled stop (its sway-free stop on the last plausible rope), then fault.
+void RtCycle::tick_hoist(std::int64_t now_ns, int periods) {
+  if (!hoist_) return;
+  if (!hoist_started_ && supervisor_.commissioned()) {
+    hoist_->start(now_ns);
+    hoist_started_ = true;
+  }
+  const SupervisorState s = supervisor_.state();
+  HoistInputs in;
+  in.now_ns = now_ns;
+  in.command = buttons_.hoist_up     ? control::HoistCommand::kUp
+               : buttons_.hoist_down ? control::HoistCommand::kDown
+                                     : control::HoistCommand::kNone;
+  in.hold = s != SupervisorState::kReady && s != SupervisorState::kOperating;
+  in.periods = periods;
+  const HoistState before = hoist_->state();
+  hoist_out_ = hoist_->tick(in);
+  const HoistRope rope = hoist_->rope();
+  const std::uint8_t node = hoist_->drive().node();
+  if (hoist_out_.fault_reason) {
+    push(EventKind::kHoist, now_ns, hoist_out_.fault_reason, 0, node, rope.length_m,
+         rope.speed_mps);
+    supervisor_.fault_after_stop(now_ns, hoist_out_.fault_reason);
+  }
+  if (hoist_out_.limit_changed) {
+    const bool at_limit = hoist_out_.limit != control::HoistLimit::kNone;
+    push(EventKind::kHoist, now_ns,
+         at_limit ? control::to_string(hoist_out_.limit) : "left the soft limit",
+         at_limit ? 1u : 2u, node, rope.length_m, rope.speed_mps);
+  }
+  if (before != HoistState::kEnabled && hoist_out_.state == HoistState::kEnabled) {
+    push(EventKind::kHoist, now_ns, "drive enabled: the up/down buttons move the hook", 3, node,
+         rope.length_m, rope.speed_mps);
+  }
 }
 
 // A jog request from the control socket: started when the supervisor is ready and the jog's own
@@ -547,7 +602,12 @@ void RtCycle::transmit(const SupervisorCommand& cmd, const AxisOutput& out, std:
     last_saturated_ = saturated;
     send(rpdo, now_ns);
     ++counters_.rpdo_sent;
+    if (hoist_ && hoist_out_.cyclic) {
+      send(hoist_out_.rpdo1, now_ns);
+      ++counters_.rpdo_sent;
+    }
     send(sync_.next_frame(), now_ns);
+    if (hoist_) hoist_->sync_sent();
     axis_.sync_sent(now_ns);
     drive_feedback_age_.sync_sent();
     inclinometer_.sync_sent();
@@ -615,6 +675,18 @@ void RtCycle::publish_health() {
   h_.inclinometer_heartbeat = heartbeat_of(config_.inclinometer.node);
   if (!external_buttons_) h_.io_heartbeat = heartbeat_of(config_.inputs.node);
   h_.jog = jog_.report();
+  if (hoist_) {
+    const HoistRope rope = hoist_->rope();
+    h_.hoist.present = true;
+    h_.hoist.state = hoist_->state();
+    h_.hoist.rope_valid = rope.valid;
+    h_.hoist.rope_length_m = rope.length_m;
+    h_.hoist.rope_speed_mps = rope.speed_mps;
+    h_.hoist.reference_mps = hoist_out_.reference_mps;
+    h_.hoist.limit = hoist_out_.limit;
+    h_.hoist.last_fault = hoist_->last_fault();
+    h_.hoist.heartbeat = heartbeat_of(hoist_->drive().node());
+  }
   health_.write(h_);
 }
 

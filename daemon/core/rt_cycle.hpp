@@ -50,6 +50,7 @@
 #include "daemon/core/core_events.hpp"
 #include "daemon/core/estimator_handover.hpp"
 #include "daemon/core/fault_monitor.hpp"
+#include "daemon/core/hoist_axis.hpp"
 #include "daemon/core/inclinometer_watch.hpp"
 #include "daemon/core/jog_session.hpp"
 #include "daemon/core/plan_selector.hpp"
@@ -102,6 +103,8 @@ struct RtCycleConfig {
   // 0: off; not given: kDriveFeedbackStalePeriods loop periods.
   std::optional<std::uint64_t> drive_feedback_stale_after_ns;
   static constexpr int kDriveFeedbackStalePeriods = 20;
+  // The hoist, the second motion (the `hoist` section); none: the fixed rope, as before.
+  std::optional<HoistAxisConfig> hoist;
   // A late tick (the thread woke periods late and skipped them) catches up at most this many
   // periods of the estimator's prediction and the scheme (PID, shaper, plan sub-steps); a longer
   // stall counts as this long for them (the tick count and the timeouts still see all of it).
@@ -150,6 +153,18 @@ struct CycleHealth : FaultStatus {
   };
   NodeHeartbeat drive_heartbeat, inclinometer_heartbeat, io_heartbeat;
   JogReport jog{};  // the last jog asked for (id 0: none yet)
+  struct Hoist {
+    bool present = false;  // the configuration has a hoist
+    HoistState state = HoistState::kOff;
+    bool rope_valid = false;
+    double rope_length_m = 0.0;  // the last plausible measured length
+    double rope_speed_mps = 0.0;
+    double reference_mps = 0.0;
+    control::HoistLimit limit = control::HoistLimit::kNone;
+    const char* last_fault = "";
+    NodeHeartbeat heartbeat;
+  };
+  Hoist hoist;
 };
 
 // What the last tick did.
@@ -235,6 +250,7 @@ class RtCycle {
   int elapsed_periods(std::int64_t now_ns);
   void check_speed(std::int64_t now_ns, const drivers::DriveFeedback& fb);
   void check_drive_feedback(std::int64_t now_ns);
+  void tick_hoist(std::int64_t now_ns, int periods);
   void handle_jog_request(std::int64_t now_ns, const drivers::DriveFeedback& fb,
                           const control::State& x);
   void run_jog(std::int64_t now_ns, const SupervisorCommand& cmd, const drivers::DriveFeedback& fb,
@@ -271,6 +287,9 @@ class RtCycle {
   SpeedGuard speed_guard_;
   drivers::canopen::SyncPdoAge drive_feedback_age_;  // the drive's TPDO1, counted in SYNCs too
   bool drive_feedback_lost_ = false;                 // reported until a TPDO1 comes again
+  std::optional<HoistAxis> hoist_;                   // with a `hoist` section
+  HoistOutput hoist_out_{};                          // this tick's, sent with the SYNC
+  bool hoist_started_ = false;                       // enabled once commissioning is done
   bool last_clamped_ = false;
   rt::Seqlock<JogRequest> jog_request_;
   std::atomic<std::uint32_t> jog_requested_id_{0};

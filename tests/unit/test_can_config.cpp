@@ -610,6 +610,25 @@ TEST(CanPlans, InclinometerAndIoModulePlans) {
   EXPECT_EQ(commissioning_plans(c).size(), 2u);
 }
 
+// With a hoist section the start-up commissions the hoist drive last (mode 9) and watches its
+// heartbeat (node 4, 250 ms); without one nothing of it is planned.
+TEST(CanPlans, TheHoistIsCommissionedLastAndWatched) {
+  CanConfig c;
+  c.hoist = HoistCanConfig{};
+  const std::vector<NodeCommissioning> plans = commissioning_plans(c);
+  ASSERT_EQ(plans.size(), 4u);
+  EXPECT_EQ(plans[3].node, 4);
+  ASSERT_TRUE(plans[3].mode_of_operation.has_value());
+  EXPECT_EQ(static_cast<int>(*plans[3].mode_of_operation), 9);
+  const auto w = heartbeat_watches(c);
+  ASSERT_EQ(w.size(), 4u);
+  EXPECT_EQ(w[3].node, 4);
+  EXPECT_EQ(w[3].timeout_ns, 250'000'000u);
+  c.hoist.reset();
+  EXPECT_EQ(commissioning_plans(c).size(), 3u);
+  EXPECT_EQ(heartbeat_watches(c).size(), 3u);
+}
+
 TEST(CanPlans, HeartbeatWatchListAndSdoTimeout) {
   CanConfig c;
   c.inclinometer.node.heartbeat_timeout_ms = 0;

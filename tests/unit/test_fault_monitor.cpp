@@ -205,6 +205,38 @@ TEST(FaultMonitor, EmcyFromTheDriveFaultsFromASensorStops) {
   EXPECT_EQ(m.status().last_emcy_code, 0x5000);
 }
 
+// With a hoist (node 4) its losses and EMCYs name it and stop the travel before the fault (its
+// own brake holds the load); a hoist button held from start-up counts only once every button was
+// seen released, as a travel button.
+TEST(FaultMonitor, TheHoistNodeStopsTheTravelThenFaults) {
+  FaultMonitor m({1, 2, 3, InclinometerFaultReaction::kZvOpenLoop, 4});
+  m.set_fallback_present(true);
+  FaultDecision d = m.on_heartbeat(event(Kind::kTimeout, 4, {}), true);
+  EXPECT_EQ(text(d.fault_after_stop), "hoist drive heartbeat lost");
+  EXPECT_EQ(d.fault, nullptr);
+  EXPECT_EQ(d.controlled_stop, nullptr);
+  d = m.on_heartbeat(event(Kind::kBootUp, 4, kBootUp), true);
+  EXPECT_EQ(text(d.fault_after_stop), "hoist drive rebooted (boot-up message)");
+  co::Emcy emcy;
+  emcy.node = 4;
+  emcy.error_code = 0x2310;
+  d = m.on_emcy(emcy, true);
+  EXPECT_EQ(text(d.fault_after_stop), "EMCY from the hoist drive");
+  EXPECT_EQ(d.controlled_stop, nullptr);
+  // Without a hoist node 4 is any watched node, as before.
+  EXPECT_EQ(text(monitor(true).on_heartbeat(event(Kind::kTimeout, 4, {}), true).controlled_stop),
+            "heartbeat of a watched node lost");
+
+  ButtonInputs held;
+  held.health = drivers::InputHealth::kOk;
+  held.sample.hoist_down = true;
+  EXPECT_FALSE(m.on_buttons(held).buttons.hoist_down) << "held from start-up";
+  ButtonInputs released;
+  released.health = drivers::InputHealth::kOk;
+  EXPECT_FALSE(m.on_buttons(released).buttons.hoist_down);
+  EXPECT_TRUE(m.on_buttons(held).buttons.hoist_down) << "armed once released";
+}
+
 TEST(FaultMonitor, BusWatchActions) {
   struct Row {
     BusAction action;

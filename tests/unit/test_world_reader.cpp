@@ -113,6 +113,36 @@ TEST(WorldReader, BothFileKindsReadTheSameTimeline) {
   }
 }
 
+// The hoist's presses ({axis: hoist}) on their own list: crane-sim reads them; crane-scenario,
+// whose plant has no hoist yet, refuses them by name instead of running without them. A hoist
+// direction on the travel (or the other way round) is an error naming the key.
+TEST(WorldReader, HoistPressesAreTheirOwnListAndCraneScenarioRefusesThem) {
+  const char* yaml =
+      "scenario:\n"
+      "  buttons: [{direction: forward, press_s: 1, release_s: 4},\n"
+      "            {axis: hoist, direction: up, press_s: 2, release_s: 3},\n"
+      "            {axis: hoist, direction: down, press_s: 5, release_s: 6}]\n";
+  const crane_sim::SimScenario s =
+      crane_sim::load_sim_scenario(write_temp("world_reader_hoist_sim.yaml", yaml));
+  ASSERT_EQ(s.buttons.size(), 1u);
+  ASSERT_EQ(s.hoist_buttons.size(), 2u);
+  EXPECT_TRUE(s.forward_pressed(2.5));
+  EXPECT_TRUE(s.hoist_up_pressed(2.0));
+  EXPECT_FALSE(s.hoist_up_pressed(3.0));
+  EXPECT_FALSE(s.hoist_down_pressed(2.5));
+  EXPECT_TRUE(s.hoist_down_pressed(5.5));
+  EXPECT_NE(scenario_issues(yaml).find("scenario.buttons"), std::string::npos);
+  EXPECT_NE(scenario_issues(yaml).find("crane-scenario's plant"), std::string::npos);
+  const char* wrong =
+      "scenario:\n  buttons: [{axis: hoist, direction: forward, press_s: 1, release_s: 2}]\n";
+  EXPECT_NE(sim_issues(wrong).find("scenario.buttons[0].direction"), std::string::npos)
+      << sim_issues(wrong);
+  const char* wrong_axis =
+      "scenario:\n  buttons: [{axis: trolley, direction: forward, press_s: 1, release_s: 2}]\n";
+  EXPECT_NE(sim_issues(wrong_axis).find("scenario.buttons[0].axis"), std::string::npos)
+      << sim_issues(wrong_axis);
+}
+
 // crane-scenario reads the daemon's own file: its CAN and real-time sections are checked with the
 // daemon's reader (a misspelt key there is still an error naming it) and not used.
 TEST(WorldReader, CraneScenarioReadsTheDaemonsOwnFile) {

@@ -190,6 +190,7 @@ void CraneSim::power_on(std::uint64_t now_ns) {
 std::uint8_t CraneSim::button_bits() const {
   return static_cast<std::uint8_t>(
       io_.button_bits(scenario_.forward_pressed(time_s_), scenario_.backward_pressed(time_s_)) |
+      io_.hoist_bits(scenario_.hoist_up_pressed(time_s_), scenario_.hoist_down_pressed(time_s_)) |
       external_buttons_);
 }
 
@@ -311,7 +312,8 @@ void CraneSim::handle_frame(const CanFrame& frame, std::uint64_t now_ns) {
   const std::uint32_t external = scenario_.io.external_buttons_cob_id;
   if (external != 0 && !frame.extended && !frame.rtr && frame.id == external) {
     ++counters_.external_button_frames;
-    const std::uint8_t mask = io_.button_bits(true, true);
+    const std::uint8_t mask =
+        static_cast<std::uint8_t>(io_.button_bits(true, true) | io_.hoist_bits(true, true));
     const auto bits = static_cast<std::uint8_t>(frame.len >= 1 ? frame.data[0] & mask : 0);
     if (bits != external_buttons_) {
       spdlog::info("external buttons: 0x{:02X}", bits);

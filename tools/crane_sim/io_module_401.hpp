@@ -14,6 +14,9 @@ struct IoModuleSettings {
   NodeId node = 3;
   std::uint8_t forward_bit = 0;
   std::uint8_t backward_bit = 1;
+  // The hoist's buttons (the daemon's hoist.up_bit / hoist.down_bit), read with a hoist only.
+  std::uint8_t hoist_up_bit = 2;
+  std::uint8_t hoist_down_bit = 3;
   // COB-ID of the "external buttons" frames (see crane_sim.hpp); 0 switches them off.
   std::uint32_t external_buttons_cob_id = 0x203;
 };
@@ -27,6 +30,7 @@ class IoModule401 final : public SlaveNode {
   void set_inputs(std::uint8_t bits) { inputs_->value = bits; }
   std::uint8_t inputs() const { return static_cast<std::uint8_t>(inputs_->value); }
   std::uint8_t button_bits(bool forward, bool backward) const;
+  std::uint8_t hoist_bits(bool up, bool down) const;
 
  private:
   IoModuleSettings settings_;

@@ -271,9 +271,19 @@ SimScenario load_sim_scenario(const std::string& path) {
     Section sec = top.child("io");
     read_uint(sec, "forward_bit", s.io.forward_bit, 0, 7);
     read_uint(sec, "backward_bit", s.io.backward_bit, 0, 7);
+    read_uint(sec, "hoist_up_bit", s.io.hoist_up_bit, 0, 7);
+    read_uint(sec, "hoist_down_bit", s.io.hoist_down_bit, 0, 7);
     read_uint(sec, "external_buttons_cob_id", s.io.external_buttons_cob_id, 0, 0x7FF);
     if (s.io.forward_bit == s.io.backward_bit)
       sec.error("backward_bit", "must differ from forward_bit");
+    const unsigned travel = (1u << s.io.forward_bit) | (1u << s.io.backward_bit);
+    if (s.io.hoist_up_bit == s.io.hoist_down_bit) {
+      sec.error("hoist_down_bit", "must differ from hoist_up_bit");
+    } else if ((travel & (1u << s.io.hoist_up_bit)) != 0) {
+      sec.error("hoist_up_bit", "must differ from the travel bits");
+    } else if ((travel & (1u << s.io.hoist_down_bit)) != 0) {
+      sec.error("hoist_down_bit", "must differ from the travel bits");
+    }
     sec.finish();
   }
   {

@@ -24,9 +24,11 @@
 //                  initial_mode (0, 9, 10), extra_default_pdos (RPDO2..4 with the controlword
 //                  and TPDO3..4 valid by default, as some drives ship: drive_402.hpp)
 //   inclinometer:  resolution_mdeg (1, 10, 100, 1000)
-//   io:            forward_bit, backward_bit, external_buttons_cob_id (0 = off)
+//   io:            forward_bit, backward_bit, hoist_up_bit (2), hoist_down_bit (3),
+//                  external_buttons_cob_id (0 = off)
 //   scenario:      duration_s (antiswayd-sim's run without --duration; default 15),
-//                  buttons: [{direction: forward|backward, press_s, release_s}],
+//                  buttons: [{direction: forward|backward, press_s, release_s}] and the
+//                  hoist's [{axis: hoist, direction: up|down, press_s, release_s}],
 //                  disturbances: [{start_s, end_s, force_n}]
 //   hoist:         (optional: present, crane-sim runs sim::CraneWithHoist with the hoist drive
 //                  as node 4, hoist_402.hpp; absent, sim::NonlinearCrane as before)

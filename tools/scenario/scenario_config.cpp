@@ -52,6 +52,11 @@ void read_scenario(Section s, ScenarioConfig& c) {
   int seed = static_cast<int>(c.seed);
   if (s.integer("seed", seed, Range::closed(0, 2147483647))) c.seed = static_cast<unsigned>(seed);
   sim::read_timeline(s, c);
+  if (!c.hoist_buttons.empty()) {
+    s.error("buttons",
+            "{axis: hoist} presses need a hoist, which crane-scenario's plant does not "
+            "have yet (crane-sim runs them with a hoist section)");
+  }
   s.finish();
 }
 

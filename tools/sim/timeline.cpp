@@ -19,6 +19,20 @@ bool Timeline::backward_pressed(double t_s) const {
   return false;
 }
 
+bool Timeline::hoist_up_pressed(double t_s) const {
+  for (const auto& b : hoist_buttons) {
+    if (b.up && t_s >= b.press_s && t_s < b.release_s) return true;
+  }
+  return false;
+}
+
+bool Timeline::hoist_down_pressed(double t_s) const {
+  for (const auto& b : hoist_buttons) {
+    if (!b.up && t_s >= b.press_s && t_s < b.release_s) return true;
+  }
+  return false;
+}
+
 double Timeline::disturbance_n(double t_s) const {
   double f = 0.0;
   for (const auto& d : disturbances) {

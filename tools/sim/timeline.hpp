@@ -1,6 +1,7 @@
 #pragma once
 // The operator's and the world's timeline of a simulated run, shared by crane-scenario's files
-// and crane-sim's: button presses (forward or backward, held from press_s to release_s) and
+// and crane-sim's: button presses (forward or backward, held from press_s to release_s; the
+// hoist's up or down, `{axis: hoist, ...}` in the files, on their own list) and
 // external force steps on the cart (start_s to end_s), and the run's length. Times are simulated
 // seconds from the first step; a press or a force is active on [start, end).
 
@@ -15,6 +16,12 @@ struct ButtonPress {
   double release_s = 6.0;
 };
 
+struct HoistPress {
+  bool up = true;  // up: the rope shortens
+  double press_s = 1.0;
+  double release_s = 3.0;
+};
+
 struct DisturbanceStep {
   double start_s = 9.0;
   double end_s = std::numeric_limits<double>::infinity();
@@ -22,7 +29,8 @@ struct DisturbanceStep {
 };
 
 struct Timeline {
-  std::vector<ButtonPress> buttons;
+  std::vector<ButtonPress> buttons;  // the travel's
+  std::vector<HoistPress> hoist_buttons;
   std::vector<DisturbanceStep> disturbances;
   // How long the run lasts (the paper's section V: 15 s); antiswayd-sim ends its run there when
   // no --duration is given.
@@ -30,6 +38,8 @@ struct Timeline {
 
   bool forward_pressed(double t_s) const;
   bool backward_pressed(double t_s) const;
+  bool hoist_up_pressed(double t_s) const;
+  bool hoist_down_pressed(double t_s) const;
   double disturbance_n(double t_s) const;  // the sum of the active steps
   // The first press and its release (the first entry), NaN without buttons.
   double first_press_s() const;

@@ -38,19 +38,32 @@ void read_channel_noise_and_delay(Section& s, SensorChannelParams& c) {
 
 void read_timeline(Section& s, Timeline& t) {
   s.number("duration_s", t.duration_s, Range::positive());
-  if (s.has("buttons")) t.buttons.clear();
+  if (s.has("buttons")) {
+    t.buttons.clear();
+    t.hoist_buttons.clear();
+  }
   for (Section b : s.list("buttons")) {
-    ButtonPress press;
+    // {axis: travel (the default), direction: forward | backward} or {axis: hoist, direction:
+    // up | down}, each held from press_s to release_s.
+    int axis = 0;
+    b.choice("axis", {"travel", "hoist"}, axis);
     int dir = 0;
-    if (b.choice("direction", {"forward", "backward"}, dir)) press.forward = dir == 0;
-    require(b, "direction", "required (forward or backward)");
-    b.number("press_s", press.press_s, Range::non_negative());
+    const bool hoist = axis == 1;
+    const bool have_dir = hoist ? b.choice("direction", {"up", "down"}, dir)
+                                : b.choice("direction", {"forward", "backward"}, dir);
+    require(b, "direction", hoist ? "required (up or down)" : "required (forward or backward)");
+    double press_s = 0.0, release_s = 0.0;
+    b.number("press_s", press_s, Range::non_negative());
     require(b, "press_s", "required");
-    b.number("release_s", press.release_s, Range::non_negative());
+    b.number("release_s", release_s, Range::non_negative());
     require(b, "release_s", "required");
-    if (press.release_s <= press.press_s) b.error("release_s", "must be after press_s");
+    if (release_s <= press_s) b.error("release_s", "must be after press_s");
     b.finish();
-    t.buttons.push_back(press);
+    if (hoist) {
+      t.hoist_buttons.push_back({!have_dir || dir == 0, press_s, release_s});
+    } else {
+      t.buttons.push_back({!have_dir || dir == 0, press_s, release_s});
+    }
   }
   if (s.has("disturbances")) t.disturbances.clear();
   for (Section d : s.list("disturbances")) {
