@@ -45,9 +45,9 @@ struct RunOptions {
 int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus, const RunOptions& options);
 
 // What a configuration asks for that this build cannot do yet, logged as an error (true: do not
-// start, exit 2): a `hoist` section (read and checked, its PDOs counted by --check-config, but
-// there is no hoist axis to drive it yet). The entry points (antiswayd, antiswayd-sim) ask it
-// before they commission or run.
+// start, exit 2): a `hoist` section (read and checked, its PDOs counted by --check-config, its
+// axis run by the loop in-process, but the travel controller does not follow the rope length
+// yet). The entry points (antiswayd, antiswayd-sim) ask it before they commission or run.
 bool refuse_unsupported(const config::DaemonConfig& config);
 
 // DIR/loop_stats.json: the loop's histograms (non-empty bins as [lower_ns, upper_ns, count]; the

@@ -199,9 +199,9 @@ std::string describe_daemon_config(const DaemonConfig& c) {
       << " increments per metre of hook travel, rope " << h.drum.rope_length_at_reference_m
       << " m at " << h.drum.reference_position_increments << " increments, soft limits "
       << h.rope_length_min_m << ".." << h.rope_length_max_m << " m\n";
-    s << "warning: hoist: this antiswayd reads the section and counts its PDOs, but has no hoist "
-         "axis yet: it refuses to start with it (remove the section to run with the fixed rope "
-         "length)\n";
+    s << "warning: hoist: this antiswayd reads the section and counts its PDOs, but its travel "
+         "controller does not follow the rope length yet: it refuses to start with it (remove "
+         "the section to run with the fixed rope length)\n";
   }
   // MPC budget: time a few solves from representative states against the period.
   control::Mpc solver(mpc);
