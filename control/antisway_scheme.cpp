@@ -120,6 +120,7 @@ class AntiswayScheme final : public ControllerScheme {
         plan_config_(config_),
         pid_(antisway_pid(c)),
         at_rest_(c.antisway.at_rest, c.pid.period_s),
+        tick_rope_m_(c.mpc.model.rope_length_m),
         natural_frequency_rad_s_(pendulum_mode(c.mpc.model).natural_frequency_rad_s),
         force_limit_n_(std::min(c.mpc.limits.force_max_n, -c.mpc.limits.force_min_n)),
         disturbance_filter_(disturbance_filter_gain(c)),
@@ -148,6 +149,14 @@ class AntiswayScheme final : public ControllerScheme {
   }
   void observe_rope_length_for_plan(double length_m) override {
     if (std::isfinite(length_m) && length_m > 0.0) observed_rope_m_ = length_m;
+  }
+  // The at-rest rule's swing in metres is the load's on the rope of the moment.
+  void observe_rope_length_for_tick(double length_m) override {
+    if (!std::isfinite(length_m) || length_m <= 0.0) return;
+    CraneParams now = config_.mpc.model;
+    now.rope_length_m = length_m;
+    tick_rope_m_ = length_m;
+    natural_frequency_rad_s_ = pendulum_mode(now).natural_frequency_rad_s;
   }
   void observe_disturbance_for_tick(double force_disturbance_n) override {
     // The estimator believes the load pulls the cart with mp g theta; a bias b in theta makes it
@@ -215,8 +224,8 @@ class AntiswayScheme final : public ControllerScheme {
       x[kTheta] = x_measured[kTheta] - held_bias_rad_;
       x[kThetaDot] = x_measured[kThetaDot] - held_rate_bias_rad_s_;
     }
-    const double swing_m = swing_amplitude_m(config_.mpc.model.rope_length_m,
-                                             natural_frequency_rad_s_, x[kTheta], x[kThetaDot]);
+    const double swing_m =
+        swing_amplitude_m(tick_rope_m_, natural_frequency_rad_s_, x[kTheta], x[kThetaDot]);
     // After a start, until the operator's first press, the cart stays where it is while the
     // inclinometer's bias is unknown (one pendulum period): a constant reading cannot be told from
     // a swing before that, and the drive must not move on its own to "damp" it.
@@ -372,6 +381,7 @@ class AntiswayScheme final : public ControllerScheme {
   double plan_disturbance_n_ = 0.0;  // the estimator's unmodelled force (MPC thread)
   Pid pid_;                          // RT thread only from here on
   AtRestDetector at_rest_;
+  double tick_rope_m_;  // the configured rope, or the hoist's (observe_rope_length_for_tick)
   double natural_frequency_rad_s_;
   double force_limit_n_;
   double disturbance_filter_;        // low-pass gain per PID period

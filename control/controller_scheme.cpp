@@ -7,6 +7,7 @@
 
 #include "control/antisway_scheme.hpp"
 #include "control/pendulum_mode.hpp"
+#include "control/rope_shaper.hpp"
 #include "control/zv_shaper.hpp"
 
 namespace antisway::control {
@@ -66,7 +67,10 @@ class MpcPidScheme final : public ControllerScheme {
 class PidScheme final : public ControllerScheme {
  public:
   explicit PidScheme(const SchemeConfig& c, bool shaped)
-      : config_(c), pid_(c.pid), shaped_(shaped), shaper_(make_shaper(c)) {}
+      : config_(c),
+        pid_(c.pid),
+        shaped_(shaped),
+        shaper_(make_rope_shaper(c.mpc.model, c.pid.period_s, c.longest_rope_m)) {}
   SchemeKind kind() const override { return shaped_ ? SchemeKind::kZvPid : SchemeKind::kPid; }
   bool uses_mpc() const override { return false; }
   SolveStatus plan(const State&, double, MpcPlan& out) override {
@@ -78,16 +82,16 @@ class PidScheme final : public ControllerScheme {
     const double ff = friction_feedforward(config_, v_ref);
     return {pid_.update(v_ref, x[kCartVel], ff), ff, v_ref};
   }
+  // The shaper follows the hoisted rope (its delay and amplitudes of the moment, no restart).
+  void observe_rope_length_for_tick(double length_m) override {
+    if (shaped_) follow_rope(shaper_, config_.mpc.model, length_m);
+  }
   void reset(const State& x) override {
     shaper_.reset(0.0);
     pid_.reset(0.0, x[kCartVel]);
   }
 
  private:
-  static ZvShaper make_shaper(const SchemeConfig& c) {
-    const PendulumMode m = pendulum_mode(c.mpc.model);
-    return ZvShaper(m.natural_frequency_rad_s, m.damping_ratio, c.pid.period_s);
-  }
   SchemeConfig config_;
   Pid pid_;
   bool shaped_;

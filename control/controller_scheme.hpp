@@ -44,6 +44,10 @@ struct SchemeConfig {
   double friction_feedforward_n = 0.0;
   double friction_feedforward_band_mps = 0.01;
   AntiswayConfig antisway;  // used by kAntisway only
+  // With a hoist, the longest rope it can pay out (its lower soft limit): the ZV shapers' delay
+  // lines have room for its pendulum. 0: no hoist (room for kShaperRopeRoomFactor times the
+  // model's rope, for a rope found from the swing).
+  double longest_rope_m = 0.0;
 };
 
 // What the 1 kHz part of a scheme produces each PID period.
@@ -79,9 +83,14 @@ class ControllerScheme {
   // thread that calls tick(), just before tick(): each side keeps its own copy, no sharing.
   virtual void observe_disturbance_for_plan(double /*force_disturbance_n*/) {}
   virtual void observe_disturbance_for_tick(double /*force_disturbance_n*/) {}
-  // The rope length estimated from the swing (RopeLengthEstimator; the configured rope until it
-  // has one), on the thread that calls plan(), just before plan(). Only antisway uses it.
+  // The rope length, on the thread that calls plan(), just before plan(): the hoist's measured
+  // one, or without a hoist the one estimated from the swing (RopeLengthEstimator; the configured
+  // rope until it has one). Only antisway uses it.
   virtual void observe_rope_length_for_plan(double /*length_m*/) {}
+  // The rope length the hoist measures, on the thread that calls tick(), just before tick(); only
+  // with a hoist (without one every scheme keeps the configured rope). zv-pid's shaper and
+  // antisway's at-rest rule follow it; the others ignore it.
+  virtual void observe_rope_length_for_tick(double /*length_m*/) {}
   // RT thread, after tick(): the scheme's own at-rest rule, for the daemon's supervisor (the
   // operator's release and the controlled stop end on it). true once the scheme holds the crane
   // because cart and load are still; std::nullopt when the scheme has no such rule (the

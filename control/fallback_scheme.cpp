@@ -6,6 +6,7 @@
 #include <string>
 
 #include "control/pendulum_mode.hpp"
+#include "control/rope_shaper.hpp"
 
 namespace antisway::control {
 namespace {
@@ -31,19 +32,6 @@ const SchemeConfig& checked(const SchemeConfig& c) {
   return c;
 }
 
-// Room for retune_rope() up to kMaxRopeFactor times the configured rope (the rope estimator's
-// own range): the delay grows with sqrt(l).
-constexpr double kMaxRopeFactor = 4.0;
-
-ZvShaper make_shaper(const SchemeConfig& c) {
-  const PendulumMode m = pendulum_mode(c.mpc.model);
-  CraneParams longest = c.mpc.model;
-  longest.rope_length_m *= kMaxRopeFactor;
-  const PendulumMode slowest = pendulum_mode(longest);
-  const double max_delay_s = zv_delay_s(slowest.natural_frequency_rad_s, slowest.damping_ratio);
-  return ZvShaper(m.natural_frequency_rad_s, m.damping_ratio, c.pid.period_s, 1.01 * max_delay_s);
-}
-
 double finite_or(double value, double otherwise) {
   return std::isfinite(value) ? value : otherwise;
 }
@@ -55,7 +43,7 @@ FallbackScheme::FallbackScheme(const SchemeConfig& scheme, const FallbackConfig&
       fallback_(checked(fb)),
       max_step_mps_(fb.acceleration_mps2 * scheme.pid.period_s),
       pid_(scheme.pid),
-      shaper_(make_shaper(scheme)),
+      shaper_(make_rope_shaper(scheme.mpc.model, scheme.pid.period_s, scheme.longest_rope_m)),
       rope_length_m_(scheme.mpc.model.rope_length_m) {}
 
 bool FallbackScheme::retune_rope(double rope_length_m) {
@@ -64,6 +52,12 @@ bool FallbackScheme::retune_rope(double rope_length_m) {
   model.rope_length_m = rope_length_m;
   const PendulumMode m = pendulum_mode(model);
   if (!shaper_.retune(m.natural_frequency_rad_s, m.damping_ratio, limited_mps_)) return false;
+  rope_length_m_ = rope_length_m;
+  return true;
+}
+
+bool FallbackScheme::follow_rope(double rope_length_m) {
+  if (!control::follow_rope(shaper_, config_.mpc.model, rope_length_m)) return false;
   rope_length_m_ = rope_length_m;
   return true;
 }

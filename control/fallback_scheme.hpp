@@ -59,6 +59,9 @@ class FallbackScheme final : public ControllerScheme {
   // limiter's output: call it only while the fallback is not driving. No allocation; false (and
   // nothing changed) for a rope beyond 4x the configured one or not positive.
   bool retune_rope(double rope_length_m);
+  // The shaper on the rope a hoist measures, followed without a restart while it moves
+  // (control::follow_rope); false as there for a bad rope or one beyond the shaper's room.
+  bool follow_rope(double rope_length_m);
   double rope_length_m() const { return rope_length_m_; }  // the shaper's rope
   // The rate limiter's output of the last tick (the shaper's input).
   double limited_reference_mps() const { return limited_mps_; }

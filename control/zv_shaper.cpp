@@ -70,15 +70,29 @@ bool ZvShaper::retune(double wn, double zeta, double value) {
   return true;
 }
 
+bool ZvShaper::follow(double wn, double zeta) {
+  if (!std::isfinite(wn) || wn <= 0.0 || !std::isfinite(zeta) || zeta < 0.0 || zeta >= 1.0) {
+    return false;
+  }
+  const double samples = std::round(zv_delay_s(wn, zeta) / period_s_);
+  const double room = static_cast<double>(line_.size());
+  const bool fits = samples <= room;
+  length_ = std::max<std::size_t>(1, static_cast<std::size_t>(fits ? samples : room));
+  set_mode(wn, zeta);
+  return fits;
+}
+
 double ZvShaper::update(double input) {
-  const double delayed = line_[head_];
+  const std::size_t size = line_.size();
+  const std::size_t back = head_ >= length_ ? head_ - length_ : head_ + size - length_;
+  const double delayed = line_[back];
   line_[head_] = input;
-  head_ = head_ + 1 == length_ ? 0 : head_ + 1;
+  head_ = head_ + 1 == size ? 0 : head_ + 1;
   return a1_ * input + a2_ * delayed;
 }
 
 void ZvShaper::reset(double value) {
-  std::fill(line_.begin(), line_.begin() + static_cast<std::ptrdiff_t>(length_), value);
+  std::fill(line_.begin(), line_.end(), value);
   head_ = 0;
 }
 

@@ -34,6 +34,12 @@ class ZvShaper {
   // been its input forever: call it while the input is steady. No allocation; false (and
   // nothing changed) when the new delay does not fit in max_delay_s or an argument is invalid.
   bool retune(double natural_frequency_rad_s, double damping_ratio, double value);
+  // The shaper of another mode while the input goes on (a rope being hoisted): the second
+  // impulse is read that much further back in the history kept, without a restart. A delay
+  // that changes by a fraction of a period per update (a hoist's pace) shapes as the mode of
+  // the moment. No allocation. false and nothing changed for an invalid argument; false with the
+  // longest delay the room holds when the new one does not fit in max_delay_s.
+  bool follow(double natural_frequency_rad_s, double damping_ratio);
   double delay_s() const;
   double first_amplitude() const;
   double second_amplitude() const { return a2_; }
@@ -43,8 +49,10 @@ class ZvShaper {
  private:
   void set_mode(double natural_frequency_rad_s, double damping_ratio);
 
-  std::vector<double> line_;  // room for the longest delay; the first length_ are in use
-  std::size_t length_ = 0;    // the last delay_samples() inputs, oldest at head_
+  // The last line_.size() inputs (room for the longest delay), the next one written at head_;
+  // the second impulse reads the one length_ updates back.
+  std::vector<double> line_;
+  std::size_t length_ = 0;
   std::size_t head_ = 0;
   double a1_ = 1.0, a2_ = 0.0;
   double period_s_;

@@ -43,7 +43,6 @@ int run(const as::app::RunCommandLine& opt, bool check_config, bool commission_o
     return 0;
   }
   spdlog::set_level(spdlog::level::from_str(config.logging.level));
-  if (as::app::refuse_unsupported(config)) return 2;
   // Frames carry the kernel's receive time converted to the loop's CLOCK_MONOTONIC (the
   // default; drivers/can/rx_clock.hpp), so a frame the loop drains late is judged by its age.
   as::drivers::SocketCanBus bus(config.can.interface);

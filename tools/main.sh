@@ -6,7 +6,11 @@
 #  2. runs the same scenario offline for all four controller schemes and antiswayd's tuned MPC-PID
 #     (config/tuned.yaml): out/paper/ gets the comparison table and the paper's figures overlaid;
 #  3. runs the crane-family suite (config/suite: every case, every scheme, estimator, tuning: auto):
-#     out/suite/ gets suite.md, suite.csv, worst_cases.png and the worst cases' traces.
+#     out/suite/ gets suite.md, suite.csv, worst_cases.png and the worst cases' traces;
+#  4. runs one travel with the hoist lowering during the stop (config/suite/
+#     hoist-1t-lower-during-stop.yaml) offline for antisway and zv-pid, each following the measured
+#     rope, and zv-pid-fixed (the shaper left on the configured rope): out/hoist/ gets the traces,
+#     hoist.csv and the plots with the rope length as a panel.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out}
@@ -30,6 +34,15 @@ labels=(--label antiswayd --label mpc-pid --label mpc --label zv-pid --label pid
 /usr/bin/python3 tools/metrics_table.py "${labels[@]}" "$out/daemon" "${runs[@]}" > "$out/comparison.md"
 echo "== crane-scenario --suite: every case of config/suite with every scheme"
 "$scenario" --suite config/suite --out "$out/suite"
+echo "== crane-scenario: travel and hoist at once (lowering 1 m -> 4 m during the stop)"
+hoist_case=config/suite/hoist-1t-lower-during-stop.yaml
+for s in antisway zv-pid; do
+  "$scenario" --config "$hoist_case" --scheme "$s" --estimator --out "$out/hoist/$s" >> "$out/hoist.log"
+done
+"$scenario" --config "$hoist_case" --scheme zv-pid --fixed-rope --estimator \
+  --out "$out/hoist/zv-pid-fixed" >> "$out/hoist.log"
+/usr/bin/python3 tools/plot_scenario.py --out "$out/hoist/plots" --label antisway --label zv-pid \
+  --label zv-pid-fixed "$out/hoist/antisway" "$out/hoist/zv-pid" "$out/hoist/zv-pid-fixed" >/dev/null
 
 echo
 cat "$out/comparison.md"
@@ -38,5 +51,6 @@ sed -n '/^## Summary over the cases/,/^## Per case/p' "$out/suite/suite.md" | se
 echo
 echo "antiswayd (its default scheme antisway, real time, over the CAN stack): $out/daemon/{trace.csv,metrics.json,*.png}"
 echo "offline schemes: $out/paper/<scheme>/{trace.csv,metrics.json}, figures $out/paper/plots/*.png"
+echo "travel + hoist: $out/hoist/<scheme>/{trace.csv,hoist.csv,metrics.json}, figures $out/hoist/plots/*.png"
 echo "crane-family suite: $out/suite/{suite.md,suite.csv,worst_cases.png}" \
   "(README's table: /usr/bin/python3 tools/suite_readme.py --suite $out/suite)"

@@ -10,7 +10,9 @@ daemon. The scheme is --label (one per RUN_DIR, in order), else metrics.json's "
 directory's basename; metrics.json's "estimator" is added to the legend, and a daemon's run (one
 with loop_stats.json) is labelled "antiswayd (SCHEME)".
 Writes fig4_reference.png, fig5_disturbance.png, fig6_payload_velocity.png, fig7_theta.png,
-fig8_cart_velocity.png, fig9_force.png and overview.png into DIR.
+fig8_cart_velocity.png, fig9_force.png and overview.png into DIR; when a RUN_DIR also holds
+hoist.csv (crane-scenario with a hoist: t, rope_length_m, rope_speed_mps, hoist_reference_mps),
+fig10_rope_length.png too, and the overview gets the rope as a seventh panel.
 
 What the figures show: the inputs (w, disturbance) drawn once when every run has the same (else
 once per group of runs that share it); the reference w black dashed; the force as a 25 ms moving
@@ -33,6 +35,7 @@ SCHEME_STYLES = {
     "mpc-pid": dict(color="tab:blue", linestyle="-"),
     "mpc": dict(color="tab:red", linestyle="--"),
     "zv-pid": dict(color="tab:green", linestyle=(0, (5, 1, 1, 1, 1, 1))),
+    "zv-pid-fixed": dict(color="tab:olive", linestyle=(0, (2, 1))),
     "pid": dict(color="tab:gray", linestyle=":"),
     "antisway": dict(color="tab:purple", linestyle="-"),
 }
@@ -60,14 +63,17 @@ FIGURES = (
     ("fig8_cart_velocity.png", "Cart velocity", "cart velocity [m/s]", "cart_vel", 1.0, "state"),
     ("fig9_force.png", "Control force on the cart", "force [N]", "force", 1.0, "force"),
 )
+ROPE_FIGURE = ("fig10_rope_length.png", "Rope length (the hoist)", "rope length [m]",
+               "rope_length_m", 1.0, "hoist")
 INPUT_NAMES = {"w": "reference w", "disturbance": "disturbance"}
 INPUT_DASHES = {"w": ("--", "-.", ":", (0, (8, 2))), "disturbance": ("-", "-.", ":", (0, (8, 2)))}
 EVENT_LINESTYLES = {"press": "-", "release": "--", "push": ":"}
 
 
 class Run:
-    def __init__(self, run_dir, scheme, label, daemon, trace):
+    def __init__(self, run_dir, scheme, label, daemon, trace, hoist=None):
         self.dir, self.scheme, self.label = run_dir, scheme, label
+        self.hoist = hoist
         self.daemon, self.trace = daemon, trace
         self.style = None
 
@@ -170,6 +176,10 @@ def draw_panel(ax, runs, events, figure, legend):
     _, title, ylabel, column, scale, kind = figure
     if kind == "input":
         draw_inputs(ax, runs, column, scale, INPUT_NAMES[column])
+    elif kind == "hoist":
+        for run in runs:
+            if run.hoist is not None:
+                ax.plot(run.hoist["t"], run.hoist[column] * scale, label=run.label, **run.style)
     elif kind == "state":
         for run in runs:
             ax.plot(run.trace["t"], run.trace[column] * scale, label=run.label, **run.style)
@@ -219,7 +229,7 @@ def read_runs(run_dirs, given_labels):
         scheme, label = scenario_io.legend_label(
             run_dir, metrics, given_labels[i] if i < len(given_labels) else None)
         runs.append(Run(run_dir, scheme, label, scenario_io.is_daemon_run(run_dir),
-                        scenario_io.read_trace(run_dir)))
+                        scenario_io.read_trace(run_dir), scenario_io.read_hoist(run_dir)))
     return runs
 
 
@@ -253,7 +263,9 @@ def main(argv=None):
 
     os.makedirs(args.out, exist_ok=True)
     written = []
-    for figure in FIGURES:
+    hoisting = any(r.hoist is not None for r in runs)
+    figures = FIGURES + ((ROPE_FIGURE,) if hoisting else ())
+    for figure in figures:
         fig, ax = plt.subplots(figsize=(8.0, 3.8))
         draw_panel(ax, runs, events, figure, legend=True)
         fig.tight_layout()
@@ -262,9 +274,12 @@ def main(argv=None):
         plt.close(fig)
         written.append(path)
 
-    fig, axes = plt.subplots(2, 3, figsize=(16.0, 8.4))
-    for ax, figure in zip(axes.flat, FIGURES):
+    columns = 4 if hoisting else 3
+    fig, axes = plt.subplots(2, columns, figsize=(16.0 * columns / 3, 8.4))
+    for ax, figure in zip(axes.flat, figures):
         draw_panel(ax, runs, events, figure, legend=False)
+    for ax in list(axes.flat)[len(figures):]:
+        ax.set_visible(False)
     handles, labels = figure_legend_entries(fig)
     fig.suptitle("Scenario: " + ", ".join(r.label for r in runs))
     fig.tight_layout(rect=(0, 0.06, 1, 1))

@@ -122,6 +122,29 @@ def read_trace(run_dir):
     return {name: data[:, i] for i, name in enumerate(header)}
 
 
+HOIST_COLUMNS = ("t", "rope_length_m", "rope_speed_mps", "hoist_reference_mps")
+
+
+def read_hoist(run_dir):
+    """hoist.csv (crane-scenario with a hoist) as a dict column -> numpy array, or None without."""
+    import numpy as np
+
+    path = os.path.join(run_dir, "hoist.csv")
+    if not os.path.isfile(path):
+        return None
+    with open(path, newline="") as f:
+        header = [h.strip() for h in f.readline().strip().split(",")]
+    if tuple(header) != HOIST_COLUMNS:
+        raise RunError(f"{path}: header is {','.join(header)}, not {','.join(HOIST_COLUMNS)}")
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as e:
+        raise RunError(f"{path}: {e}") from e
+    if data.shape[0] == 0 or data.shape[1] != len(header):
+        raise RunError(f"{path}: no data rows, or not {len(header)} values per row")
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
 def read_metrics(run_dir):
     """metrics.json as a dict (must be a JSON object)."""
     path = os.path.join(run_dir, "metrics.json")

@@ -137,6 +137,19 @@ ctl::DaemonStatus make_status(const DaemonThreads& threads, const core::CycleHea
   s.rope.configured_m = health.rope_configured_m;
   s.rope.estimated_m = health.rope_estimated_m;
   s.rope.filter_m = health.rope_filter_m;
+  if (health.hoist.present && config.can.hoist) {
+    s.hoist.present = true;
+    s.hoist.state.assign(core::to_string(health.hoist.state));
+    s.hoist.rope_valid = health.hoist.rope_valid;
+    s.hoist.rope_length_m = health.hoist.rope_length_m;
+    s.hoist.rope_speed_mps = health.hoist.rope_speed_mps;
+    s.hoist.reference_mps = health.hoist.reference_mps;
+    s.hoist.limit.assign(control::to_string(health.hoist.limit));
+    s.hoist.last_fault.assign(health.hoist.last_fault ? health.hoist.last_fault : "");
+    s.hoist_node.present = true;
+    s.hoist_node.node_id = config.can.hoist->node.node_id;
+    heartbeat(health.hoist.heartbeat, s.hoist_node);
+  }
   const core::JogReport& jog = health.jog;
   s.jog.id = jog.id;
   if (jog.id > 0) s.jog.phase.assign(core::to_string(jog.phase));
@@ -299,18 +312,6 @@ void write_estimate_trace(const std::string& dir, const TraceRing& ring,
   spdlog::info("wrote {} ({} rows of the loop's state estimate)", path, rows.size());
 }
 
-bool refuse_unsupported(const config::DaemonConfig& config) {
-  if (!config.can.hoist) return false;
-  spdlog::error(
-      "config: hoist: this antiswayd's travel controller does not follow the rope length yet "
-      "(its model, filter and shaper are built for mpc.rope_length_m), so a lift would leave "
-      "the sway-free stop planning for the wrong pendulum: remove the hoist section to run with "
-      "the fixed rope length on node {}'s travel (--check-config reads the section and counts "
-      "its PDOs)",
-      unsigned{config.can.hoist->node.node_id});
-  return true;
-}
-
 int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
                const RunOptions& options) {
   spdlog::set_level(spdlog::level::from_str(config.logging.level));
@@ -387,7 +388,8 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
     gpio = std::make_unique<drivers::GpioInputs>(config::gpio_inputs_config(config.can));
   }
   const core::EstimatorRetuning retuning =
-      core::make_estimator_retuning(controller.scheme, controller.estimator, estimator);
+      core::make_estimator_retuning(controller.scheme, controller.estimator, estimator,
+                                    /*measured_rope=*/config.can.hoist.has_value());
   core::RtCycle cycle(cycle_config, bus, *scheme, estimator, supervisor, snapshots, plans,
                       event_sink, gpio.get());
   cycle.set_fallback(fallback.get());

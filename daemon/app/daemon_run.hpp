@@ -44,12 +44,6 @@ struct RunOptions {
 // commissioning or a stop that did not complete.
 int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus, const RunOptions& options);
 
-// What a configuration asks for that this build cannot do yet, logged as an error (true: do not
-// start, exit 2): a `hoist` section (read and checked, its PDOs counted by --check-config, its
-// axis run by the loop in-process, but the travel controller does not follow the rope length
-// yet). The entry points (antiswayd, antiswayd-sim) ask it before they commission or run.
-bool refuse_unsupported(const config::DaemonConfig& config);
-
 // DIR/loop_stats.json: the loop's histograms (non-empty bins as [lower_ns, upper_ns, count]; the
 // overflow bin's upper bound is -1), its percentiles, overruns, page faults and resident memory,
 // for tools/perf/rt_vs_cyclictest.sh. Throws std::runtime_error naming the file.

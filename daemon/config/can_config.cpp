@@ -383,7 +383,26 @@ void read_buttons_can(Section& s, ButtonsConfig& b, double sync_period_s) {
   }
 }
 
-void read_buttons_gpio(Section s, drivers::GpioInputsConfig& g) {
+// With GPIO buttons the hoist's two lines must be distinct from each other and the travel's
+// (reported at buttons.gpio's keys: that is where the lines are given).
+void check_hoist_lines(Section& gpio, const drivers::GpioInputsConfig& g) {
+  if (g.hoist_up_line == g.hoist_down_line) {
+    gpio.error("hoist_down_line", "hoist_up_line and hoist_down_line are both " +
+                                      std::to_string(g.hoist_up_line) + " of " + g.chip +
+                                      ": each button needs its own line");
+  }
+  for (const auto& [key, line] : {std::pair{"hoist_up_line", g.hoist_up_line},
+                                  std::pair{"hoist_down_line", g.hoist_down_line}}) {
+    if (line == g.forward_line || line == g.backward_line) {
+      gpio.error(key, std::string(key) + " " + std::to_string(line) +
+                          " is already a travel button (forward_line / backward_line): each "
+                          "button needs its own line");
+    }
+  }
+}
+
+// hoist_lines: a hoist with GPIO buttons, whose up and down lines are read too.
+void read_buttons_gpio(Section s, drivers::GpioInputsConfig& g, bool hoist_lines) {
   if (s.text("chip", g.chip) && g.chip.empty()) s.error("chip", "must name a GPIO chip");
   read_unsigned_int(s, "forward_line", g.forward_line, 0, 65535);
   read_unsigned_int(s, "backward_line", g.backward_line, 0, 65535);
@@ -397,6 +416,10 @@ void read_buttons_gpio(Section s, drivers::GpioInputsConfig& g) {
                                  std::to_string(g.forward_line) + " of " + g.chip +
                                  ": each button needs its own line");
   }
+  read_unsigned_int(s, "hoist_up_line", g.hoist_up_line, 0, 65535);
+  read_unsigned_int(s, "hoist_down_line", g.hoist_down_line, 0, 65535);
+  g.hoist_buttons = hoist_lines;
+  if (hoist_lines) check_hoist_lines(s, g);
   s.finish();
 }
 
@@ -523,8 +546,9 @@ void read_can_config(Section& root, CanConfig& out) {
   }
   Section buttons_can = buttons.child("can");
   read_buttons_can(buttons_can, out.buttons, out.sync_period_s);
-  read_buttons_gpio(buttons.child("gpio"), out.buttons.gpio);
   const bool with_hoist = root.has("hoist");
+  read_buttons_gpio(buttons.child("gpio"), out.buttons.gpio,
+                    with_hoist && out.buttons.source == ButtonSource::kGpio);
   Section hoist = root.child("hoist");
   if (with_hoist) {
     if (!out.hoist) out.hoist.emplace();

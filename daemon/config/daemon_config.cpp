@@ -145,6 +145,7 @@ DaemonConfig load_daemon_config(const std::string& path) {
                                                   std::abs(limits.cart_velocity_min_mps)));
 
   // Across sections.
+  if (c.can.hoist) c.controller.scheme.longest_rope_m = c.can.hoist->rope_length_max_m;
   if (std::abs(c.can.sync_period_s - c.controller.scheme.pid.period_s) > 1e-9) {
     Section can = root.child("can");
     can.error("sync_period_s", "the SYNC period must equal pid.period_s (" +
@@ -199,9 +200,8 @@ std::string describe_daemon_config(const DaemonConfig& c) {
       << " increments per metre of hook travel, rope " << h.drum.rope_length_at_reference_m
       << " m at " << h.drum.reference_position_increments << " increments, soft limits "
       << h.rope_length_min_m << ".." << h.rope_length_max_m << " m\n";
-    s << "warning: hoist: this antiswayd reads the section and counts its PDOs, but its travel "
-         "controller does not follow the rope length yet: it refuses to start with it (remove "
-         "the section to run with the fixed rope length)\n";
+    s << "hoist: the travel controller plans, filters and shapes on the rope the hoist "
+         "measures (model.rope_length_m until its first plausible length)\n";
   }
   // MPC budget: time a few solves from representative states against the period.
   control::Mpc solver(mpc);

@@ -43,7 +43,8 @@ void AxisController::take_retuned_estimator() {
   estimator_ = fresh;
   ++counters_.estimator_retunes;
   rope_filter_m_ = rope_m;
-  if (fallback_ != nullptr && !degraded_) fallback_->retune_rope(rope_m);
+  // With a hoist the fallback's shaper follows the measured rope every tick instead (update()).
+  if (fallback_ != nullptr && !degraded_ && rope_measured_m_ <= 0.0) fallback_->retune_rope(rope_m);
 }
 
 const AxisEstimate& AxisController::estimate(const AxisMeasurements& in) {
@@ -138,7 +139,7 @@ void AxisController::publish_snapshot(const AxisDemand& in) {
   snap.reference_mps = in.reference_mps;
   snap.force_n = last_force_n_;
   snap.force_disturbance_n = force_disturbance_n();
-  snap.rope_length_m = rope_.length_m();
+  snap.rope_length_m = rope_length_m();
   snap.measured_position_m = measured_.drive.position_m;
   snap.measured_velocity_mps = measured_.drive.velocity_mps;
   snap.measured_theta_rad = measured_.theta.angle_rad;
@@ -151,6 +152,15 @@ void AxisController::publish_snapshot(const AxisDemand& in) {
 }
 
 AxisOutput AxisController::update(const AxisDemand& in) {
+  if (in.rope_length_m > 0.0 && std::isfinite(in.rope_length_m)) {
+    rope_measured_m_ = in.rope_length_m;
+  }
+  // The scheme's 1 kHz side and the fallback's shaper on the hoisted rope of the moment (the MPC
+  // side gets it with the snapshot).
+  if (rope_measured_m_ > 0.0) {
+    scheme_.observe_rope_length_for_tick(rope_measured_m_);
+    if (fallback_ != nullptr) fallback_->follow_rope(rope_measured_m_);
+  }
   // The snapshot first: an inline MPC answers it with this tick's plan.
   publish_snapshot(in);
   AxisOutput o;

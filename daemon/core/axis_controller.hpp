@@ -84,6 +84,10 @@ struct AxisDemand {
   // the plan's sub-step advancing, so that its integrators, shaper and reference see the time that
   // passed; the set-point of the last one goes to the drive.
   int elapsed_periods = 1;
+  // The rope a hoist measures (its last plausible length); 0: no hoist, the configured rope or
+  // the one found from the swing. Once given, the last one holds (a hoist fault's controlled
+  // stop runs on the last plausible rope).
+  double rope_length_m = 0.0;
 };
 
 struct AxisOutput {
@@ -176,7 +180,12 @@ class AxisController {
   bool inclinometer_frozen() const { return inclinometer_watch_.frozen(); }
   double last_force_n() const { return last_force_n_; }  // sent last tick
   double force_disturbance_n() const;                    // 0 before the estimate starts
-  double rope_length_m() const { return rope_.length_m(); }
+  // The pendulum length the axis plans with: the hoist's, else the swing's estimate (the
+  // configured rope until it has one).
+  double rope_length_m() const {
+    return rope_measured_m_ > 0.0 ? rope_measured_m_ : rope_.length_m();
+  }
+  double rope_measured_m() const { return rope_measured_m_; }  // 0: no hoist
   double rope_estimated_m() const { return rope_.has_estimate() ? rope_.length_m() : 0.0; }
   double rope_filter_m() const { return rope_filter_m_; }  // the Kalman filter's rope
   const AxisCounters& counters() const { return counters_; }
@@ -204,6 +213,7 @@ class AxisController {
   AxisEstimate estimate_{};
   AxisMeasurements measured_{};  // this tick's
   double rope_filter_m_ = 0.0;
+  double rope_measured_m_ = 0.0;            // the hoist's, 0 until it gives one
   bool slope_fresh_ = false;                // a slope arrived since the last tick
   const char* fallback_pending_ = nullptr;  // engage the fallback on the next scheme tick
   bool restart_scheme_ = false;             // after a fault reset

@@ -144,11 +144,12 @@ std::unique_ptr<control::FallbackScheme> make_fallback(const config::ControllerC
 
 EstimatorRetuning make_estimator_retuning(const control::SchemeConfig& scheme,
                                           const control::EstimatorConfig& estimator_config,
-                                          const control::StateEstimator& estimator) {
+                                          const control::StateEstimator& estimator,
+                                          bool measured_rope) {
   EstimatorRetuning r;
-  if (scheme.kind != control::SchemeKind::kAntisway || !scheme.antisway.adapt_rope_length) {
-    return r;
-  }
+  const bool from_swing =
+      scheme.kind == control::SchemeKind::kAntisway && scheme.antisway.adapt_rope_length;
+  if (!measured_rope && !from_swing) return r;
   r.handover = std::make_unique<EstimatorHandover>(&estimator);
   r.retuner = std::make_unique<EstimatorRetuner>(estimator_config,
                                                  scheme.antisway.rope_update_share, *r.handover);

@@ -49,16 +49,18 @@ void apply_safety(const config::SafetyConfig& safety, SupervisorConfig& supervis
 std::unique_ptr<control::FallbackScheme> make_fallback(const config::ControllerConfig& controller,
                                                        const config::SafetyConfig& safety);
 
-// The loop's Kalman filter (and the fallback's shaper) retuned for the rope found from the
-// swing, when the scheme plans with it (antisway with adapt_rope_length, at its
-// rope_update_share); both null otherwise. Wire it with MpcStage::set_retuner and
-// RtCycle::set_estimator_handover; it must outlive the loop (it frees the filters it built).
+// The loop's Kalman filter (and the fallback's shaper) retuned for the rope: the one a hoist
+// measures (measured_rope, whatever the scheme), or else the one found from the swing when the
+// scheme plans with it (antisway with adapt_rope_length); at antisway's rope_update_share; both
+// null otherwise. Wire it with MpcStage::set_retuner and RtCycle::set_estimator_handover; it
+// must outlive the loop (it frees the filters it built).
 struct EstimatorRetuning {
   std::unique_ptr<EstimatorHandover> handover;
   std::unique_ptr<EstimatorRetuner> retuner;
 };
 EstimatorRetuning make_estimator_retuning(const control::SchemeConfig& scheme,
                                           const control::EstimatorConfig& estimator_config,
-                                          const control::StateEstimator& estimator);
+                                          const control::StateEstimator& estimator,
+                                          bool measured_rope = false);
 
 }  // namespace antisway::core

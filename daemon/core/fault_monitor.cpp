@@ -230,8 +230,8 @@ const char* FaultMonitor::fault_reset_refusal(const FaultResetInputs& in) const 
                                     : "no fresh statusword from the drive (its PDOs are missing)";
   }
   if (in.cart_beyond_speed_limit) {
-    return "the cart runs faster than the speed limit + safety.overspeed_margin_mps (pushed or "
-           "coasting): reset once it has slowed";
+    return "the cart runs faster than the speed limit (pushed or coasting): reset once it has "
+           "slowed (the drive needs safety.overspeed_margin_mps to take it over)";
   }
   if (drive_rebooted_) {
     return "the drive rebooted since commissioning (its PDO set-up is gone): restart antiswayd";

@@ -79,8 +79,9 @@ struct FaultResetInputs {
   drivers::InclinometerStatus inclinometer_status = drivers::InclinometerStatus::kOk;
   bool inclinometer_frozen = false;
   bool inclinometer_heartbeat_missing = false;
-  // The drive's velocity actual is beyond the speed guard's limit + margin (a pushed or coasting
-  // cart): enabled now, the drive would trip the guard again at once.
+  // The drive's velocity actual is beyond the speed limit (a pushed or coasting cart): enabled
+  // now, the drive could not take it over within the guard's margin
+  // (SpeedGuard::too_fast_to_reset).
   bool cart_beyond_speed_limit = false;
 };
 struct FaultResetAnswer {

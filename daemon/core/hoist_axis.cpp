@@ -96,8 +96,7 @@ void HoistAxis::sync_sent() {
   ++syncs_;
 }
 
-void HoistAxis::start(std::int64_t now_ns) {
-  (void)now_ns;
+void HoistAxis::start() {
   if (state_ != HoistState::kOff) return;
   sequencer_.reset();
   reference_.reset();

@@ -91,7 +91,7 @@ class HoistAxis {
   bool on_frame(const drivers::CanFrame& frame, std::uint64_t now_ns);
   void sync_sent();
   // Commissioning is done: the enable sequence starts with the next tick.
-  void start(std::int64_t now_ns);
+  void start();
   HoistOutput tick(const HoistInputs& in);
   // The operator's fault reset: from kFault through the enable sequence again, when the drive
   // answers and the rope is plausible; false with the reason otherwise (nothing changes).

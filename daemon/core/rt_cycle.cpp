@@ -274,7 +274,7 @@ void RtCycle::handle_fault_reset(std::int64_t now_ns) {
   in.inclinometer_status = theta.status;
   in.inclinometer_frozen = axis_.inclinometer_frozen();
   in.inclinometer_heartbeat_missing = heartbeats_.status(config_.inclinometer.node).timed_out;
-  in.cart_beyond_speed_limit = fb.have_status && speed_guard_.beyond_limit(fb.velocity_mps);
+  in.cart_beyond_speed_limit = fb.have_status && speed_guard_.too_fast_to_reset(fb.velocity_mps);
   const SupervisorState state = supervisor_.state();
   if (state != SupervisorState::kFault && state != SupervisorState::kStopped &&
       monitor_.inclinometer_failed()) {
@@ -373,6 +373,9 @@ void RtCycle::tick(std::int64_t now_ns) {
   in.theta_dot_rad_s = x[control::kThetaDot];
   in.plan_expired = axis_.plan_expired() && !axis_.has_fallback();  // else it stops on that
   in.scheme_at_rest = axis_.scheme_at_rest();
+  // With a hoist the pendulum is as long as its rope (the last plausible length).
+  const double rope_m = hoist_ && hoist_->rope().valid ? hoist_->rope().length_m : 0.0;
+  if (rope_m > 0.0) in.pendulum_omega_rad_s = std::sqrt(config_.rope.gravity_mps2 / rope_m);
   const SupervisorCommand cmd = supervisor_.step(in);
   tick_hoist(now_ns, periods);
   const double w = cmd.operator_reference
@@ -381,8 +384,8 @@ void RtCycle::tick(std::int64_t now_ns) {
                        : 0.0;
 
   // 4. The axis: its snapshot out (the MPC plans from it), the scheme on the newest plan.
-  AxisOutput out = axis_.update(
-      {now_ns, tick_, w, cmd.run_scheme, buttons_.forward, buttons_.backward, cmd.state, periods});
+  AxisOutput out = axis_.update({now_ns, tick_, w, cmd.run_scheme, buttons_.forward,
+                                 buttons_.backward, cmd.state, periods, rope_m});
   log_axis(out, now_ns);
   run_jog(now_ns, cmd, fb, theta, est.theta_new, out);
 
@@ -437,7 +440,7 @@ void RtCycle::check_drive_feedback(std::int64_t now_ns) {
 void RtCycle::tick_hoist(std::int64_t now_ns, int periods) {
   if (!hoist_) return;
   if (!hoist_started_ && supervisor_.commissioned()) {
-    hoist_->start(now_ns);
+    hoist_->start();
     hoist_started_ = true;
   }
   const SupervisorState s = supervisor_.state();

@@ -29,6 +29,11 @@ bool SpeedGuard::beyond_limit(double velocity_mps) const {
   return !std::isfinite(velocity_mps) || excess_mps(config_, velocity_mps) > 0.0;
 }
 
+bool SpeedGuard::too_fast_to_reset(double velocity_mps) const {
+  return !std::isfinite(velocity_mps) || velocity_mps > config_.velocity_max_mps ||
+         velocity_mps < config_.velocity_min_mps;
+}
+
 const char* SpeedGuard::check(std::int64_t now_ns, double velocity_mps, bool fresh) {
   if (!fresh || !std::isfinite(velocity_mps)) return nullptr;
   const double excess = excess_mps(config_, velocity_mps);

@@ -29,9 +29,13 @@ class SpeedGuard {
   // the fault's reason once, on the tick the speed has been above the limit + margin for hold_s.
   const char* check(std::int64_t now_ns, double velocity_mps, bool fresh);
 
-  // Whether a velocity is beyond the limits + margin, i.e. would trip the guard (a fault reset
-  // is refused then: the enabled drive would fault again a few milliseconds later).
+  // Whether a velocity is beyond the limits + margin, i.e. would trip the guard.
   bool beyond_limit(double velocity_mps) const;
+  // Whether a fault reset must wait for the cart to slow: beyond the limits themselves (or no
+  // number). The margin is left for the enable: until the drive is in Operation enabled nothing
+  // holds a pushed cart (a soak saw a reset accepted at 1.279 m/s under a 277 N push reach
+  // 1.304 m/s in the 15 ms the enable took, beyond the 1.2 + 0.1 m/s the guard allows).
+  bool too_fast_to_reset(double velocity_mps) const;
 
   // The set-point clipped to the limits; `clamped` set when it had to be.
   double clamp_velocity(double velocity_mps, bool& clamped) const;

@@ -250,8 +250,9 @@ bool Supervisor::at_rest(const SupervisorTick& in) {
     resting_ = *in.scheme_at_rest && std::abs(in.cart_velocity_mps) < config_.at_rest_velocity_mps;
     return resting_;
   }
-  const double amplitude =
-      std::hypot(in.theta_rad, in.theta_dot_rad_s / config_.pendulum_omega_rad_s);
+  const double omega =
+      in.pendulum_omega_rad_s > 0.0 ? in.pendulum_omega_rad_s : config_.pendulum_omega_rad_s;
+  const double amplitude = std::hypot(in.theta_rad, in.theta_dot_rad_s / omega);
   const bool now_at_rest = std::abs(in.cart_velocity_mps) < config_.at_rest_velocity_mps &&
                            amplitude < config_.at_rest_sway_amplitude_rad;
   if (!now_at_rest) {

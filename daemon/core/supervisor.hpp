@@ -89,6 +89,8 @@ struct SupervisorTick {
   // "at rest" is that rule with the cart under at_rest_velocity_mps, and the sway-amplitude limit
   // below is not used. std::nullopt: the supervisor's own rule.
   std::optional<bool> scheme_at_rest;
+  // The sway mode now, sqrt(g / l) of a hoist's measured rope; 0: SupervisorConfig's.
+  double pendulum_omega_rad_s = 0.0;
 };
 
 // What the loop does this tick.

@@ -110,6 +110,20 @@ struct RopeStatus {
   double filter_m = 0.0;
 };
 
+// The hoist (the `hoist` section, core::HoistAxis): its axis state, the rope it measures (the
+// travel controller's pendulum length while rope_valid), the rope speed it sends, the soft limit
+// holding it back and its last fault. present false: no hoist section. Its node: nodes.hoist.
+struct HoistStatus {
+  bool present = false;
+  ShortText state;  // "off", "enabling", "enabled", "stopping", "fault"
+  bool rope_valid = false;
+  double rope_length_m = 0.0;   // the last plausible measured length
+  double rope_speed_mps = 0.0;  // > 0 pays out (lowers)
+  double reference_mps = 0.0;
+  ShortText limit;      // "none", "upper soft limit", "lower soft limit"
+  LongText last_fault;  // "" until the first
+};
+
 // The last bring-up jog (`antiswayctl jog`, core::JogReport) and the configuration's signs it
 // is judged against. id 0: no jog asked for since the daemon started.
 struct JogStatus {
@@ -141,10 +155,12 @@ struct DaemonStatus {
   NodeStatus drive;
   NodeStatus inclinometer;
   NodeStatus io;
+  NodeStatus hoist_node;      // present with a hoist section
   LongText degraded;          // why the open-loop fallback drives; empty: not degraded
   LongText last_fault_reset;  // the answer to the last `antiswayctl fault-reset`
   ShortText scheme;           // "mpc-pid", "mpc", "zv-pid", "pid", "antisway"
   RopeStatus rope;
+  HoistStatus hoist;
   JogStatus jog;
   double uptime_s = 0.0;
 

@@ -9,6 +9,8 @@
 //            "process_minor_faults":N,"process_major_faults":N,"rss_bytes":N,"locked_bytes":N},
 //  "mpc":{"solver":"active-set","last_solve_ns":N,"last_status":"optimal","solves":N,"fallbacks":N},
 //  "rope":{"configured_m":1.5,"estimated_m":1.832,"filter_m":1.832} (0: no estimate yet),
+//  "hoist":{"present":true,"state":"enabled","rope_valid":true,"rope_length_m":2.5,
+//           "rope_speed_mps":0.0,"reference_mps":0.0,"limit":"none","last_fault":""},
 //  "bus":{"interface":"can0","state":"error-active","tx_frames":N,"rx_frames":N,
 //         "tx_queue_full":N,"error_frames":N,"tx_retried":N,"tx_dropped":N,
 //         "recovery_attempts":N},
@@ -18,7 +20,8 @@
 //         "theta_samples":N,"drive_disabled":false,"invert_direction":false,"invert_sign":false}
 //         (its numbers at full precision: the sway is a fraction of a degree),
 //  "nodes":{"drive":{"present":true,"node_id":1,"nmt":"operational","heartbeat_age_ns":N,
-//                    "cia402":"operation-enabled"},"inclinometer":{...},"io":{...}}}
+//                    "cia402":"operation-enabled"},"inclinometer":{...},"io":{...},
+//           "hoist":{...}}}
 // Seconds and metres keep three decimals (milliseconds, millimetres).
 #include <cmath>
 #include <cstdint>
@@ -178,6 +181,15 @@ std::string to_json(const DaemonStatus& s) {
        {{"configured_m", thousandths(s.rope.configured_m)},
         {"estimated_m", thousandths(s.rope.estimated_m)},
         {"filter_m", thousandths(s.rope.filter_m)}}},
+      {"hoist",
+       {{"present", s.hoist.present},
+        {"state", text(s.hoist.state.view())},
+        {"rope_valid", s.hoist.rope_valid},
+        {"rope_length_m", thousandths(s.hoist.rope_length_m)},
+        {"rope_speed_mps", thousandths(s.hoist.rope_speed_mps)},
+        {"reference_mps", thousandths(s.hoist.reference_mps)},
+        {"limit", text(s.hoist.limit.view())},
+        {"last_fault", text(s.hoist.last_fault.view())}}},
       {"jog",
        {{"id", s.jog.id},
         {"phase", text(s.jog.phase.view())},
@@ -209,7 +221,8 @@ std::string to_json(const DaemonStatus& s) {
       {"nodes",
        {{"drive", node_json(s.drive)},
         {"inclinometer", node_json(s.inclinometer)},
-        {"io", node_json(s.io)}}}};
+        {"io", node_json(s.io)},
+        {"hoist", node_json(s.hoist_node)}}}};
   // A status must always render: bytes that are not UTF-8 become U+FFFD instead of throwing.
   return root.dump(-1, ' ', false, Json::error_handler_t::replace) + "\n";
 }
@@ -269,6 +282,16 @@ DaemonStatus parse_status_json(std::string_view json) {
   s.rope.estimated_m = rope.number("estimated_m");
   s.rope.filter_m = rope.number("filter_m");
 
+  const ObjectReader hoist = root.object("hoist");
+  s.hoist.present = hoist.boolean("present");
+  hoist.read(s.hoist.state, "state");
+  s.hoist.rope_valid = hoist.boolean("rope_valid");
+  s.hoist.rope_length_m = hoist.number("rope_length_m");
+  s.hoist.rope_speed_mps = hoist.number("rope_speed_mps");
+  s.hoist.reference_mps = hoist.number("reference_mps");
+  hoist.read(s.hoist.limit, "limit");
+  hoist.read(s.hoist.last_fault, "last_fault");
+
   const ObjectReader jog = root.object("jog");
   s.jog.id = static_cast<std::uint32_t>(jog.u64_at_most("id", UINT32_MAX));
   jog.read(s.jog.phase, "phase");
@@ -303,6 +326,7 @@ DaemonStatus parse_status_json(std::string_view json) {
   s.drive = read_node(nodes.object("drive"));
   s.inclinometer = read_node(nodes.object("inclinometer"));
   s.io = read_node(nodes.object("io"));
+  s.hoist_node = read_node(nodes.object("hoist"));
   return s;
 }
 

@@ -97,6 +97,19 @@ std::string to_text(const DaemonStatus& s) {
     }
     out += rope;
   }
+  if (s.hoist.present) {
+    char numbers[128];
+    std::snprintf(numbers, sizeof numbers, "rope %.3f m%s, %+.3f m/s, reference %+.3f m/s",
+                  s.hoist.rope_length_m, s.hoist.rope_valid ? "" : " (not valid)",
+                  s.hoist.rope_speed_mps, s.hoist.reference_mps);
+    out += "hoist:    " + or_dash(s.hoist.state.view()) + ", " + numbers;
+    const std::string limit(s.hoist.limit.view());
+    if (!limit.empty() && limit != "none") out += ", at the " + limit;
+    if (!s.hoist.last_fault.empty()) {
+      out += ", last fault: " + std::string(s.hoist.last_fault.view());
+    }
+    out += "\n";
+  }
   if (!s.degraded.empty()) {
     out += "DEGRADED: " + std::string(s.degraded.view()) +
            " (open-loop ZV-shaped reference, no sway feedback)\n";
@@ -152,6 +165,7 @@ std::string to_text(const DaemonStatus& s) {
   out += node_line("drive         ", s.drive);
   out += node_line("inclinometer  ", s.inclinometer);
   out += node_line("io            ", s.io);
+  if (s.hoist_node.present) out += node_line("hoist         ", s.hoist_node);
   return out;
 }
 

@@ -147,11 +147,27 @@ ButtonState Cia401Inputs::update(std::uint64_t now_ns) {
 }
 
 GpioInputs::GpioInputs(const GpioInputsConfig& config)
-    : config_(config), decoder_(config.debounce_samples, config.active_low) {
+    : config_(config),
+      decoder_(config.debounce_samples, config.active_low),
+      hoist_decoder_(config.debounce_samples, config.active_low) {
   if (config.forward_line == config.backward_line) {
     throw std::invalid_argument("GPIO inputs: forward and backward use the same line " +
                                 std::to_string(config.forward_line) + " of chip '" + config.chip +
                                 "'");
+  }
+  if (config.hoist_buttons) {
+    const unsigned lines[] = {config.forward_line, config.backward_line, config.hoist_up_line,
+                              config.hoist_down_line};
+    for (int i = 2; i < 4; ++i) {
+      for (int j = 0; j < i; ++j) {
+        if (lines[i] == lines[j]) {
+          throw std::invalid_argument(std::string("GPIO inputs: the hoist's ") +
+                                      (i == 2 ? "up" : "down") + " button uses line " +
+                                      std::to_string(lines[i]) + " of chip '" + config.chip +
+                                      "', which another button uses");
+        }
+      }
+    }
   }
   chip_ = gpiod_chip_open_by_name(config.chip.c_str());
   if (chip_ == nullptr) {
@@ -172,6 +188,10 @@ GpioInputs::GpioInputs(const GpioInputsConfig& config)
   };
   forward_ = request(config.forward_line, "forward button");
   backward_ = request(config.backward_line, "backward button");
+  if (config.hoist_buttons) {
+    hoist_up_ = request(config.hoist_up_line, "hoist up button");
+    hoist_down_ = request(config.hoist_down_line, "hoist down button");
+  }
 }
 
 GpioInputs::~GpioInputs() {
@@ -185,15 +205,29 @@ ButtonState GpioInputs::update(std::uint64_t /*now_ns*/) {
   if (f < 0) err = errno;
   const int b = gpiod_line_get_value(backward_);
   if (b < 0 && err == 0) err = errno;
-  if (f < 0 || b < 0) {
+  int up = 0, down = 0;
+  if (hoist_up_ != nullptr) {
+    up = gpiod_line_get_value(hoist_up_);
+    if (up < 0 && err == 0) err = errno;
+    down = gpiod_line_get_value(hoist_down_);
+    if (down < 0 && err == 0) err = errno;
+  }
+  if (f < 0 || b < 0 || up < 0 || down < 0) {
     ++read_errors_;
     // The kernel answers ENODEV on a line handle whose chip was removed (gpiolib-cdev).
     health_ = err == ENODEV ? InputHealth::kLinesLost : InputHealth::kReadError;
     decoder_.reset();
+    hoist_decoder_.reset();
     return {};
   }
   health_ = InputHealth::kOk;
-  return decoder_.update(f != 0, b != 0);
+  ButtonState s = decoder_.update(f != 0, b != 0);
+  if (hoist_up_ != nullptr) {
+    const ButtonState h = hoist_decoder_.update(up != 0, down != 0);
+    s.hoist_up = h.forward;
+    s.hoist_down = h.backward;
+  }
+  return s;
 }
 
 }  // namespace antisway::drivers

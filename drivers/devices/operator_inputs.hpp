@@ -4,7 +4,7 @@
 // part: active-low inversion, debounce over N samples, and "both at once reads as none" (the
 // paper's reference (6): forward -> +alpha, backward -> -alpha, neither or both -> 0). With a
 // hoist the CiA 401 module also carries its two buttons (up, down), decoded the same way on their
-// own pair (issue 15; GPIO hoist lines are not read yet).
+// own pair, and so do two more GPIO lines (issue 15).
 
 #include <cstdint>
 #include <string>
@@ -139,21 +139,28 @@ struct GpioInputsConfig {
   bool active_low = true;  // buttons to ground with pull-ups are the usual wiring
   unsigned debounce_samples = 5;
   std::string consumer = "antisway";
+  // With a hoist: its up and down buttons on two more lines of the same chip, with the same
+  // polarity and debounce; all four lines distinct.
+  bool hoist_buttons = false;
+  unsigned hoist_up_line = 2;
+  unsigned hoist_down_line = 3;
 };
 
 class GpioInputs final : public OperatorInputs {
  public:
-  // Opens the chip and requests both lines as inputs. Throws std::runtime_error naming the chip,
-  // the line and the system error when that fails.
+  // Opens the chip and requests the lines as inputs (two, four with the hoist's). Throws
+  // std::invalid_argument for a line used twice, std::runtime_error naming the chip, the line
+  // and the system error when opening or a request fails.
   explicit GpioInputs(const GpioInputsConfig& config);
   ~GpioInputs() override;
   GpioInputs(const GpioInputs&) = delete;
   GpioInputs& operator=(const GpioInputs&) = delete;
 
-  // One sample of both lines. A failed read: released, debounced anew once reads work again
+  // One sample of the lines. A failed read: released, debounced anew once reads work again
   // (kReadError), or for good when the chip is gone (kLinesLost, latched: no more reads).
   ButtonState update(std::uint64_t now_ns) override;
   bool both_pressed() const override { return decoder_.both_pressed(); }
+  bool both_hoist_pressed() const { return hoist_decoder_.both_pressed(); }
   InputHealth health() const override { return health_; }
   std::uint64_t read_errors() const { return read_errors_; }
   bool lines_lost() const { return health_ == InputHealth::kLinesLost; }
@@ -161,9 +168,12 @@ class GpioInputs final : public OperatorInputs {
  private:
   GpioInputsConfig config_;
   ButtonDecoder decoder_;
+  ButtonDecoder hoist_decoder_;  // up as "forward", down as "backward"
   gpiod_chip* chip_ = nullptr;
   gpiod_line* forward_ = nullptr;
   gpiod_line* backward_ = nullptr;
+  gpiod_line* hoist_up_ = nullptr;  // null without the hoist's buttons
+  gpiod_line* hoist_down_ = nullptr;
   InputHealth health_ = InputHealth::kNoData;
   std::uint64_t read_errors_ = 0;
 };

@@ -26,6 +26,7 @@
 #include "drivers/can/inproc_bus.hpp"
 #include "drivers/canopen/heartbeat.hpp"
 #include "drivers/devices/cia402_state.hpp"
+#include "tests/common/lockstep_events.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
 #include "tools/scenario/scenario_runner.hpp"
@@ -127,29 +128,9 @@ double amplitude_deg_at(const LockstepResult& r, double t) {
   return amplitude_rad(r.trace[row_at(r, t)]) * kRadToDeg;
 }
 
-// The first event matching `match`, in crane-sim time (nullopt: none).
-std::optional<double> first_event(const LockstepResult& r,
-                                  const std::function<bool(const core::CoreEvent&)>& match) {
-  for (const core::CoreEvent& e : r.events) {
-    if (match(e)) return r.sim_time_at(e.time_ns);
-  }
-  return std::nullopt;
-}
-
-std::optional<double> entered(const LockstepResult& r, SupervisorState to,
-                              const char* reason = nullptr) {
-  return first_event(r, [&](const core::CoreEvent& e) {
-    return (e.kind == EventKind::kStateChange || e.kind == EventKind::kFault) && e.from != e.to &&
-           e.to == static_cast<std::uint8_t>(to) && (!reason || std::strcmp(e.reason, reason) == 0);
-  });
-}
-
-std::optional<double> event_of(const LockstepResult& r, EventKind kind,
-                               const char* reason = nullptr) {
-  return first_event(r, [&](const core::CoreEvent& e) {
-    return e.kind == kind && (!reason || std::strcmp(e.reason, reason) == 0);
-  });
-}
+using test::entered;
+using test::event_of;
+using test::first_event;
 
 void print_row(const char* row, std::optional<double> reaction_s, const StopFigures& s) {
   char reaction[32] = "-";
@@ -385,9 +366,9 @@ TEST(FaultReactions, FaultResetIsRefusedWhileThePushedCartIsBeyondTheSpeedLimit)
   EXPECT_GT(speed_at_refusal, 1.3 + 0.5);  // well beyond the paper's 1.2 m/s + 0.1 margin
   EXPECT_EQ(refused, 1u);
   EXPECT_TRUE(event_of(r, EventKind::kFaultReset,
-                       "the cart runs faster than the speed limit + "
-                       "safety.overspeed_margin_mps (pushed or coasting): reset once it has "
-                       "slowed")
+                       "the cart runs faster than the speed limit (pushed or coasting): reset "
+                       "once it has slowed (the drive needs safety.overspeed_margin_mps to take "
+                       "it over)")
                   .has_value());
   EXPECT_FALSE(entered(r, SupervisorState::kFault,
                        "cart over speed (velocity actual beyond the limit + "
@@ -400,6 +381,51 @@ TEST(FaultReactions, FaultResetIsRefusedWhileThePushedCartIsBeyondTheSpeedLimit)
   EXPECT_LT(speed_at_acceptance, 0.01);
   EXPECT_EQ(r.health.fault_resets_accepted, 1u);
   EXPECT_EQ(r.health.fault_resets_refused, 1u);
+}
+
+// A reset just under limit + margin while a push goes on: until the drive is in Operation enabled
+// again nothing holds the cart, and the enable takes ticks. The 60-minute soak (seed 63) saw a
+// reset accepted at 1.279 m/s under a 277 N push take the cart to 1.304 m/s in the 15 ms of the
+// enable, beyond the 1.2 + 0.1 m/s the guard allows. A reset now waits for the speed limit itself
+// (SpeedGuard::too_fast_to_reset): an operator who asks every 10 ms from the moment the pushed
+// free cart passes 1.22 m/s (1.2 + 0.02) is refused until it has coasted back below 1.2 m/s, and
+// no tick after the enable sees the cart beyond 1.3 m/s. Truth: crane-sim's cart speed.
+TEST(FaultReactions, AResetUnderAPushWaitsForTheSpeedLimitSoTheEnableStaysInTheMargin) {
+  LockstepOptions o = base_options(12.0);
+  FaultInjection emcy = fault(SimDevice::kDrive, FaultKind::kEmcy);
+  emcy.emcy_code = 0x2310;
+  o.sim.faults = {emcy};
+  o.sim.buttons = {{true, 1.0, 4.5}};
+  o.sim.disturbances = {{5.0, 5.5, 600.0}};  // (600 - 150 N friction) / 59.4 kg: 7.6 m/s^2
+  bool asking = false;
+  double last_ask_s = -1.0;
+  o.before_tick = [&](double t, LockstepHooks& h) {
+    const double v = std::abs(h.sim.plant_state().cart_vel_mps);
+    if (t > 5.0 && v > 1.22) asking = true;
+    const bool in_fault = h.supervisor.state() == SupervisorState::kFault;
+    if (asking && in_fault && t - last_ask_s >= 0.01) {
+      h.cycle.request_fault_reset();
+      last_ask_s = t;
+    }
+  };
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  ASSERT_TRUE(r.commissioned);
+  const std::optional<double> t_accept =
+      event_of(r, EventKind::kFaultReset, "accepted: enabling the drive again");
+  ASSERT_TRUE(t_accept.has_value());
+  const double speed_at_acceptance = std::abs(r.trace[row_at(r, *t_accept)].cart_vel_mps);
+  EXPECT_LE(speed_at_acceptance, 1.2 + 0.005) << "accepted at " << *t_accept << " s";
+  EXPECT_GE(r.health.fault_resets_refused, 1u);
+  double peak_after = 0.0;
+  for (std::size_t k = row_at(r, *t_accept); k < r.trace.size(); ++k) {
+    peak_after = std::max(peak_after, std::abs(r.trace[k].cart_vel_mps));
+  }
+  EXPECT_LE(peak_after, 1.2 + 0.1);
+  std::printf(
+      "pushed free cart: reset accepted at %.3f s at %.3f m/s after %llu refusals; peak "
+      "%.3f m/s from then on\n",
+      *t_accept, speed_at_acceptance,
+      static_cast<unsigned long long>(r.health.fault_resets_refused), peak_after);
 }
 
 // A fault of the daemon itself while the drive and the sensors still work (the overrun burst of

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "daemon/core/supervisor.hpp"
+#include "tests/common/lockstep_events.hpp"
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
 #include "tools/sim/timeline.hpp"
@@ -29,8 +30,13 @@ using crane_sim::LockstepHooks;
 using crane_sim::LockstepOptions;
 using crane_sim::LockstepResult;
 
+// With a hoist, the product's scheme (antisway, which plans on the rope the hoist measures): the
+// paper's mpc-pid keeps its configured 1.5 m, and on a rope lowered to 2 m its controlled stop
+// leaves a swing that took until 11.5 s to count as at rest (the supervisor judging it on the
+// measured rope's sqrt(g / l)).
 LockstepOptions hoist_options(double duration_s) {
   LockstepOptions o;
+  o.scheme = control::SchemeKind::kAntisway;
   o.sim.disturbances.clear();
   o.sim.buttons.clear();
   o.sim.hoist = crane_sim::HoistSettings{};  // 1.5 m, end stops 0.5 and 5 m
@@ -72,24 +78,13 @@ void record(LockstepOptions& o, RopeTrace& rope) {
 
 std::optional<double> hoist_event(const LockstepResult& r, std::uint32_t code,
                                   const char* reason_part = nullptr) {
-  for (const core::CoreEvent& e : r.events) {
-    if (e.kind == EventKind::kHoist && e.code == code &&
-        (!reason_part || std::strstr(e.reason, reason_part) != nullptr)) {
-      return r.sim_time_at(e.time_ns);
-    }
-  }
-  return std::nullopt;
+  return test::first_event(r, [&](const core::CoreEvent& e) {
+    return e.kind == EventKind::kHoist && e.code == code &&
+           (!reason_part || std::strstr(e.reason, reason_part) != nullptr);
+  });
 }
 
-std::optional<double> entered(const LockstepResult& r, SupervisorState to) {
-  for (const core::CoreEvent& e : r.events) {
-    if ((e.kind == EventKind::kStateChange || e.kind == EventKind::kFault) && e.from != e.to &&
-        e.to == static_cast<std::uint8_t>(to)) {
-      return r.sim_time_at(e.time_ns);
-    }
-  }
-  return std::nullopt;
-}
+using test::entered;
 
 // Lowering for 2 s from rest: 0.5 m/s^2 to 0.5 m/s in 1 s (0.25 m), 1 s at 0.5 m/s (0.5 m), and
 // after the release 1 s back to rest (0.25 m): 1 m in all, 1.5 m -> 2.5 m.
@@ -205,7 +200,9 @@ TEST(HoistLockstep, AHoistDriveFaultStopsTheTravelAndTheResetEnablesBothAgain) {
   const std::optional<double> t_stop = entered(r, SupervisorState::kStopping);
   ASSERT_TRUE(t_stop.has_value());
   EXPECT_LE(*t_stop - 3.5, 0.003) << "the travel stops at once";
-  EXPECT_TRUE(entered(r, SupervisorState::kFault).has_value());
+  const std::optional<double> t_fault = entered(r, SupervisorState::kFault);
+  ASSERT_TRUE(t_fault.has_value());
+  std::printf("travel stopped and faulted at %.3f s\n", *t_fault);
   // The brake held the rope from the fault to the reset.
   const double l_fault = *rope.at(3.6), l_reset = *rope.at(8.9);
   EXPECT_NEAR(l_reset, l_fault, 0.05);
@@ -218,6 +215,52 @@ TEST(HoistLockstep, AHoistDriveFaultStopsTheTravelAndTheResetEnablesBothAgain) {
       "%.0f ms, travel stopping %.0f ms; rope %.3f m at the fault, %.3f m at the reset; after the "
       "reset %.3f m\n",
       (*t_hoist - 3.5) * 1e3, (*t_stop - 3.5) * 1e3, l_fault, l_reset, rope.length_m.back());
+}
+
+// Travel and hoist at once: a press of 1-5 s while the hoist lowers 1.5 m -> 2.5 m (1.5-3.5 s).
+// The travel controller plans and filters on the rope the hoist measures: the loop's Kalman filter
+// is retuned for 2.5 m (within antisway's rope_update_share, 5 %) without any swing to estimate
+// it from, with mpc-pid too (the filter follows a hoist whatever the scheme); and antisway's stop
+// leaves the load hanging still on the new rope.
+TEST(HoistLockstep, TheTravelPlansAndFiltersOnTheMeasuredRope) {
+  LockstepOptions o = hoist_options(14.0);
+  o.sim.buttons = {{true, 1.0, 5.0}};
+  o.sim.hoist_buttons = {{false, 1.5, 3.5}};
+  RopeTrace rope;
+  std::vector<double> t_s, theta_rad;
+  const auto before = [&](double t, LockstepHooks& h) {
+    const sim::HoistingState& s = h.sim.hoist_plant().plant().state();
+    rope.t.push_back(t);
+    rope.length_m.push_back(s.rope_length_m);
+    rope.speed_mps.push_back(s.rope_speed_mps);
+    rope.brake_closed.push_back(s.brake_closed);
+    t_s.push_back(t);
+    theta_rad.push_back(s.theta_rad);
+  };
+  o.before_tick = before;
+  const LockstepResult r = crane_sim::run_lockstep(o);
+  ASSERT_TRUE(r.commissioned);
+  EXPECT_NEAR(rope.length_m.back(), 2.5, 0.03);
+  EXPECT_GE(r.counters.estimator_retunes, 1u);
+  EXPECT_NEAR(r.health.rope_filter_m, rope.length_m.back(), 0.05 * 2.5);
+  EXPECT_NE(r.final_state, SupervisorState::kFault);
+  // The load's swing over the last pendulum period (2 pi sqrt(2.5 / 9.81) = 3.17 s).
+  double lo = 1.0, hi = -1.0;
+  for (std::size_t i = 0; i < t_s.size(); ++i) {
+    if (t_s[i] < 14.0 - 3.2) continue;
+    lo = std::min(lo, theta_rad[i]);
+    hi = std::max(hi, theta_rad[i]);
+  }
+  const double swing_mm = 2.5 * std::sin(0.5 * (hi - lo)) * 1000.0;
+  EXPECT_LT(swing_mm, 15.0);
+  std::printf(
+      "HOIST-TRAVEL antisway, press 1-5 s, lowering 1.5 -> %.3f m: filter rope %.3f m, "
+      "%llu retunes, swing after the stop %.1f mm\n",
+      rope.length_m.back(), r.health.rope_filter_m,
+      static_cast<unsigned long long>(r.counters.estimator_retunes), swing_mm);
+  o.scheme = control::SchemeKind::kMpcPid;
+  const LockstepResult paper = crane_sim::run_lockstep(o);
+  EXPECT_NEAR(paper.health.rope_filter_m, 2.5, 0.05 * 2.5);
 }
 
 // Without a hoist section nothing of the hoist runs: no frame to 0x204, three nodes

@@ -50,7 +50,7 @@ bool is_mpc(const std::string& scheme) {
 
 TEST(CraneSuite, CasesAreReadStrictlyAndDescribed) {
   ASSERT_GE(suite().size(), 15u);
-  ASSERT_LE(suite().size(), 25u);
+  ASSERT_LE(suite().size(), 30u);
   for (const auto& cr : suite()) {
     EXPECT_FALSE(cr.c.file.description.empty()) << cr.c.name;
     EXPECT_EQ(cr.c.file.controller.tuning, config::Tuning::kAuto) << cr.c.name;
@@ -61,12 +61,18 @@ TEST(CraneSuite, CasesAreReadStrictlyAndDescribed) {
                std::runtime_error);
 }
 
+// With a hoist: from 1 s after the later of the release and the hoist's stop, one period of the
+// rope where the hoist left it.
 TEST(CraneSuite, TheResidualWindowIsOnePeriodUnlessAPushCutsIt) {
   for (const auto& cr : suite()) {
-    const SuiteTimeline& t = cr.c.timeline;
     for (const auto& [scheme, run] : cr.by_scheme) {
+      SuiteTimeline t = cr.c.timeline;
+      const double still = rope_still_s(run.run);
+      if (!run.run.hoist.empty()) t.rope_length_m = run.run.hoist.back().rope_length_m;
+      const double from =
+          std::isnan(still) ? t.last_release_s() : std::max(t.last_release_s(), still);
       const SuiteMetrics& m = run.metrics;
-      EXPECT_NEAR(m.residual_from_s, t.last_release_s() + 1.0, 1e-9) << cr.c.name;
+      EXPECT_NEAR(m.residual_from_s, from + 1.0, 1e-9) << cr.c.name;
       if (cr.c.name == "paper-lab-crane") {
         EXPECT_DOUBLE_EQ(m.residual_to_s, 9.0);  // the paper's 7-9 s, cut by the push at 9 s
       } else {
@@ -93,7 +99,10 @@ TEST(CraneSuite, EverySchemeFinishesEveryCaseWithinTheLimits) {
       EXPECT_LE(run.run.metrics.peak_force_n, std::max(lim.force_max_n, -lim.force_min_n) + 1e-9)
           << who;
       EXPECT_EQ(m.solve_us_median.has_value(), is_mpc(scheme)) << who;
-      if (is_mpc(scheme)) {
+      // mpc and mpc-pid keep the configured rope while a hoist moves it (4 m planned, 1 m real
+      // in the lifts): there some solves end at the iteration cap, a baseline's model error.
+      const bool told_the_rope = !cr.c.file.scenario.hoist || scheme == "antisway";
+      if (is_mpc(scheme) && told_the_rope) {
         EXPECT_EQ(m.solves_not_optimal, 0) << who;
       }
     }
@@ -165,15 +174,20 @@ TEST(CraneSuite, AntiswayStopsSwingFreeWithinAPeriod) {
   // antisway's release-triggered stop (the shortest swing-free stop with 0.8 of the force, at
   // least T / 3) leaves the cart at rest and the swing under 10 mm within at most about 1.16
   // pendulum periods of the release (median about 0.53; the worst, a rope 25 % longer than
-  // configured, creeps to damp a 4 mm swing), and at most about 7 mm of swing after the stop; the ZV shaper's stop takes at least half a period plus its ramp (about 0.51) and
-  // up to 2.2 periods on the 10 t crane, where its drive sticks. It tracks like MPC-PID (at most
-  // about 14 % of alpha) with less force chatter than the ZV shaper but on the paper's crane and
-  // the 1 m rope (at most 1.33x).
+  // configured, creeps to damp a 4 mm swing), and at most about 7 mm of swing after the stop; the
+  // ZV shaper's stop takes at least half a period plus its ramp (about 0.51) and up to 2.2 periods
+  // on the 10 t crane, where its drive sticks. It tracks like MPC-PID (at most about 14 % of alpha)
+  // with less force chatter than the ZV shaper but on the paper's crane and the 1 m rope (at
+  // most 1.33x).
   int faster = 0;
   for (const auto& cr : suite()) {
     const SuiteMetrics& as = cr.by_scheme.at("antisway").metrics;
     const SuiteMetrics& zv = cr.by_scheme.at("zv-pid").metrics;
-    const double period_s = cr.c.timeline.pendulum_period_s();
+    // With a hoist, the period of the rope where the hoist left it.
+    SuiteTimeline final_rope = cr.c.timeline;
+    const SuiteRun& as_run = cr.by_scheme.at("antisway");
+    if (!as_run.run.hoist.empty()) final_rope.rope_length_m = as_run.run.hoist.back().rope_length_m;
+    const double period_s = final_rope.pendulum_period_s();
     ASSERT_FALSE(std::isnan(as.settling_s)) << cr.c.name;
     EXPECT_LT(as.settling_s, 1.5 * period_s) << cr.c.name;  // the goal
     EXPECT_LT(as.swing_after_stop_mm, 10.0) << cr.c.name;
@@ -206,6 +220,39 @@ TEST(CraneSuite, AntiswayComesToRestOnEveryCase) {
     EXPECT_FALSE(std::isnan(as.settling_s)) << cr.c.name;
     EXPECT_FALSE(std::isnan(as.stopped_s)) << cr.c.name;
   }
+}
+
+// Issue 15's goal: travel with a simultaneous lift (4 m -> 1 m of rope) or a lowering during the
+// stop (1 m -> 4 m) leaves antisway at most 1.5x the residual swing of the same press on a fixed
+// rope at the length where the hoist ends (measured: 1.5 mm against 4.4 mm; 1.3 mm against 79 mm
+// in the residual window, 4.0 mm after the stop). The shaper that follows the measured rope
+// (zv-pid) leaves far less than the one tuned once for the configured rope (zv-pid-fixed:
+// 12.7 against 138 mm on the lift, 10.6 against 148 mm after the 10 t crane's lowering).
+TEST(CraneSuite, TheStopStaysSwingFreeWhileTheHoistMoves) {
+  const auto as = [](const std::string& name) -> const SuiteMetrics& {
+    return find_case(name).by_scheme.at("antisway").metrics;
+  };
+  EXPECT_LE(as("hoist-1t-lift-during-travel").residual_swing_mm,
+            1.5 * as("workshop-1t-short-rope").residual_swing_mm);
+  EXPECT_LE(as("hoist-1t-lower-during-stop").residual_swing_mm,
+            1.5 * as("workshop-1t-long-rope").residual_swing_mm);
+  EXPECT_LE(as("hoist-1t-lower-during-stop").swing_after_stop_mm,
+            1.5 * as("workshop-1t-long-rope").swing_after_stop_mm);
+  for (const char* name : {"hoist-1t-lift-during-travel", "hoist-1t-short-rope-lift"}) {
+    const CaseRuns& cr = find_case(name);
+    EXPECT_LT(cr.by_scheme.at("zv-pid").metrics.residual_swing_mm,
+              0.5 * cr.by_scheme.at("zv-pid-fixed").metrics.residual_swing_mm)
+        << name;
+  }
+  // The 10 t crane's ZV stop takes longer than the residual window's 1 s (both about 260-330 mm
+  // there, the braking): once the cart rests, 10.6 against 148 mm.
+  const CaseRuns& ten = find_case("hoist-10t-long-rope-lower");
+  EXPECT_LT(ten.by_scheme.at("zv-pid").metrics.swing_after_stop_mm,
+            0.5 * ten.by_scheme.at("zv-pid-fixed").metrics.swing_after_stop_mm);
+  // Without a hoist the two zv-pid rows are the same run.
+  const CaseRuns& paper = find_case("paper-lab-crane");
+  EXPECT_EQ(paper.by_scheme.at("zv-pid").metrics.residual_swing_mm,
+            paper.by_scheme.at("zv-pid-fixed").metrics.residual_swing_mm);
 }
 
 }  // namespace

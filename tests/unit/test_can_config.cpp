@@ -395,6 +395,47 @@ TEST(CanConfig, HoistMistakesAreNamedAtTheirKey) {
   }
 }
 
+// With GPIO buttons and a hoist the hoist's up and down buttons are two more lines of the chip
+// (buttons.gpio.hoist_up_line, hoist_down_line; 2 and 3 by default), all four distinct; without a
+// hoist they are not requested. A clash is named at the hoist's line key.
+TEST(CanConfig, GpioHoistLinesWithAHoistAndDistinctFromTheTravels) {
+  CanConfig c;
+  const std::string gpio =
+      "buttons: {source: gpio, gpio: {chip: gpiochip1, forward_line: 4, backward_line: 5, "
+      "hoist_up_line: 6, hoist_down_line: 7}}\n";
+  ASSERT_TRUE(load(gpio + "hoist: {}\n", c).empty()) << all(load(gpio + "hoist: {}\n", c));
+  const auto g = gpio_inputs_config(c);
+  EXPECT_TRUE(g.hoist_buttons);
+  EXPECT_EQ(g.hoist_up_line, 6u);
+  EXPECT_EQ(g.hoist_down_line, 7u);
+  CanConfig no_hoist;
+  ASSERT_TRUE(load(gpio, no_hoist).empty());
+  EXPECT_FALSE(gpio_inputs_config(no_hoist).hoist_buttons);
+  CanConfig defaults;
+  ASSERT_TRUE(load("buttons: {source: gpio}\nhoist: {}\n", defaults).empty());
+  EXPECT_EQ(gpio_inputs_config(defaults).hoist_up_line, 2u);
+  EXPECT_EQ(gpio_inputs_config(defaults).hoist_down_line, 3u);
+  const struct {
+    const char* yaml;
+    const char* key;
+  } rows[] = {
+      {"buttons: {source: gpio, gpio: {hoist_up_line: 0}}\nhoist: {}\n",
+       "buttons.gpio.hoist_up_line"},  // forward_line
+      {"buttons: {source: gpio, gpio: {hoist_down_line: 2}}\nhoist: {}\n",
+       "buttons.gpio.hoist_down_line"},  // hoist_up_line
+  };
+  for (const auto& row : rows) {
+    CanConfig bad;
+    const auto issues = load(row.yaml, bad);
+    bool named = false;
+    for (const ConfigIssue& i : issues) named |= i.key == row.key;
+    EXPECT_TRUE(named) << row.yaml << " gave: " << all(issues);
+  }
+  CanConfig clash_without_hoist;  // the hoist's lines are not requested: no clash
+  EXPECT_TRUE(
+      load("buttons: {source: gpio, gpio: {hoist_up_line: 0}}\n", clash_without_hoist).empty());
+}
+
 // ---------------------------------------------------------------------------- plans
 
 void expect_pdo(const PdoCommissioning& p, PdoDirection dir, unsigned number, std::uint32_t cob_id,

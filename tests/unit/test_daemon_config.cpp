@@ -253,9 +253,9 @@ TEST(DaemonConfig, DescribeReportsWhatTheConfigurationImplies) {
 }
 
 // A hoist section: --check-config counts its PDOs and prints the drum's scale (4096 x 20 x 1 /
-// (pi x 0.2) = 130 379.7 increments per metre with the defaults), and says that this build does
-// not start with it.
-TEST(DaemonConfig, CheckConfigCountsTheHoistAndSaysItIsNotDrivenYet) {
+// (pi x 0.2) = 130 379.7 increments per metre with the defaults), and that the travel controller
+// plans on the measured rope.
+TEST(DaemonConfig, CheckConfigCountsTheHoistAndSaysTheTravelFollowsItsRope) {
   const std::string path = ::testing::TempDir() + "hoist_daemon.yaml";
   {
     std::ifstream in(source("config/sim/daemon-sim.yaml"));
@@ -268,12 +268,9 @@ TEST(DaemonConfig, CheckConfigCountsTheHoistAndSaysItIsNotDrivenYet) {
   for (const char* line :
        {"  hoist RPDO1 0x204: 6 bytes, 1000/s, 115 bits worst case", "  hoist TPDO1 0x184: 6 bytes",
         "  hoist TPDO2 0x284: 6 bytes", "  hoist heartbeat 0x704: 1 bytes, 10/s",
-        "hoist: node 4, 130380", "soft limits 0.5..6 m", "warning: hoist: this antiswayd"}) {
+        "hoist: node 4, 130380", "soft limits 0.5..6 m", "on the rope the hoist measures"}) {
     EXPECT_NE(d.find(line), std::string::npos) << line << "\n" << d;
   }
-  EXPECT_TRUE(antisway::app::refuse_unsupported(c)) << "antiswayd does not start with it";
-  EXPECT_FALSE(
-      antisway::app::refuse_unsupported(load_daemon_config(source("config/sim/daemon-sim.yaml"))));
   std::remove(path.c_str());
 }
 

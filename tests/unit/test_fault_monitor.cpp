@@ -374,11 +374,12 @@ TEST(FaultMonitor, FaultResetRefusals) {
        nullptr},
       {"inclinometer, no fallback", with([](auto& i) { i.inclinometer_healthy = false; }), false,
        "the inclinometer still fails"},
-      // A pushed free cart faster than the speed guard allows: enabled, the drive would trip it
-      // again (the soak saw a reset accepted at 2.7 m/s, the guard's fault 6 ms later).
+      // A pushed free cart faster than the speed limit: enabled, the drive would trip the guard
+      // again (the soak saw a reset accepted at 2.7 m/s, the guard's fault 6 ms later), or take
+      // it over beyond the margin (another at 1.279 m/s reached 1.304 m/s during the enable).
       {"cart beyond the speed limit", with([](auto& i) { i.cart_beyond_speed_limit = true; }), true,
-       "the cart runs faster than the speed limit + safety.overspeed_margin_mps (pushed or "
-       "coasting): reset once it has slowed"},
+       "the cart runs faster than the speed limit (pushed or coasting): reset once it has slowed "
+       "(the drive needs safety.overspeed_margin_mps to take it over)"},
   };
   for (const Row& row : rows) {
     FaultMonitor m = monitor(row.fallback);

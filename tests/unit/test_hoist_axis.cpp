@@ -119,7 +119,7 @@ struct Rig {
     return nullptr;
   }
   void enable() {
-    axis.start(now_ns);
+    axis.start();
     run(20);
     ASSERT_EQ(axis.state(), HoistState::kEnabled);
   }

@@ -79,6 +79,28 @@ print(" ".join(f"{k}@{v:.2f}" for k, v in ev))' "$root/tools")
 [ "$first" = "push@0.00 press@1.01 press@2.50" ] ||
   fail "first-sample push, ramp, reversal: got [$first]"
 
+# Without hoist.csv there is no rope figure; with one (crane-scenario with a hoist), the rope's
+# figure is written, and a hoist.csv with another header is refused naming the file.
+[ -e "$work/plots/fig10_rope_length.png" ] && fail "a rope figure without hoist.csv"
+awk 'BEGIN { print "t,rope_length_m,rope_speed_mps,hoist_reference_mps"
+  for (i = 0; i < 700; i++) printf "%.2f,%.3f,-0.1,-0.1\n", i / 100.0, 4.0 - 0.001 * i }' \
+  >"$work/folder-b/hoist.csv"
+status=0
+/usr/bin/python3 "$root/tools/plot_scenario.py" --out "$work/plots-hoist" "$work/daemon-run" \
+  "$work/folder-b" >"$work/stdout-hoist" 2>"$work/stderr-hoist" || status=$?
+[ "$status" -eq 0 ] || fail "with hoist.csv: exit $status: $(cat "$work/stderr-hoist")"
+f="$work/plots-hoist/fig10_rope_length.png"
+if [ ! -s "$f" ] || [ "$(head -c 8 "$f" | od -An -tx1 | tr -d ' \n')" != 89504e470d0a1a0a ]; then
+  fail "fig10_rope_length.png not written as a PNG"
+fi
+sed -i '1s/.*/t,rope/' "$work/folder-b/hoist.csv"
+status=0
+/usr/bin/python3 "$root/tools/plot_scenario.py" --out "$work/plots-hoist2" "$work/folder-b" \
+  >/dev/null 2>"$work/stderr-hoist2" || status=$?
+[ "$status" -eq 2 ] || fail "a bad hoist.csv: exit $status, expected 2"
+grep -q 'folder-b/hoist.csv: header' "$work/stderr-hoist2" || fail "the refusal does not name hoist.csv"
+rm "$work/folder-b/hoist.csv"
+
 # A run directory without metrics.json is refused (exit 2), naming the file.
 mkdir -p "$work/no-metrics"
 write_trace "$work/no-metrics" 1.0

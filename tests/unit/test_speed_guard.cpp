@@ -57,6 +57,19 @@ TEST(SpeedGuard, BeyondTheLimitIsWhatWouldTripIt) {
   EXPECT_TRUE(g.beyond_limit(std::numeric_limits<double>::quiet_NaN()));
 }
 
+// A fault reset waits for the cart to be within the limits themselves (-1.0 and 1.2 m/s): the
+// margin is left for the enable, while nothing holds the cart.
+TEST(SpeedGuard, AResetWaitsForTheLimitsThemselves) {
+  const SpeedGuard g(config());
+  EXPECT_FALSE(g.too_fast_to_reset(0.0));
+  EXPECT_FALSE(g.too_fast_to_reset(1.2));
+  EXPECT_TRUE(g.too_fast_to_reset(1.21));
+  EXPECT_TRUE(g.too_fast_to_reset(1.279));  // the soak's, accepted before: 1.304 m/s after
+  EXPECT_FALSE(g.too_fast_to_reset(-1.0));
+  EXPECT_TRUE(g.too_fast_to_reset(-1.01));
+  EXPECT_TRUE(g.too_fast_to_reset(std::numeric_limits<double>::quiet_NaN()));
+}
+
 TEST(SpeedGuard, ASampleBackInsideRestartsTheHoldAndStaleSamplesDoNotCount) {
   SpeedGuard g(config());
   EXPECT_EQ(g.check(0, 2.0, true), nullptr);

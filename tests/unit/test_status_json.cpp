@@ -51,6 +51,17 @@ DaemonStatus sample_status() {
   s.inclinometer.heartbeat_age_ns = -1;
   s.scheme.assign("mpc-pid");
   s.rope = {1.5, 1.8326, 1.79};
+  s.hoist.present = true;
+  s.hoist.state.assign("enabled");
+  s.hoist.rope_valid = true;
+  s.hoist.rope_length_m = 2.5004;
+  s.hoist.rope_speed_mps = -0.25;
+  s.hoist.reference_mps = -0.3;
+  s.hoist.limit.assign("upper soft limit");
+  s.hoist_node.present = true;
+  s.hoist_node.node_id = 4;
+  s.hoist_node.nmt_state.assign("operational");
+  s.hoist_node.heartbeat_age_ns = 50000000;
   s.jog.id = 3;
   s.jog.phase.assign("done");
   s.jog.reason.assign("done");
@@ -86,6 +97,8 @@ const std::string kSampleJson =
     R"("mpc":{"solver":"active-set","last_solve_ns":1234567,"last_status":"optimal",)"
     R"("solves":500,"fallbacks":2},)"
     R"("rope":{"configured_m":1.5,"estimated_m":1.833,"filter_m":1.79},)"
+    R"("hoist":{"present":true,"state":"enabled","rope_valid":true,"rope_length_m":2.5,)"
+    R"("rope_speed_mps":-0.25,"reference_mps":-0.3,"limit":"upper soft limit","last_fault":""},)"
     R"("jog":{"id":3,"phase":"done","reason":"done","drive_mode":"torque","speed_mps":-0.05,)"
     R"("distance_m":0.05,"elapsed_s":1.75,"travel_m":-0.0497,"mean_velocity_mps":-0.0499,)"
     R"("initial_sway_rad":0.0001,"expected_sway_rad":0.0129,"sway_peak_rad":0.0125,)"
@@ -98,7 +111,9 @@ const std::string kSampleJson =
     R"("heartbeat_age_ns":12000000,"cia402":"operation-enabled"},)"
     R"("inclinometer":{"present":true,"node_id":2,"nmt":"pre-operational",)"
     R"("heartbeat_age_ns":-1,"cia402":""},)"
-    R"("io":{"present":false,"node_id":0,"nmt":"","heartbeat_age_ns":-1,"cia402":""}}})"
+    R"("io":{"present":false,"node_id":0,"nmt":"","heartbeat_age_ns":-1,"cia402":""},)"
+    R"("hoist":{"present":true,"node_id":4,"nmt":"operational","heartbeat_age_ns":50000000,)"
+    R"("cia402":""}}})"
     "\n";
 
 TEST(StatusJson, ExactTextForAHandBuiltStatus) { EXPECT_EQ(to_json(sample_status()), kSampleJson); }
@@ -133,6 +148,16 @@ TEST(StatusJson, ParsesAHandWrittenText) {
   EXPECT_EQ(s.inclinometer.heartbeat_age_ns, -1);
   EXPECT_EQ(s.inclinometer.cia402_state.view(), "");
   EXPECT_FALSE(s.io.present);
+  EXPECT_TRUE(s.hoist.present);
+  EXPECT_EQ(s.hoist.state.view(), "enabled");
+  EXPECT_TRUE(s.hoist.rope_valid);
+  EXPECT_DOUBLE_EQ(s.hoist.rope_length_m, 2.5);
+  EXPECT_DOUBLE_EQ(s.hoist.rope_speed_mps, -0.25);
+  EXPECT_DOUBLE_EQ(s.hoist.reference_mps, -0.3);
+  EXPECT_EQ(s.hoist.limit.view(), "upper soft limit");
+  EXPECT_EQ(s.hoist.last_fault.view(), "");
+  EXPECT_EQ(s.hoist_node.node_id, 4);
+  EXPECT_EQ(s.hoist_node.heartbeat_age_ns, 50000000);
 }
 
 TEST(StatusJson, EscapesQuotesBackslashesAndControlCharacters) {
@@ -224,6 +249,14 @@ TEST(StatusJson, ErrorsNameTheKey) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("bus.tx_queue_full"), std::string::npos) << e.what();
   }
+  std::string missing_hoist = json;
+  missing_hoist.replace(missing_hoist.find("\"rope_length_m\""), 15, "\"rope_lenght_m\"");
+  try {
+    parse_status_json(missing_hoist);
+    FAIL() << "missing hoist key accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("hoist.rope_length_m"), std::string::npos) << e.what();
+  }
   std::string wrong_type = json;
   wrong_type.replace(wrong_type.find("\"overruns\":3"), 12, "\"overruns\":\"3\"");
   try {
@@ -275,7 +308,8 @@ TEST(StatusJson, WrongTypesAndRangesNameTheKey) {
       {R"("p99_9":80000)", R"("p99_9":9223372036854775808)", "loop.wakeup_latency_ns.p99_9"},
       {R"("scheme":"mpc-pid")", R"("scheme":7)", "scheme"},
       {R"("uptime_s":3723.5)", R"("uptime_s":"soon")", "uptime_s"},
-      {R"("present":true)", R"("present":1)", "nodes.drive.present"},
+      {R"("present":true)", R"("present":1)", "hoist.present"},
+      {R"("drive":{"present":true)", R"("drive":{"present":1)", "nodes.drive.present"},
       {R"("node_id":2)", R"("node_id":128)", "nodes.inclinometer.node_id"},
       {R"("code":7)", R"("code":4294967296)", "faults[1].code"},
       {R"("supervisor":{)", R"("supervisor":[],"x":{)", "supervisor"},
@@ -357,6 +391,22 @@ TEST(StatusText, ShowsStateFaultsPercentilesAndNodes) {
       << text;
   EXPECT_NE(text.find("node 2, NMT pre-operational, no heartbeat yet"), std::string::npos) << text;
   EXPECT_NE(text.find("io            not configured"), std::string::npos) << text;
+  EXPECT_NE(text.find("hoist:    enabled, rope 2.500 m, -0.250 m/s, reference -0.300 m/s, at the "
+                      "upper soft limit\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("hoist         node 4, NMT operational, heartbeat 50.00 ms ago"),
+            std::string::npos)
+      << text;
+  DaemonStatus lost = sample_status();
+  lost.hoist.rope_valid = false;
+  lost.hoist.limit.assign("none");
+  lost.hoist.last_fault.assign("hoist feedback lost");
+  EXPECT_NE(to_text(lost).find("rope 2.500 m (not valid), -0.250 m/s, reference -0.300 m/s, last "
+                               "fault: hoist feedback lost\n"),
+            std::string::npos)
+      << to_text(lost);
+  EXPECT_EQ(to_text(DaemonStatus{}).find("hoist"), std::string::npos) << "no hoist section";
   EXPECT_NE(to_text(DaemonStatus{}).find("faults:   none"), std::string::npos);
   EXPECT_NE(to_text(DaemonStatus{}).find("RT thread minor page faults - (loop not settled yet)"),
             std::string::npos);

@@ -121,6 +121,30 @@ TEST(SuiteMetrics, TheSwingAfterTheStopLeavesTheBrakingOut) {
   EXPECT_GT(m.residual_swing_deg, 0.099 * 180.0 / kPi);
 }
 
+// A hoist still moving after the stop: the load swings 0.1 rad until the rope stands at 7.5 s,
+// 0.01 rad from then on. The residual window starts 1 s after the rope stands, [8.5, 10.5]; the
+// swing after the stop from the later of the cart's rest (4.495 s) and the rope's, [7.5, 9.5];
+// both measured on the rope the timeline gives (where the hoist left it).
+TEST(SuiteMetrics, AMovingRopeDelaysTheWindowsUntilItStands) {
+  std::vector<ctl::TraceRow> tr = one_press_trace();
+  for (auto& r : tr) {
+    if (r.t_s < 4.0) continue;
+    r.theta_rad =
+        r.t_s < 7.5 ? 0.1 * std::cos(kPi * (r.t_s - 4.0)) : 0.01 * std::cos(kPi * (r.t_s - 7.5));
+  }
+  SuiteTimeline t = one_press_timeline();
+  t.rope_still_s = 7.5;
+  const SuiteMetrics m = compute_suite_metrics(tr, t, {}, 0);
+  EXPECT_NEAR(m.residual_from_s, 8.5, 1e-12);
+  EXPECT_NEAR(m.residual_to_s, 10.5, 1e-12);
+  EXPECT_NEAR(m.residual_swing_mm, kRope * std::sin(0.01) * 1000.0, 1e-6);
+  EXPECT_NEAR(m.stopped_s, 4.495, 1e-9) << "the cart's rest is still the cart's";
+  EXPECT_NEAR(m.swing_after_stop_mm, kRope * std::sin(0.01) * 1000.0, 1e-6);
+  // A rope that stood before the release changes nothing: the window is [5, 7] again.
+  t.rope_still_s = 2.0;
+  EXPECT_NEAR(compute_suite_metrics(tr, t, {}, 0).residual_from_s, 5.0, 1e-12);
+}
+
 TEST(SuiteMetrics, TheStopIsTheFinalRest) {
   // Two moves after the release (as a ZV-shaped tap makes): the cart rests 4.5-5.5 s, moves again
   // 5.5-6 s, and rests from 6 s on. The swing after the stop is measured from 6 s: [6, 8].

@@ -113,10 +113,10 @@ TEST(WorldReader, BothFileKindsReadTheSameTimeline) {
   }
 }
 
-// The hoist's presses ({axis: hoist}) on their own list: crane-sim reads them; crane-scenario,
-// whose plant has no hoist yet, refuses them by name instead of running without them. A hoist
+// The hoist's presses ({axis: hoist}) on their own list: crane-sim reads them; crane-scenario
+// refuses them by name when its plant has no hoist instead of running without them. A hoist
 // direction on the travel (or the other way round) is an error naming the key.
-TEST(WorldReader, HoistPressesAreTheirOwnListAndCraneScenarioRefusesThem) {
+TEST(WorldReader, HoistPressesAreTheirOwnListAndNeedAHoistedPlant) {
   const char* yaml =
       "scenario:\n"
       "  buttons: [{direction: forward, press_s: 1, release_s: 4},\n"
@@ -132,7 +132,9 @@ TEST(WorldReader, HoistPressesAreTheirOwnListAndCraneScenarioRefusesThem) {
   EXPECT_FALSE(s.hoist_down_pressed(2.5));
   EXPECT_TRUE(s.hoist_down_pressed(5.5));
   EXPECT_NE(scenario_issues(yaml).find("scenario.buttons"), std::string::npos);
-  EXPECT_NE(scenario_issues(yaml).find("crane-scenario's plant"), std::string::npos);
+  EXPECT_NE(scenario_issues(yaml).find("the plant has no hoist"), std::string::npos);
+  const std::string hoisted = std::string(yaml) + "plant:\n  rope_length_m: 2.0\n  hoist: {}\n";
+  EXPECT_EQ(scenario_issues(hoisted.c_str()), "") << scenario_issues(hoisted.c_str());
   const char* wrong =
       "scenario:\n  buttons: [{axis: hoist, direction: forward, press_s: 1, release_s: 2}]\n";
   EXPECT_NE(sim_issues(wrong).find("scenario.buttons[0].direction"), std::string::npos)
@@ -141,6 +143,30 @@ TEST(WorldReader, HoistPressesAreTheirOwnListAndCraneScenarioRefusesThem) {
       "scenario:\n  buttons: [{axis: trolley, direction: forward, press_s: 1, release_s: 2}]\n";
   EXPECT_NE(sim_issues(wrong_axis).find("scenario.buttons[0].axis"), std::string::npos)
       << sim_issues(wrong_axis);
+}
+
+// crane-scenario's plant.hoist: the keys crane-sim's hoist section has for the physical hoist,
+// read by the same reader (hoist_plant.hpp), the initial rope the plant's rope_length_m unless
+// given; an error names plant.hoist.<key>, and crane-sim's bus keys are unknown there.
+TEST(WorldReader, CraneScenarioPlantHoistSharesCraneSimsPhysicalKeys) {
+  const scenario::ScenarioFile f = scenario::load_scenario_file(write_temp(
+      "world_reader_plant_hoist.yaml",
+      "plant:\n  rope_length_m: 3.0\n  hoist: {min_rope_length_m: 1.0, max_rope_length_m: 4.0,\n"
+      "    max_speed_mps: 0.4, max_force_n: 30000, drum_mass_kg: 20}\n"));
+  ASSERT_TRUE(f.scenario.hoist.has_value());
+  EXPECT_EQ(f.scenario.hoist->initial_rope_length_m, 3.0);
+  EXPECT_EQ(f.scenario.hoist->min_rope_length_m, 1.0);
+  EXPECT_EQ(f.scenario.hoist->drive.max_speed_mps, 0.4);
+  EXPECT_EQ(f.scenario.hoist->drum_mass_kg, 20.0);
+  EXPECT_FALSE(scenario::load_scenario_file(write_temp("world_reader_no_hoist.yaml", "plant: {}\n"))
+                   .scenario.hoist.has_value());
+  const std::string outside =
+      scenario_issues("plant:\n  rope_length_m: 6.0\n  hoist: {max_rope_length_m: 5.0}\n");
+  EXPECT_NE(outside.find("plant.hoist.initial_rope_length_m"), std::string::npos) << outside;
+  const std::string bus_key = scenario_issues("plant:\n  hoist: {node_id: 4}\n");
+  EXPECT_NE(bus_key.find("plant.hoist.node_id"), std::string::npos) << bus_key;
+  const std::string sim = sim_issues("plant:\n  hoist: {}\n");
+  EXPECT_NE(sim.find("plant.hoist"), std::string::npos) << sim;
 }
 
 // crane-scenario reads the daemon's own file: its CAN and real-time sections are checked with the

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include "control/crane_params.hpp"
 #include "control/pendulum_mode.hpp"
+#include "control/rope_shaper.hpp"
 #include "control/zv_shaper.hpp"
 
 namespace antisway::control {
@@ -18,6 +20,8 @@ namespace {
 
 constexpr double kTs = 0.001;
 constexpr double kPi = std::numbers::pi;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 TEST(ZvShaper, AmplitudesAndDelayFollowTheFormulas) {
   const double wn = 2.5, zeta = 0.05;
@@ -174,6 +178,83 @@ TEST(ZvShaper, TenPercentFrequencyErrorLeavesAboutSixteenPercent) {
     // Undamped ZV: |cos(pi/2 * w/w_design)| = cos(0.45 pi) = 0.1564 at +-10 %.
     EXPECT_NEAR(ratio, std::abs(std::cos(kPi / 2.0 * true_over_design)), 5e-3) << true_over_design;
   }
+}
+
+// follow(): the second impulse read further back in the history kept, no restart. With a ramp
+// u(k) = k as input the output is a1 k + a2 (k - L) for the delay L in force, so each delay can be
+// read off the output.
+TEST(ZvShaper, FollowKeepsTheHistoryAndReadsTheNewDelay) {
+  ZvShaper shaper(kPi, 0.0, kTs, 3.0);  // undamped: halves, 1000 samples; room for 3000
+  ASSERT_EQ(shaper.delay_samples(), 1000u);
+  double out = 0.0;
+  for (int k = 0; k < 2500; ++k) out = shaper.update(k);
+  EXPECT_DOUBLE_EQ(out, 0.5 * 2499 + 0.5 * (2499 - 1000));
+  ASSERT_TRUE(shaper.follow(kPi / 2.0, 0.0));  // period 4 s: 2000 samples
+  EXPECT_EQ(shaper.delay_samples(), 2000u);
+  EXPECT_DOUBLE_EQ(shaper.update(2500), 0.5 * 2500 + 0.5 * (2500 - 2000)) << "no restart";
+  ASSERT_TRUE(shaper.follow(kPi / 0.75, 0.0));  // 750 samples
+  EXPECT_DOUBLE_EQ(shaper.update(2501), 0.5 * 2501 + 0.5 * (2501 - 750));
+  // Past the ring's wrap (3000 samples) the history still reads back correctly.
+  for (int k = 2502; k < 7000; ++k) out = shaper.update(k);
+  EXPECT_DOUBLE_EQ(out, 0.5 * 6999 + 0.5 * (6999 - 750));
+  // retune() restarts instead: the held value on both impulses.
+  ASSERT_TRUE(shaper.retune(kPi, 0.0, 7.0));
+  EXPECT_DOUBLE_EQ(shaper.update(7.0), 7.0);
+}
+
+TEST(ZvShaper, FollowBeyondTheRoomHoldsTheLongestAndRefusesBadModes) {
+  ZvShaper shaper(kPi, 0.0, kTs);  // no extra room: 1000 samples
+  EXPECT_FALSE(shaper.follow(kPi / 2.0, 0.0));
+  EXPECT_EQ(shaper.delay_samples(), 1000u) << "the longest the room holds";
+  const double zeta = 0.1;
+  EXPECT_FALSE(shaper.follow(kPi / 3.0, zeta));
+  const double k = std::exp(-zeta * kPi / std::sqrt(1.0 - zeta * zeta));
+  EXPECT_NEAR(shaper.second_amplitude(), k / (1.0 + k), 1e-15) << "the new mode's amplitudes";
+  ASSERT_TRUE(shaper.follow(kPi / 0.5, 0.0));
+  for (double wn : {0.0, -1.0, kNaN}) EXPECT_FALSE(shaper.follow(wn, 0.0)) << wn;
+  for (double z : {1.0, -0.1, kNaN}) EXPECT_FALSE(shaper.follow(kPi, z)) << z;
+  EXPECT_EQ(shaper.delay_samples(), 500u) << "unchanged by a refused mode";
+}
+
+// The rope shaper of the paper's crane (1.5 m, Cp = 0.1): room for 4 x 1.5 = 6 m of rope, whose
+// delay is pi / sqrt(9.81 / 6) = 2.45692 s (zeta ~ 1e-4 changes it by 1e-8 s): 2457 samples;
+// 7 m (2.65383 s) does not fit in the room of 1.01 x 2.45692 s = 2.48149 s: 2481 samples.
+TEST(RopeShaper, FollowsThePendulumOfTheRopeNow) {
+  const CraneParams crane;
+  ZvShaper shaper = make_rope_shaper(crane, kTs);
+  EXPECT_EQ(shaper.delay_samples(), 1228u);  // pi / sqrt(9.81 / 1.5) = 1.22847 s
+  ASSERT_TRUE(follow_rope(shaper, crane, 6.0));
+  EXPECT_EQ(shaper.delay_samples(), 2457u);
+  EXPECT_FALSE(follow_rope(shaper, crane, 7.0));
+  EXPECT_EQ(shaper.delay_samples(), 2481u);
+  ASSERT_TRUE(follow_rope(shaper, crane, 1.5));
+  for (double bad : {0.0, -1.0, kNaN, kInf}) EXPECT_FALSE(follow_rope(shaper, crane, bad));
+  EXPECT_EQ(shaper.delay_samples(), 1228u);
+  // A hoist's longest rope beyond 4x: room for it. 10 m: pi / sqrt(9.81 / 10) = 3.17188 s.
+  ZvShaper hoisted = make_rope_shaper(crane, kTs, 10.0);
+  EXPECT_TRUE(follow_rope(hoisted, crane, 10.0));
+  EXPECT_EQ(hoisted.delay_samples(), 3172u);
+}
+
+// A rope hoisted from 1.5 m to 3 m before the operator's step: the shaper told the new rope
+// cancels its sway; the one left on 1.5 m leaves |cos(pi/2 sqrt(1.5 / 3))| = 0.446 of the
+// unshaped sway (undamped ZV theory, frequency ratio 0.707).
+TEST(RopeShaper, TheFollowedShaperCancelsTheSwayOfTheHoistedRope) {
+  const CraneParams configured;
+  CraneParams hoisted = configured;
+  hoisted.rope_length_m = 3.0;
+  const PendulumMode truth = pendulum_mode(hoisted);
+  ZvShaper fixed = make_rope_shaper(configured, kTs);
+  ZvShaper followed = make_rope_shaper(configured, kTs);
+  // The rope moves while the input is still 0: the history it keeps is the same either way.
+  for (int k = 0; k < 3000; ++k) {
+    fixed.update(0.0);
+    followed.update(0.0);
+    follow_rope(followed, configured, 1.5 + 1.5 * k / 2999.0);
+  }
+  EXPECT_LT(shaped_to_unshaped(truth, 3.0, followed), 0.01);
+  EXPECT_NEAR(shaped_to_unshaped(truth, 3.0, fixed), std::abs(std::cos(kPi / 2.0 * std::sqrt(0.5))),
+              0.01);
 }
 
 TEST(PendulumMode, PaperCraneHandComputed) {

@@ -155,6 +155,9 @@ struct SimRow {
   double t = 0, x = 0, v = 0, theta = 0, theta_dot = 0, force = 0;
   std::string state, trigger;
   int buttons = 0;
+  // With a hoist (crane-sim's rope columns): the rope, its speed, the hoist's brake.
+  double rope_m = 0, rope_speed_mps = 0;
+  bool brake_closed = false;
   double sway_rad() const { return std::hypot(theta, theta_dot / kOmega); }
 };
 
@@ -167,7 +170,7 @@ std::vector<SimRow> read_sim_trace(const std::string& path) {
     std::vector<std::string> c;
     std::istringstream cells(line);
     for (std::string cell; std::getline(cells, cell, ',');) c.push_back(cell);
-    if (c.size() != 9) continue;
+    if (c.size() != 9 && c.size() != 14) continue;
     SimRow r;
     r.t = std::stod(c[0]);
     r.x = std::stod(c[1]);
@@ -178,6 +181,11 @@ std::vector<SimRow> read_sim_trace(const std::string& path) {
     r.state = c[6];
     r.trigger = c[7];
     r.buttons = std::stoi(c[8]);
+    if (c.size() == 14) {  // rope_length_m,rope_speed_mps,hoist_force_n,hoist_state,brake_closed
+      r.rope_m = std::stod(c[9]);
+      r.rope_speed_mps = std::stod(c[10]);
+      r.brake_closed = c[13] == "1";
+    }
     rows.push_back(r);
   }
   return rows;
@@ -682,6 +690,57 @@ TEST_F(VcanFaults, DriveEmcyFaultsLatchedUntilOperatorFaultReset) {
       << "the drive never showed Operation enabled after the reset";
   EXPECT_TRUE(ready) << "not ready after antiswayctl fault-reset: " << log_;
   EXPECT_EQ(trace_.back().state, "Operation enabled");
+}
+
+// The hoist (issue 15) at crane-sim's defaults (node 4, its VM-relaxed consumers as the drive's),
+// soft limits inside crane-sim's end stops (0.5 and 5 m).
+constexpr const char* kHoistSection =
+    "hoist:\n  heartbeat_timeout_ms: 5000\n  master_heartbeat_timeout_ms: 5000\n"
+    "  rope_length_min_m: 0.8\n  rope_length_max_m: 4.5\n";
+
+// The hoist drive's EMCY while the cart cruises at 1 m/s, end to end: crane-sim's node 4 reports
+// EMCY 0x2310 at 4 s and enters Fault (its brake closes, config/sim/faults/hoist-emcy.yaml). The
+// daemon brings the travel to its controlled stop ("EMCY from the hoist drive"), then faults; the
+// rope stays where the brake caught it.
+TEST_F(VcanFaults, HoistEmcyStopsTheTravelThenFaultsAndTheBrakeHolds) {
+  ASSERT_NO_FATAL_FAILURE(
+      start("hoist_emcy", "hoist-emcy", "", false, std::string(kZvPidController) + kHoistSection));
+  ASSERT_NO_FATAL_FAILURE(press_forward());
+  ASSERT_TRUE(wait_until([&] { return state() == "fault"; }, 240'000)) << read_file(daemon_log_);
+  ASSERT_TRUE(wait_ticks(ticks() + ticks_for(1.0), 120'000));
+  EXPECT_EQ(state(), "fault");
+  const auto json = status_json();
+  ASSERT_TRUE(json);
+  EXPECT_NE(json->find(R"("hoist":{"present":true,"state":"fault")"), std::string::npos) << *json;
+  ASSERT_NO_FATAL_FAILURE(release());
+  ASSERT_NO_FATAL_FAILURE(finish());
+
+  const DumpLine* emcy = first_frame(0, [](const DumpLine& d) { return d.id == "084"; });
+  ASSERT_NE(emcy, nullptr) << "no EMCY from node 4 in " << dump_path();
+  EXPECT_EQ(emcy->data.substr(0, 4), "1023") << "0x2310, little endian";
+  EXPECT_NE(log_.find("EMCY from the hoist drive"), std::string::npos) << log_;
+  const std::optional<double> reaction =
+      reaction_ms(emcy->time_us, {"EMCY from the hoist drive"}, /*bus=*/false);
+
+  const std::size_t inject = row_at(trace_, kFaultAtS);
+  expect_cruising_at(inject);
+  ASSERT_GT(trace_[inject].rope_m, 0.0) << "no rope columns in crane-sim's trace";
+  // The controlled stop: the cart comes to rest, then the daemon faults.
+  std::size_t stop = inject;
+  while (stop + 1 < trace_.size() && std::abs(trace_[stop].v) >= 0.01) ++stop;
+  ASSERT_LT(stop + 1, trace_.size()) << "the cart never came to rest";
+  const double stop_m = trace_[stop].x - trace_[inject].x;
+  const double v0 = trace_[inject].v;
+  print_fault_row("hoist drive EMCY 0x2310 while travelling (vcan)", reaction, stop_m,
+                  residual_sway_rad(trace_) * kRadToDeg);
+  // No faster than the drive's profile deceleration allows, no longer than the fallback's ramp
+  // would take (v0^2 / 2a at 0.5 m/s^2) and its sway-free tail.
+  EXPECT_GT(stop_m, 0.0);
+  EXPECT_LT(stop_m, v0 * v0 / (2.0 * 0.5) + v0 * kHalfPeriodS + kSwayPositionSlackM);
+  EXPECT_TRUE(trace_.back().brake_closed);
+  EXPECT_NEAR(trace_.back().rope_m, trace_[inject].rope_m, 0.01) << "the brake holds the rope";
+  ASSERT_TRUE(reaction);
+  EXPECT_LE(*reaction, 1000.0 * slack_s_);
 }
 
 // 3. Inclinometer faults. Default (safety.on_inclinometer_fault: zv_open_loop): the operator

@@ -192,6 +192,45 @@ TEST(GpioSim, BothButtonsAtOnceReadAsNone) {
   EXPECT_FALSE(in.both_pressed());
 }
 
+// With a hoist the up and down buttons are two more lines (here 6 and 0: any offsets), decoded
+// like the travel's (polarity, debounce, both at once as none) and independent of them: the
+// operator lifts while travelling. Without the hoist's buttons those lines are not read.
+TEST(GpioSim, HoistUpAndDownOnTheirOwnLinesBesideTheTravel) {
+  SimChip chip(8);
+  for (unsigned line : {0u, 2u, 5u, 6u}) chip.set(line, true);  // pull-ups: all released
+  GpioInputsConfig c = config_for(chip, 1, true);
+  c.hoist_buttons = true;
+  c.hoist_up_line = 6;
+  c.hoist_down_line = 0;
+  {
+    GpioInputs in(c);
+    EXPECT_EQ(in.update(0), kNone);
+    chip.set(6, false);
+    EXPECT_EQ(in.update(0), (ButtonState{false, false, true, false})) << "up";
+    chip.set(2, false);
+    EXPECT_EQ(in.update(0), (ButtonState{true, false, true, false})) << "forward and up";
+    chip.set(6, true);
+    chip.set(0, false);
+    EXPECT_EQ(in.update(0), (ButtonState{true, false, false, true})) << "forward and down";
+    chip.set(6, false);
+    EXPECT_EQ(in.update(0), kForward) << "up and down at once: neither";
+    EXPECT_TRUE(in.both_hoist_pressed());
+    EXPECT_FALSE(in.both_pressed());
+  }                         // its lines released
+  c.hoist_buttons = false;  // the same levels without the hoist's buttons
+  GpioInputs travel_only(c);
+  EXPECT_EQ(travel_only.update(0), kForward);
+  c.hoist_buttons = true;
+  c.hoist_up_line = 5;  // the backward button's
+  try {
+    GpioInputs clash(c);
+    FAIL() << "a line used twice was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("hoist's up button uses line 5"), std::string::npos)
+        << e.what();
+  }
+}
+
 std::string constructor_error(const GpioInputsConfig& c) {
   try {
     GpioInputs in(c);

@@ -262,7 +262,6 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path, bo
     return 2;
   }
   spdlog::set_level(spdlog::level::from_str(config.logging.level));
-  if (as::app::refuse_unsupported(config)) return 2;
   const std::string path = resolve(scenario_path);
   as::crane_sim::SimScenario scenario;
   try {

@@ -100,26 +100,8 @@ CraneSim::CraneSim(CanBus& bus, const SimScenario& scenario, Stepping stepping)
     const HoistSettings& h = *scenario.hoist;
     hoist_.emplace(bus, h, identity(0x00020192, 0x402, "crane-sim CiA 402 hoist drive", h.node),
                    scenario.comm);
-    sim::HoistingPlantParams p;
-    p.crane = scenario.plant.crane;
-    p.crane.rope_length_m = h.initial_rope_length_m;
-    p.drum_mass_kg = h.drum_mass_kg;
-    p.hoist_friction_ns_per_m = h.hoist_friction_ns_per_m;
-    p.min_rope_length_m = h.min_rope_length_m - hoist_->end_stop_margin_m();
-    p.max_rope_length_m = h.max_rope_length_m + hoist_->end_stop_margin_m();
-    p.coulomb_static_n = scenario.plant.coulomb_static_n;
-    p.coulomb_sliding_n = scenario.plant.coulomb_sliding_n;
-    p.stick_velocity_mps = scenario.plant.stick_velocity_mps;
-    p.max_substep_s = scenario.plant.max_substep_s;
-    hoist_plant_.emplace(p, h.drive, h.loop_period_s);
-    const sim::PlantState& x = scenario.initial_state;
-    sim::HoistingState hs;
-    hs.cart_pos_m = x.cart_pos_m;
-    hs.cart_vel_mps = x.cart_vel_mps;
-    hs.theta_rad = x.theta_rad;
-    hs.theta_dot_rad_s = x.theta_dot_rad_s;
-    hs.rope_length_m = h.initial_rope_length_m;
-    hs.stuck = x.stuck;
+    hoist_plant_.emplace(sim::hoisting_plant_params(scenario.plant, h), h.drive, h.loop_period_s);
+    const sim::HoistingState hs = sim::hoisting_state(scenario.initial_state, h);
     hoist_plant_->reset(hs);
     update_hoist_view();
     hoist_->update_feedback(hs.rope_length_m, 0.0, 0.0);

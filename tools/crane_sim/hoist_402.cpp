@@ -101,10 +101,7 @@ double Hoist402::permille_per_newton() const {
   return motor_nm_per_n / (static_cast<double>(rated_torque_->value) * 1e-3) * 1000.0;
 }
 
-double Hoist402::end_stop_margin_m() const {
-  // A loop period at full speed, twice, and a centimetre for the speed loop's overshoot.
-  return 0.01 + 2.0 * settings_.drive.max_speed_mps * settings_.loop_period_s;
-}
+double Hoist402::end_stop_margin_m() const { return sim::end_stop_margin_m(settings_); }
 
 double Hoist402::window_mps() const {
   return static_cast<double>(velocity_window_->value) / increments_per_m_;

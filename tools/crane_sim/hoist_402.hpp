@@ -62,15 +62,13 @@
 
 #include "drivers/devices/cia402_state.hpp"
 #include "tools/crane_sim/slave_side.hpp"
-#include "tools/sim/hoist_drive.hpp"
+#include "tools/sim/hoist_plant.hpp"
 
 namespace antisway::crane_sim {
 
-struct HoistSettings {
+// The physical hoist (sim::HoistPlantSettings: rope, end stops, speed loop, drum) and its bus side.
+struct HoistSettings : sim::HoistPlantSettings {
   NodeId node = 4;
-  double initial_rope_length_m = 1.5;
-  double min_rope_length_m = 0.5;
-  double max_rope_length_m = 5.0;
   std::uint32_t encoder_increments_per_rev = 4096;
   std::uint32_t gear_motor_revs = 20;
   std::uint32_t gear_drum_revs = 1;
@@ -79,11 +77,7 @@ struct HoistSettings {
   double rope_length_at_reference_m = 1.5;
   std::int32_t reference_position_increments = 0;
   std::uint32_t rated_torque_mnm = 2000;
-  sim::HoistDriveParams drive;
-  double loop_period_s = 0.001;  // the hoist drive's speed loop
   double velocity_window_mps = 0.01;
-  double drum_mass_kg = 0.0;             // the plant's drum inertia referred to the rope
-  double hoist_friction_ns_per_m = 0.0;  // the drum's viscous friction referred to the rope
 };
 
 inline constexpr std::uint16_t kHoistEndStopEmcy = 0x8612;

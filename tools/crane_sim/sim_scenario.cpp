@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/config/yaml_section.hpp"
+#include "tools/sim/hoist_plant.hpp"
 #include "tools/sim/world_reader.hpp"
 
 namespace antisway::crane_sim {
@@ -152,43 +153,18 @@ void read_hoist(Section sec, HoistSettings& h, const std::set<int>& other_nodes)
   if (other_nodes.count(h.node)) {
     sec.error("node_id", "node " + std::to_string(h.node) + " is already another node's");
   }
-  const Range length = Range::positive();
-  sec.number("initial_rope_length_m", h.initial_rope_length_m, length);
-  sec.number("min_rope_length_m", h.min_rope_length_m, length);
-  sec.number("max_rope_length_m", h.max_rope_length_m, length);
+  sim::read_hoist_plant(sec, h);
   read_u32(sec, "encoder_increments_per_rev", h.encoder_increments_per_rev, 1);
   read_u32(sec, "gear_motor_revs", h.gear_motor_revs, 1);
   read_u32(sec, "gear_drum_revs", h.gear_drum_revs, 1);
   sec.number("drum_diameter_m", h.drum_diameter_m, Range::positive());
   read_uint(sec, "reeving", h.reeving, 1, 255);
   h.rope_length_at_reference_m = h.initial_rope_length_m;
-  sec.number("rope_length_at_reference_m", h.rope_length_at_reference_m, length);
+  sec.number("rope_length_at_reference_m", h.rope_length_at_reference_m, Range::positive());
   int ref = h.reference_position_increments;
   if (sec.integer("reference_position_increments", ref)) h.reference_position_increments = ref;
   read_u32(sec, "rated_torque_mnm", h.rated_torque_mnm, 1);
-  sim::HoistDriveParams& d = h.drive;
-  sec.number("speed_bandwidth_rad_s", d.speed_bandwidth_rad_s, Range::positive());
-  sec.number("integral_corner_rad_s", d.integral_corner_rad_s, Range::non_negative());
-  sec.number("tuned_mass_kg", d.tuned_mass_kg, Range::positive());
-  sec.number("max_speed_mps", d.max_speed_mps, Range::positive());
-  sec.number("max_accel_mps2", d.max_accel_mps2, Range::positive());
-  sec.number("max_force_n", d.max_force_n, Range::positive());
-  sec.number("loop_period_s", h.loop_period_s, Range{0.0, 0.01, true, false});
   sec.number("velocity_window_mps", h.velocity_window_mps, Range::non_negative());
-  sec.number("drum_mass_kg", h.drum_mass_kg, Range::non_negative());
-  sec.number("hoist_friction_ns_per_m", h.hoist_friction_ns_per_m, Range::non_negative());
-  if (h.max_rope_length_m <= h.min_rope_length_m) {
-    sec.error("max_rope_length_m", "must be greater than min_rope_length_m");
-  }
-  if (h.initial_rope_length_m < h.min_rope_length_m ||
-      h.initial_rope_length_m > h.max_rope_length_m) {
-    sec.error("initial_rope_length_m", "must be within [min_rope_length_m, max_rope_length_m]");
-  }
-  const double margin = 0.01 + 2.0 * d.max_speed_mps * h.loop_period_s;
-  if (h.min_rope_length_m <= margin) {
-    sec.error("min_rope_length_m",
-              "must exceed the end stop margin 0.01 m + 2 * max_speed_mps * loop_period_s");
-  }
   sec.finish();
 }
 

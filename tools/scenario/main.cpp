@@ -11,6 +11,7 @@
 
 #include "common/config/config_error.hpp"
 #include "daemon/app/run_command_line.hpp"
+#include "tools/scenario/hoist_csv.hpp"
 #include "tools/scenario/scenario_runner.hpp"
 #include "tools/scenario/suite_command.hpp"
 
@@ -36,10 +37,14 @@ int table(const std::vector<std::string>& runs, const std::string& out_file) {
   return std::system(cmd.c_str());
 }
 
-void run_one(const sc::ScenarioFile& f, SchemeKind kind, bool estimator, const std::string& dir) {
+void run_one(const sc::ScenarioFile& f, SchemeKind kind, bool estimator, const std::string& dir,
+             bool fixed_rope = false) {
   std::filesystem::create_directories(dir);
-  const sc::RunResult r = sc::run_scenario(f, sc::RunOptions{kind, estimator});
+  sc::RunOptions options{kind, estimator};
+  options.follow_rope = !fixed_rope;
+  const sc::RunResult r = sc::run_scenario(f, options);
   antisway::ctl::write_trace_csv(dir + "/trace.csv", r.trace);
+  sc::write_hoist_csv(dir, r);
   const sc::RunLabel label{std::string(antisway::control::to_string(kind)), estimator};
   sc::write_metrics_json(dir + "/metrics.json", r.metrics, &label);
   std::cout << "== " << antisway::control::to_string(kind) << " -> " << dir << "\n"
@@ -55,6 +60,7 @@ void run_one(const sc::ScenarioFile& f, SchemeKind kind, bool estimator, const s
 int main(int argc, char** argv) {
   std::string config, out, scheme_name, suite;
   bool all = false, estimator = false, want_plot = false, all_traces = false, no_plot = false;
+  bool fixed_rope = false;
   CLI::App app{
       "crane-scenario: the paper's section V scenario (or a scenario file) offline against the "
       "nonlinear crane: trace, metrics and figures; with --suite, the crane-family suite",
@@ -71,6 +77,10 @@ int main(int argc, char** argv) {
   CLI::Option* estimator_opt =
       app.add_flag("--estimator", estimator,
                    "the controller sees the Kalman estimate from simulated noisy sensors");
+  CLI::Option* fixed_rope_opt = app.add_flag(
+      "--fixed-rope", fixed_rope,
+      "with a hoist (plant.hoist): the scheme is not told the measured rope and keeps the "
+      "configured one (the baseline of a controller that does not follow the hoist)");
   CLI::Option* plot_opt = app.add_flag(
       "--plot", want_plot, "write PNG figures (DIR/ or DIR/plots/) with /usr/bin/python3");
   CLI::Option* suite_opt = app.add_option(
@@ -81,7 +91,8 @@ int main(int argc, char** argv) {
                "with --suite: write the traces of every case, not only the worst");
   app.add_flag("--no-plot", no_plot, "with --suite: no figure");
   scheme_opt->excludes(all_opt);
-  for (CLI::Option* o : {config_opt, scheme_opt, all_opt, estimator_opt, plot_opt}) {
+  for (CLI::Option* o :
+       {config_opt, scheme_opt, all_opt, estimator_opt, plot_opt, fixed_rope_opt}) {
     suite_opt->excludes(o);
   }
   if (const auto code = antisway::app::parse_command_line(app, argc, argv)) return *code;
@@ -113,7 +124,7 @@ int main(int argc, char** argv) {
       for (SchemeKind k : {SchemeKind::kMpcPid, SchemeKind::kMpc, SchemeKind::kZvPid,
                            SchemeKind::kPid, SchemeKind::kAntisway}) {
         const std::string dir = out + "/" + std::string(antisway::control::to_string(k));
-        run_one(f, k, estimator, dir);
+        run_one(f, k, estimator, dir, fixed_rope);
         runs.push_back(dir);
       }
       if (table(runs, out + "/comparison.md") != 0)
@@ -128,7 +139,7 @@ int main(int argc, char** argv) {
                   << "' (mpc-pid, mpc, zv-pid, pid, antisway)\n";
         return 2;
       }
-      run_one(f, kind, estimator, out);
+      run_one(f, kind, estimator, out, fixed_rope);
       if (want_plot && plot({out}, out) != 0) return 1;
     }
   } catch (const antisway::config::ConfigError& e) {

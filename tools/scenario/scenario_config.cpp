@@ -52,10 +52,8 @@ void read_scenario(Section s, ScenarioConfig& c) {
   int seed = static_cast<int>(c.seed);
   if (s.integer("seed", seed, Range::closed(0, 2147483647))) c.seed = static_cast<unsigned>(seed);
   sim::read_timeline(s, c);
-  if (!c.hoist_buttons.empty()) {
-    s.error("buttons",
-            "{axis: hoist} presses need a hoist, which crane-scenario's plant does not "
-            "have yet (crane-sim runs them with a hoist section)");
+  if (!c.hoist_buttons.empty() && !c.hoist) {
+    s.error("buttons", "{axis: hoist} presses need a hoist: the plant has no hoist subsection");
   }
   s.finish();
 }
@@ -79,9 +77,10 @@ ScenarioFile load_scenario_file(const std::string& path) {
     f.daemon_sections_ignored = true;
     break;
   }
-  sim::read_plant(root.child("plant"), f.scenario.plant);
+  sim::read_plant(root.child("plant"), f.scenario.plant, &f.scenario.hoist);
   read_scenario(root.child("scenario"), f.scenario);
   read_sensors(root.child("sensors"), f.scenario.sensors);
+  if (f.scenario.hoist) f.controller.scheme.longest_rope_m = f.scenario.hoist->max_rope_length_m;
   f.scenario.sensors.seed = f.scenario.seed;
   root.finish();
   log.throw_if_any();

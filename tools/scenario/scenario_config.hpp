@@ -3,10 +3,12 @@
 // against, from a YAML file read strictly. The plant, sensor channel and timeline sections are
 // crane-sim's too, read by the one reader with the one set of limits (tools/sim/world_reader.hpp).
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "daemon/config/controller_config.hpp"
+#include "tools/sim/hoist_plant.hpp"
 #include "tools/sim/nonlinear_crane.hpp"
 #include "tools/sim/sensors.hpp"
 #include "tools/sim/timeline.hpp"
@@ -18,6 +20,9 @@ namespace antisway::scenario {
 // The timeline (buttons, disturbances) is the one crane-sim's files have (tools/sim/timeline.hpp).
 struct ScenarioConfig : sim::Timeline {
   sim::PlantParams plant;
+  // plant.hoist: the plant is sim::CraneWithHoist, its hoist driven by the {axis: hoist}
+  // presses through the daemon's hoist reference; absent, the fixed-rope sim::NonlinearCrane.
+  std::optional<sim::HoistPlantSettings> hoist;
   sim::SensorParams sensors;
   unsigned seed = 1;
 };

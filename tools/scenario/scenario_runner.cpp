@@ -12,7 +12,7 @@
 #include "control/rope_length_estimator.hpp"
 #include "control/state_estimator.hpp"
 #include "daemon/core/daemon_assembly.hpp"
-#include "tools/sim/nonlinear_crane.hpp"
+#include "tools/scenario/scenario_plant.hpp"
 #include "tools/sim/sensors.hpp"
 
 namespace antisway::scenario {
@@ -34,8 +34,11 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
   const long steps = std::lround(f.scenario.duration_s / dt);
   const long per_plan = std::lround(scheme_config.mpc.period_s / dt);
 
-  sim::NonlinearCrane plant(f.scenario.plant);
-  plant.reset(sim::PlantState{});
+  ScenarioPlant plant(f.scenario, dt);
+  // With a hoist the controller gets the rope the hoist measures (the daemon's HoistAxis), the
+  // estimator's filter follows it, and the swing's estimate is not used.
+  const bool measured_rope = plant.hoisting();
+  const bool follow_rope = measured_rope && options.follow_rope;
   sim::CraneSensors sensors(f.scenario.sensors);
   control::StateEstimator estimator(f.controller.estimator);
   estimator.reset(to_state(plant.state()));
@@ -45,7 +48,8 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
   control::StateEstimator* filter = &estimator;
   core::EstimatorRetuning retuning;
   if (options.use_estimator) {
-    retuning = core::make_estimator_retuning(scheme_config, f.controller.estimator, estimator);
+    retuning = core::make_estimator_retuning(scheme_config, f.controller.estimator, estimator,
+                                             measured_rope);
   }
   control::RopeLengthEstimatorConfig rope_config;
   rope_config.period_s = dt;
@@ -56,6 +60,7 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
 
   RunResult r;
   r.trace.reserve(static_cast<std::size_t>(steps));
+  if (measured_rope) r.hoist.reserve(static_cast<std::size_t>(steps));
   control::MpcPlan plan, pending;
   const control::DiscreteModel substep_model = control::discretize_zoh(
       control::continuous_model(scheme_config.mpc.model), scheme_config.pid.period_s);
@@ -73,9 +78,12 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
     const control::State x = options.use_estimator ? filter->state() : truth;
     // The estimator's unmodelled force (none without the estimator): only antisway uses it.
     const double d_hat = options.use_estimator ? filter->force_disturbance_n() : 0.0;
+    const double rope_m = measured_rope ? plant.rope_length_m() : rope.length_m();
     if (scheme->uses_mpc() && k % per_plan == 0) {
       scheme->observe_disturbance_for_plan(d_hat);
-      if (options.use_estimator) scheme->observe_rope_length_for_plan(rope.length_m());
+      if (follow_rope || (!measured_rope && options.use_estimator)) {
+        scheme->observe_rope_length_for_plan(rope_m);
+      }
       if (options.on_plan) options.on_plan(x, w);
       const auto t0 = std::chrono::steady_clock::now();
       control::MpcPlan& target = options.plan_handover_ticks > 0 ? pending : plan;
@@ -84,7 +92,7 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       r.solve_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
       // What the daemon's MPC thread does after the hand-over (MpcStage::after_plan).
       scheme->after_plan();
-      if (retuning.retuner) retuning.retuner->update(rope.length_m());
+      if (retuning.retuner) retuning.retuner->update(rope_m);
       r.solve_iterations.push_back(target.iterations);
       if (status != control::SolveStatus::kOptimal) ++r.solve_failures;
       if (options.plan_handover_ticks == 0) substep = 0;
@@ -101,11 +109,16 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       }
     }
     scheme->observe_disturbance_for_tick(d_hat);
+    if (follow_rope) scheme->observe_rope_length_for_tick(rope_m);
     const control::TickOutput out = scheme->tick(x, w, plan, substep++);
     const double d = f.scenario.disturbance_n(t);
     r.trace.push_back(ctl::TraceRow{t, w, plant.payload_velocity_mps(), truth[0], truth[1],
                                     truth[2], truth[3], out.force_n, out.force_ff_n, d});
-    plant.step(out.force_n, d, dt);
+    if (measured_rope) {
+      r.hoist.push_back(
+          HoistRow{plant.rope_length_m(), plant.rope_speed_mps(), plant.hoist_reference_mps()});
+    }
+    plant.step(t, out.force_n, d, dt);
     if (options.use_estimator) {
       const sim::SensorReadings m = sensors.sample(plant.state());
       if (retuning.handover) {

@@ -23,10 +23,23 @@ struct RunOptions {
   // the Kalman estimate with the estimator on), for tools that study the MPC's inputs
   // (tools/perf/visited_states.hpp) without a second copy of this loop.
   std::function<void(const control::State& x, double reference_mps)> on_plan = nullptr;
+  // With a hoist (plant.hoist): the scheme is told the measured rope before every plan and tick
+  // (observe_rope_length_for_plan/_for_tick); false keeps it on the configured rope, the
+  // baseline of a controller that does not follow the hoist (zv-pid with a fixed frequency).
+  // The estimator's filter follows the measured rope either way.
+  bool follow_rope = true;
+};
+
+// The hoist's side of a trace row (with a hoist only).
+struct HoistRow {
+  double rope_length_m = 0.0;
+  double rope_speed_mps = 0.0;  // > 0 pays out (lowers)
+  double reference_mps = 0.0;   // the hoist reference from the up/down presses
 };
 
 struct RunResult {
   std::vector<ctl::TraceRow> trace;
+  std::vector<HoistRow> hoist;   // one per trace row with a hoist, empty without
   std::vector<double> solve_us;  // wall time of every MPC solve (tools may use clocks)
   std::vector<int> solve_iterations;
   int solve_failures = 0;  // solves whose status was not optimal
@@ -38,7 +51,8 @@ struct RunResult {
 };
 
 // Runs the scenario offline: the same controller objects as the daemon, stepped in sequence
-// (plan every MPC period, tick every PID period) against the nonlinear crane.
+// (plan every MPC period, tick every PID period) against the nonlinear crane (with
+// plant.hoist, the hoisting crane: ScenarioPlant).
 RunResult run_scenario(const ScenarioFile& f, const RunOptions& options);
 
 }  // namespace antisway::scenario

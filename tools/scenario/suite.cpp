@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iterator>
+#include <limits>
 #include <stdexcept>
 
 namespace antisway::scenario {
@@ -12,15 +13,31 @@ namespace antisway::scenario {
 namespace {
 
 // The schemes every case runs. A new scheme: one more row.
+// zv-pid-fixed: zv-pid whose shaper keeps the configured rope's frequency while the hoist moves
+// (zv-pid follows the measured rope); without a hoist the two are the same run.
 constexpr SuiteScheme kSchemes[] = {
-    {"mpc", control::SchemeKind::kMpc},           {"mpc-pid", control::SchemeKind::kMpcPid},
-    {"zv-pid", control::SchemeKind::kZvPid},      {"pid", control::SchemeKind::kPid},
+    {"mpc", control::SchemeKind::kMpc},
+    {"mpc-pid", control::SchemeKind::kMpcPid},
+    {"zv-pid", control::SchemeKind::kZvPid},
+    {"zv-pid-fixed", control::SchemeKind::kZvPid, nullptr, /*fixed_rope=*/true},
+    {"pid", control::SchemeKind::kPid},
     {"antisway", control::SchemeKind::kAntisway},
 };
 
 }  // namespace
 
 std::span<const SuiteScheme> suite_schemes() { return kSchemes; }
+
+double rope_still_s(const RunResult& run) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double still = kNaN;
+  for (std::size_t k = run.hoist.size(); k-- > 0;) {
+    if (std::abs(run.hoist[k].reference_mps) >= kRopeStillMps) break;
+    still = run.trace[k].t_s;
+  }
+  if (std::isnan(still) || still == run.trace.front().t_s) return kNaN;
+  return still + kRopeSettleS;
+}
 
 SuiteTimeline suite_timeline(const ScenarioFile& f) {
   SuiteTimeline t;
@@ -65,12 +82,21 @@ SuiteRun run_suite_case(const SuiteCase& c, const SuiteScheme& scheme) {
   f.controller.scheme.kind = scheme.kind;
   if (scheme.adjust != nullptr) scheme.adjust(f.controller);
   SuiteRun r;
-  r.run = run_scenario(f, RunOptions{scheme.kind, /*use_estimator=*/true});
-  r.metrics = compute_suite_metrics(r.run.trace, c.timeline, r.run.solve_us, r.run.solve_failures);
-  if (r.run.rope_length_estimate_m) {
+  RunOptions options{scheme.kind, /*use_estimator=*/true};
+  options.follow_rope = !scheme.fixed_rope;
+  r.run = run_scenario(f, options);
+  // With a hoist the swing is measured on the rope where the hoist left it (the cases keep it
+  // still from the last release on).
+  SuiteTimeline timeline = c.timeline;
+  if (!r.run.hoist.empty()) {
+    timeline.rope_length_m = r.run.hoist.back().rope_length_m;
+    timeline.rope_still_s = rope_still_s(r.run);
+  }
+  r.metrics = compute_suite_metrics(r.run.trace, timeline, r.run.solve_us, r.run.solve_failures);
+  if (r.run.rope_length_estimate_m && r.run.hoist.empty()) {
     r.metrics.rope_estimate_error_pct =
-        100.0 * std::abs(*r.run.rope_length_estimate_m - c.timeline.rope_length_m) /
-        c.timeline.rope_length_m;
+        100.0 * std::abs(*r.run.rope_length_estimate_m - timeline.rope_length_m) /
+        timeline.rope_length_m;
   }
   return r;
 }

@@ -19,9 +19,24 @@ struct SuiteScheme {
   const char* name;
   control::SchemeKind kind;
   void (*adjust)(config::ControllerConfig&) = nullptr;
+  // With a hoist, the scheme is not told the measured rope (RunOptions::follow_rope = false):
+  // the baseline of a shaper tuned once for the configured rope. Without a hoist, the same run.
+  bool fixed_rope = false;
 };
 
 std::span<const SuiteScheme> suite_schemes();
+
+// A hoisting run's rope counts as still once its reference is below this speed for good.
+inline constexpr double kRopeStillMps = 0.001;
+// The drive's speed loop follows its reference within about three of its time constants
+// (1 / speed_bandwidth_rad_s: 0.15 s at the default 20 rad/s); the rope counts as still that long
+// after its reference has stopped.
+inline constexpr double kRopeSettleS = 0.15;
+// With a hoist: when the hoist's motion ended, kRopeSettleS after the start of the final stretch
+// in which its reference stays below kRopeStillMps (NaN without a hoist, when it never moved,
+// or when it still moves at the end). The reference, not the measured rope speed: a swinging load
+// makes the drive's speed loop wobble by millimetres per second for as long as it swings.
+double rope_still_s(const RunResult& run);
 
 struct SuiteCase {
   std::string name;  // the file name without .yaml

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "tools/scenario/hoist_csv.hpp"
 #include "tools/scenario/suite_report.hpp"
 
 namespace antisway::scenario {
@@ -15,6 +16,7 @@ void write_run_trace(const std::string& out, const SuiteCase& c, const SuiteSche
   const std::string dir = out + "/traces/" + c.name + "/" + s.name;
   std::filesystem::create_directories(dir);
   ctl::write_trace_csv(dir + "/trace.csv", run.run.trace);
+  write_hoist_csv(dir, run.run);
 }
 
 }  // namespace

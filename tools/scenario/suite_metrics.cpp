@@ -61,11 +61,16 @@ SuiteMetrics compute_suite_metrics(const std::vector<ctl::TraceRow>& tr, const S
   const double t_last = tr.back().t_s;
 
   // Residual swing.
-  m.residual_from_s = release + tl.residual_delay_s;
+  const double still = std::isnan(tl.rope_still_s) ? release : std::max(release, tl.rope_still_s);
+  m.residual_from_s = still + tl.residual_delay_s;
   m.residual_to_s = std::min({m.residual_from_s + tl.pendulum_period_s(), cut, t_last});
   const double half_pp = half_peak_to_peak_theta_rad(tr, m.residual_from_s, m.residual_to_s);
   m.residual_swing_deg = half_pp * kDeg;
   m.residual_swing_mm = tl.rope_length_m * std::sin(half_pp) * 1000.0;
+  if (!(m.residual_to_s > m.residual_from_s)) {
+    // No window left (the trace ends before it starts): no figure rather than a swing of 0.
+    m.residual_swing_deg = m.residual_swing_mm = kNaN;
+  }
 
   // Swing after the stop: from the start of the final rest (the cart below at_rest_mps from then
   // until the cut or the end of the trace, at least at_rest_hold_s).
@@ -93,9 +98,10 @@ SuiteMetrics compute_suite_metrics(const std::vector<ctl::TraceRow>& tr, const S
       x_rest = r.cart_pos_m;
     }
     m.stop_distance_m = std::abs(x_rest - x_release);
-    const double to = std::min({m.stopped_s + tl.pendulum_period_s(), cut, t_last});
+    const double from = std::max(m.stopped_s, still);
+    const double to = std::min({from + tl.pendulum_period_s(), cut, t_last});
     m.swing_after_stop_mm =
-        tl.rope_length_m * std::sin(half_peak_to_peak_theta_rad(tr, m.stopped_s, to)) * 1000.0;
+        tl.rope_length_m * std::sin(half_peak_to_peak_theta_rad(tr, from, to)) * 1000.0;
   }
 
   // Settling: the last sample after the release (before the cut) where the cart moves or the load

@@ -19,7 +19,11 @@ struct HeldInterval {
 struct SuiteTimeline {
   double speed_mps = 1.0;       // alpha
   double force_limit_n = 1000;  // min(force_max_n, -force_min_n) of the controller's limits
-  double rope_length_m = 1.5;   // the plant's (true) rope length
+  double rope_length_m = 1.5;   // the plant's (true) rope length (a hoist's: where it ended)
+  // With a hoist, when the rope came to rest for good (NaN: no hoist, or it never moved): the
+  // residual windows below start no earlier, so that they judge the swing once both motions
+  // have ended, on the rope where the hoist left it.
+  double rope_still_s = std::numeric_limits<double>::quiet_NaN();
   double gravity_mps2 = 9.81;
   std::vector<HeldInterval> presses;  // every button press
   std::vector<double> push_starts_s;  // start of every external force on the cart
@@ -39,8 +43,10 @@ struct SuiteTimeline {
 };
 
 struct SuiteMetrics {
-  // Half the peak-to-peak theta over [last release + 1 s, + one pendulum period], cut at cut_s()
-  // and at the end of the trace: in degrees and as the load's swing l sin(.) in mm.
+  // Half the peak-to-peak theta over [last release + 1 s, + one pendulum period] (a hoist: from
+  // the later of the release and rope_still_s, + 1 s), cut at cut_s()
+  // and at the end of the trace: in degrees and as the load's swing l sin(.) in mm (NaN when the
+  // trace ends before the window starts).
   double residual_swing_deg = 0.0;
   double residual_swing_mm = 0.0;
   double residual_from_s = 0.0, residual_to_s = 0.0;  // the window used

@@ -13,7 +13,7 @@ void require(Section& s, const char* key, const char* what) {
 
 }  // namespace
 
-void read_plant(Section s, PlantParams& p) {
+void read_plant(Section s, PlantParams& p, std::optional<HoistPlantSettings>* hoist) {
   s.number("cart_mass_kg", p.crane.cart_mass_kg, Range::positive());
   s.number("payload_mass_kg", p.crane.payload_mass_kg, Range::positive());
   s.number("rope_length_m", p.crane.rope_length_m, Range::positive());
@@ -27,6 +27,13 @@ void read_plant(Section s, PlantParams& p) {
   s.number("max_substep_s", p.max_substep_s, Range::closed(kMinSubstepS, kMaxSubstepS));
   if (p.coulomb_sliding_n > p.coulomb_static_n) {
     s.error("coulomb_sliding_n", "sliding friction exceeds the static (break-away) friction");
+  }
+  if (hoist != nullptr && s.has("hoist")) {
+    hoist->emplace();
+    (*hoist)->initial_rope_length_m = p.crane.rope_length_m;
+    Section h = s.child("hoist");
+    read_hoist_plant(h, **hoist);
+    h.finish();
   }
   s.finish();
 }
