@@ -140,6 +140,8 @@ TEST(SuiteMetrics, AMovingRopeDelaysTheWindowsUntilItStands) {
   EXPECT_NEAR(m.residual_swing_mm, kRope * std::sin(0.01) * 1000.0, 1e-6);
   EXPECT_NEAR(m.stopped_s, 4.495, 1e-9) << "the cart's rest is still the cart's";
   EXPECT_NEAR(m.swing_after_stop_mm, kRope * std::sin(0.01) * 1000.0, 1e-6);
+  EXPECT_EQ(m.rope_length_m, kRope) << "the rope the metrics used, for suite.csv";
+  EXPECT_NEAR(m.pendulum_period_s, 2.0, 1e-12);
   // A rope that stood before the release changes nothing: the window is [5, 7] again.
   t.rope_still_s = 2.0;
   EXPECT_NEAR(compute_suite_metrics(tr, t, {}, 0).residual_from_s, 5.0, 1e-12);

@@ -55,6 +55,8 @@ SuiteMetrics compute_suite_metrics(const std::vector<ctl::TraceRow>& tr, const S
                                    const std::vector<double>& solve_us, int solves_not_optimal) {
   if (tr.empty()) throw std::invalid_argument("compute_suite_metrics: empty trace");
   SuiteMetrics m;
+  m.rope_length_m = tl.rope_length_m;
+  m.pendulum_period_s = tl.pendulum_period_s();
   const double release = std::isnan(tl.last_release_s()) ? tr.front().t_s : tl.last_release_s();
   const double first_press = std::isnan(tl.first_press_s()) ? tr.front().t_s : tl.first_press_s();
   const double cut = tl.cut_s();

@@ -50,6 +50,8 @@ struct SuiteMetrics {
   double residual_swing_deg = 0.0;
   double residual_swing_mm = 0.0;
   double residual_from_s = 0.0, residual_to_s = 0.0;  // the window used
+  // The rope the metrics used (a hoist's: where it ended) and its pendulum period.
+  double rope_length_m = 0.0, pendulum_period_s = 0.0;
   // The same half peak-to-peak (mm) over one pendulum period from the moment the cart has come to
   // rest for good after the last release (the start of the final stretch of |v| < at_rest_mps,
   // which lasts until cut_s() or the end of the trace and at least at_rest_hold_s), cut likewise:

@@ -115,7 +115,7 @@ std::string suite_csv(const SuiteResult& r) {
       s += cr.c.name + "," + r.schemes[k];
       for (const Column& c : columns()) s += "," + csv_field(c.get(m));
       for (double v : {t.last_release_s(), m.residual_from_s, m.residual_to_s, m.stopped_s,
-                       t.rope_length_m, t.pendulum_period_s(), t.speed_mps, t.force_limit_n}) {
+                       m.rope_length_m, m.pendulum_period_s, t.speed_mps, t.force_limit_n}) {
         s += "," + csv_field(v);
       }
       s += "\n";
