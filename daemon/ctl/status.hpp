@@ -180,7 +180,8 @@ static_assert(std::is_trivially_copyable_v<DaemonStatus>);
 std::string to_json(const DaemonStatus& status);
 
 // Parses what to_json() writes. Unknown keys are ignored (newer daemons may add some); a missing
-// key, a wrong type or a version other than kJsonVersion throws std::runtime_error naming the key.
+// key, a wrong type or a version other than kJsonVersion throws std::runtime_error naming the key,
+// but for "hoist" and "nodes.hoist", which a daemon from before the hoist does not send (no hoist).
 DaemonStatus parse_status_json(std::string_view json);
 
 // Human-readable multi-line text for the terminal (what `antiswayctl status` prints).

@@ -80,6 +80,7 @@ class ObjectReader {
   }
 
   ObjectReader object(std::string_view key) const { return {member(key), name(key)}; }
+  bool has(std::string_view key) const { return value_.find(key) != value_.end(); }
   const Json& array(std::string_view key) const { return typed(key, &Json::is_array, "an array"); }
   const std::string& string(std::string_view key) const {
     return typed(key, &Json::is_string, "a string").get_ref<const std::string&>();
@@ -282,15 +283,18 @@ DaemonStatus parse_status_json(std::string_view json) {
   s.rope.estimated_m = rope.number("estimated_m");
   s.rope.filter_m = rope.number("filter_m");
 
-  const ObjectReader hoist = root.object("hoist");
-  s.hoist.present = hoist.boolean("present");
-  hoist.read(s.hoist.state, "state");
-  s.hoist.rope_valid = hoist.boolean("rope_valid");
-  s.hoist.rope_length_m = hoist.number("rope_length_m");
-  s.hoist.rope_speed_mps = hoist.number("rope_speed_mps");
-  s.hoist.reference_mps = hoist.number("reference_mps");
-  hoist.read(s.hoist.limit, "limit");
-  hoist.read(s.hoist.last_fault, "last_fault");
+  // A daemon from before the hoist sends neither "hoist" nor "nodes.hoist": no hoist then.
+  if (root.has("hoist")) {
+    const ObjectReader hoist = root.object("hoist");
+    s.hoist.present = hoist.boolean("present");
+    hoist.read(s.hoist.state, "state");
+    s.hoist.rope_valid = hoist.boolean("rope_valid");
+    s.hoist.rope_length_m = hoist.number("rope_length_m");
+    s.hoist.rope_speed_mps = hoist.number("rope_speed_mps");
+    s.hoist.reference_mps = hoist.number("reference_mps");
+    hoist.read(s.hoist.limit, "limit");
+    hoist.read(s.hoist.last_fault, "last_fault");
+  }
 
   const ObjectReader jog = root.object("jog");
   s.jog.id = static_cast<std::uint32_t>(jog.u64_at_most("id", UINT32_MAX));
@@ -326,7 +330,7 @@ DaemonStatus parse_status_json(std::string_view json) {
   s.drive = read_node(nodes.object("drive"));
   s.inclinometer = read_node(nodes.object("inclinometer"));
   s.io = read_node(nodes.object("io"));
-  s.hoist_node = read_node(nodes.object("hoist"));
+  if (nodes.has("hoist")) s.hoist_node = read_node(nodes.object("hoist"));
   return s;
 }
 

@@ -249,6 +249,16 @@ TEST(StatusJson, ErrorsNameTheKey) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("bus.tx_queue_full"), std::string::npos) << e.what();
   }
+  // A daemon from before the hoist: neither "hoist" nor "nodes.hoist"; read as no hoist.
+  std::string before_hoist = json;
+  const std::size_t h0 = before_hoist.find(R"("hoist":{"present":true,"state")");
+  before_hoist.erase(h0, before_hoist.find('}', h0) + 2 - h0);
+  const std::size_t n0 = before_hoist.find(R"(,"hoist":{"present":true,"node_id":4)");
+  before_hoist.erase(n0, before_hoist.find('}', n0) + 1 - n0);
+  const DaemonStatus old = parse_status_json(before_hoist);
+  EXPECT_FALSE(old.hoist.present);
+  EXPECT_FALSE(old.hoist_node.present);
+  EXPECT_EQ(old.drive.node_id, 1);
   std::string missing_hoist = json;
   missing_hoist.replace(missing_hoist.find("\"rope_length_m\""), 15, "\"rope_lenght_m\"");
   try {
