@@ -156,10 +156,11 @@ AxisOutput AxisController::update(const AxisDemand& in) {
     rope_measured_m_ = in.rope_length_m;
   }
   // The scheme's 1 kHz side and the fallback's shaper on the hoisted rope of the moment (the MPC
-  // side gets it with the snapshot).
-  if (rope_measured_m_ > 0.0) {
+  // side gets it with the snapshot); only when it moved: a rope at rest changes nothing.
+  if (rope_measured_m_ > 0.0 && rope_measured_m_ != rope_followed_m_) {
     scheme_.observe_rope_length_for_tick(rope_measured_m_);
     if (fallback_ != nullptr) fallback_->follow_rope(rope_measured_m_);
+    rope_followed_m_ = rope_measured_m_;
   }
   // The snapshot first: an inline MPC answers it with this tick's plan.
   publish_snapshot(in);

@@ -214,6 +214,7 @@ class AxisController {
   AxisMeasurements measured_{};  // this tick's
   double rope_filter_m_ = 0.0;
   double rope_measured_m_ = 0.0;            // the hoist's, 0 until it gives one
+  double rope_followed_m_ = 0.0;            // what the tick side and the fallback were told
   bool slope_fresh_ = false;                // a slope arrived since the last tick
   const char* fallback_pending_ = nullptr;  // engage the fallback on the next scheme tick
   bool restart_scheme_ = false;             // after a fault reset
