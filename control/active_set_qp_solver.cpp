@@ -78,7 +78,12 @@ bool ActiveSetQpSolver::set_matrices(const Eigen::MatrixXd& H, const Eigen::Matr
   if (H.rows() != n_ || H.cols() != n_ || G.rows() != mg_ || (mg_ > 0 && G.cols() != n_)) {
     return false;
   }
-  if (!H.allFinite() || !G.allFinite()) return false;
+  // Finite iff x * 0 is 0 for every entry (NaN for inf and NaN): one vectorised sum instead of
+  // allFinite()'s entry-by-entry test, which took a third of this call for a 265-row G.
+  const auto all_finite = [](const Eigen::MatrixXd& m) {
+    return m.size() == 0 || (m.array() * 0.0).sum() == 0.0;
+  };
+  if (!all_finite(H) || !all_finite(G)) return false;
   llt_.compute(H);
   if (llt_.info() != Eigen::Success) return false;
   l_inverse_.setIdentity();
@@ -89,11 +94,15 @@ bool ActiveSetQpSolver::set_matrices(const Eigen::MatrixXd& H, const Eigen::Matr
     for (int r = 0; r < n_; ++r)
       j0_[static_cast<std::size_t>(c) * n + static_cast<std::size_t>(r)] = l_inverse_(c, r);
   }
+  // L^-1 is lower triangular: the terms with k < max(r, c) are zeros, and H^-1 is symmetric. The
+  // same products in the same order as the full sum, so the same bits, in a sixth of the work
+  // (HoistingMpc calls this every period the rope moves).
   for (int c = 0; c < n_; ++c) {
-    for (int r = 0; r < n_; ++r) {
+    for (int r = c; r < n_; ++r) {
       double v = 0.0;
-      for (int k = 0; k < n_; ++k) v += l_inverse_(k, r) * l_inverse_(k, c);
+      for (int k = r; k < n_; ++k) v += l_inverse_(k, r) * l_inverse_(k, c);
       h_inverse_[static_cast<std::size_t>(c) * n + static_cast<std::size_t>(r)] = v;
+      h_inverse_[static_cast<std::size_t>(r) * n + static_cast<std::size_t>(c)] = v;
     }
   }
   for (int row = 0; row < mg_; ++row) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "control/pendulum_mode.hpp"
+#include "control/plan_mpc.hpp"
 #include "control/swing_free_stop.hpp"
 #include "control/theta_bias.hpp"
 
@@ -63,8 +64,23 @@ MpcConfig stopping_config(const SchemeConfig& c) {
   return m;
 }
 
-double pendulum_period_s(const SchemeConfig& c) {
-  return 2.0 * std::numbers::pi / pendulum_mode(c.mpc.model).natural_frequency_rad_s;
+double pendulum_period_s(const CraneParams& model) {
+  return 2.0 * std::numbers::pi / pendulum_mode(model).natural_frequency_rad_s;
+}
+
+double pendulum_period_s(const SchemeConfig& c) { return pendulum_period_s(c.mpc.model); }
+
+// With a hoist (SchemeConfig::longest_rope_m > 0) every plan rebuilds itself for the rope of its
+// period (HoistingMpc); without one the plans are condensed for the model's rope.
+PlanRope plan_rope(const SchemeConfig& c) {
+  return c.longest_rope_m > 0.0 ? PlanRope::kHoisted : PlanRope::kFixed;
+}
+
+// The model on the longest rope the plans will see: a stop may start there.
+CraneParams longest_rope_model(const SchemeConfig& c) {
+  CraneParams m = c.mpc.model;
+  m.rope_length_m = std::max(m.rope_length_m, c.longest_rope_m);
+  return m;
 }
 
 // A time as a whole number of MPC periods, at least one (an exact multiple stays as it is).
@@ -77,21 +93,22 @@ int mpc_periods(const SchemeConfig& c, double seconds) {
 int timed_stop_steps_max(const SchemeConfig& c) {
   if (!c.antisway.timed_stop) return 0;
   if (c.antisway.stop_time_periods <= 0.0) return c.mpc.prediction_horizon;
-  return std::min(c.mpc.prediction_horizon,
-                  mpc_periods(c, c.antisway.stop_time_periods * pendulum_period_s(c)));
+  return std::min(
+      c.mpc.prediction_horizon,
+      mpc_periods(c, c.antisway.stop_time_periods * pendulum_period_s(longest_rope_model(c))));
 }
 
 // The stopping plan with its terminal penalty at step k (the release-triggered stop).
-std::unique_ptr<Mpc> timed_stop_plan(const SchemeConfig& c, int k) {
+std::unique_ptr<PlanMpc> timed_stop_plan(const SchemeConfig& c, int k) {
   MpcConfig m = stopping_config(c);
   m.terminal_step = k;
   m.terminal_weight = c.antisway.timed_stop_weight * m.prediction_horizon;
-  return std::make_unique<Mpc>(m);
+  return std::make_unique<PlanMpc>(m, plan_rope(c));
 }
 
 // One stopping plan per terminal step 1..K, K = timed_stop_steps_max (none if 0).
-std::vector<std::unique_ptr<Mpc>> timed_stop_plans(const SchemeConfig& c) {
-  std::vector<std::unique_ptr<Mpc>> plans;
+std::vector<std::unique_ptr<PlanMpc>> timed_stop_plans(const SchemeConfig& c) {
+  std::vector<std::unique_ptr<PlanMpc>> plans;
   for (int k = 1; k <= timed_stop_steps_max(c); ++k) plans.push_back(timed_stop_plan(c, k));
   return plans;
 }
@@ -113,8 +130,8 @@ class AntiswayScheme final : public ControllerScheme {
  public:
   explicit AntiswayScheme(const SchemeConfig& c)
       : config_(offset_free(c)),
-        drive_mpc_(std::make_unique<Mpc>(config_.mpc)),
-        stop_mpc_(std::make_unique<Mpc>(stopping_config(config_))),
+        drive_mpc_(std::make_unique<PlanMpc>(config_.mpc, plan_rope(config_))),
+        stop_mpc_(std::make_unique<PlanMpc>(stopping_config(config_), plan_rope(config_))),
         timed_stop_(timed_stop_plans(config_)),
         timed_stop_rope_m_(timed_stop_.size(), c.mpc.model.rope_length_m),
         plan_config_(config_),
@@ -150,6 +167,9 @@ class AntiswayScheme final : public ControllerScheme {
   void observe_rope_length_for_plan(double length_m) override {
     if (std::isfinite(length_m) && length_m > 0.0) observed_rope_m_ = length_m;
   }
+  void observe_rope_speed_for_plan(double speed_mps) override {
+    if (std::isfinite(speed_mps)) observed_rope_speed_mps_ = speed_mps;
+  }
   // The at-rest rule's swing in metres is the load's on the rope of the moment.
   void observe_rope_length_for_tick(double length_m) override {
     if (!std::isfinite(length_m) || length_m <= 0.0) return;
@@ -176,9 +196,10 @@ class AntiswayScheme final : public ControllerScheme {
   SolveStatus plan(const State& x_measured, double w, MpcPlan& out) override {
     adapt_to_rope();
     const State x = without_bias(x_measured, bias_plan_);
+    const RopeMotion rope = plan_rope_motion();
     if (w != 0.0) {
       stopping_ = false;
-      return drive_mpc_->step(x, w, out);
+      return drive_mpc_->step(x, w, rope, out);
     }
     if (!stopping_) {
       stop_mpc_->reset();
@@ -195,22 +216,22 @@ class AntiswayScheme final : public ControllerScheme {
     if (remaining >= 1) {
       const int steps = static_cast<int>(timed_stop_.size());
       const int k = std::min(remaining, steps);
-      Mpc& m = timed_plan(k);
+      PlanMpc& m = timed_plan(k);
       if (remaining == stop_steps_) {
         m.reset();
       } else if (k < steps) {
-        if (const Mpc* previous = current_timed_plan(k + 1)) {
+        if (const PlanMpc* previous = current_timed_plan(k + 1)) {
           m.adopt_warm_start(*previous);
         } else {
           m.reset();
         }
       }
-      return m.step(x, 0.0, out);
+      return m.step(x, 0.0, rope, out);
     }
     if (remaining == 0 && stop_steps_ > 0) {
-      if (const Mpc* previous = current_timed_plan(1)) stop_mpc_->adopt_warm_start(*previous);
+      if (const PlanMpc* previous = current_timed_plan(1)) stop_mpc_->adopt_warm_start(*previous);
     }
-    return stop_mpc_->step(x, 0.0, out);
+    return stop_mpc_->step(x, 0.0, rope, out);
   }
 
   TickOutput tick(const State& x_measured, double w, const MpcPlan& plan, int substep) override {
@@ -302,31 +323,49 @@ class AntiswayScheme final : public ControllerScheme {
   // The plans condensed again for the observed rope once it has moved far enough from the one
   // they were built for (MPC thread; condensing allocates, which this thread may).
   void adapt_to_rope() {
+    // A hoisted rope needs none: the plans rebuild themselves each period.
+    if (plan_rope(config_) == PlanRope::kHoisted) return;
     if (!config_.antisway.adapt_rope_length || observed_rope_m_ <= 0.0) return;
     const double rope_m = plan_rope_m();
     if (std::abs(observed_rope_m_ - rope_m) <= config_.antisway.rope_update_share * rope_m) {
       return;
     }
     plan_config_.mpc.model.rope_length_m = observed_rope_m_;
-    drive_mpc_ = std::make_unique<Mpc>(plan_config_.mpc);
-    stop_mpc_ = std::make_unique<Mpc>(stopping_config(plan_config_));
+    drive_mpc_ = std::make_unique<PlanMpc>(plan_config_.mpc, PlanRope::kFixed);
+    stop_mpc_ = std::make_unique<PlanMpc>(stopping_config(plan_config_), PlanRope::kFixed);
     // The timed stop's plans (one per terminal step, up to N_P of them) are condensed again one
     // at a time, after each plan (after_plan) or when a stop first needs one (timed_plan): all
     // at once here took longer than an MPC period (27 ms for the 3 m rope's 145). A stop in
     // progress keeps its end time.
   }
 
-  // The rope the driving and stopping plans are condensed for (MPC thread).
+  // The rope the driving and stopping plans are condensed for (MPC thread); with a hoist the
+  // configured one, as each plan rebuilds itself for the rope of the period.
   double plan_rope_m() const { return plan_config_.mpc.model.rope_length_m; }
 
+  // The rope of this period: with a hoist as measured (the configured one until it is), else the
+  // one the plans are condensed for, at rest.
+  RopeMotion plan_rope_motion() const {
+    if (plan_rope(config_) == PlanRope::kFixed) return RopeMotion{plan_rope_m(), 0.0, 0.0};
+    return RopeMotion{observed_rope_m_ > 0.0 ? observed_rope_m_ : plan_rope_m(),
+                      observed_rope_speed_mps_, 0.0};
+  }
+
+  // The model the plans run on this period.
+  CraneParams plan_model() const {
+    CraneParams m = plan_config_.mpc.model;
+    m.rope_length_m = plan_rope_motion().length_m;
+    return m;
+  }
+
   // That plan if it is condensed for the plan's rope, else nullptr.
-  const Mpc* current_timed_plan(int k) const {
+  const PlanMpc* current_timed_plan(int k) const {
     const auto i = static_cast<std::size_t>(k - 1);
     return timed_stop_rope_m_[i] == plan_rope_m() ? timed_stop_[i].get() : nullptr;
   }
 
   // The timed stop's plan with its terminal at step k, condensed for the plan's rope.
-  Mpc& timed_plan(int k) {
+  PlanMpc& timed_plan(int k) {
     const auto i = static_cast<std::size_t>(k - 1);
     if (timed_stop_rope_m_[i] != plan_rope_m()) {
       timed_stop_[i] = timed_stop_plan(plan_config_, k);
@@ -340,9 +379,9 @@ class AntiswayScheme final : public ControllerScheme {
     if (timed_stop_.empty()) return 0;
     if (config_.antisway.stop_time_periods > 0.0) {
       return mpc_periods(config_,
-                         config_.antisway.stop_time_periods * pendulum_period_s(plan_config_));
+                         config_.antisway.stop_time_periods * pendulum_period_s(plan_model()));
     }
-    const CraneParams& model = plan_config_.mpc.model;
+    const CraneParams model = plan_model();
     const double cancelled_n =
         config_.antisway.compensate_disturbance
             ? std::abs(disturbance_feedforward_n(plan_disturbance_n_, force_limit_n_,
@@ -369,13 +408,14 @@ class AntiswayScheme final : public ControllerScheme {
   }
 
   SchemeConfig config_;
-  std::unique_ptr<Mpc> drive_mpc_;
-  std::unique_ptr<Mpc> stop_mpc_;
-  std::vector<std::unique_ptr<Mpc>> timed_stop_;  // element k: terminal at step k + 1
-  std::vector<double> timed_stop_rope_m_;         // the rope each was condensed for
-  SchemeConfig plan_config_;                      // config_ with the plans' rope (MPC thread)
-  double observed_rope_m_ = 0.0;                  // the latest estimate given (MPC thread)
-  bool stopping_ = false;                         // MPC thread only
+  std::unique_ptr<PlanMpc> drive_mpc_;
+  std::unique_ptr<PlanMpc> stop_mpc_;
+  std::vector<std::unique_ptr<PlanMpc>> timed_stop_;  // element k: terminal at step k + 1
+  std::vector<double> timed_stop_rope_m_;             // the rope each was condensed for
+  SchemeConfig plan_config_;                          // config_ with the plans' rope (MPC thread)
+  double observed_rope_m_ = 0.0;                      // the latest estimate given (MPC thread)
+  double observed_rope_speed_mps_ = 0.0;              // the hoist's, > 0 pays out (MPC thread)
+  bool stopping_ = false;                             // MPC thread only
   int plans_since_release_ = 0;
   int stop_steps_ = 0;               // this stop's length in MPC periods (may exceed N_P)
   double plan_disturbance_n_ = 0.0;  // the estimator's unmodelled force (MPC thread)

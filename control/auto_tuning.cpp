@@ -45,7 +45,9 @@ AutoTuning auto_tune(const AutoTuningInput& in, const AutoTuningRule& rule) {
   t.td_s = rule.td_wc / wc;
   t.derivative_filter_n = rule.derivative_filter_n;
 
-  const double pendulum_period_s = 2.0 * std::numbers::pi * std::sqrt(l / g);
+  const double horizon_rope_m =
+      std::isfinite(in.longest_rope_m) ? std::max(l, in.longest_rope_m) : l;
+  const double pendulum_period_s = 2.0 * std::numbers::pi * std::sqrt(horizon_rope_m / g);
   // The small tolerance keeps an exact multiple (T_n = 100 T_mpc) at 100, not 101.
   t.prediction_horizon = std::max(
       1, static_cast<int>(std::ceil(rule.horizon_periods * pendulum_period_s / t_mpc - 1e-9)));

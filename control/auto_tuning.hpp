@@ -16,6 +16,9 @@ struct AutoTuningInput {
   double reference_speed_mps = 1.0;  // alpha
   double pid_period_s = 0.001;
   double mpc_period_s = 0.024;
+  // With a hoist, the longest rope it pays out (0: none): the prediction horizon covers its
+  // period, the longest the plans will meet; everything else stays on the model's rope.
+  double longest_rope_m = 0.0;
 };
 
 // The settings the rule derives (everything else stays as configured).

@@ -87,6 +87,9 @@ class ControllerScheme {
   // one, or without a hoist the one estimated from the swing (RopeLengthEstimator; the configured
   // rope until it has one). Only antisway uses it.
   virtual void observe_rope_length_for_plan(double /*length_m*/) {}
+  // The rope's speed the hoist measures (m/s, > 0 pays out), with the length above; only with a
+  // hoist. antisway's plans take it into their model (HoistingMpc: l' and the Coriolis term).
+  virtual void observe_rope_speed_for_plan(double /*speed_mps*/) {}
   // The rope length the hoist measures, on the thread that calls tick(), just before tick(); only
   // with a hoist (without one every scheme keeps the configured rope). zv-pid's shaper and
   // antisway's at-rest rule follow it; the others ignore it.

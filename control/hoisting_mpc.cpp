@@ -68,8 +68,9 @@ int solver_cap(const MpcConfig& c, const MpcCondenser& condenser) {
 }  // namespace
 
 struct HoistingMpc::Impl {
-  explicit Impl(const MpcConfig& c)
+  Impl(const MpcConfig& c, SwayWeights w)
       : config(validated(c)),
+        weights(w),
         ocp(ocp_settings(c)),
         substeps(static_cast<int>(std::round(c.period_s / c.substep_period_s))),
         built(configured_rope(c)),
@@ -83,16 +84,13 @@ struct HoistingMpc::Impl {
     nz = initial.num_variables();
     const int m = initial.num_general_constraints();
     soft = initial.soft();
-    sy.setZero(np, nc);
-    st.setZero(np, nc);
-    sv.setZero(np, nc);
-    sa.setZero(np, nc);
+    impulse.resize(np);
+    step.resize(np);
+    powers.setZero(4, 4 * nc);
     py.setZero(np, 4);
     pt.setZero(np, 4);
     pv.setZero(np, 4);
     pa.setZero(np, 4);
-    gamma.setZero(4, nc);
-    gamma_next.setZero(4, nc);
     st_term.setZero(3, nc);
     hn.setZero(nc, nc);
     fx.setZero(nz, 4);
@@ -106,7 +104,12 @@ struct HoistingMpc::Impl {
     sway_max_rad = c.limits.sway_max_deg * std::numbers::pi / 180.0;
   }
 
-  // The condensing of MpcCondenser's constructor at `rope`, into the buffers sized above.
+  // The condensing of MpcCondenser's constructor at `rope`, into the buffers sized above, using
+  // the structure of the prediction: with move blocking, move j < N_C - 1 acts at step j only, so
+  // its column of the prediction is the impulse response e_m = Ad^(m-1) Bd delayed by j, and the
+  // last move's column is the step response s_m = e_1 + ... + e_m delayed by N_C - 1. The sums
+  // over the horizon then need one pass per lag instead of one per pair of moves: O(N_P N_C)
+  // instead of MpcCondenser's O(N_P N_C^2) (the same sums, added in another order).
   bool rebuild(const RopeMotion& rope) {
     const LinearModel cm = hoisting_model(config.model, rope);
     model = discretize_zoh(cm, config.period_s);
@@ -115,41 +118,89 @@ struct HoistingMpc::Impl {
     at_length.rope_length_m = rope.length_m;
     const double wn = pendulum_mode(at_length).natural_frequency_rad_s;
     const double l = rope.length_m;
+    const double share =
+        weights == SwayWeights::kScaledWithRope ? l / config.model.rope_length_m : 1.0;
+    const double l1 = ocp.weight_sway_rate * share * share;
+    const double la = ocp.weight_sway_angle * share;
 
-    Eigen::Matrix<double, 3, 4> terminal_rows = Eigen::Matrix<double, 3, 4>::Zero();
-    terminal_rows(0, kCartVel) = 1.0;
-    terminal_rows(1, kThetaDot) = l;
-    terminal_rows(2, kTheta) = l * wn;
-    Eigen::Matrix<double, 3, 4> pt_term = Eigen::Matrix<double, 3, 4>::Zero();
-    const bool terminal = ocp.terminal_weight > 0.0;
+    // The impulse and step responses (element m - 1 for m = 1..N_P) of the outputs the cost
+    // weighs (payload speed y, sway rate, sway angle) and the constrained cart speed, and the rows
+    // of Phi_m = Ad^m; the first N_C powers of Ad are kept for the state term below.
+    Eigen::Vector4d e = model.Bd;
+    Eigen::Vector4d step_sum = Eigen::Vector4d::Zero();
     Eigen::Matrix4d phi = Eigen::Matrix4d::Identity();
-    gamma.setZero();
-    for (int i = 1; i <= np; ++i) {
-      gamma_next.noalias() = model.Ad * gamma;
-      gamma.swap(gamma_next);
-      gamma.col(std::min(i - 1, nc - 1)) += model.Bd;
+    Eigen::Matrix4d phi_terminal = Eigen::Matrix4d::Zero();  // Ad^K at the terminal step K
+    for (int m = 1; m <= np; ++m) {
+      if (m > 1) e = (model.Ad * e).eval();
+      step_sum += e;
+      const auto i = static_cast<Eigen::Index>(m - 1);
+      if (m - 1 < nc) powers.block<4, 4>(0, 4 * i) = phi;
       phi = (model.Ad * phi).eval();
-      sy.row(i - 1).noalias() = model.C * gamma;
-      st.row(i - 1) = gamma.row(kThetaDot);
-      sv.row(i - 1) = gamma.row(kCartVel);
-      sa.row(i - 1) = gamma.row(kTheta);
-      py.row(i - 1).noalias() = model.C * phi;
-      pt.row(i - 1) = phi.row(kThetaDot);
-      pv.row(i - 1) = phi.row(kCartVel);
-      pa.row(i - 1) = phi.row(kTheta);
-      if (terminal && i == ocp.terminal_step) {
-        st_term.noalias() = terminal_rows * gamma;
-        pt_term.noalias() = terminal_rows * phi;
+      if (m == ocp.terminal_step) phi_terminal = phi;
+      impulse.y[i] = model.C.dot(e);
+      impulse.v[i] = e[kCartVel];
+      impulse.t[i] = e[kThetaDot];
+      impulse.a[i] = e[kTheta];
+      step.y[i] = model.C.dot(step_sum);
+      step.v[i] = step_sum[kCartVel];
+      step.t[i] = step_sum[kThetaDot];
+      step.a[i] = step_sum[kTheta];
+      py.row(i).noalias() = model.C * phi;
+      pt.row(i) = phi.row(kThetaDot);
+      pv.row(i) = phi.row(kCartVel);
+      pa.row(i) = phi.row(kTheta);
+    }
+    const int last = nc - 1;           // the held move
+    const int held_steps = np - last;  // the steps it acts on
+
+    // H_N / 2 without the force weight. Moves j <= k < N_C - 1 at lag d = k - j: the sum over
+    // m = 1..N_P - k of the cost's product of responses m + d and m, so one running sum of the
+    // products per lag gives every k.
+    for (int d = 0; d < last; ++d) {
+      const int n = np - d;
+      auto products = [&](int from, int count) {
+        const auto ia = impulse.y.segment(from + d, count), ib = impulse.y.segment(from, count);
+        return (
+            ia.cwiseProduct(ib) +
+            l1 * impulse.t.segment(from + d, count).cwiseProduct(impulse.t.segment(from, count)) +
+            la * impulse.a.segment(from + d, count).cwiseProduct(impulse.a.segment(from, count)));
+      };
+      // k = N_P - m < N_C - 1 from m = N_P - N_C + 2 on: the terms before are summed at once.
+      const int first = np - last + 1;
+      double acc = products(0, first - 1).sum();
+      for (int m = first; m <= n; ++m) {
+        acc += products(m - 1, 1)[0];
+        const int k = np - m;
+        hn(k - d, k) = acc;
+        hn(k, k - d) = acc;
       }
     }
+    // The held move against move j: response m + N_C - 1 - j against the step response m.
+    for (int j = 0; j <= last; ++j) {
+      const Responses& r = j == last ? step : impulse;
+      const int from = last - j;
+      const double v = r.y.segment(from, held_steps).dot(step.y.head(held_steps)) +
+                       l1 * r.t.segment(from, held_steps).dot(step.t.head(held_steps)) +
+                       la * r.a.segment(from, held_steps).dot(step.a.head(held_steps));
+      hn(j, last) = v;
+      hn(last, j) = v;
+    }
 
-    const double s = MpcCondenser::kForceScaleN;
-    const double l1 = ocp.weight_sway_rate;
-    const double la = ocp.weight_sway_angle;
-    hn.noalias() = sy.transpose() * sy;
-    hn.noalias() += l1 * (st.transpose() * st);
-    hn.noalias() += la * (sa.transpose() * sa);
+    const bool terminal = ocp.terminal_weight > 0.0 && ocp.terminal_step >= 1;
+    Eigen::Matrix<double, 3, 4> pt_term = Eigen::Matrix<double, 3, 4>::Zero();
     if (terminal) {
+      // The terminal rows (cart speed, l th', l wn th) of the prediction at step K.
+      const int kt = ocp.terminal_step;
+      for (int j = 0; j <= last; ++j) {
+        const Responses& r = j == last ? step : impulse;
+        const int at = kt - (j == last ? last : j) - 1;  // its response index at step K
+        st_term(0, j) = at >= 0 ? r.v[at] : 0.0;
+        st_term(1, j) = at >= 0 ? l * r.t[at] : 0.0;
+        st_term(2, j) = at >= 0 ? l * wn * r.a[at] : 0.0;
+      }
+      pt_term.row(0) = phi_terminal.row(kCartVel);
+      pt_term.row(1) = l * phi_terminal.row(kThetaDot);
+      pt_term.row(2) = l * wn * phi_terminal.row(kTheta);
       // By hand: Eigen evaluates this small dynamic product into a heap temporary.
       for (int a = 0; a < nc; ++a) {
         for (int b = 0; b < nc; ++b) {
@@ -157,6 +208,8 @@ struct HoistingMpc::Impl {
         }
       }
     }
+
+    const double s = MpcCondenser::kForceScaleN;
     hn *= 2.0;
     hn.diagonal().array() += 2.0 * ocp.weight_force;
     hn *= s * s;
@@ -170,9 +223,20 @@ struct HoistingMpc::Impl {
         qp.H(c2, r) = v;
       }
     }
-    if (!soft) {
-      qp.G.noalias() = s * sv;
-    } else {
+
+    // The constrained outputs (cart speed, sway angle) of each move, its response delayed, into
+    // G's move columns (the slack columns, +-1, are constant).
+    const int rows_v = soft ? 2 : 1;  // the blocks of cart-speed rows
+    for (int j = 0; j <= last; ++j) {
+      const Responses& r = j == last ? step : impulse;
+      const int n = np - j;
+      for (int block = 0; block < (soft ? 4 : 1); ++block) {
+        auto col = qp.G.col(j).segment(block * np, np);
+        col.head(j).setZero();
+        col.tail(n) = s * (block < rows_v ? r.v : r.a).head(n);
+      }
+    }
+    if (soft) {
       const double rho_v = 100.0 * np;
       const double lwn = l * wn > 0.0 ? l * wn : 1.0;
       const double rho_t = rho_v * lwn * lwn;
@@ -180,26 +244,42 @@ struct HoistingMpc::Impl {
       qp.H(nc + 1, nc + 1) = 2.0 * rho_t / cost_scale;
       g_const[nc] = rho_v / cost_scale;
       g_const[nc + 1] = rho_t / cost_scale;
-      // The slack columns (+-1) are constant: only the move columns change.
-      qp.G.block(0, 0, np, nc).noalias() = s * sv;
-      qp.G.block(np, 0, np, nc).noalias() = s * sv;
-      qp.G.block(2 * np, 0, np, nc).noalias() = s * sa;
-      qp.G.block(3 * np, 0, np, nc).noalias() = s * sa;
     }
+
+    // The state and reference terms of g: row j of Sy'Py + l1 St'Pt + la Sa'Pa. For j < N_C - 1
+    // it is (the sum over m = 1..N_P - j of q_m) Ad^j, q_m the cost's rows of response m times
+    // Phi_m (Phi_(m+j) = Phi_m Ad^j), so one running sum of q_m gives every j; the held move's
+    // row is summed directly.
     const double k = 2.0 * s / cost_scale;
-    fx.topRows(nc).noalias() = sy.transpose() * py;
-    fx.topRows(nc).noalias() += l1 * (st.transpose() * pt);
-    fx.topRows(nc).noalias() += la * (sa.transpose() * pa);
+    Eigen::RowVector4d q_sum = Eigen::RowVector4d::Zero();
+    double y_sum = 0.0;
+    for (int m = 1; m <= np; ++m) {
+      const auto i = static_cast<Eigen::Index>(m - 1);
+      q_sum +=
+          impulse.y[i] * py.row(i) + l1 * impulse.t[i] * pt.row(i) + la * impulse.a[i] * pa.row(i);
+      y_sum += impulse.y[i];
+      const int j = np - m;
+      if (j < last) {
+        fx.row(j).noalias() = k * (q_sum * powers.block<4, 4>(0, 4 * j));
+        fw[j] = -k * (y_sum + ocp.weight_force * ocp.force_reference_ns_per_m);
+      }
+    }
+    Eigen::RowVector4d held_sum = Eigen::RowVector4d::Zero();
+    for (int m = 1; m <= held_steps; ++m) {
+      const auto i = static_cast<Eigen::Index>(m - 1);
+      const auto row = static_cast<Eigen::Index>(m + last - 1);
+      held_sum +=
+          step.y[i] * py.row(row) + l1 * step.t[i] * pt.row(row) + la * step.a[i] * pa.row(row);
+    }
+    fx.row(last) = k * held_sum;
+    fw[last] =
+        -k * (step.y.head(held_steps).sum() + ocp.weight_force * ocp.force_reference_ns_per_m);
     if (terminal) {
       for (int a = 0; a < nc; ++a) {
         for (int b = 0; b < 4; ++b) {
-          fx(a, b) += ocp.terminal_weight * st_term.col(a).dot(pt_term.col(b));
+          fx(a, b) += k * ocp.terminal_weight * st_term.col(a).dot(pt_term.col(b));
         }
       }
-    }
-    fx.topRows(nc) *= k;
-    for (int j = 0; j < nc; ++j) {
-      fw[j] = -k * (sy.col(j).sum() + ocp.weight_force * ocp.force_reference_ns_per_m);
     }
     return solver.set_matrices(qp.H, qp.G);
   }
@@ -241,6 +321,7 @@ struct HoistingMpc::Impl {
   }
 
   MpcConfig config;
+  SwayWeights weights;
   OcpSettings ocp;
   int substeps;
   RopeMotion built;
@@ -255,9 +336,21 @@ struct HoistingMpc::Impl {
   bool soft = false;
   double cost_scale = 1.0;
   double sway_max_rad = 0.0;
-  Eigen::MatrixXd sy, st, sv, sa;
+  // One output of the prediction per step: y = C x (payload speed), the cart speed, the sway rate
+  // and angle.
+  struct Responses {
+    Eigen::VectorXd y, v, t, a;
+    void resize(int n) {
+      y.setZero(n);
+      v.setZero(n);
+      t.setZero(n);
+      a.setZero(n);
+    }
+  };
+  Responses impulse;  // to a unit force at step 1 only: e_m = Ad^(m-1) Bd
+  Responses step;     // to a unit force held from step 1: s_m = e_1 + ... + e_m
+  Eigen::Matrix<double, 4, Eigen::Dynamic> powers;  // Ad^j, j < N_C, side by side
   Eigen::Matrix<double, Eigen::Dynamic, 4> py, pt, pv, pa;
-  Eigen::Matrix<double, 4, Eigen::Dynamic> gamma, gamma_next;
   Eigen::Matrix<double, 3, Eigen::Dynamic> st_term;
   Eigen::MatrixXd hn;
   Eigen::Matrix<double, Eigen::Dynamic, 4> fx;
@@ -268,10 +361,21 @@ struct HoistingMpc::Impl {
   bool have_warm_start = false;
 };
 
-HoistingMpc::HoistingMpc(const MpcConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+HoistingMpc::HoistingMpc(const MpcConfig& config, SwayWeights weights)
+    : impl_(std::make_unique<Impl>(config, weights)) {}
 HoistingMpc::~HoistingMpc() = default;
 
 void HoistingMpc::reset() { impl_->forget_warm_start(); }
+void HoistingMpc::adopt_warm_start(const HoistingMpc& previous) {
+  Impl& s = *impl_;
+  const Impl& p = *previous.impl_;
+  if (p.z.size() != s.z.size() || p.lbA.size() != s.lbA.size()) {
+    throw std::invalid_argument("hoisting MPC: a warm start from a plan of other sizes");
+  }
+  s.z = p.z;
+  s.have_warm_start = p.have_warm_start;
+  s.solver.adopt_warm_start(p.solver);
+}
 const MpcConfig& HoistingMpc::config() const { return impl_->config; }
 const RopeMotion& HoistingMpc::built_for() const { return impl_->built; }
 const QpStructure& HoistingMpc::structure() const { return impl_->qp; }

@@ -18,10 +18,18 @@ namespace antisway::control {
 // discretisation, one condensing. The QP is rebuilt only when the rope differs from the one it was
 // built for; at construction it is built by today's MpcCondenser for config.model.rope_length_m,
 // so with that rope held (l' = l'' = 0) every plan is bit-for-bit Mpc::step's.
+// How the cost's sway weights follow the rope. kAsConfigured: MpcConfig's weights at every length
+// (the rebuilt QP is MpcCondenser's at that rope). kScaledWithRope: MpcConfig's weights are the
+// configured rope's l0 and scale as the payload motion they weigh, as the tuning rule and the
+// stopping plan set them: lambda_1 on theta'^2 is lambda l^2 on the payload's (l theta')^2, so
+// lambda_1 (l / l0)^2; lambda_theta on theta^2 is lambda (l wn)^2 = lambda g l, so
+// lambda_theta (l / l0).
+enum class SwayWeights { kAsConfigured, kScaledWithRope };
+
 class HoistingMpc {
  public:
   // Throws std::invalid_argument as Mpc does; only the active-set solver (Ipopt would allocate).
-  explicit HoistingMpc(const MpcConfig& config);
+  explicit HoistingMpc(const MpcConfig& config, SwayWeights weights = SwayWeights::kAsConfigured);
   ~HoistingMpc();
   HoistingMpc(const HoistingMpc&) = delete;
   HoistingMpc& operator=(const HoistingMpc&) = delete;
@@ -32,6 +40,9 @@ class HoistingMpc {
   SolveStatus step(const State& x, double reference_mps, const RopeMotion& rope, MpcPlan& plan);
 
   void reset();  // forget the warm start
+  // As Mpc::adopt_warm_start: the next step starts from `previous`'s last solution (same sizes,
+  // std::invalid_argument otherwise; no allocation).
+  void adopt_warm_start(const HoistingMpc& previous);
   const MpcConfig& config() const;
   // The rope the current QP was built for, and the QP (H, G, bounds) itself.
   const RopeMotion& built_for() const;

@@ -140,8 +140,9 @@ void read_antisway(Section s, control::AntiswayConfig& a) {
 
 void apply_auto_tuning(ControllerConfig& c) {
   control::MpcConfig& mpc = c.scheme.mpc;
-  const control::AutoTuning t = control::auto_tune(control::AutoTuningInput{
-      mpc.model, mpc.limits, c.reference_speed_mps, c.scheme.pid.period_s, mpc.period_s});
+  const control::AutoTuning t = control::auto_tune(
+      control::AutoTuningInput{mpc.model, mpc.limits, c.reference_speed_mps, c.scheme.pid.period_s,
+                               mpc.period_s, c.scheme.longest_rope_m});
   c.scheme.pid.kp = t.kp;
   c.scheme.pid.ti_s = t.ti_s;
   c.scheme.pid.td_s = t.td_s;
@@ -154,6 +155,11 @@ void apply_auto_tuning(ControllerConfig& c) {
   mpc.weight_force = t.weight_force;
   c.estimator.force_noise_n = t.force_noise_n;
   c.estimator.force_drift_n_per_sqrt_s = t.force_drift_n_per_sqrt_s;
+}
+
+void use_hoist_rope(ControllerConfig& c, double longest_rope_m) {
+  c.scheme.longest_rope_m = longest_rope_m;
+  if (c.tuning == Tuning::kAuto) apply_auto_tuning(c);
 }
 
 void read_controller_config(Section& root, ControllerConfig& out) {

@@ -28,6 +28,10 @@ struct ControllerConfig {
 // estimator's force noises with control::auto_tune of c's model, limits, alpha and periods.
 void apply_auto_tuning(ControllerConfig& c);
 
+// With a hoist: its longest rope into the scheme (SchemeConfig::longest_rope_m) and, with
+// tuning: auto, the tuning again, now with the horizon for that rope (AutoTuningInput).
+void use_hoist_rope(ControllerConfig& c, double longest_rope_m);
+
 // The paper's section V values (Table I, (10)-(11), weights, horizons, PID gains).
 ControllerConfig paper_controller_config();
 

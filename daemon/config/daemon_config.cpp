@@ -145,7 +145,9 @@ DaemonConfig load_daemon_config(const std::string& path) {
                                                   std::abs(limits.cart_velocity_min_mps)));
 
   // Across sections.
-  if (c.can.hoist) c.controller.scheme.longest_rope_m = c.can.hoist->rope_length_max_m;
+  if (c.can.hoist && root.log().empty()) {
+    use_hoist_rope(c.controller, c.can.hoist->rope_length_max_m);
+  }
   if (std::abs(c.can.sync_period_s - c.controller.scheme.pid.period_s) > 1e-9) {
     Section can = root.child("can");
     can.error("sync_period_s", "the SYNC period must equal pid.period_s (" +

@@ -140,6 +140,7 @@ void AxisController::publish_snapshot(const AxisDemand& in) {
   snap.force_n = last_force_n_;
   snap.force_disturbance_n = force_disturbance_n();
   snap.rope_length_m = rope_length_m();
+  snap.rope_speed_mps = rope_measured_m_ > 0.0 ? rope_speed_mps_ : 0.0;
   snap.measured_position_m = measured_.drive.position_m;
   snap.measured_velocity_mps = measured_.drive.velocity_mps;
   snap.measured_theta_rad = measured_.theta.angle_rad;
@@ -154,6 +155,7 @@ void AxisController::publish_snapshot(const AxisDemand& in) {
 AxisOutput AxisController::update(const AxisDemand& in) {
   if (in.rope_length_m > 0.0 && std::isfinite(in.rope_length_m)) {
     rope_measured_m_ = in.rope_length_m;
+    rope_speed_mps_ = std::isfinite(in.rope_speed_mps) ? in.rope_speed_mps : 0.0;
   }
   // The scheme's 1 kHz side and the fallback's shaper on the hoisted rope of the moment (the MPC
   // side gets it with the snapshot); only when it moved: a rope at rest changes nothing.

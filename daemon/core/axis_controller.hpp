@@ -88,6 +88,7 @@ struct AxisDemand {
   // the one found from the swing. Once given, the last one holds (a hoist fault's controlled
   // stop runs on the last plausible rope).
   double rope_length_m = 0.0;
+  double rope_speed_mps = 0.0;  // the hoist's measured rope speed with it (> 0 pays out)
 };
 
 struct AxisOutput {
@@ -214,6 +215,7 @@ class AxisController {
   AxisMeasurements measured_{};  // this tick's
   double rope_filter_m_ = 0.0;
   double rope_measured_m_ = 0.0;            // the hoist's, 0 until it gives one
+  double rope_speed_mps_ = 0.0;             // the hoist's with it
   double rope_followed_m_ = 0.0;            // what the tick side and the fallback were told
   bool slope_fresh_ = false;                // a slope arrived since the last tick
   const char* fallback_pending_ = nullptr;  // engage the fallback on the next scheme tick

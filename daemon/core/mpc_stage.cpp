@@ -12,6 +12,7 @@ PlanMessage MpcStage::run(const StateSnapshot& snapshot) {
                          snapshot.state[3]);
   scheme_.observe_disturbance_for_plan(snapshot.force_disturbance_n);
   if (snapshot.rope_length_m > 0.0) scheme_.observe_rope_length_for_plan(snapshot.rope_length_m);
+  scheme_.observe_rope_speed_for_plan(snapshot.rope_speed_mps);
   last_rope_m_ = snapshot.rope_length_m;
   m.status = scheme_.plan(x, snapshot.reference_mps, m.plan);
   ++solves_;

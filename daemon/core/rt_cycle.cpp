@@ -374,7 +374,9 @@ void RtCycle::tick(std::int64_t now_ns) {
   in.plan_expired = axis_.plan_expired() && !axis_.has_fallback();  // else it stops on that
   in.scheme_at_rest = axis_.scheme_at_rest();
   // With a hoist the pendulum is as long as its rope (the last plausible length).
-  const double rope_m = hoist_ && hoist_->rope().valid ? hoist_->rope().length_m : 0.0;
+  const bool rope_valid = hoist_ && hoist_->rope().valid;
+  const double rope_m = rope_valid ? hoist_->rope().length_m : 0.0;
+  const double rope_speed_mps = rope_valid ? hoist_->rope().speed_mps : 0.0;
   if (rope_m > 0.0) in.pendulum_omega_rad_s = std::sqrt(config_.rope.gravity_mps2 / rope_m);
   const SupervisorCommand cmd = supervisor_.step(in);
   tick_hoist(now_ns, periods);
@@ -385,7 +387,7 @@ void RtCycle::tick(std::int64_t now_ns) {
 
   // 4. The axis: its snapshot out (the MPC plans from it), the scheme on the newest plan.
   AxisOutput out = axis_.update({now_ns, tick_, w, cmd.run_scheme, buttons_.forward,
-                                 buttons_.backward, cmd.state, periods, rope_m});
+                                 buttons_.backward, cmd.state, periods, rope_m, rope_speed_mps});
   log_axis(out, now_ns);
   run_jog(now_ns, cmd, fb, theta, est.theta_new, out);
 

@@ -25,6 +25,7 @@ struct StateSnapshot {
   double force_n = 0.0;              // the force commanded on the previous tick
   double force_disturbance_n = 0.0;  // the estimator's unmodelled force
   double rope_length_m = 0.0;        // from the swing (the configured rope until estimated)
+  double rope_speed_mps = 0.0;       // with a hoist its measured rope speed (> 0 pays out)
   // Measurements of this tick.
   double measured_position_m = 0.0, measured_velocity_mps = 0.0, measured_theta_rad = 0.0;
   bool theta_ok = false;

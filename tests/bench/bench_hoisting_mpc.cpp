@@ -4,7 +4,9 @@
 // period of the longest rope (2 pi sqrt(10 m / g) = 6.34 s: N_P = 263 at 24 ms). Per-call
 // median/p99/max timed one by one with steady_clock (its own ~20 ns included), warm and with the
 // caches cold (a 64 MiB buffer written between calls, outside the timed window), as the daemon's
-// MPC thread sees it once per period.
+// MPC thread sees it once per period. Two shapes: the paper's N_C = 5, and the antisway scheme's
+// plans on a hoisted 10 m rope as tuning: auto makes them (N_P = 265, N_C = 32 moves; the
+// stopping plan adds a terminal penalty at N_P).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -20,11 +22,24 @@ namespace antisway::control {
 namespace {
 
 constexpr int kLongRopeHorizon = 263;
+constexpr int kAutoLongRopeHorizon = 265;  // ceil(6.34 s / 24 ms)
+constexpr int kAutoMoves = 32;             // 0.2 N_P, at most kMaxControlHorizon
 
-MpcConfig config(int horizon) {
+// terminal: the antisway stopping plan's penalty at N_P (weight N_P, stop_terminal_weight 1).
+MpcConfig config(int horizon, int moves = 5, bool terminal = false) {
   MpcConfig c;
   c.prediction_horizon = horizon;
+  c.control_horizon = moves;
+  if (terminal) {
+    c.terminal_step = horizon;
+    c.terminal_weight = horizon;
+  }
   return c;
+}
+
+MpcConfig config(const benchmark::State& state) {
+  return config(static_cast<int>(state.range(0)), static_cast<int>(state.range(2)),
+                state.range(3) != 0);
 }
 
 struct Sample {
@@ -96,7 +111,7 @@ void distribution(benchmark::State& state, bool cold, Call&& call) {
 // Today's fixed-model step (the QP condensed once for 1.5 m) on the same states.
 void BM_FixedModelStep(benchmark::State& state) {
   const bool cold = state.range(1) != 0;
-  Mpc mpc(config(static_cast<int>(state.range(0))));
+  Mpc mpc(config(state));
   MpcPlan plan;
   distribution(state, cold, [&](const Sample& s) {
     benchmark::DoNotOptimize(mpc.step(s.x, s.reference_mps, plan));
@@ -106,29 +121,33 @@ void BM_FixedModelStep(benchmark::State& state) {
 // Cold runs: a fixed count, as the flush (~10 ms, untimed) would otherwise run for minutes.
 constexpr int kColdCalls = 1000;
 
-BENCHMARK(BM_FixedModelStep)->ArgNames({"np", "cold"})->Args({30, 0})->Args({kLongRopeHorizon, 0});
-BENCHMARK(BM_FixedModelStep)
-    ->ArgNames({"np", "cold"})
-    ->Args({30, 1})
-    ->Args({kLongRopeHorizon, 1})
-    ->Iterations(kColdCalls);
+// np, cold, nc, terminal: the paper's shape at two horizons, then antisway's driving and
+// stopping plans on the 10 m rope.
+void shapes(benchmark::internal::Benchmark* b, int cold) {
+  b->ArgNames({"np", "cold", "nc", "terminal"})
+      ->Args({30, cold, 5, 0})
+      ->Args({kLongRopeHorizon, cold, 5, 0})
+      ->Args({kAutoLongRopeHorizon, cold, kAutoMoves, 0})
+      ->Args({kAutoLongRopeHorizon, cold, kAutoMoves, 1});
+}
+void warm_shapes(benchmark::internal::Benchmark* b) { shapes(b, 0); }
+void cold_shapes(benchmark::internal::Benchmark* b) { shapes(b, 1); }
+
+BENCHMARK(BM_FixedModelStep)->Apply(warm_shapes);
+BENCHMARK(BM_FixedModelStep)->Apply(cold_shapes)->Iterations(kColdCalls);
 
 // Rebuild (a new rope every call: the rope pays out 9.6 mm per period) plus the solve.
 void BM_RebuildAndSolve(benchmark::State& state) {
   const bool cold = state.range(1) != 0;
-  HoistingMpc mpc(config(static_cast<int>(state.range(0))));
+  HoistingMpc mpc(config(state), SwayWeights::kScaledWithRope);
   MpcPlan plan;
   distribution(state, cold, [&](const Sample& s) {
     benchmark::DoNotOptimize(mpc.step(s.x, s.reference_mps, s.rope, plan));
     benchmark::DoNotOptimize(plan.force_n);
   });
 }
-BENCHMARK(BM_RebuildAndSolve)->ArgNames({"np", "cold"})->Args({30, 0})->Args({kLongRopeHorizon, 0});
-BENCHMARK(BM_RebuildAndSolve)
-    ->ArgNames({"np", "cold"})
-    ->Args({30, 1})
-    ->Args({kLongRopeHorizon, 1})
-    ->Iterations(kColdCalls);
+BENCHMARK(BM_RebuildAndSolve)->Apply(warm_shapes);
+BENCHMARK(BM_RebuildAndSolve)->Apply(cold_shapes)->Iterations(kColdCalls);
 
 // The model part of the rebuild alone: A(l, l') and its two zero-order holds (period, PID period).
 void BM_ModelAndDiscretisation(benchmark::State& state) {

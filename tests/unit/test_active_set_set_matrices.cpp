@@ -51,6 +51,15 @@ TEST(ActiveSetSetMatrices, RefusesABadMatrixAndKeepsTheOldQp) {
   non_finite(0, 0) = NAN;
   EXPECT_FALSE(solver.set_matrices(not_pd, c.structure().G));
   EXPECT_FALSE(solver.set_matrices(non_finite, c.structure().G));
+  // G's entries too, an infinity as well as a NaN, anywhere in it.
+  for (const double bad : {double(NAN), double(INFINITY), -double(INFINITY)}) {
+    Eigen::MatrixXd g_bad = c.structure().G;
+    g_bad(29, 4) = bad;
+    EXPECT_FALSE(solver.set_matrices(c.structure().H, g_bad)) << bad;
+    Eigen::MatrixXd h_bad = c.structure().H;
+    h_bad(4, 1) = bad;
+    EXPECT_FALSE(solver.set_matrices(h_bad, c.structure().G)) << bad;
+  }
   EXPECT_FALSE(solver.set_matrices(Eigen::MatrixXd::Identity(4, 4), c.structure().G));
   EXPECT_FALSE(solver.set_matrices(c.structure().H, c.structure().G.topRows(29)));
   solver.forget_warm_start();  // the same path as the first solve: the same bits

@@ -352,6 +352,50 @@ TEST(AntiswayScheme, PlansWithTheObservedRopeOnceItDiffersEnough) {
   EXPECT_EQ(first_plans(fixed, 1.5, 2.0, 0.0).force_n, first_plans(c, 1.5, 0.0, 0.0).force_n);
 }
 
+// With a hoist (longest_rope_m > 0) the first plan on the rope the hoist reports, moving or not.
+MpcPlan first_hoisted_plan(SchemeConfig c, double rope_m, double rope_speed_mps, double w) {
+  c.antisway.estimate_theta_bias = false;
+  c.longest_rope_m = 3.0;
+  auto scheme = make_scheme(c);
+  scheme->reset(State::Zero());
+  scheme->observe_rope_length_for_plan(rope_m);
+  scheme->observe_rope_speed_for_plan(rope_speed_mps);
+  MpcPlan p;
+  EXPECT_EQ(scheme->plan(State(0.0, 0.2, -0.01, 0.0), w, p), SolveStatus::kOptimal);
+  return p;
+}
+
+// With a hoist the plans are rebuilt for the rope of each period (HoistingMpc): a rope at rest at
+// 3 m plans as a scheme configured for 3 m whose driving sway weight is the configured rope's
+// scaled as the tuning rule scales it, (3 / 1.5)^2 (the stopping plan's weights come from the
+// rope already). However small the change: no rope_update_share. The rope's speed enters the
+// model (the payload moves with l' theta).
+TEST(AntiswayScheme, WithAHoistPlansOnTheRopeOfEachPeriod) {
+  const SchemeConfig c = paper(SchemeKind::kAntisway);
+  for (const double rope_m : {3.0, 1.545}) {
+    SchemeConfig configured = c;
+    configured.mpc.weight_sway_rate *= (rope_m / 1.5) * (rope_m / 1.5);
+    for (const double w : {1.0, 0.0}) {
+      const MpcPlan hoisted = first_hoisted_plan(c, rope_m, 0.0, w);
+      const MpcPlan reference = first_plans(configured, rope_m, 0.0, w);
+      EXPECT_NEAR(hoisted.force_n, reference.force_n, 1e-6) << rope_m << " m, w = " << w;
+      for (int i = 0; i < hoisted.substeps; ++i) {
+        const auto j = static_cast<std::size_t>(i);
+        EXPECT_NEAR(hoisted.substep_cart_velocity_mps[j], reference.substep_cart_velocity_mps[j],
+                    1e-9);
+      }
+      EXPECT_GT(std::abs(hoisted.force_n - first_plans(c, 1.5, 0.0, w).force_n), 0.05)
+          << rope_m << " m, w = " << w;
+    }
+  }
+  for (const double w : {1.0, 0.0}) {
+    EXPECT_GT(std::abs(first_hoisted_plan(c, 3.0, 0.5, w).force_n -
+                       first_hoisted_plan(c, 3.0, 0.0, w).force_n),
+              0.05)
+        << "w = " << w;
+  }
+}
+
 TEST(AntiswayScheme, OtherSchemesIgnoreTheObservedRope) {
   for (SchemeKind k : {SchemeKind::kMpcPid, SchemeKind::kMpc}) {
     EXPECT_EQ(first_plans(paper(k), 1.5, 2.0, 1.0).force_n,

@@ -93,6 +93,22 @@ TEST(AutoTuning, LongRopeCapsTheControlHorizon) {
   EXPECT_EQ(t.control_horizon, 32);  // round(58) capped at kMaxControlHorizon
 }
 
+TEST(AutoTuning, WithAHoistTheHorizonCoversTheLongestRopeOnly) {
+  AutoTuningInput in = paper_input();
+  const AutoTuning fixed = auto_tune(in);
+  in.longest_rope_m = 10.0;  // T_n = 2 pi sqrt(10 / 9.81) = 6.34386 s = 264.33 periods
+  const AutoTuning hoisted = auto_tune(in);
+  EXPECT_EQ(hoisted.prediction_horizon, 265);
+  EXPECT_EQ(hoisted.control_horizon, 32);  // round(53) capped
+  // Everything else stays on the model's 1.5 m rope.
+  EXPECT_EQ(hoisted.weight_sway_rate, fixed.weight_sway_rate);
+  EXPECT_EQ(hoisted.antisway_bandwidth_rad_s, fixed.antisway_bandwidth_rad_s);
+  EXPECT_EQ(hoisted.kp, fixed.kp);
+  // A hoist whose longest rope is shorter than the model's keeps the model's horizon.
+  in.longest_rope_m = 1.0;
+  EXPECT_EQ(auto_tune(in).prediction_horizon, 103);
+}
+
 TEST(AutoTuning, AWeakDriveOrASlowLoopBoundTheAntiswayBandwidth) {
   // 10 t crane, 3 m rope: wc = min(18.0831, 20000 / (12500 * 0.1 * 1) = 16, 314.16) = 16 rad/s.
   AutoTuningInput in = paper_input();

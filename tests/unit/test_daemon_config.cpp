@@ -274,4 +274,22 @@ TEST(DaemonConfig, CheckConfigCountsTheHoistAndSaysTheTravelFollowsItsRope) {
   std::remove(path.c_str());
 }
 
+// With tuning: auto the prediction horizon covers a period of the hoist's longest rope, 2 pi
+// sqrt(6 / 9.81) = 4.91371 s = 204.74 MPC periods -> 205 (the model's 1.5 m rope: 103).
+TEST(DaemonConfig, WithAHoistAutoTuningSizesTheHorizonForTheLongestRope) {
+  const std::string path = ::testing::TempDir() + "hoist_auto_daemon.yaml";
+  for (const bool hoist : {false, true}) {
+    {
+      std::ifstream in(source("config/sim/daemon-sim.yaml"));
+      std::ofstream out(path);
+      out << in.rdbuf() << "\ncontroller:\n  tuning: auto\n";
+      if (hoist) out << "hoist:\n  rope_length_max_m: 6\n";
+    }
+    const DaemonConfig c = load_daemon_config(path);
+    EXPECT_EQ(c.controller.scheme.mpc.prediction_horizon, hoist ? 205 : 103);
+    EXPECT_EQ(c.controller.scheme.longest_rope_m, hoist ? 6.0 : 0.0);
+  }
+  std::remove(path.c_str());
+}
+
 }  // namespace

@@ -117,6 +117,16 @@ MpcConfig soft_terminal_config() {
   return c;
 }
 
+// The antisway scheme's plans on a hoisted 10 m rope (tuning: auto): N_C = 32 moves, the stopping
+// plan's soft rows, sway-angle weight and terminal penalty.
+MpcConfig antisway_long_rope_config() {
+  MpcConfig c = soft_terminal_config();
+  c.prediction_horizon = 265;
+  c.control_horizon = 32;
+  c.terminal_step = 200;
+  return c;
+}
+
 // Today's condenser, from scratch, on the model at rope r (l and wn at r's length).
 MpcCondenser from_scratch(const MpcConfig& c, const RopeMotion& r) {
   CraneParams at = c.model;
@@ -148,7 +158,8 @@ double rel_diff(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 }
 
 TEST(HoistingMpc, TheRebuiltQpIsTodaysCondensationFromScratchAtTheSameRope) {
-  for (const MpcConfig& c : {long_horizon_config(), soft_terminal_config()}) {
+  for (const MpcConfig& c :
+       {long_horizon_config(), soft_terminal_config(), antisway_long_rope_config()}) {
     HoistingMpc mpc(c);
     MpcPlan plan;
     std::mt19937 rng(3);
@@ -175,6 +186,59 @@ TEST(HoistingMpc, TheRebuiltQpIsTodaysCondensationFromScratchAtTheSameRope) {
       }
     }
   }
+}
+
+// SwayWeights::kScaledWithRope: at rope l the QP is today's condensation with lambda_1 (l/l0)^2
+// and lambda_theta (l/l0), l0 the configured rope.
+TEST(HoistingMpc, ScaledSwayWeightsAreTheConfiguredRopesScaledAsThePayloadMotion) {
+  const MpcConfig c = antisway_long_rope_config();
+  HoistingMpc mpc(c, SwayWeights::kScaledWithRope);
+  MpcPlan plan;
+  for (const RopeMotion r : {RopeMotion{4.0, 0.0, 0.0}, RopeMotion{9.0, 0.4, 0.0}}) {
+    mpc.step(State::Zero(), 0.0, r, plan);
+    MpcConfig scaled = c;
+    const double share = r.length_m / c.model.rope_length_m;
+    scaled.weight_sway_rate = c.weight_sway_rate * share * share;
+    scaled.weight_sway_angle = c.weight_sway_angle * share;
+    const MpcCondenser ref = from_scratch(scaled, r);
+    EXPECT_LT(rel_diff(mpc.structure().H, ref.structure().H), 1e-13) << r.length_m;
+    const MpcCondenser unscaled = from_scratch(c, r);
+    // The sway weights are small beside the payload-speed term: far above rounding all the same.
+    EXPECT_GT(rel_diff(mpc.structure().H, unscaled.structure().H), 1e-6) << r.length_m;
+    Eigen::VectorXd g(ref.num_variables()), lba(ref.num_general_constraints()), uba(lba.size());
+    Eigen::VectorXd g0(g.size()), lba0(lba.size()), uba0(lba.size());
+    const State x(0.3, 0.5, 0.05, -0.1);
+    mpc.update(x, 0.7, g, lba, uba);
+    ref.update(x, 0.7, g0, lba0, uba0);
+    EXPECT_LT(rel_diff(g, g0), 1e-12) << r.length_m;
+  }
+}
+
+// A plan handed the previous period's solution of another plan continues from it exactly as that
+// plan would have (same configuration, same rope, same state): the warm start is all it carries.
+TEST(HoistingMpc, AnAdoptedWarmStartContinuesLikeThePlanItCameFrom) {
+  const MpcConfig c = soft_terminal_config();
+  HoistingMpc a(c), b(c);
+  const RopeMotion rope{3.0, -0.3, 0.0};
+  const DiscreteModel m = discretize_zoh(hoisting_model(c.model, rope), c.period_s);
+  State x = State::Zero();
+  MpcPlan pa, pb;
+  for (int k = 0; k < 60; ++k) {
+    a.step(x, 1.5, rope, pa);
+    x = m.Ad * x + m.Bd * pa.force_n;
+  }
+  b.step(State(0.0, -0.4, 0.02, 0.0), -1.0, RopeMotion{1.0, 0.0, 0.0}, pb);  // another history
+  b.adopt_warm_start(a);
+  for (int k = 0; k < 5; ++k) {
+    a.step(x, 0.0, rope, pa);
+    b.step(x, 0.0, rope, pb);
+    ASSERT_EQ(std::memcmp(&pa, &pb, sizeof(MpcPlan)), 0) << "step " << k;
+    x = m.Ad * x + m.Bd * pa.force_n;
+  }
+  MpcConfig other = c;
+  other.prediction_horizon = 61;
+  HoistingMpc wrong(other);
+  EXPECT_THROW(wrong.adopt_warm_start(a), std::invalid_argument);
 }
 
 TEST(HoistingMpc, WithTheConfiguredRopeHeldItsPlansAreTodaysBitForBit) {

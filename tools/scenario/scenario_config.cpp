@@ -80,7 +80,9 @@ ScenarioFile load_scenario_file(const std::string& path) {
   sim::read_plant(root.child("plant"), f.scenario.plant, &f.scenario.hoist);
   read_scenario(root.child("scenario"), f.scenario);
   read_sensors(root.child("sensors"), f.scenario.sensors);
-  if (f.scenario.hoist) f.controller.scheme.longest_rope_m = f.scenario.hoist->max_rope_length_m;
+  if (f.scenario.hoist && root.log().empty()) {
+    config::use_hoist_rope(f.controller, f.scenario.hoist->max_rope_length_m);
+  }
   f.scenario.sensors.seed = f.scenario.seed;
   root.finish();
   log.throw_if_any();

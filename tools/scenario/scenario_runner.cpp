@@ -83,6 +83,7 @@ RunResult run_scenario(const ScenarioFile& f, const RunOptions& options) {
       scheme->observe_disturbance_for_plan(d_hat);
       if (follow_rope || (!measured_rope && options.use_estimator)) {
         scheme->observe_rope_length_for_plan(rope_m);
+        if (follow_rope) scheme->observe_rope_speed_for_plan(plant.rope_speed_mps());
       }
       if (options.on_plan) options.on_plan(x, w);
       const auto t0 = std::chrono::steady_clock::now();
