@@ -13,6 +13,8 @@
 namespace antisway::crane_sim {
 namespace {
 
+std::string source(const char* rel) { return std::string(ANTISWAY_SOURCE_DIR) + "/" + rel; }
+
 std::string write_temp(const std::string& name, const std::string& text) {
   const std::string path = std::string(ANTISWAY_BINARY_DIR) + "/" + name;
   std::ofstream(path) << text;
@@ -126,11 +128,38 @@ TEST(CraneSimScenario, OutOfRangeOnlyForTheInclinometerAndSlopeOnlyForIt) {
                                       "slope_deg: 3}\n"
                                       "  - {at_s: 1.0, node: io, kind: unplugged}\n");
   const std::string issues = issues_of(path);
-  EXPECT_NE(issues.find("faults[0].node: only the inclinometer can read out of range"),
+  EXPECT_NE(issues.find("faults[0].node: only the inclinometer and the hoist can read out of "
+                        "range"),
             std::string::npos)
       << issues;
   EXPECT_NE(issues.find("faults[1].slope_deg: unknown key"), std::string::npos) << issues;
   EXPECT_NE(issues.find("faults[2].kind"), std::string::npos) << issues;
+}
+
+// The hoist's encoder gone wrong: its position reports rope_length_m, which it must be given.
+TEST(CraneSimScenario, OutOfRangeOnTheHoistReportsTheRopeItIsGiven) {
+  const SimScenario s = load_sim_scenario(source("config/sim/faults/hoist-rope-implausible.yaml"));
+  ASSERT_EQ(s.faults.size(), 1u);
+  EXPECT_EQ(s.faults[0].device, SimDevice::kHoist);
+  EXPECT_EQ(s.faults[0].kind, FaultKind::kOutOfRange);
+  EXPECT_EQ(s.faults[0].rope_length_m, 9.0);
+  EXPECT_EQ(s.faults[0].at_s, 4.0);
+  const std::string issues =
+      issues_of(write_temp("crane_sim_bad_hoist_fault.yaml",
+                           "hoist: {}\n"
+                           "faults:\n"
+                           "  - {at_s: 1.0, node: hoist, kind: out_of_range}\n"
+                           "  - {at_s: 1.0, node: hoist, kind: out_of_range, rope_length_m: -2}\n"
+                           "  - {at_s: 1.0, node: inclinometer, kind: out_of_range, "
+                           "rope_length_m: 2}\n"));
+  EXPECT_NE(issues.find("faults[0].rope_length_m: required for the hoist"), std::string::npos)
+      << issues;
+  EXPECT_NE(issues.find("faults[1].rope_length_m"), std::string::npos) << issues;
+  EXPECT_NE(issues.find("faults[2].rope_length_m: unknown key"), std::string::npos) << issues;
+  const SimScenario silent = load_sim_scenario(source("config/sim/faults/hoist-silent.yaml"));
+  ASSERT_EQ(silent.faults.size(), 1u);
+  EXPECT_EQ(silent.faults[0].kind, FaultKind::kSilent);
+  EXPECT_EQ(silent.faults[0].device, SimDevice::kHoist);
 }
 
 TEST(CraneSimScenario, MissingFileIsAnError) {

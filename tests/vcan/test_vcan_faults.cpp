@@ -698,49 +698,112 @@ constexpr const char* kHoistSection =
     "hoist:\n  heartbeat_timeout_ms: 5000\n  master_heartbeat_timeout_ms: 5000\n"
     "  rope_length_min_m: 0.8\n  rope_length_max_m: 4.5\n";
 
-// The hoist drive's EMCY while the cart cruises at 1 m/s, end to end: crane-sim's node 4 reports
-// EMCY 0x2310 at 4 s and enters Fault (its brake closes, config/sim/faults/hoist-emcy.yaml). The
-// daemon brings the travel to its controlled stop ("EMCY from the hoist drive"), then faults; the
-// rope stays where the brake caught it.
-TEST_F(VcanFaults, HoistEmcyStopsTheTravelThenFaultsAndTheBrakeHolds) {
-  ASSERT_NO_FATAL_FAILURE(
-      start("hoist_emcy", "hoist-emcy", "", false, std::string(kZvPidController) + kHoistSection));
-  ASSERT_NO_FATAL_FAILURE(press_forward());
-  ASSERT_TRUE(wait_until([&] { return state() == "fault"; }, 240'000)) << read_file(daemon_log_);
-  ASSERT_TRUE(wait_ticks(ticks() + ticks_for(1.0), 120'000));
-  EXPECT_EQ(state(), "fault");
-  const auto json = status_json();
-  ASSERT_TRUE(json);
-  EXPECT_NE(json->find(R"("hoist":{"present":true,"state":"fault")"), std::string::npos) << *json;
-  ASSERT_NO_FATAL_FAILURE(release());
-  ASSERT_NO_FATAL_FAILURE(finish());
+// The hoist rows while the cart cruises at 1 m/s, end to end: crane-sim's node 4 goes wrong at
+// 4 s. The daemon brings the travel to its controlled stop with the row's reason in its log, then
+// faults; the hoist's brake holds the rope where it was (the test presses no hoist button).
+class VcanHoistFaults : public VcanFaults {
+ protected:
+  // Runs `scenario` with the cart pressed forward until the daemon faults; its log must give
+  // `reason`.
+  void run_hoist_case(const char* name, const char* scenario, const char* reason) {
+    ASSERT_NO_FATAL_FAILURE(
+        start(name, scenario, "", false, std::string(kZvPidController) + kHoistSection));
+    ASSERT_NO_FATAL_FAILURE(press_forward());
+    ASSERT_TRUE(wait_until([&] { return state() == "fault"; }, 240'000)) << read_file(daemon_log_);
+    ASSERT_TRUE(wait_ticks(ticks() + ticks_for(1.0), 120'000));
+    EXPECT_EQ(state(), "fault");
+    const auto json = status_json();
+    ASSERT_TRUE(json);
+    EXPECT_NE(json->find(R"("hoist":{"present":true,"state":"fault")"), std::string::npos) << *json;
+    ASSERT_NO_FATAL_FAILURE(release());
+    ASSERT_NO_FATAL_FAILURE(finish());
+    EXPECT_NE(log_.find(reason), std::string::npos) << reason << "\n" << log_;
+  }
 
+  // The controlled stop from the injection: the cart comes to rest, the brake holds the rope.
+  // detect_s: how long the row takes to see the fault by design (a stale time; 0: at once).
+  void expect_stop_and_brake(const char* row, std::optional<double> reaction,
+                             double detect_s = 0.0) {
+    const std::size_t inject = row_at(trace_, kFaultAtS);
+    expect_cruising_at(inject);
+    ASSERT_GT(trace_[inject].rope_m, 0.0) << "no rope columns in crane-sim's trace";
+    std::size_t stop = inject;
+    while (stop + 1 < trace_.size() && std::abs(trace_[stop].v) >= 0.01) ++stop;
+    ASSERT_LT(stop + 1, trace_.size()) << "the cart never came to rest";
+    const double stop_m = trace_[stop].x - trace_[inject].x;
+    const double v0 = trace_[inject].v;
+    print_fault_row(row, reaction, stop_m, residual_sway_rad(trace_) * kRadToDeg);
+    // No faster than the drive's profile deceleration allows, no longer than cruising until the
+    // fault is seen, then the fallback's ramp (v0^2 / 2a at 0.5 m/s^2) and its sway-free tail.
+    EXPECT_GT(stop_m, 0.0);
+    EXPECT_LT(stop_m, v0 * (detect_s + slack_s_) + v0 * v0 / (2.0 * 0.5) + v0 * kHalfPeriodS +
+                          kSwayPositionSlackM);
+    EXPECT_TRUE(trace_.back().brake_closed);
+    EXPECT_NEAR(trace_.back().rope_m, trace_[inject].rope_m, 0.01) << "the brake holds the rope";
+    ASSERT_TRUE(reaction);
+    if (detect_s > 0.0) {
+      EXPECT_GE(*reaction, 1000.0 * detect_s - 20.0);
+    }
+    EXPECT_LE(*reaction, 1000.0 * (detect_s + slack_s_));
+  }
+};
+
+constexpr const char* kHoistTpdo1 = "184";
+constexpr const char* kHoistTpdo2 = "284";
+
+// The hoist drive's EMCY: crane-sim's node 4 reports EMCY 0x2310 at 4 s and enters Fault (its
+// brake closes, config/sim/faults/hoist-emcy.yaml): "EMCY from the hoist drive".
+TEST_F(VcanHoistFaults, HoistEmcyStopsTheTravelThenFaultsAndTheBrakeHolds) {
+  ASSERT_NO_FATAL_FAILURE(run_hoist_case("hoist_emcy", "hoist-emcy", "EMCY from the hoist drive"));
   const DumpLine* emcy = first_frame(0, [](const DumpLine& d) { return d.id == "084"; });
   ASSERT_NE(emcy, nullptr) << "no EMCY from node 4 in " << dump_path();
   EXPECT_EQ(emcy->data.substr(0, 4), "1023") << "0x2310, little endian";
-  EXPECT_NE(log_.find("EMCY from the hoist drive"), std::string::npos) << log_;
-  const std::optional<double> reaction =
-      reaction_ms(emcy->time_us, {"EMCY from the hoist drive"}, /*bus=*/false);
+  expect_stop_and_brake("hoist drive EMCY 0x2310 while travelling (vcan)",
+                        reaction_ms(emcy->time_us, {"EMCY from the hoist drive"}, /*bus=*/false));
+}
 
-  const std::size_t inject = row_at(trace_, kFaultAtS);
-  expect_cruising_at(inject);
-  ASSERT_GT(trace_[inject].rope_m, 0.0) << "no rope columns in crane-sim's trace";
-  // The controlled stop: the cart comes to rest, then the daemon faults.
-  std::size_t stop = inject;
-  while (stop + 1 < trace_.size() && std::abs(trace_[stop].v) >= 0.01) ++stop;
-  ASSERT_LT(stop + 1, trace_.size()) << "the cart never came to rest";
-  const double stop_m = trace_[stop].x - trace_[inject].x;
-  const double v0 = trace_[inject].v;
-  print_fault_row("hoist drive EMCY 0x2310 while travelling (vcan)", reaction, stop_m,
-                  residual_sway_rad(trace_) * kRadToDeg);
-  // No faster than the drive's profile deceleration allows, no longer than the fallback's ramp
-  // would take (v0^2 / 2a at 0.5 m/s^2) and its sway-free tail.
-  EXPECT_GT(stop_m, 0.0);
-  EXPECT_LT(stop_m, v0 * v0 / (2.0 * 0.5) + v0 * kHalfPeriodS + kSwayPositionSlackM);
-  EXPECT_TRUE(trace_.back().brake_closed);
-  EXPECT_NEAR(trace_.back().rope_m, trace_[inject].rope_m, 0.01) << "the brake holds the rope";
-  ASSERT_TRUE(reaction);
-  EXPECT_LE(*reaction, 1000.0 * slack_s_);
+// The hoist drive lost: node 4's transmitter dies at 4 s (config/sim/faults/hoist-silent.yaml).
+// Its TPDOs stop; after the stale time (safety.drive_feedback_stale_s, 1.5 s in this VM
+// configuration, and as many SYNCs; the daemon's default 20 ms) the daemon reports the
+// feedback lost, sends disable voltage at once (a drive not heard gets no quick stop to wait for)
+// and brings the travel to its controlled stop. The drive still receives: its brake closes.
+TEST_F(VcanHoistFaults, SilentHoistStopsTheTravelThenFaultsAndTheBrakeHolds) {
+  ASSERT_NO_FATAL_FAILURE(run_hoist_case("hoist_silent", "hoist-silent", "hoist feedback lost"));
+  const DumpLine* last = last_frame([](const DumpLine& d) {
+    return d.id == kHoistTpdo1 || d.id == kHoistTpdo2 || d.id == "704";
+  });
+  ASSERT_NE(last, nullptr) << "no frame from node 4 in " << dump_path();
+  EXPECT_EQ(first_frame(last->time_us, [](const DumpLine& d) { return d.id == "084"; }), nullptr)
+      << "a silent node sends no EMCY";
+  // The daemon's disable voltage to the hoist (controlword 0x0000 in its RPDO1 0x204) after it.
+  EXPECT_NE(first_frame(last->time_us,
+                        [](const DumpLine& d) {
+                          return d.id == "204" && d.data.size() >= 4 && le16(d.data, 0) == 0;
+                        }),
+            nullptr)
+      << "no disable voltage to the hoist in " << dump_path();
+  expect_stop_and_brake("hoist drive silent while travelling (vcan)",
+                        reaction_ms(last->time_us, {"hoist feedback lost"}, /*bus=*/false),
+                        kDriveFeedbackStaleS);
+}
+
+// The rope length implausible: from 4 s node 4's position actual value reports 9 m of rope while
+// the hook hangs at 1.5 m (config/sim/faults/hoist-rope-implausible.yaml), beyond the soft limit
+// 4.5 m + hoist.rope_length_margin_m and a jump no hoist speed allows. The daemon keeps the last
+// plausible rope for the travel's controlled stop and faults.
+TEST_F(VcanHoistFaults, ImplausibleRopeStopsTheTravelThenFaults) {
+  ASSERT_NO_FATAL_FAILURE(
+      run_hoist_case("hoist_rope", "hoist-rope-implausible", "rope length implausible"));
+  // TPDO2: position actual i32 (increments; 0 at the reference 1.5 m, 130 380 per metre with
+  // crane-sim's drum), then torque actual. The first frame more than a metre off is the injection.
+  const DumpLine* wrong = first_frame(0, [](const DumpLine& d) {
+    if (d.id != kHoistTpdo2 || d.data.size() < 8) return false;
+    const auto position = static_cast<std::int32_t>(le16(d.data, 0) | (le16(d.data, 2) << 16));
+    return position > 130'380;
+  });
+  ASSERT_NE(wrong, nullptr) << "no TPDO2 with the wrong rope in " << dump_path();
+  expect_stop_and_brake("hoist rope length implausible while travelling (vcan)",
+                        reaction_ms(wrong->time_us, {"rope length implausible"}, /*bus=*/false));
 }
 
 // 3. Inclinometer faults. Default (safety.on_inclinometer_fault: zv_open_loop): the operator

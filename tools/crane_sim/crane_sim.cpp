@@ -197,7 +197,11 @@ void CraneSim::apply_faults() {
         target.set_disconnected(active);
         break;
       case FaultKind::kOutOfRange:
-        inclinometer_.set_out_of_range(active, f.slope_deg);
+        if (f.device == SimDevice::kHoist) {
+          hoist_->set_reported_rope(active ? std::optional<double>(f.rope_length_m) : std::nullopt);
+        } else {
+          inclinometer_.set_out_of_range(active, f.slope_deg);
+        }
         break;
       case FaultKind::kEmcy:
         if (f.device == SimDevice::kDrive) {

@@ -164,7 +164,7 @@ void Hoist402::before_step(double rope_speed_mps, double ramped_reference_mps) {
 
 void Hoist402::update_feedback(double rope_length_m, double rope_speed_mps, double hoist_force_n) {
   rope_speed_mps_ = rope_speed_mps;
-  position_actual_->value = position_increments(rope_length_m);
+  position_actual_->value = position_increments(reported_rope_m_.value_or(rope_length_m));
   velocity_actual_->value = clamp_to(rope_speed_mps * increments_per_m_, INT32_MIN, INT32_MAX);
   // CiA 402: a positive torque drives the positive direction, paying out; holding the load up
   // is the opposite sense, so the holding torque reads negative.

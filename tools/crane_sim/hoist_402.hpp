@@ -59,6 +59,7 @@
 // rope first.
 
 #include <cstdint>
+#include <optional>
 
 #include "drivers/devices/cia402_state.hpp"
 #include "tools/crane_sim/slave_side.hpp"
@@ -99,6 +100,9 @@ class Hoist402 final : public SlaveNode {
   void update_feedback(double rope_length_m, double rope_speed_mps, double hoist_force_n);
 
   void raise_fault(std::uint16_t code, std::uint8_t register_bits);
+  // Fault injection (a slipped or broken encoder): while set, the position actual value reports
+  // this rope length whatever the rope does; std::nullopt reports the rope again.
+  void set_reported_rope(std::optional<double> rope_length_m) { reported_rope_m_ = rope_length_m; }
   State state() const { return state_; }
   std::uint16_t statusword() const { return static_cast<std::uint16_t>(statusword_->value); }
   double increments_per_metre() const { return increments_per_m_; }
@@ -128,7 +132,8 @@ class Hoist402 final : public SlaveNode {
   State state_ = State::kNotReadyToSwitchOn;
   std::uint16_t previous_controlword_ = 0;
   double rope_speed_mps_ = 0.0;
-  bool quick_stop_braked_ = false;  // quick stop active, stopped, brake closed (option 5/6)
+  bool quick_stop_braked_ = false;         // quick stop active, stopped, brake closed (option 5/6)
+  std::optional<double> reported_rope_m_;  // set_reported_rope
 
   OdEntry* controlword_ = nullptr;
   OdEntry* statusword_ = nullptr;

@@ -136,11 +136,15 @@ void read_faults(Section& top, SimScenario& s) {
       f.error("node", "only the inclinometer can freeze");
     }
     if (fault.kind == FaultKind::kOutOfRange) {
-      if (fault.device != SimDevice::kInclinometer) {
-        f.error("node", "only the inclinometer can read out of range");
+      if (fault.device == SimDevice::kHoist) {
+        f.number("rope_length_m", fault.rope_length_m, Range::positive());
+        if (!f.has("rope_length_m")) f.error("rope_length_m", "required for the hoist");
+      } else if (fault.device == SimDevice::kInclinometer) {
+        f.number("slope_deg", fault.slope_deg);
+        if (!std::isfinite(fault.slope_deg)) f.error("slope_deg", "must be finite");
+      } else {
+        f.error("node", "only the inclinometer and the hoist can read out of range");
       }
-      f.number("slope_deg", fault.slope_deg);
-      if (!std::isfinite(fault.slope_deg)) f.error("slope_deg", "must be finite");
     }
     if (fault.until_s <= fault.at_s) f.error("until_s", "must be after at_s");
     f.finish();

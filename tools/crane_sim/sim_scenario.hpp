@@ -42,17 +42,19 @@
 //                  (plant.rope_length_m does not apply).
 //   faults:        [{at_s, until_s, node: drive|inclinometer|io|hoist,
 //                    kind: silent|emcy|frozen|disconnected|out_of_range, code, error_register,
-//                    slope_deg}]
+//                    slope_deg, rope_length_m}]
 //                  silent: the node sends nothing but still receives (a dead transmitter);
 //                  disconnected: it neither sends nor receives (a cut cable: its own timers run
 //                    on, so a drive's master-heartbeat consumer 0x1016 times out and the drive
 //                    stops by itself); emcy: one EMCY (the drive also enters Fault);
 //                  frozen (inclinometer only): the last slope is reported on;
-//                  out_of_range (inclinometer only): the slope reads slope_deg (default 90 deg,
+//                  out_of_range on the inclinometer: the slope reads slope_deg (default 90 deg,
 //                    beyond the measuring range of a rope-angle sensor and far beyond the
-//                    master's plausible sway angle), as a sensor past its range end reports.
-//                  code/error_register: emcy only; slope_deg: out_of_range only; until_s: all
-//                  but emcy, default forever.
+//                    master's plausible sway angle), as a sensor past its range end reports;
+//                  out_of_range on the hoist: its position actual value reports rope_length_m
+//                    (required) whatever the rope does, as a slipped or broken encoder would;
+//                  code/error_register: emcy only; slope_deg, rope_length_m: out_of_range only;
+//                  until_s: all but emcy, default forever.
 // Times are simulated seconds from the first physics step.
 
 #include <cstdint>
@@ -86,6 +88,7 @@ struct FaultInjection {
   std::uint16_t emcy_code = 0x1000;  // generic error
   std::uint8_t error_register = 0;   // bits besides the generic one
   double slope_deg = 90.0;           // out_of_range: the slope reported
+  double rope_length_m = 0.0;        // out_of_range on the hoist: the rope its position reports
 };
 
 // The plant and the timeline are crane-scenario's (tools/sim/world_reader.hpp, timeline.hpp).
