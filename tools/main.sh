@@ -10,7 +10,11 @@
 #  4. runs one travel with the hoist lowering during the stop (config/suite/
 #     hoist-1t-lower-during-stop.yaml) offline for antisway and zv-pid, each following the measured
 #     rope, and zv-pid-fixed (the shaper left on the configured rope): out/hoist/ gets the traces,
-#     hoist.csv and the plots with the rope length as a panel.
+#     hoist.csv and the plots with the rope length as a panel;
+#  5. runs antiswayd itself with a hoist (config/sim/daemon-sim.yaml plus a hoist section) in real
+#     time against crane-sim's hoist, node 4 (config/sim/travel-hoist.yaml: the operator lowers
+#     1.5 m -> 2.5 m while the travel ends and stops): out/daemon-hoist/ gets trace.csv,
+#     hoist.csv, metrics.json and the plots with the rope length as a panel.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out}
@@ -44,6 +48,17 @@ done
 /usr/bin/python3 tools/plot_scenario.py --out "$out/hoist/plots" --label antisway --label zv-pid \
   --label zv-pid-fixed "$out/hoist/antisway" "$out/hoist/zv-pid" "$out/hoist/zv-pid-fixed" >/dev/null
 
+echo "== antiswayd-sim: the daemon with a hoist, travel and lowering at once, 12 s in real time"
+mkdir -p "$out/daemon-hoist"
+{ cat config/sim/daemon-sim.yaml; printf '\nhoist:\n  rope_length_max_m: 2.8\n'; } \
+  > "$out/daemon-hoist/antiswayd.yaml"
+build/release/tools/antiswayd-sim --config "$out/daemon-hoist/antiswayd.yaml" \
+  --scenario config/sim/travel-hoist.yaml --duration 12 \
+  --control-socket "${TMPDIR:-/tmp}/antiswayd-main-hoist-$$.sock" --out "$out/daemon-hoist" \
+  > "$out/daemon-hoist.log" 2>&1
+/usr/bin/python3 tools/plot_scenario.py --out "$out/daemon-hoist" --label antisway \
+  "$out/daemon-hoist" >/dev/null
+
 echo
 cat "$out/comparison.md"
 echo
@@ -52,5 +67,6 @@ echo
 echo "antiswayd (its default scheme antisway, real time, over the CAN stack): $out/daemon/{trace.csv,metrics.json,*.png}"
 echo "offline schemes: $out/paper/<scheme>/{trace.csv,metrics.json}, figures $out/paper/plots/*.png"
 echo "travel + hoist: $out/hoist/<scheme>/{trace.csv,hoist.csv,metrics.json}, figures $out/hoist/plots/*.png"
+echo "antiswayd with a hoist (real time, over the CAN stack): $out/daemon-hoist/{trace.csv,hoist.csv,metrics.json,*.png}"
 echo "crane-family suite: $out/suite/{suite.md,suite.csv,worst_cases.png}" \
   "(README's table: /usr/bin/python3 tools/suite_readme.py --suite $out/suite)"

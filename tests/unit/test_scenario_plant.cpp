@@ -1,10 +1,14 @@
 // crane-scenario's plant with and without a hoist, against the hoist reference's kinematics
-// computed by hand, and the suite's "rope still" instant on hand-built rows.
+// computed by hand, the suite's "rope still" instant on hand-built rows, and hoist.csv.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
+#include "tools/scenario/hoist_csv.hpp"
 #include "tools/scenario/scenario_plant.hpp"
 #include "tools/scenario/suite.hpp"
 
@@ -100,6 +104,29 @@ TEST(SuiteRopeStill, TheReferencesFinalStopAndTheDrivesSettlingTime) {
   EXPECT_TRUE(std::isnan(rope_still_s(rows({0.0, 0.0, 0.0})))) << "never moved";
   EXPECT_TRUE(std::isnan(rope_still_s(rows({0.0, 0.0, 0.3})))) << "moving at the end";
   EXPECT_TRUE(std::isnan(rope_still_s(RunResult{}))) << "no hoist";
+}
+
+// hoist.csv: one row per hoist row at its trace row's time (antiswayd-sim's trace may be cut at
+// the run's end, so never more rows than the trace), nothing at all without a hoist.
+TEST(HoistCsv, OneRowPerHoistRowAtTheTracesTimes) {
+  const std::string dir = ::testing::TempDir() + "hoist_csv_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::vector<ctl::TraceRow> trace(2);
+  trace[0].t_s = 0.5;
+  trace[1].t_s = 0.501;
+  write_hoist_csv(dir, trace, {});
+  EXPECT_FALSE(std::filesystem::exists(dir + "/hoist.csv"));
+  write_hoist_csv(dir, trace,
+                  {HoistRow{1.5, 0.25, 0.5}, HoistRow{1.75, -0.125, 0.0}, HoistRow{2.0, 0.0, 0.0}});
+  std::ifstream in(dir + "/hoist.csv");
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(),
+            "t,rope_length_m,rope_speed_mps,hoist_reference_mps\n"
+            "0.500000,1.5,0.25,0.5\n"
+            "0.501000,1.75,-0.125,0\n");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -43,6 +43,7 @@
 #include "tools/crane_sim/crane_sim.hpp"
 #include "tools/crane_sim/lockstep_harness.hpp"
 #include "tools/crane_sim/sim_scenario.hpp"
+#include "tools/scenario/hoist_csv.hpp"
 #include "tools/scenario/metrics.hpp"
 
 namespace {
@@ -163,6 +164,7 @@ class SimulatedCrane final : public as::app::SimulatedPlant {
   SimulatedCrane(as::crane_sim::CraneSim& sim, std::size_t max_rows, TraceStream* stream)
       : sim_(sim), stream_(stream) {
     if (stream_ == nullptr) rows_.reserve(max_rows);
+    if (stream_ == nullptr && sim_.has_hoist()) hoist_rows_.reserve(max_rows);
     changes_.reserve(kMaxChanges);
   }
   void power_on(std::int64_t now_ns) override { sim_.power_on(static_cast<std::uint64_t>(now_ns)); }
@@ -193,12 +195,19 @@ class SimulatedCrane final : public as::app::SimulatedPlant {
         stream_->push(row);
       } else {
         rows_.push_back(row);
+        if (sim_.has_hoist()) {
+          const auto& rope = sim_.hoist_plant().plant().state();
+          hoist_rows_.push_back(as::scenario::HoistRow{rope.rope_length_m, rope.rope_speed_mps,
+                                                       sim_.hoist().speed_reference_mps()});
+        }
       }
     } catch (...) {
       failed_ = true;
     }
   }
   const std::vector<as::ctl::TraceRow>& rows() const { return rows_; }
+  // With a hoist: the rope beside each trace row (crane-scenario's hoist.csv).
+  const std::vector<as::scenario::HoistRow>& hoist_rows() const { return hoist_rows_; }
   const std::vector<StateChange>& changes() const { return changes_; }
 
  private:
@@ -215,6 +224,7 @@ class SimulatedCrane final : public as::app::SimulatedPlant {
   as::crane_sim::CraneSim& sim_;
   TraceStream* stream_;
   std::vector<as::ctl::TraceRow> rows_;
+  std::vector<as::scenario::HoistRow> hoist_rows_;
   std::vector<StateChange> changes_;
   bool failed_ = false;
 };
@@ -230,16 +240,19 @@ void write_state_changes(const std::string& path, const std::vector<StateChange>
   std::fclose(f);
 }
 
-// DIR/trace.csv, DIR/metrics.json and DIR/loop_stats.json: the simulated crane's run.
+// DIR/trace.csv, DIR/metrics.json and DIR/loop_stats.json (with a hoist DIR/hoist.csv): the
+// simulated crane's run.
 int write_outputs(const std::string& dir, const as::app::DaemonThreads& threads,
-                  const std::vector<as::ctl::TraceRow>& rows, double duration_s,
+                  const SimulatedCrane& plant, double duration_s,
                   const as::crane_sim::SimScenario& sim, const as::config::DaemonConfig& config) {
+  const std::vector<as::ctl::TraceRow>& rows = plant.rows();
   as::app::write_loop_stats_json(dir, threads, config.controller.scheme.pid.period_s);
   std::vector<as::ctl::TraceRow> trace;
   for (const auto& r : rows) {
     if (r.t_s < duration_s - 1e-9) trace.push_back(r);
   }
   as::ctl::write_trace_csv(dir + "/trace.csv", trace);
+  as::scenario::write_hoist_csv(dir, trace, plant.hoist_rows());
   const as::scenario::MetricWindows w =
       as::scenario::metric_windows(sim, config.controller.reference_speed_mps, duration_s);
   const as::scenario::Metrics m = as::scenario::compute_metrics(trace, w, threads.solve_times_us());
@@ -340,7 +353,7 @@ int run(const as::app::RunCommandLine& opt, const std::string& scenario_path, bo
         spdlog::info("wrote {}/trace.csv ({} rows, streamed; no metrics.json)", opt.out_dir, rows);
         return stream->dropped() == 0 ? 0 : 1;
       }
-      return write_outputs(opt.out_dir, threads, plant.rows(), run_s, scenario, config);
+      return write_outputs(opt.out_dir, threads, plant, run_s, scenario, config);
     };
   }
   return as::app::run_daemon(config, *bus, run);
