@@ -163,7 +163,9 @@ void DaemonThreads::rt_loop() {
       // simulated crane's time in lockstep with catch-up follows too.
       row.t_s = static_cast<double>(cycle_.output().tick) * period_s;
       row.w_mps = out.reference_mps;
-      row.payload_vel_mps = control::payload_velocity_mps(x[1], rope, x[2], x[3]);
+      // The hoist's rope when there is one (RtCycleOutput::rope_length_m), else the model's.
+      const double rope_m = out.rope_length_m > 0.0 ? out.rope_length_m : rope;
+      row.payload_vel_mps = control::payload_velocity_mps(x[1], rope_m, x[2], x[3]);
       row.cart_pos_m = x[0];
       row.cart_vel_mps = x[1];
       row.theta_rad = x[2];

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <sstream>
 
 #include "control/crane_model.hpp"
+#include "control/hoisting_mpc.hpp"
 #include "control/mpc.hpp"
 #include "control/pendulum_mode.hpp"
 #include "daemon/config/can_bus_load.hpp"
@@ -204,24 +206,49 @@ std::string describe_daemon_config(const DaemonConfig& c) {
       << h.rope_length_min_m << ".." << h.rope_length_max_m << " m\n";
     s << "hoist: the travel controller plans, filters and shapes on the rope the hoist "
          "measures (model.rope_length_m until its first plausible length)\n";
+    const control::SchemeKind kind = c.controller.scheme.kind;
+    if (kind == control::SchemeKind::kMpc || kind == control::SchemeKind::kMpcPid) {
+      s << "warning: hoist with controller.scheme " << control::to_string(kind)
+        << ": the paper's scheme plans on model.rope_length_m whatever the hoist measures (only "
+           "its filter follows the rope), so its stop on another rope leaves a swing; antisway "
+           "plans on the measured rope\n";
+    }
   }
-  // MPC budget: time a few solves from representative states against the period.
-  control::Mpc solver(mpc);
+  // MPC budget: time a few solves from representative states against the period; with a hoist
+  // and antisway, rebuild and solve (HoistingMpc) with the rope moving over its whole range.
+  const bool rebuilds = c.can.hoist && c.controller.scheme.kind == control::SchemeKind::kAntisway &&
+                        mpc.solver == control::QpSolverKind::kActiveSet;
+  std::unique_ptr<control::Mpc> fixed;
+  std::unique_ptr<control::HoistingMpc> hoisting;
+  if (rebuilds) {
+    hoisting = std::make_unique<control::HoistingMpc>(mpc, control::SwayWeights::kScaledWithRope);
+  } else {
+    fixed = std::make_unique<control::Mpc>(mpc);
+  }
   control::MpcPlan plan;
   double worst_us = 0.0;
-  for (int i = 0; i < 200; ++i) {
+  constexpr int kSolves = 200;
+  for (int i = 0; i < kSolves; ++i) {
     const double v = 1.2 * std::sin(0.1 * i);
     const control::State x(0.0, v, 0.1 * std::cos(0.13 * i), 0.2 * std::sin(0.07 * i));
+    const double w = i % 50 < 25 ? c.controller.reference_speed_mps : 0.0;
     const auto t0 = std::chrono::steady_clock::now();
-    solver.step(x, i % 50 < 25 ? c.controller.reference_speed_mps : 0.0, plan);
+    if (hoisting) {
+      const HoistCanConfig& h = *c.can.hoist;
+      const double share = static_cast<double>(i) / (kSolves - 1);
+      const double l = h.rope_length_min_m + share * (h.rope_length_max_m - h.rope_length_min_m);
+      hoisting->step(x, w, control::RopeMotion{l, 0.5, 0.0}, plan);
+    } else {
+      fixed->step(x, w, plan);
+    }
     const auto t1 = std::chrono::steady_clock::now();
     worst_us = std::max(worst_us, std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
   s << "MPC budget: " << mpc.period_s * 1e3 << " ms period, N_P " << mpc.prediction_horizon
     << ", N_C " << mpc.control_horizon << ", solver "
-    << (mpc.solver == control::QpSolverKind::kIpopt ? "ipopt" : "active-set")
-    << ": slowest of 200 solves " << worst_us << " us (" << 100.0 * worst_us * 1e-6 / mpc.period_s
-    << " % of the period)\n";
+    << (mpc.solver == control::QpSolverKind::kIpopt ? "ipopt" : "active-set") << ": slowest of "
+    << kSolves << (rebuilds ? " rebuilds for a new rope plus solves " : " solves ") << worst_us
+    << " us (" << 100.0 * worst_us * 1e-6 / mpc.period_s << " % of the period)\n";
   // An identity of zeros is the templates' placeholder: commissioning a real device against it
   // stops at the first node with "identity mismatch". Say so before the first start.
   const auto placeholder = [&](const char* name, const CanNodeConfig& node) {

@@ -162,6 +162,7 @@ AxisOutput AxisController::update(const AxisDemand& in) {
   if (rope_measured_m_ > 0.0 && rope_measured_m_ != rope_followed_m_) {
     scheme_.observe_rope_length_for_tick(rope_measured_m_);
     if (fallback_ != nullptr) fallback_->follow_rope(rope_measured_m_);
+    plan_selector_.follow_rope(rope_measured_m_);
     rope_followed_m_ = rope_measured_m_;
   }
   // The snapshot first: an inline MPC answers it with this tick's plan.

@@ -49,6 +49,17 @@ PlanSelector::PlanSelector(const PlanSelectorConfig& config) : config_(config) {
   }
   substep_model_ =
       control::discretize_zoh(control::continuous_model(config.model), config.substep_period_s);
+  substep_rope_m_ = config.model.rope_length_m;
+}
+
+void PlanSelector::follow_rope(double length_m) {
+  if (!(std::isfinite(length_m) && length_m > 0.0)) return;
+  if (std::abs(length_m - substep_rope_m_) < kRopeFollowShare * substep_rope_m_) return;
+  control::CraneParams at = config_.model;
+  at.rope_length_m = length_m;
+  substep_model_ = control::discretize_zoh(control::continuous_model(at), config_.substep_period_s);
+  substep_rope_m_ = length_m;
+  shifted_for_ = -1;  // a shifted plan is predicted again on the new model
 }
 
 bool PlanSelector::offer(const PlanMessage& message) {

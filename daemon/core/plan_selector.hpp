@@ -46,6 +46,12 @@ class PlanSelector {
   // The plan for tick `now_tick` given the controller's state now.
   SelectedPlan select(std::uint64_t now_tick, const control::State& x);
 
+  // With a hoist: shifted plans are predicted on this rope from now on (the model's otherwise).
+  // Rebuilds the 1 ms model (a matrix exponential, no allocation) only once the rope has moved
+  // kRopeFollowShare of the length it was built for: the prediction covers a few periods at most.
+  void follow_rope(double length_m);
+  static constexpr double kRopeFollowShare = 0.005;
+
   bool has_plan() const { return have_plan_; }
   std::uint64_t plans_taken() const { return taken_; }
   std::uint64_t plans_rejected() const { return rejected_; }
@@ -55,6 +61,7 @@ class PlanSelector {
 
   PlanSelectorConfig config_;
   control::DiscreteModel substep_model_;
+  double substep_rope_m_ = 0.0;  // the rope substep_model_ is for
   PlanMessage current_{};
   bool have_plan_ = false;
   control::MpcPlan zero_plan_{};

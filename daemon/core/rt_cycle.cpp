@@ -400,6 +400,7 @@ void RtCycle::tick(std::int64_t now_ns) {
   output_.plan = out.plan.choice;
   output_.substep = out.plan.substep;
   output_.state_used = x;
+  output_.rope_length_m = rope_m > 0.0 ? rope_m : config_.rope.nominal_length_m;
   ++counters_.ticks;
   publish_health();
 }

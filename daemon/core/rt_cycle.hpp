@@ -180,6 +180,7 @@ struct RtCycleOutput {
   PlanChoice plan = PlanChoice::kNone;
   int substep = 0;
   control::State state_used = control::State::Zero();
+  double rope_length_m = 0.0;  // the pendulum the controller used (a hoist's rope, or the model's)
 };
 
 class RtCycle {

@@ -268,9 +268,21 @@ TEST(DaemonConfig, CheckConfigCountsTheHoistAndSaysTheTravelFollowsItsRope) {
   for (const char* line :
        {"  hoist RPDO1 0x204: 6 bytes, 1000/s, 115 bits worst case", "  hoist TPDO1 0x184: 6 bytes",
         "  hoist TPDO2 0x284: 6 bytes", "  hoist heartbeat 0x704: 1 bytes, 10/s",
-        "hoist: node 4, 130380", "soft limits 0.5..6 m", "on the rope the hoist measures"}) {
+        "hoist: node 4, 130380", "soft limits 0.5..6 m", "on the rope the hoist measures",
+        "slowest of 200 rebuilds for a new rope plus solves"}) {
     EXPECT_NE(d.find(line), std::string::npos) << line << "\n" << d;
   }
+  EXPECT_EQ(d.find("warning: hoist"), std::string::npos) << d;  // antisway follows the rope
+  {
+    std::ifstream in(source("config/sim/daemon-sim.yaml"));
+    std::ofstream out(path);
+    out << in.rdbuf() << "\ncontroller:\n  scheme: mpc-pid\nhoist:\n  rope_length_max_m: 6\n";
+  }
+  const std::string paper = antisway::config::describe_daemon_config(load_daemon_config(path));
+  EXPECT_NE(paper.find("warning: hoist with controller.scheme mpc-pid: the paper's scheme plans "
+                       "on model.rope_length_m"),
+            std::string::npos)
+      << paper;
   std::remove(path.c_str());
 }
 
