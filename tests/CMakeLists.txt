@@ -81,8 +81,10 @@ endif()
 # `cmake --build --preset tsan --target antisway_thread_tests` builds only what CI runs under TSan.
 add_custom_target(antisway_thread_tests DEPENDS ${ANTISWAY_THREAD_TESTS})
 if(TARGET antiswayd)
-  # test_daemon_simulate runs both (antiswayd for --check-config and its refusal of --simulate).
-  add_dependencies(antisway_thread_tests antiswayd antiswayd-sim)
+  # test_daemon_simulate runs the three (antiswayd for --check-config and its refusal of
+  # --simulate, antiswayctl against antiswayd-sim's control socket); CI's TSan stage builds only
+  # this target.
+  add_dependencies(antisway_thread_tests antiswayd antiswayd-sim antiswayctl)
 endif()
 
 # Benchmarks: tests/bench/bench_<name>.cpp, built always, run by tools/run-benchmarks.sh.
