@@ -415,7 +415,6 @@ int run_daemon(const config::DaemonConfig& config, drivers::CanBus& bus,
   // are counted and logged but do not fault the simulation.
   ts.overrun_fault_count = options.plant ? 0 : config.rt.overrun_fault_count;
   ts.overrun_window_s = config.rt.overrun_window_s;
-  ts.rope_length_m = controller.scheme.mpc.model.rope_length_m;
   DaemonThreads threads(ts, cycle, supervisor, estimator, stage, snapshot_box, plan_box, events,
                         bus, &trace, options.plant);
 

@@ -117,7 +117,6 @@ void DaemonThreads::rt_loop() {
   timer.start_at(origin_ns);
   core::OverrunWatch overrun_watch(settings_.overrun_fault_count, settings_.overrun_window_s);
   std::uint64_t overruns = 0;
-  const double rope = settings_.rope_length_m;
   const double period_s = static_cast<double>(settings_.period_ns) * 1e-9;
   std::uint64_t loop_ticks = 0;  // wait() calls since this loop started
   const auto first_second_ticks =
@@ -163,9 +162,8 @@ void DaemonThreads::rt_loop() {
       // simulated crane's time in lockstep with catch-up follows too.
       row.t_s = static_cast<double>(cycle_.output().tick) * period_s;
       row.w_mps = out.reference_mps;
-      // The hoist's rope when there is one (RtCycleOutput::rope_length_m), else the model's.
-      const double rope_m = out.rope_length_m > 0.0 ? out.rope_length_m : rope;
-      row.payload_vel_mps = control::payload_velocity_mps(x[1], rope_m, x[2], x[3]);
+      // The rope the loop used: the hoist's when there is one, else the model's.
+      row.payload_vel_mps = control::payload_velocity_mps(x[1], out.rope_length_m, x[2], x[3]);
       row.cart_pos_m = x[0];
       row.cart_vel_mps = x[1];
       row.theta_rad = x[2];

@@ -57,7 +57,6 @@ struct ThreadSettings {
   double mpc_deadline_s = 0.0;           // > 0: plans slower than this are discarded (Ipopt)
   int overrun_fault_count = 20;          // 0: overruns never fault
   double overrun_window_s = 1.0;
-  double rope_length_m = 1.5;             // payload velocity in the trace
   std::size_t max_solve_times = 100'000;  // solve times kept for the metrics
 };
 

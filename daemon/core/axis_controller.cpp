@@ -140,7 +140,7 @@ void AxisController::publish_snapshot(const AxisDemand& in) {
   snap.force_n = last_force_n_;
   snap.force_disturbance_n = force_disturbance_n();
   snap.rope_length_m = rope_length_m();
-  snap.rope_speed_mps = rope_measured_m_ > 0.0 ? rope_speed_mps_ : 0.0;
+  snap.rope_speed_mps = rope_speed_mps_;
   snap.measured_position_m = measured_.drive.position_m;
   snap.measured_velocity_mps = measured_.drive.velocity_mps;
   snap.measured_theta_rad = measured_.theta.angle_rad;

@@ -207,13 +207,15 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   }
 
   // The daemon's objects, as antiswayd builds them after commissioning.
-  control::SchemeConfig scheme_config = o.controller.scheme;
+  // With a hoist, its longest rope as load_daemon_config gives it (config::use_hoist_rope).
+  config::ControllerConfig controller = o.controller;
+  if (o.can.hoist) config::use_hoist_rope(controller, o.can.hoist->rope_length_max_m);
+  control::SchemeConfig scheme_config = controller.scheme;
   scheme_config.kind = o.scheme;
-  if (o.can.hoist) scheme_config.longest_rope_m = o.can.hoist->rope_length_max_m;
   std::unique_ptr<control::ControllerScheme> scheme = control::make_scheme(scheme_config);
   if (o.wrap_scheme) scheme = o.wrap_scheme(std::move(scheme));
   scheme->reset(control::State::Zero());  // before the loop starts (the crane hangs at rest)
-  control::StateEstimator estimator(o.controller.estimator);
+  control::StateEstimator estimator(controller.estimator);
   core::MpcStage stage(*scheme);
   const core::RtCycleConfig cycle_config = rt_config(o, result.reports);
   core::InlineMpc mpc(stage, cycle_config.plan.period_ticks);
@@ -228,7 +230,7 @@ LockstepResult run_lockstep(const LockstepOptions& o) {
   }
   LateAnswerBus daemon_bus(*daemon_ep, std::move(lose), std::move(hold));
   const core::EstimatorRetuning retuning =
-      core::make_estimator_retuning(scheme_config, o.controller.estimator, estimator,
+      core::make_estimator_retuning(scheme_config, controller.estimator, estimator,
                                     /*measured_rope=*/o.can.hoist.has_value());
   HeldBackPlans plans(mpc, o.plan_delay_periods);
   core::RtCycle cycle(cycle_config, daemon_bus, *scheme, estimator, supervisor, mpc, plans, events,
